@@ -1,0 +1,1 @@
+"""gmsh models of the scenes' meridional sections → dolfinx meshes with enumerated markers."""

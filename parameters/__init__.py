@@ -1,0 +1,19 @@
+"""Scene parameters: declared ranges, validation with clear messages, parameter files.
+
+This is the first stage of the data flow (parameters → geometry → mesh → forms → solver →
+results → figures); every later stage validates its inputs with the helpers here, so a bad value
+fails the same way everywhere: a `ParameterError` naming the parameter, its value and the allowed
+range, which the command-line entry points turn into exit code 2.
+"""
+
+from parameters.ranges import ParameterError, Range, check, check_choice, check_positive_int
+from parameters.files import load_parameter_file
+
+__all__ = [
+    "ParameterError",
+    "Range",
+    "check",
+    "check_choice",
+    "check_positive_int",
+    "load_parameter_file",
+]

@@ -1,0 +1,94 @@
+"""Allowed ranges of scalar parameters and the error raised when a value falls outside."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from numbers import Integral, Real
+
+
+class ParameterError(ValueError):
+    """A parameter value outside its allowed range (or of the wrong kind).
+
+    The message always names the parameter, the offending value and what is allowed.
+    """
+
+    def __init__(self, name: str, value, allowed: str, owner: str | None = None):
+        self.name, self.value, self.allowed, self.owner = name, value, allowed, owner
+        where = f"{owner}: " if owner else ""
+        super().__init__(f"{where}parameter '{name}' = {value!r} is invalid; allowed: {allowed}")
+
+
+@dataclass(frozen=True)
+class Range:
+    """An interval of the real line, open or closed at either end (None = unbounded)."""
+
+    lower: float | None = None
+    upper: float | None = None
+    lower_closed: bool = False
+    upper_closed: bool = False
+
+    def contains(self, value: float) -> bool:
+        if self.lower is not None:
+            if value < self.lower or (value == self.lower and not self.lower_closed):
+                return False
+        if self.upper is not None:
+            if value > self.upper or (value == self.upper and not self.upper_closed):
+                return False
+        return True
+
+    def __str__(self) -> str:
+        if self.lower is not None and self.upper is None:
+            return f"a finite number {'>=' if self.lower_closed else '>'} {self.lower:g}"
+        if self.upper is not None and self.lower is None:
+            return f"a finite number {'<=' if self.upper_closed else '<'} {self.upper:g}"
+        if self.lower is None and self.upper is None:
+            return "a finite number"
+        lb = "[" if self.lower_closed else "("
+        ub = "]" if self.upper_closed else ")"
+        return f"a finite number in {lb}{self.lower:g}, {self.upper:g}{ub}"
+
+    # Convenience constructors read better at the call sites.
+    @staticmethod
+    def positive() -> "Range":
+        return Range(lower=0.0)
+
+    @staticmethod
+    def non_negative() -> "Range":
+        return Range(lower=0.0, lower_closed=True)
+
+    @staticmethod
+    def open(lower: float, upper: float) -> "Range":
+        return Range(lower, upper)
+
+    @staticmethod
+    def closed(lower: float, upper: float) -> "Range":
+        return Range(lower, upper, True, True)
+
+
+def check(name: str, value, allowed: Range = Range(), owner: str | None = None) -> float:
+    """Return `value` as a float if it is a finite real number inside `allowed`, else raise."""
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise ParameterError(name, value, str(allowed), owner)
+    v = float(value)
+    if not math.isfinite(v) or not allowed.contains(v):
+        raise ParameterError(name, value, str(allowed), owner)
+    return v
+
+
+def check_positive_int(name: str, value, owner: str | None = None, minimum: int = 1) -> int:
+    """Return `value` as an int if it is an integer >= minimum (mesh counts, step counts)."""
+    ok = isinstance(value, Integral) and not isinstance(value, bool)
+    if not ok and isinstance(value, Real) and math.isfinite(value) and float(value).is_integer():
+        ok = True
+    if not ok or int(value) < minimum:
+        raise ParameterError(name, value, f"an integer >= {minimum}", owner)
+    return int(value)
+
+
+def check_choice(name: str, value, choices, owner: str | None = None):
+    """Return `value` if it is one of `choices`, else raise naming them."""
+    choices = tuple(choices)
+    if value not in choices:
+        raise ParameterError(name, value, "one of " + ", ".join(map(str, choices)), owner)
+    return value

@@ -1,0 +1,1 @@
+"""Scene-agnostic algorithms: SNES set-up, continuation (arc-length / volume control), time steppers."""

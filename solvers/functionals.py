@@ -1,0 +1,75 @@
+"""Scalar outputs of a finite element state, always reduced over MPI ranks."""
+
+from __future__ import annotations
+
+import numpy as np
+from dolfinx import fem, geometry
+from mpi4py import MPI
+
+
+class ScalarFunctional:
+    """A UFL 0-form compiled once and evaluated (summed over ranks) on demand."""
+
+    def __init__(self, expr, comm: MPI.Comm, jit_options: dict | None = None):
+        self.form = fem.form(expr, jit_options=jit_options)
+        self.comm = comm
+
+    def __call__(self) -> float:
+        return self.comm.allreduce(fem.assemble_scalar(self.form), op=MPI.SUM)
+
+
+def assemble_global(expr, comm: MPI.Comm) -> float:
+    """One-off ∫ expr summed over ranks (compiles the form: do not use in a loop)."""
+    return ScalarFunctional(expr, comm)()
+
+
+def min_at_quadrature_points(expr, mesh, degree: int) -> float:
+    """min of a scalar UFL expression over the quadrature points of every local cell, over ranks."""
+    import basix
+
+    points, _ = basix.make_quadrature(mesh.basix_cell(), degree)
+    e = fem.Expression(expr, points)
+    num_cells = mesh.topology.index_map(mesh.topology.dim).size_local
+    values = e.eval(mesh, np.arange(num_cells, dtype=np.int32))
+    local = float(np.min(values)) if values.size else np.inf
+    return mesh.comm.allreduce(local, op=MPI.MIN)
+
+
+class PointEvaluator:
+    """Values of a Function at fixed points, collected from whichever rank owns each point."""
+
+    def __init__(self, mesh, points):
+        pts = np.zeros((len(points), 3))
+        pts[:, : np.asarray(points).shape[1]] = points
+        self.points = pts
+        self.comm = mesh.comm
+        tree = geometry.bb_tree(mesh, mesh.topology.dim)
+        candidates = geometry.compute_collisions_points(tree, pts)
+        colliding = geometry.compute_colliding_cells(mesh, candidates, pts)
+        num_local = mesh.topology.index_map(mesh.topology.dim).size_local
+        self.cells = np.full(len(pts), -1, dtype=np.int32)
+        for i in range(len(pts)):
+            links = colliding.links(i)
+            owned = links[links < num_local]
+            if owned.size:
+                self.cells[i] = owned[0]
+        found = np.zeros(len(pts), dtype=np.int32)
+        self.comm.Allreduce((self.cells >= 0).astype(np.int32), found, op=MPI.SUM)
+        missing = np.flatnonzero(found == 0)
+        if missing.size:
+            raise ValueError(f"points {pts[missing].tolist()} are outside the mesh")
+        # Each point is evaluated by exactly one rank: the lowest rank that owns a cell with it.
+        candidate = np.where(self.cells >= 0, self.comm.rank, self.comm.size).astype(np.int32)
+        owner = np.zeros_like(candidate)
+        self.comm.Allreduce(candidate, owner, op=MPI.MIN)
+        self.mine = owner == self.comm.rank
+
+    def __call__(self, u: fem.Function) -> np.ndarray:
+        size = int(np.prod(u.ufl_shape)) if u.ufl_shape else 1
+        local = np.zeros((len(self.points), size))
+        idx = np.flatnonzero(self.mine)
+        if idx.size:
+            local[idx] = u.eval(self.points[idx], self.cells[idx]).reshape(idx.size, -1)
+        values = np.zeros_like(local)
+        self.comm.Allreduce(local, values, op=MPI.SUM)
+        return values

@@ -1,0 +1,177 @@
+"""A dolfinx 0.9 residual/Jacobian as a PETSc SNES, with options under a unique prefix.
+
+    problem = NonlinearProblem(R, u, bcs, prefix="sphere_")     # R = ufl.derivative(Π, u, v)
+    report = problem.solve()                                     # raises SolverError on failure
+
+Options are a dict merged over `DEFAULT_OPTIONS` and written to the PETSc options database under
+the prefix, but never over an option the user already set there (command line or
+PETSC_OPTIONS), so `-sphere_snes_monitor` or `-sphere_snes_rtol 1e-6` work from the command line.
+A non-converged solve never returns silently: it raises `SolverError` carrying the iteration
+count, the residual history and PETSc's reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+
+# Newton with a backtracking line search; the linear systems by LU (MUMPS when PETSc has it).
+DEFAULT_OPTIONS = {
+    "snes_type": "newtonls",
+    "snes_linesearch_type": "bt",
+    "snes_rtol": 1e-9,
+    "snes_atol": 1e-12,
+    "snes_stol": 0.0,
+    "snes_max_it": 25,
+    "snes_error_if_not_converged": False,  # we raise our own error, with a diagnosis
+    "ksp_type": "preonly",
+    "pc_type": "lu",
+}
+if PETSc.Sys.hasExternalPackage("mumps"):
+    DEFAULT_OPTIONS["pc_factor_mat_solver_type"] = "mumps"
+
+_REASONS = {
+    getattr(PETSc.SNES.ConvergedReason, n): n
+    for n in dir(PETSc.SNES.ConvergedReason)
+    if not n.startswith("_") and isinstance(getattr(PETSc.SNES.ConvergedReason, n), int)
+}
+_prefixes_in_use: dict[str, int] = {}
+
+
+def reason_name(reason: int) -> str:
+    """PETSc's name of a SNES converged/diverged reason (e.g. DIVERGED_LINE_SEARCH)."""
+    return _REASONS.get(reason, str(reason))
+
+
+def unique_prefix(name: str) -> str:
+    """`name_` the first time, then `name2_`, `name3_` … so two solvers never share options."""
+    base = name.rstrip("_")
+    n = _prefixes_in_use.get(base, 0) + 1
+    _prefixes_in_use[base] = n
+    return f"{base}_" if n == 1 else f"{base}{n}_"
+
+
+def set_options(prefix: str, options: dict) -> None:
+    """Write `options` under `prefix` into PETSc's database, keeping options the user set."""
+    db = PETSc.Options()
+    for key, value in options.items():
+        name = f"{prefix}{key}"
+        if db.hasName(name):
+            continue
+        if value is None or value is True:
+            db.setValue(name, "" if value is None else "true")
+        elif value is False:
+            db.setValue(name, "false")
+        else:
+            db.setValue(name, value)
+
+
+@dataclass
+class SolveReport:
+    """What a converged solve did."""
+
+    iterations: int
+    reason: str
+    residuals: list[float] = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        return {"iterations": self.iterations, "reason": self.reason, "residuals": self.residuals}
+
+
+class SolverError(RuntimeError):
+    """A nonlinear solve that did not converge, with its diagnosis."""
+
+    def __init__(self, message: str, iterations: int, reason: str, residuals, context: dict | None = None):
+        self.iterations, self.reason = iterations, reason
+        self.residuals = [float(r) for r in residuals]
+        self.context = dict(context or {})
+        history = ", ".join(f"{r:.3e}" for r in self.residuals) or "none"
+        where = "".join(f" {k}={v}" for k, v in self.context.items())
+        super().__init__(
+            f"{message}:{where} SNES reason {reason} after {iterations} iterations; "
+            f"residual history [{history}]"
+        )
+
+    def with_context(self, **context) -> "SolverError":
+        return SolverError("nonlinear solve failed", self.iterations, self.reason, self.residuals,
+                           {**self.context, **context})
+
+
+class NonlinearProblem:
+    """Residual R(u) = 0 with Dirichlet conditions, solved by SNES.
+
+    R is a UFL 1-form; the Jacobian defaults to ufl.derivative(R, u). `J_form` may be given to
+    solve with a different (e.g. reused or symmetric) tangent.
+    """
+
+    def __init__(self, R, u: fem.Function, bcs=(), J=None, prefix: str = "softshell_",
+                 options: dict | None = None, jit_options: dict | None = None):
+        self.u = u
+        self.bcs = list(bcs)
+        self.R_form = fem.form(R, jit_options=jit_options)
+        self.J_form = fem.form(J if J is not None else ufl.derivative(R, u), jit_options=jit_options)
+        self.b = fem_petsc.create_vector(self.R_form)
+        self.A = fem_petsc.create_matrix(self.J_form)
+        self.x = u.x.petsc_vec.duplicate()
+        comm = u.function_space.mesh.comm
+        self.prefix = unique_prefix(prefix)
+        set_options(self.prefix, {**DEFAULT_OPTIONS, **(options or {})})
+        self.snes = PETSc.SNES().create(comm)
+        self.snes.setOptionsPrefix(self.prefix)
+        self.snes.setFunction(self._residual, self.b)
+        self.snes.setJacobian(self._jacobian, self.A)
+        self.snes.setFromOptions()
+        self.snes.getKSP().setFromOptions()
+        max_it = self.snes.getTolerances()[3]
+        self.snes.setConvergenceHistory(length=max_it + 1, reset=True)
+
+    # --- SNES callbacks ----------------------------------------------------------------------
+    def _update_u(self, x: PETSc.Vec) -> None:
+        x.copy(self.u.x.petsc_vec)
+        self.u.x.scatter_forward()
+
+    def _residual(self, snes, x, b):
+        self._update_u(x)
+        assemble_residual(b, self.R_form, self.J_form, self.bcs, x)
+
+    def _jacobian(self, snes, x, A, P):
+        assemble_tangent(A, self.J_form, self.bcs)
+
+    # --- public ------------------------------------------------------------------------------
+    def solve(self) -> SolveReport:
+        """Solve from the current u; raise SolverError unless SNES converged."""
+        self.u.x.petsc_vec.copy(self.x)
+        self.snes.solve(None, self.x)
+        self._update_u(self.x)
+        its = self.snes.getIterationNumber()
+        reason = self.snes.getConvergedReason()
+        residuals = [float(r) for r in self.snes.getConvergenceHistory()[0][: its + 1]]
+        if reason <= 0 or not np.all(np.isfinite(residuals)):
+            raise SolverError("nonlinear solve failed", its, reason_name(reason), residuals)
+        return SolveReport(its, reason_name(reason), residuals)
+
+    def destroy(self) -> None:
+        for obj in (self.snes, self.A, self.b, self.x):
+            obj.destroy()
+
+
+def assemble_residual(b: PETSc.Vec, R_form, J_form, bcs, x: PETSc.Vec) -> None:
+    """b = R(u) with rows of Dirichlet dofs set to x − g (the Newton convention of SNES)."""
+    with b.localForm() as b_local:
+        b_local.set(0.0)
+    fem_petsc.assemble_vector(b, R_form)
+    fem_petsc.apply_lifting(b, [J_form], bcs=[bcs], x0=[x], alpha=-1.0)
+    b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    fem_petsc.set_bc(b, bcs, x, -1.0)
+
+
+def assemble_tangent(A: PETSc.Mat, J_form, bcs) -> None:
+    """A = dR/du with Dirichlet rows and columns replaced by the identity."""
+    A.zeroEntries()
+    fem_petsc.assemble_matrix(A, J_form, bcs=bcs)
+    A.assemble()

@@ -1,0 +1,91 @@
+"""A hyperelastic solid on a mesh: function spaces, unknowns and the stored-energy functional.
+
+Glue between forms/ (UFL physics) and the solvers: it picks the formulation the energy needs
+(displacement only, or Taylor–Hood u–p for incompressible energies), builds the unknown, the
+deformation gradient and the stored energy ∫ Π dV (with 2πr for axisymmetric problems), and
+makes Dirichlet conditions on marked boundaries. Scene-agnostic: the sphere, the dome and the
+opened shell all use it.
+"""
+
+from __future__ import annotations
+
+import basix.ufl
+import ufl
+from dolfinx import fem
+from petsc4py import PETSc
+
+from forms.energies.base import StrainEnergy
+from forms.formulations import formulation_for, stored_energy_density
+from forms.kinematics import F_3d, Kinematics, axisymmetric_F, axisymmetric_weight
+from geometry.meshing import MeshedDomain
+from parameters import ParameterError, check_positive_int
+
+
+class Solid:
+    """Unknown w = u (displacement) or w = (u, q) (mixed), and the stored energy of `energy`."""
+
+    def __init__(self, domain: MeshedDomain, energy: StrainEnergy, axisymmetric: bool = True,
+                 degree: int = 2, quadrature_degree: int | None = None):
+        self.domain = domain
+        self.mesh = msh = domain.mesh
+        self.energy = energy
+        self.axisymmetric = axisymmetric
+        self.formulation = formulation_for(energy)
+        self.degree = check_positive_int("degree", degree, "solid")
+        if self.formulation == "mixed" and degree < 2:
+            raise ParameterError("degree", degree,
+                                 f"an integer >= 2 for the mixed (Taylor–Hood) formulation of '{energy.name}'",
+                                 "solid")
+        gdim = msh.geometry.dim
+        cell = msh.basix_cell()
+        vector = basix.ufl.element("Lagrange", cell, degree, shape=(gdim,))
+        if self.formulation == "mixed":
+            pressure = basix.ufl.element("Lagrange", cell, degree - 1)
+            self.space = fem.functionspace(msh, basix.ufl.mixed_element([vector, pressure]))
+            self.w = fem.Function(self.space, name="state")
+            self.u, self.q = ufl.split(self.w)
+            self.u_space = self.space.sub(0)
+        else:
+            self.space = fem.functionspace(msh, vector)
+            self.w = fem.Function(self.space, name="displacement")
+            self.u, self.q = self.w, None
+            self.u_space = self.space
+        self.dw = ufl.TestFunction(self.space)
+        self.F = axisymmetric_F(self.u, msh) if axisymmetric else F_3d(self.u)
+        self.kinematics = Kinematics(self.F, axisymmetric)
+        self.quadrature_degree = quadrature_degree or 2 * degree
+        md = {"quadrature_degree": self.quadrature_degree}
+        self.dx = ufl.Measure("dx", domain=msh, subdomain_data=domain.cell_tags, metadata=md)
+        self.ds = ufl.Measure("ds", domain=msh, subdomain_data=domain.facet_tags, metadata=md)
+        self.volume_weight = axisymmetric_weight(msh) if axisymmetric else 1.0
+        density = stored_energy_density(energy, self.kinematics, self.q)
+        self.stored_energy = density * self.volume_weight * self.dx
+
+    def num_dofs(self) -> int:
+        imap = self.space.dofmap.index_map
+        return imap.size_global * self.space.dofmap.index_map_bs
+
+    def displacement(self) -> fem.Function:
+        """A collapsed copy of the displacement (for output and point evaluation)."""
+        if self.formulation == "mixed":
+            return self.w.sub(0).collapse()
+        return self.w.copy()
+
+    def fix_component(self, marker, component: int, value: float = 0.0) -> fem.DirichletBC:
+        """u[component] = value on the facets tagged `marker`."""
+        fdim = self.mesh.topology.dim - 1
+        facets = self.domain.facet_tags.find(int(marker))
+        sub = self.u_space.sub(component)
+        dofs = fem.locate_dofs_topological(sub, fdim, facets)
+        return fem.dirichletbc(PETSc.ScalarType(value), dofs, sub)
+
+    def clamp(self, marker) -> list[fem.DirichletBC]:
+        """u = 0 on the facets tagged `marker`."""
+        return [self.fix_component(marker, i, 0.0) for i in range(self.mesh.geometry.dim)]
+
+    def min_J(self) -> float:
+        """Smallest det F over the quadrature points of all cells (reduced over ranks)."""
+        from solvers.functionals import min_at_quadrature_points
+
+        return min_at_quadrature_points(self.kinematics.J, self.mesh, self.quadrature_degree)
+

@@ -1,0 +1,164 @@
+"""Generic checks of every registered strain energy (a new energy is tested automatically),
+and the specific identities between the laws."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from forms.energies import REGISTRY, make_energy
+from parameters import ParameterError
+from tests.energy_eval import EnergyProbe, random_F, rotation
+
+# Non-trivial parameters for each energy, so that every term of every law is exercised.
+SAMPLE_PARAMETERS = {
+    "neo_hookean": {"mu": 1.3, "nu": 0.3},
+    "neo_hookean_incompressible": {"mu": 1.3},
+    "mooney_rivlin": {"c1": 0.4, "c2": 0.25},
+    "ogden": {"mu": (0.9, 0.4), "alpha": (1.8, -2.5)},
+    "gent": {"mu": 1.3, "Jm": 12.0},
+    "neo_hookean_nearly_incompressible": {"mu": 1.3, "kappa_over_mu": 20.0},
+    "mooney_rivlin_nearly_incompressible": {"c1": 0.4, "c2": 0.25, "kappa_over_mu": 20.0, "volumetric": "quadratic"},
+    "ogden_nearly_incompressible": {"mu": (0.9, 0.4), "alpha": (1.8, -2.5), "kappa_over_mu": 20.0,
+                                    "volumetric": "simo_taylor"},
+    "gent_nearly_incompressible": {"mu": 1.3, "Jm": 12.0, "kappa_over_mu": 20.0},
+}
+
+
+def test_every_energy_has_sample_parameters():
+    assert set(SAMPLE_PARAMETERS) == set(REGISTRY), "add sample parameters for a new energy here"
+
+
+@pytest.fixture(scope="module", params=sorted(REGISTRY))
+def energy(request):
+    return make_energy(request.param, **SAMPLE_PARAMETERS[request.param])
+
+
+@pytest.fixture(scope="module", params=[False, True], ids=["3d", "axisymmetric"])
+def probe(request, energy):
+    return energy, EnergyProbe(energy, axisymmetric=request.param), request.param
+
+
+def test_reference_state_is_energy_and_stress_free(probe):
+    energy, p, _ = probe
+    assert abs(p.W(np.eye(3))) < 1e-12
+    assert np.abs(p.P(np.eye(3))).max() < 1e-10 * energy.shear_modulus()
+
+
+def test_objectivity(probe):
+    energy, p, axisymmetric = probe
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        F = random_F(rng, axisymmetric=axisymmetric)
+        # Axisymmetric kinematics admit rotations in the meridional plane only (about e_θ).
+        axis = [0, 0, 1] if axisymmetric else rng.normal(size=3)
+        Q = rotation(axis, rng.uniform(0, 2 * np.pi))
+        W = p.W(F)
+        assert p.W(Q @ F) == pytest.approx(W, rel=1e-10, abs=1e-13)
+        # and the stress rotates with it: P(QF) = Q P(F)
+        np.testing.assert_allclose(p.P(Q @ F), Q @ p.P(F), rtol=1e-8, atol=1e-10)
+
+
+def test_small_strain_shear_modulus(probe):
+    energy, p, _ = probe
+    g = 1e-5  # simple shear in the (1, 2) plane: isochoric, P_12 = μ γ + O(γ³)
+    F = np.eye(3)
+    F[0, 1] = g
+    assert p.P(F)[0, 1] / g == pytest.approx(energy.shear_modulus(), rel=1e-6)
+
+
+def test_small_strain_bulk_modulus(probe):
+    energy, p, _ = probe
+    if energy.incompressible:
+        assert math.isinf(energy.bulk_modulus())
+        return
+    e = 1e-6  # uniform dilatation: mean stress = κ · (volume strain 3e) + O(e²)
+    mean_stress = np.trace(p.P((1 + e) * np.eye(3))) / 3.0
+    assert mean_stress / (3 * e) == pytest.approx(energy.bulk_modulus(), rel=1e-4)
+
+
+def test_stress_matches_finite_differences_of_energy(probe):
+    energy, p, axisymmetric = probe
+    rng = np.random.default_rng(2)
+    F = random_F(rng, axisymmetric=axisymmetric)
+    P = p.P(F)
+    h = 1e-6
+    entries = [(0, 0), (0, 1), (1, 0), (1, 1), (2, 2)] if axisymmetric else [(i, j) for i in range(3) for j in range(3)]
+    for i, j in entries:
+        dF = np.zeros((3, 3))
+        dF[i, j] = h
+        fd = (p.W(F + dF) - p.W(F - dF)) / (2 * h)
+        assert fd == pytest.approx(P[i, j], rel=1e-6, abs=1e-8)
+
+
+def test_paper_stress_has_its_closed_form():
+    """S = μF − μ J^(−2β) F^(−T) (the paper's eq. 16)."""
+    mu, nu = 1.7, 0.49
+    e = make_energy("neo_hookean", mu=mu, nu=nu)
+    beta = nu / (1 - 2 * nu)
+    assert e.beta == pytest.approx(beta)
+    p = EnergyProbe(e)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        F = random_F(rng, size=0.2)
+        J = np.linalg.det(F)
+        expected = mu * F - mu * J ** (-2 * beta) * np.linalg.inv(F).T
+        np.testing.assert_allclose(p.P(F), expected, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("axisymmetric", [False, True])
+def test_one_term_ogden_with_alpha_2_is_neo_hookean(axisymmetric):
+    rng = np.random.default_rng(4)
+    og = EnergyProbe(make_energy("ogden", mu=(1.3,), alpha=(2.0,)), axisymmetric)
+    nh = EnergyProbe(make_energy("neo_hookean_incompressible", mu=1.3), axisymmetric)
+    for _ in range(3):
+        F = random_F(rng, axisymmetric=axisymmetric)
+        assert og.W(F) == pytest.approx(nh.W(F), rel=1e-10)
+        np.testing.assert_allclose(og.P(F), nh.P(F), rtol=1e-8, atol=1e-10)
+
+
+def test_mooney_rivlin_without_c2_is_neo_hookean():
+    rng = np.random.default_rng(5)
+    mr = EnergyProbe(make_energy("mooney_rivlin", c1=0.65, c2=0.0))
+    nh = EnergyProbe(make_energy("neo_hookean_incompressible", mu=1.3))
+    for _ in range(3):
+        F = random_F(rng)
+        assert mr.W(F) == pytest.approx(nh.W(F), rel=1e-12)
+
+
+def test_stretches_are_exact_and_smooth_at_repeated_values():
+    """Ogden through principal stretches: at F = I and at equibiaxial states the closed forms are
+    degenerate; the energy must equal the eigen-decomposition value and the stress be finite."""
+    e = make_energy("ogden", mu=(0.9, 0.4), alpha=(1.8, -2.5))
+
+    def ogden_numpy(F):
+        lam = np.sqrt(np.linalg.eigvalsh(F.T @ F))
+        return sum(2 * m / a**2 * (np.sum(lam**a) - 3) for m, a in zip(e.mu, e.alpha))
+
+    for axisymmetric in (False, True):
+        probe = EnergyProbe(e, axisymmetric)
+        c0 = sum(2 * m / a for m, a in zip(e.mu, e.alpha))  # probe stores W − c0 ln J
+        for F in (np.diag([1.2, 1.2, 1 / 1.44]), np.diag([1.1, 0.9, 0.9]), np.diag([1.3, 1.3, 1.3])):
+            J = np.linalg.det(F)
+            assert probe.W(F) == pytest.approx(ogden_numpy(F) - c0 * np.log(J), rel=1e-9, abs=1e-12)
+            assert np.all(np.isfinite(probe.P(F)))
+
+
+@pytest.mark.parametrize("name, params, bad", [
+    ("neo_hookean", {"mu": -1.0}, "mu"),
+    ("neo_hookean", {"nu": 0.5}, "nu"),
+    ("neo_hookean", {"nu": float("nan")}, "nu"),
+    ("ogden", {"mu": (1.0, -2.0), "alpha": (2.0, 1.0)}, "mu"),
+    ("ogden", {"mu": (1.0,), "alpha": (0.0,)}, "alpha[0]"),
+    ("ogden", {"mu": (1.0,), "alpha": (2.0, 3.0)}, "alpha"),
+    ("gent", {"Jm": 0.0}, "Jm"),
+    ("neo_hookean_nearly_incompressible", {"volumetric": "cubic"}, "volumetric"),
+    ("rubber", {}, "energy"),
+])
+def test_bad_parameters_are_rejected_with_their_name(name, params, bad):
+    with pytest.raises(ParameterError) as info:
+        make_energy(name, **params)
+    assert info.value.name == bad
+    assert "allowed" in str(info.value)

@@ -1,0 +1,55 @@
+"""The SNES wrapper: converged reports, loud failures, options from the database."""
+
+from __future__ import annotations
+
+import pytest
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from solvers.snes import NonlinearProblem, SolverError
+from workflows import closed_forms
+from workflows.sphere_inflation import InflatedSphere, InflationParams
+
+
+@pytest.fixture
+def sphere():
+    return InflatedSphere(InflationParams(n_thickness=2, n_meridian=8), MPI.COMM_WORLD)
+
+
+def test_converged_solve_reports_quadratic_convergence(sphere):
+    _, pmax = closed_forms.sphere_pressure_maximum(0.9)
+    sphere.pressure.value = 0.3 * pmax
+    problem = NonlinearProblem(sphere.residual, sphere.solid.w, sphere.bcs, prefix="conv_")
+    report = problem.solve()
+    assert report.reason.startswith("CONVERGED")
+    r = report.residuals
+    assert len(r) == report.iterations + 1 and r[-1] < 1e-9 * r[0]
+    # Newton with an exact tangent: every contraction factor (above the round-off floor) is much
+    # smaller than the one before — superlinear, not the constant factor of a wrong tangent.
+    above_floor = [x for x in r if x > 1e-12 * r[0]]
+    rates = [b / a for a, b in zip(above_floor, above_floor[1:])]
+    assert len(rates) >= 2 and all(b < 0.1 * a for a, b in zip(rates, rates[1:])), r
+
+
+def test_pressure_above_the_maximum_fails_loudly(sphere):
+    _, pmax = closed_forms.sphere_pressure_maximum(0.9)
+    sphere.pressure.value = 1.2 * pmax  # no equilibrium exists on the inflation path
+    problem = NonlinearProblem(sphere.residual, sphere.solid.w, sphere.bcs, prefix="fail_",
+                               options={"snes_max_it": 8})
+    with pytest.raises(SolverError) as info:
+        problem.solve()
+    err = info.value
+    assert err.reason.startswith("DIVERGED")
+    assert len(err.residuals) >= 2
+    assert "residual history" in str(err) and err.reason in str(err)
+
+
+def test_options_set_by_the_user_win_over_defaults(sphere):
+    PETSc.Options().setValue("usr_snes_max_it", 3)
+    try:
+        problem = NonlinearProblem(sphere.residual, sphere.solid.w, sphere.bcs, prefix="usr_",
+                                   options={"snes_max_it": 50})
+        assert problem.snes.getTolerances()[3] == 3
+        assert problem.snes.getOptionsPrefix() == "usr_"
+    finally:
+        PETSc.Options().delValue("usr_snes_max_it")

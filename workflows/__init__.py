@@ -1,0 +1,1 @@
+"""The scenes and studies: read parameters, run, write results/<study>/…"""

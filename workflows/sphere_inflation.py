@@ -1,0 +1,191 @@
+"""Verification scene: inflation of a thick incompressible neo-Hookean sphere (A/B = 0.9).
+
+Axisymmetric quarter section (upper hemisphere, equator a symmetry plane), follower pressure on
+the inner surface derived from the potential −p·V(u), load-stepped by pressure up to a fraction
+of the closed-form pressure maximum, and compared with the closed form
+
+    P = μ [2/λ_b + 1/(2λ_b⁴) − 2/λ_a − 1/(2λ_a⁴)],   λ_b³ = 1 + (λ_a³ − 1)(A/B)³.
+
+The FE inner stretch λ_a is read from the cavity volume (V = 4/3 π a³), and also at the equator
+and the pole (their difference measures how spherical the FE solution stays).
+
+    python -m workflows.sphere_inflation [--n-thickness 4] [--refine 1,2,4,8]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from forms.energies import make_energy
+from forms.loads import enclosed_volume
+from geometry.sphere import SphereMarker, thick_sphere_quarter
+from parameters import Range, check, check_positive_int
+from solvers.functionals import PointEvaluator, ScalarFunctional
+from solvers.snes import NonlinearProblem
+from solvers.solid import Solid
+from workflows import closed_forms
+from workflows.cli import run_cli
+from workflows.output import results_dir, write_csv
+from workflows.provenance import write_meta
+
+
+@dataclass(frozen=True)
+class InflationParams:
+    """The verification sphere: geometry, material, mesh and load stepping."""
+
+    A: float = 1.0               # inner radius
+    ratio: float = 0.9           # A/B
+    mu: float = 1.0              # shear modulus
+    energy: str = "neo_hookean_incompressible"
+    n_thickness: int = 4         # elements through the wall
+    n_meridian: int = 16         # elements along the quarter meridian
+    degree: int = 2              # displacement degree (pressure: degree − 1)
+    cell: str = "quadrilateral"
+    load_fraction: float = 0.95  # last pressure as a fraction of the closed-form maximum
+    steps: int = 19              # equal pressure steps up to load_fraction·P_max
+
+    def __post_init__(self):
+        owner = "sphere_inflation"
+        check("A", self.A, Range.positive(), owner)
+        check("ratio", self.ratio, Range.open(0.0, 1.0), owner)
+        check("mu", self.mu, Range.positive(), owner)
+        check("load_fraction", self.load_fraction, Range(0.0, 1.0, False, False), owner)
+        check_positive_int("steps", self.steps, owner)
+
+    @property
+    def B(self) -> float:
+        return self.A / self.ratio
+
+
+class InflatedSphere:
+    """Mesh, solid, pressure load and outputs of the verification sphere."""
+
+    def __init__(self, params: InflationParams, comm: MPI.Comm = MPI.COMM_WORLD, prefix: str = "sphere_"):
+        self.params = p = params
+        self.comm = comm
+        self.domain = thick_sphere_quarter(p.A, p.B, p.n_thickness, p.n_meridian, order=2, cell=p.cell, comm=comm)
+        energy = make_energy(p.energy, **_energy_parameters(p.energy, p.mu))
+        self.solid = s = Solid(self.domain, energy, axisymmetric=True, degree=p.degree)
+        self.bcs = [s.fix_component(SphereMarker.AXIS, 0), s.fix_component(SphereMarker.EQUATOR, 1)]
+        self.pressure = fem.Constant(self.domain.mesh, PETSc.ScalarType(0.0))
+        ds_inner = s.ds(int(SphereMarker.INNER))
+        # Volume of the half cavity (the quarter section revolved is the upper hemisphere).
+        self.volume_form = enclosed_volume(s.u, s.F, ds_inner, axisymmetric=True, normal_sign=-1.0)
+        self.potential = s.stored_energy - self.pressure * self.volume_form
+        self.residual = ufl.derivative(self.potential, s.w, s.dw)
+        self.half_volume = ScalarFunctional(self.volume_form, comm)
+        self.V0 = self.half_volume()
+        self.points = PointEvaluator(self.domain.mesh, np.array([[p.A, 0.0], [0.0, p.A]]))
+        self.prefix = prefix
+
+    def inner_stretch_from_volume(self) -> float:
+        """λ_a of the sphere with the FE cavity volume: V_half = 2/3 π a³."""
+        return float(np.cbrt(3.0 * self.half_volume() / (2.0 * np.pi)) / self.params.A)
+
+    def inner_stretch_at_equator_and_pole(self) -> tuple[float, float]:
+        u = self.points(self.solid.displacement())
+        A = self.params.A
+        return 1.0 + u[0, 0] / A, 1.0 + u[1, 1] / A
+
+
+def _energy_parameters(name: str, mu: float) -> dict:
+    """Map the scene's shear modulus onto the chosen energy's parameters."""
+    if name == "mooney_rivlin":
+        return {"c1": mu / 2.0, "c2": 0.0}
+    if name.startswith("ogden"):
+        return {"mu": (mu,), "alpha": (2.0,)}
+    return {"mu": mu}
+
+
+def run_pressure_control(params: InflationParams, comm: MPI.Comm = MPI.COMM_WORLD, progress: bool = True):
+    """Step the pressure up to load_fraction·P_max; return rows of (p, λ_a FE, λ_a exact, errors)."""
+    t0 = time.perf_counter()
+    sphere = InflatedSphere(params, comm)
+    lam_max, p_max = closed_forms.sphere_pressure_maximum(params.ratio, params.mu)
+    problem = NonlinearProblem(sphere.residual, sphere.solid.w, sphere.bcs, prefix=sphere.prefix)
+    rows = []
+    loads = np.linspace(0.0, params.load_fraction * p_max, params.steps + 1)[1:]
+    for step, p in enumerate(loads, start=1):
+        sphere.pressure.value = p
+        report = problem.solve()
+        lam_fe = sphere.inner_stretch_from_volume()
+        lam_eq, lam_pole = sphere.inner_stretch_at_equator_and_pole()
+        lam_exact = closed_forms.sphere_stretch_at_pressure(p, params.ratio, params.mu)
+        p_exact = float(closed_forms.sphere_pressure(lam_fe, params.ratio, params.mu))
+        rows.append({
+            "step": step, "p": float(p), "p_over_pmax": float(p / p_max),
+            "lambda_a_fe": lam_fe, "lambda_a_equator": lam_eq, "lambda_a_pole": lam_pole,
+            "lambda_a_exact": lam_exact, "p_exact_at_fe_stretch": p_exact,
+            "pressure_error": abs(p_exact - p) / p,
+            "stretch_error": abs(lam_fe - lam_exact) / (lam_exact - 1.0),
+            "newton_its": report.iterations,
+        })
+        if progress and comm.rank == 0:
+            print(f"  step {step:2d}  p/Pmax = {p / p_max:.3f}  λa = {lam_fe:.6f} (exact {lam_exact:.6f})"
+                  f"  error p {rows[-1]['pressure_error']:.2e}  its {report.iterations}", flush=True)
+    problem.destroy()
+    return {"rows": rows, "dofs": sphere.solid.num_dofs(), "lambda_max": lam_max, "p_max": p_max,
+            "wall_s": time.perf_counter() - t0}
+
+
+def max_error(rows, key: str) -> float:
+    return float(max(r[key] for r in rows))
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m workflows.sphere_inflation", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    defaults = InflationParams()
+    parser.add_argument("--n-thickness", type=int, default=defaults.n_thickness)
+    parser.add_argument("--n-meridian", type=int, default=defaults.n_meridian)
+    parser.add_argument("--energy", default=defaults.energy)
+    parser.add_argument("--steps", type=int, default=defaults.steps)
+    parser.add_argument("--refine", default="1,2,4,8",
+                        help="mesh factors of the refinement study (n_thickness = 1·f, n_meridian = 4·f)")
+    args = parser.parse_args(argv)
+    comm = MPI.COMM_WORLD
+    t0 = time.perf_counter()
+    params = InflationParams(n_thickness=args.n_thickness, n_meridian=args.n_meridian, energy=args.energy,
+                             steps=args.steps)
+    factors = [check_positive_int("refine", int(f), "sphere_inflation") for f in args.refine.split(",") if f]
+    out = results_dir("verification", "sphere_inflation")
+    if comm.rank == 0:
+        print(f"sphere inflation, default mesh {params.n_thickness}×{params.n_meridian}:", flush=True)
+    result = run_pressure_control(params, comm)
+    refinement = []
+    for f in factors:
+        p_f = replace(params, n_thickness=f, n_meridian=4 * f)
+        if comm.rank == 0:
+            print(f"refinement {p_f.n_thickness}×{p_f.n_meridian}:", flush=True)
+        r = run_pressure_control(p_f, comm, progress=False)
+        refinement.append({"n_thickness": p_f.n_thickness, "n_meridian": p_f.n_meridian, "dofs": r["dofs"],
+                           "h": (params.B - params.A) / p_f.n_thickness,
+                           "max_pressure_error": max_error(r["rows"], "pressure_error"),
+                           "max_stretch_error": max_error(r["rows"], "stretch_error"),
+                           "final_pressure_error": r["rows"][-1]["pressure_error"],
+                           "wall_s": r["wall_s"]})
+        if comm.rank == 0:
+            print(f"  dofs {r['dofs']}: max pressure error {refinement[-1]['max_pressure_error']:.2e}", flush=True)
+    write_csv(out / "path.csv", result["rows"], comm=comm)
+    write_csv(out / "refinement.csv", refinement, comm=comm)
+    summary = {"dofs": result["dofs"], "p_max_exact": result["p_max"], "lambda_max_exact": result["lambda_max"],
+               "max_pressure_error": max_error(result["rows"], "pressure_error"),
+               "max_stretch_error": max_error(result["rows"], "stretch_error"),
+               "solve_wall_s": result["wall_s"]}
+    write_meta(out, {"sphere_inflation": asdict(params), "refine_factors": factors},
+               time.perf_counter() - t0, comm, results={"sphere_inflation": summary})
+    if comm.rank == 0:
+        print(f"max pressure error {summary['max_pressure_error']:.3e}, max stretch error "
+              f"{summary['max_stretch_error']:.3e} ({result['dofs']} dofs) → {out}")
+
+
+if __name__ == "__main__":
+    run_cli(main)
