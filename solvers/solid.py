@@ -18,14 +18,39 @@ from forms.energies.base import StrainEnergy
 from forms.formulations import formulation_for, stored_energy_density
 from forms.kinematics import F_3d, Kinematics, axisymmetric_F, axisymmetric_weight
 from geometry.meshing import MeshedDomain
-from parameters import ParameterError, check_positive_int
+from parameters import ParameterError, check_choice, check_positive_int
+
+
+PRESSURE_ELEMENTS = ("continuous", "discontinuous")
+
+
+def _mixed_pair(cell, degree: int, gdim: int, pressure: str):
+    """Stable displacement–pressure pairs.
+
+    continuous:    Taylor–Hood, P_k/P_(k−1) (triangles) or Q_k/Q_(k−1) (quadrilaterals).
+    discontinuous: pressure P_(k−1) discontinuous per element, so J = 1 is enforced element by
+                   element (much more locally than Taylor–Hood, which only averages over the
+                   patch of a vertex): Q_k/P_(k−1)^disc on quadrilaterals, and on triangles the
+                   displacement enriched with the cubic bubble (the Crouzeix–Raviart P2+/P1^disc).
+    """
+    if pressure == "continuous":
+        return (basix.ufl.element("Lagrange", cell, degree, shape=(gdim,)),
+                basix.ufl.element("Lagrange", cell, degree - 1))
+    if cell.name == "quadrilateral":
+        return (basix.ufl.element("Lagrange", cell, degree, shape=(gdim,)),
+                basix.ufl.element("DPC", cell, degree - 1, discontinuous=True))
+    if degree != 2:
+        raise ParameterError("degree", degree, "2 for the discontinuous-pressure element on triangles", "solid")
+    scalar = basix.ufl.enriched_element([basix.ufl.element("Lagrange", cell, 2), basix.ufl.element("Bubble", cell, 3)])
+    return (basix.ufl.blocked_element(scalar, shape=(gdim,)),
+            basix.ufl.element("Lagrange", cell, 1, discontinuous=True))
 
 
 class Solid:
     """Unknown w = u (displacement) or w = (u, q) (mixed), and the stored energy of `energy`."""
 
     def __init__(self, domain: MeshedDomain, energy: StrainEnergy, axisymmetric: bool = True,
-                 degree: int = 2, quadrature_degree: int | None = None):
+                 degree: int = 2, quadrature_degree: int | None = None, pressure: str = "continuous"):
         self.domain = domain
         self.mesh = msh = domain.mesh
         self.energy = energy
@@ -36,12 +61,14 @@ class Solid:
             raise ParameterError("degree", degree,
                                  f"an integer >= 2 for the mixed (Taylor–Hood) formulation of '{energy.name}'",
                                  "solid")
+        check_choice("pressure", pressure, PRESSURE_ELEMENTS, "solid")
+        self.pressure_element = pressure
         gdim = msh.geometry.dim
         cell = msh.basix_cell()
         vector = basix.ufl.element("Lagrange", cell, degree, shape=(gdim,))
         if self.formulation == "mixed":
-            pressure = basix.ufl.element("Lagrange", cell, degree - 1)
-            self.space = fem.functionspace(msh, basix.ufl.mixed_element([vector, pressure]))
+            vector, q_element = _mixed_pair(cell, degree, gdim, pressure)
+            self.space = fem.functionspace(msh, basix.ufl.mixed_element([vector, q_element]))
             self.w = fem.Function(self.space, name="state")
             self.u, self.q = ufl.split(self.w)
             self.u_space = self.space.sub(0)
@@ -51,6 +78,7 @@ class Solid:
             self.u, self.q = self.w, None
             self.u_space = self.space
         self.dw = ufl.TestFunction(self.space)
+        self._u_out = None
         self.F = axisymmetric_F(self.u, msh) if axisymmetric else F_3d(self.u)
         self.kinematics = Kinematics(self.F, axisymmetric)
         self.quadrature_degree = quadrature_degree or 2 * degree
@@ -66,10 +94,14 @@ class Solid:
         return imap.size_global * self.space.dofmap.index_map_bs
 
     def displacement(self) -> fem.Function:
-        """A collapsed copy of the displacement (for output and point evaluation)."""
-        if self.formulation == "mixed":
-            return self.w.sub(0).collapse()
-        return self.w.copy()
+        """The displacement as a plain Lagrange P_k vector field (for output, point evaluation and
+        boundary curves), interpolated from the unknown; the same Function object every call."""
+        if self._u_out is None:
+            V = fem.functionspace(self.mesh, ("Lagrange", self.degree, (self.mesh.geometry.dim,)))
+            self._u_out = fem.Function(V, name="displacement")
+            self._u_expr = fem.Expression(self.u, V.element.interpolation_points())
+        self._u_out.interpolate(self._u_expr)
+        return self._u_out
 
     def fix_component(self, marker, component: int, value: float = 0.0) -> fem.DirichletBC:
         """u[component] = value on the facets tagged `marker`."""

@@ -18,6 +18,12 @@ from parameters import ParameterError
 from solvers.snes import SolverError
 
 
+def say(comm: MPI.Comm, message: str) -> None:
+    """Print a progress line once (rank 0), flushed."""
+    if comm.rank == 0:
+        print(message, flush=True)
+
+
 def _sigterm_as_interrupt(signum, frame):
     raise KeyboardInterrupt(f"signal {signum}")
 

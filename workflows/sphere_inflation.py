@@ -28,6 +28,7 @@ from forms.energies import make_energy
 from forms.loads import enclosed_volume
 from geometry.sphere import SphereMarker, thick_sphere_quarter
 from parameters import Range, check, check_positive_int
+from solvers.arclength import ContinuationSettings, LoadedSystem, PathFollower, locate_extrema
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.snes import NonlinearProblem
 from solvers.solid import Solid
@@ -72,7 +73,7 @@ class InflatedSphere:
         self.params = p = params
         self.comm = comm
         self.domain = thick_sphere_quarter(p.A, p.B, p.n_thickness, p.n_meridian, order=2, cell=p.cell, comm=comm)
-        energy = make_energy(p.energy, **_energy_parameters(p.energy, p.mu))
+        energy = make_energy(p.energy, shear_modulus=p.mu)
         self.solid = s = Solid(self.domain, energy, axisymmetric=True, degree=p.degree)
         self.bcs = [s.fix_component(SphereMarker.AXIS, 0), s.fix_component(SphereMarker.EQUATOR, 1)]
         self.pressure = fem.Constant(self.domain.mesh, PETSc.ScalarType(0.0))
@@ -94,15 +95,6 @@ class InflatedSphere:
         u = self.points(self.solid.displacement())
         A = self.params.A
         return 1.0 + u[0, 0] / A, 1.0 + u[1, 1] / A
-
-
-def _energy_parameters(name: str, mu: float) -> dict:
-    """Map the scene's shear modulus onto the chosen energy's parameters."""
-    if name == "mooney_rivlin":
-        return {"c1": mu / 2.0, "c2": 0.0}
-    if name.startswith("ogden"):
-        return {"mu": (mu,), "alpha": (2.0,)}
-    return {"mu": mu}
 
 
 def run_pressure_control(params: InflationParams, comm: MPI.Comm = MPI.COMM_WORLD, progress: bool = True):
@@ -134,6 +126,42 @@ def run_pressure_control(params: InflationParams, comm: MPI.Comm = MPI.COMM_WORL
     problem.destroy()
     return {"rows": rows, "dofs": sphere.solid.num_dofs(), "lambda_max": lam_max, "p_max": p_max,
             "wall_s": time.perf_counter() - t0}
+
+
+def run_continuation(params: InflationParams, control: str, comm: MPI.Comm = MPI.COMM_WORLD,
+                     lambda_end: float = 2.0, step: float = 0.1, step_max: float = 0.5):
+    """Trace the inflation curve through its pressure maximum with `volume` or `arclength`
+    control (or fail at it with `pressure` control); returns the path, the located pressure
+    maximum and, on failure, the solver's diagnosis."""
+    t0 = time.perf_counter()
+    sphere = InflatedSphere(params, comm, prefix=f"sphere_{control}_")
+    _, p_max = closed_forms.sphere_pressure_maximum(params.ratio, params.mu)
+    system = LoadedSystem(sphere.solid.w, sphere.bcs, sphere.solid.stored_energy, sphere.volume_form,
+                          sphere.pressure)
+    settings = ContinuationSettings(control=control, step=step, step_max=step_max, max_steps=200)
+    follower = PathFollower(system, settings, load_scale=p_max, prefix=f"sphere_{control}_path_")
+    follower.start()
+    rows = []
+
+    def stop(record):
+        lam = sphere.inner_stretch_from_volume()
+        rows.append({**{k: record[k] for k in ("step", "s", "load", "response", "dload_ds", "dresponse_ds",
+                                               "negative_pivots", "newton_its", "step_size")},
+                     "lambda_a_fe": lam,
+                     "p_exact_at_fe_stretch": float(closed_forms.sphere_pressure(lam, params.ratio, params.mu))})
+        return "lambda_end" if lam >= lambda_end else None
+
+    ended, failure = follower.run(stop)
+    # the located maximum: λ_a at the maximum from the half volume interpolated there
+    extrema = locate_extrema(follower.state.history, "load", "dload_ds", {"response": ("response", "dresponse_ds")})
+    maxima = [e for e in extrema if e["kind"] == "max"]
+    located = None
+    if maxima:
+        m = maxima[0]
+        located = {"p_max": m["load"], "lambda_max": float(np.cbrt(3.0 * m["response"] / (2.0 * np.pi)) / params.A)}
+    follower.destroy()
+    return {"rows": rows, "ended": ended, "failure": failure, "located_max": located,
+            "wall_s": time.perf_counter() - t0, "dofs": sphere.solid.num_dofs()}
 
 
 def max_error(rows, key: str) -> float:

@@ -67,6 +67,8 @@ class StrainEnergy(abc.ABC):
                 continue
             value = getattr(self, f.name)
             if f.metadata.get("per_term"):
+                if isinstance(value, (int, float)) and not isinstance(value, bool):
+                    value = (value,)   # one term
                 if not isinstance(value, (tuple, list)) or len(value) == 0:
                     raise ParameterError(f.name, value, "a non-empty list of numbers", self.name)
                 checked = tuple(
@@ -92,6 +94,13 @@ class StrainEnergy(abc.ABC):
 
     def validate(self) -> None:
         """Constraints between parameters (override when there are any); raise ParameterError."""
+
+    @classmethod
+    def from_shear_modulus(cls, mu: float, **params) -> "StrainEnergy":
+        """This energy with small-strain shear modulus `mu` (other parameters as given).
+
+        The default sets the parameter `mu`; energies parametrised otherwise override it."""
+        return cls(mu=mu, **params)
 
     # --- generic ----------------------------------------------------------------------------
     def parameters(self) -> dict:
@@ -128,8 +137,11 @@ def reference_stress(energy: StrainEnergy, axisymmetric: bool = False):
     return ufl.tr(P) / 3.0
 
 
-def make_energy(name: str, **params) -> StrainEnergy:
-    """Create a registered energy by name with parameters (unknown names raise ParameterError)."""
+def make_energy(name: str, shear_modulus: float | None = None, **params) -> StrainEnergy:
+    """Create a registered energy by name (unknown names and parameters raise ParameterError).
+
+    With `shear_modulus`, the energy's own parametrisation is scaled to that small-strain shear
+    modulus (e.g. c1 = μ/2 for Mooney–Rivlin with c2 = 0, μ_1 = μ for a one-term Ogden)."""
     cls = REGISTRY.get(name)
     if cls is None:
         raise ParameterError("energy", name, "one of " + ", ".join(sorted(REGISTRY)))
@@ -138,4 +150,7 @@ def make_energy(name: str, **params) -> StrainEnergy:
     if unknown:
         raise ParameterError(unknown[0], params[unknown[0]],
                              f"a parameter of '{name}': " + ", ".join(sorted(known)))
-    return cls(**params)
+    if shear_modulus is None:
+        return cls(**params)
+    check("mu", shear_modulus, Range.positive(), name)
+    return cls.from_shear_modulus(float(shear_modulus), **params)

@@ -24,6 +24,12 @@ class MooneyRivlin(StrainEnergy):
             raise ParameterError("c2", self.c2, f"c1 + c2 > 0 (shear modulus 2 (c1 + c2) > 0; c1 = {self.c1:g})",
                                  self.name)
 
+    @classmethod
+    def from_shear_modulus(cls, mu: float, **params):
+        """c1 = μ/2 − c2 (c2 as given, default 0)."""
+        c2 = params.pop("c2", 0.0)
+        return cls(c1=mu / 2.0 - c2, c2=c2, **params)
+
     def W(self, k):
         return self.c1 * (k.I1 - 3.0) + self.c2 * (k.I2 - 3.0)
 

@@ -31,6 +31,16 @@ class Ogden(StrainEnergy):
         if sum(self.mu) <= 0.0:
             raise ParameterError("mu", self.mu, "moduli with mu0 = sum mu_k > 0", self.name)
 
+    @classmethod
+    def from_shear_modulus(cls, mu: float, **params):
+        """One term with α = 2 by default; given moduli μ_k are rescaled so that Σ μ_k = μ."""
+        alpha = tuple(params.pop("alpha", (2.0,)))
+        weights = tuple(params.pop("mu", (1.0,) * len(alpha)))
+        total = sum(weights)
+        if total <= 0:
+            raise ParameterError("mu", weights, "moduli with a positive sum", cls.name)
+        return cls(mu=tuple(mu * w / total for w in weights), alpha=alpha, **params)
+
     def W(self, k):
         stretches = k.principal_stretches
         return sum(

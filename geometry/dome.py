@@ -1,0 +1,296 @@
+"""The thesis' elliptical dome (its §3.1 and Appendix A), meridional section.
+
+The mid-surface is the ellipse x²/A² + y²/B² = 1 (x radial, y on the axis); the solid lies between
+the ellipses with semi-axes (A − t/2, B − t/2) and (A + t/2, B + t/2), above the base plane
+
+    y_b = r_e cos θ_i,   r_e = A B / sqrt(A² sin²(π/2 − θ_i) + B² cos²(π/2 − θ_i))      (A.7)
+
+with θ_i the opening angle measured at the ellipse centre from the +y axis. The default model is
+this dome clamped on its base cut; `dome_with_ring` adds the thesis' flat ring under the rigid
+outer cap (the cap itself is rigid and only bounds the water cavity), and `assembly_points`
+gives every point P1…P9 of the full assembly (A.10–A.29) for drawings.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from enum import IntEnum
+
+import gmsh
+from mpi4py import MPI
+
+from geometry.meshing import check_mesh_controls, generate, gmsh_model, to_dolfinx
+from parameters import ParameterError, Range, check
+
+
+class DomeMarker(IntEnum):
+    SOLID = 1
+    OUTER = 11        # convex upper surface, wetted by the water cavity
+    INNER = 12        # concave lower surface, free
+    BASE = 13         # the base cut y = y_b (clamped in the default model)
+    AXIS = 14         # x = 0
+    RING_TOP = 15     # ring variant: top face of the ring outside the dome
+    RING_TIED = 16    # ring variant: top face under the rigid cap's wall (tied to the cap)
+    RING_FREE = 17    # ring variant: the ring's free faces (outer rim, bottom under the dome opening)
+    RING_BOTTOM = 18  # ring variant: the ring's bottom face outside the dome opening (x ≥ x6)
+
+
+@dataclass(frozen=True)
+class DomeGeometry:
+    """Validated dome parameters (lengths in mm, angle in degrees) and derived points."""
+
+    A: float
+    B: float
+    t: float
+    theta: float
+
+    def __post_init__(self):
+        owner = "dome"
+        check("A", self.A, Range.positive(), owner)
+        check("B", self.B, Range.positive(), owner)
+        check("t", self.t, Range.positive(), owner)
+        check("theta", self.theta, Range.open(0.0, 180.0), owner)
+        if self.t >= 2.0 * min(self.A, self.B):
+            raise ParameterError("t", self.t, f"a thickness < 2·min(A, B) = {2 * min(self.A, self.B):g}", owner)
+        if abs(self.y_base) >= self.B - self.t / 2:
+            lo, hi = self.theta_range()
+            raise ParameterError("theta", self.theta,
+                                 f"an opening angle whose base plane cuts the inner surface: "
+                                 f"{lo:.2f}° < theta < {hi:.2f}° for A = {self.A:g}, B = {self.B:g}, t = {self.t:g}",
+                                 owner)
+
+    @property
+    def r_e(self) -> float:
+        """(A.7): distance from the ellipse centre to the mid-surface at polar angle θ_i."""
+        th = math.radians(self.theta)
+        s, c = math.sin(math.pi / 2 - th), math.cos(math.pi / 2 - th)
+        return self.A * self.B / math.sqrt(self.A**2 * s**2 + self.B**2 * c**2)
+
+    @property
+    def y_base(self) -> float:
+        return self.r_e * math.cos(math.radians(self.theta))
+
+    def x_on_ellipse(self, offset: float, y: float) -> float:
+        """x of the ellipse with semi-axes (A + offset, B + offset) at height y."""
+        a, b = self.A + offset, self.B + offset
+        return a * math.sqrt(max(0.0, 1.0 - (y / b) ** 2))
+
+    @property
+    def x_base_inner(self) -> float:
+        return self.x_on_ellipse(-self.t / 2, self.y_base)
+
+    @property
+    def x_base_outer(self) -> float:
+        return self.x_on_ellipse(+self.t / 2, self.y_base)
+
+    @property
+    def pole_outer(self) -> tuple[float, float]:
+        return (0.0, self.B + self.t / 2)
+
+    @property
+    def height(self) -> float:
+        """Height of the outer pole above the base plane."""
+        return self.B + self.t / 2 - self.y_base
+
+    def theta_range(self) -> tuple[float, float]:
+        """Opening angles (degrees) for which the base plane cuts the inner ellipse."""
+        lo = _bisect(lambda th: abs(_y_base(self.A, self.B, th)) - (self.B - self.t / 2), 1e-9, 90.0)
+        hi = _bisect(lambda th: (self.B - self.t / 2) - abs(_y_base(self.A, self.B, th)), 90.0, 180.0 - 1e-9)
+        return lo, hi
+
+    def meridian_length(self) -> float:
+        """Length of the mid-surface meridian from the pole to the base (numerical quadrature)."""
+        n = 2000
+        phi_b = math.atan2(self.x_on_ellipse(0.0, self.y_base) / self.A, self.y_base / self.B)
+        length, prev = 0.0, (0.0, self.B)
+        for k in range(1, n + 1):
+            phi = phi_b * k / n
+            p = (self.A * math.sin(phi), self.B * math.cos(phi))
+            length += math.dist(p, prev)
+            prev = p
+        return length
+
+    def as_dict(self) -> dict:
+        return {**asdict(self), "r_e": self.r_e, "y_base": self.y_base, "x_base_inner": self.x_base_inner,
+                "x_base_outer": self.x_base_outer, "height": self.height}
+
+
+def _y_base(A, B, theta_deg):
+    th = math.radians(theta_deg)
+    r = A * B / math.sqrt(A**2 * math.cos(th) ** 2 + B**2 * math.sin(th) ** 2)
+    return r * math.cos(th)
+
+
+def _bisect(f, a, b, n=80):
+    fa = f(a)
+    for _ in range(n):
+        m = 0.5 * (a + b)
+        if (f(m) > 0) == (fa > 0):
+            a, fa = m, f(m)
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
+def _ellipse_arc(geo, start, centre, end, a, b):
+    """gmsh ellipse arc (or circle arc when a == b) from `start` to `end` about `centre`."""
+    if math.isclose(a, b, rel_tol=1e-12):
+        return geo.addCircleArc(start, centre, end)
+    major = geo.addPoint(a, 0, 0) if a > b else geo.addPoint(0, b, 0)
+    return geo.addEllipseArc(start, centre, major, end)
+
+
+def _size_field(h: float, corner_refinement: float, t: float, corners: list[int]) -> None:
+    """Element size h, graded down to h / corner_refinement at the given points (the clamped
+    base corners, where the stress is singular) over a distance of about one thickness."""
+    if corner_refinement <= 1.0:
+        gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", 0.3 * h)
+        return
+    fld = gmsh.model.mesh.field
+    dist = fld.add("Distance")
+    fld.setNumbers(dist, "PointsList", corners)
+    thr = fld.add("Threshold")
+    fld.setNumber(thr, "InField", dist)
+    fld.setNumber(thr, "SizeMin", h / corner_refinement)
+    fld.setNumber(thr, "SizeMax", h)
+    fld.setNumber(thr, "DistMin", 0.0)
+    fld.setNumber(thr, "DistMax", 1.5 * t)
+    fld.setAsBackgroundMesh(thr)
+    for opt in ("Mesh.MeshSizeExtendFromBoundary", "Mesh.MeshSizeFromPoints", "Mesh.MeshSizeFromCurvature"):
+        gmsh.option.setNumber(opt, 0)
+
+
+def dome(A: float = 22.0, B: float = 22.0, t: float = 3.5, theta: float = 65.0, n_thickness: int = 4,
+         n_meridian: int = 40, order: int = 2, cell: str = "quadrilateral", grading: float = 1.0,
+         corner_refinement: float = 1.0, comm: MPI.Comm = MPI.COMM_WORLD):
+    """Mesh of the dome's meridional section, clamped-base model.
+
+    Quadrilaterals: structured, `n_thickness` × `n_meridian`, optionally graded toward the base
+    (`grading` = ratio of consecutive element lengths along the meridian, > 1 refines the base).
+    Triangles: gmsh's unstructured mesh with the same element size.
+    """
+    g = DomeGeometry(A, B, t, theta)
+    owner = "dome"
+    check_mesh_controls(owner, order, cell, n_thickness=n_thickness, n_meridian=n_meridian)
+    grading = check("grading", grading, Range(0.5, 2.0, True, True), owner)
+    corner_refinement = check("corner_refinement", corner_refinement, Range(1.0, 100.0, True, True), owner)
+    yb = g.y_base
+    with gmsh_model("dome", comm) as building:
+        if building:
+            geo = gmsh.model.geo
+            c = geo.addPoint(0, 0, 0)
+            p_in_pole, p_out_pole = geo.addPoint(0, B - t / 2, 0), geo.addPoint(0, B + t / 2, 0)
+            p_in_base, p_out_base = geo.addPoint(g.x_base_inner, yb, 0), geo.addPoint(g.x_base_outer, yb, 0)
+            axis = geo.addLine(p_in_pole, p_out_pole)
+            outer = _ellipse_arc(geo, p_out_pole, c, p_out_base, A + t / 2, B + t / 2)
+            base = geo.addLine(p_out_base, p_in_base)
+            inner = _ellipse_arc(geo, p_in_pole, c, p_in_base, A - t / 2, B - t / 2)
+            loop = geo.addCurveLoop([axis, outer, base, -inner])
+            surface = geo.addPlaneSurface([loop])
+            geo.synchronize()
+            if cell == "quadrilateral" and corner_refinement == 1.0:
+                for curve in (axis, base):
+                    gmsh.model.mesh.setTransfiniteCurve(curve, n_thickness + 1)
+                for curve in (outer, inner):
+                    gmsh.model.mesh.setTransfiniteCurve(curve, n_meridian + 1, "Progression", 1.0 / grading)
+                gmsh.model.mesh.setTransfiniteSurface(surface)
+            else:
+                h = min(t / n_thickness, g.meridian_length() / n_meridian)
+                _size_field(h, corner_refinement, t, [p_in_base, p_out_base])
+            gmsh.model.addPhysicalGroup(2, [surface], DomeMarker.SOLID, "solid")
+            for curve, m in ((outer, DomeMarker.OUTER), (inner, DomeMarker.INNER), (base, DomeMarker.BASE),
+                             (axis, DomeMarker.AXIS)):
+                gmsh.model.addPhysicalGroup(1, [curve], m, m.name.lower())
+            generate(2, order, cell)
+        description = {"geometry": "dome", **g.as_dict(), "n_thickness": n_thickness, "n_meridian": n_meridian,
+                       "order": order, "cell": cell, "grading": grading, "variant": "clamped"}
+        return to_dolfinx(comm, DomeMarker, description)
+
+
+# --- the thesis' full assembly (Appendix A) --------------------------------------------------
+THETA_OUTER = 90.0   # the rigid outer cap's opening angle θ_o (the thesis fixes it)
+
+
+def assembly_points(A: float, B: float, t: float, theta: float) -> dict:
+    """Points P1…P9 and the derived sizes of the thesis' assembly (A.10–A.29).
+
+    Reading of the extracted equations: the outer cap is a circle of radius R_o about (0, Δ), so
+    its poles are P3, P4 = (0, Δ + R_o ∓ t_o/2) (the extraction prints B_i for R_o there);
+    R_o is the larger root of (A.23), Δ = r_e cos θ_i − R_o cos θ_o (A.22), t_r = t_o = t_i/2
+    (A.29), R_r = 1.05 x5 (A.28). Raises ParameterError unless y2 < y3 and θ_i < θ_o (A.27).
+    """
+    g = DomeGeometry(A, B, t, theta)
+    owner = "assembly"
+    if not theta < THETA_OUTER:
+        raise ParameterError("theta", theta, f"theta_i < theta_o = {THETA_OUTER:g}° (thesis A.27)", owner)
+    t_o = t_r = t / 2.0
+    th_o = math.radians(THETA_OUTER)
+    x6 = g.x_base_outer
+    qa, qb, qc = 1.0 - math.cos(th_o) ** 2, -t_o, t_o**2 / 4.0 - x6**2
+    R_o = (-qb + math.sqrt(qb**2 - 4.0 * qa * qc)) / (2.0 * qa)          # (A.23), larger root
+    delta = g.r_e * math.cos(math.radians(theta)) - R_o * math.cos(th_o)  # (A.22)
+    x5 = math.sqrt((R_o + t_o / 2.0) ** 2 - (R_o * math.cos(th_o)) ** 2)
+    R_r = 1.05 * x5
+    yb = g.y_base
+    if abs(yb - t_r) >= B - t / 2.0:
+        raise ParameterError("theta", theta, "an opening angle whose ring (t_r = t/2 below the base plane) "
+                             "still cuts the inner surface", owner)
+    pts = {
+        "P1": (0.0, B - t / 2.0), "P2": (0.0, B + t / 2.0),
+        "P3": (0.0, delta + R_o - t_o / 2.0), "P4": (0.0, delta + R_o + t_o / 2.0),
+        "P5": (x5, delta + R_o * math.cos(th_o)), "P6": (x6, yb),
+        "P7": (R_r, yb), "P8": (R_r, yb - t_r), "P9": (g.x_on_ellipse(-t / 2.0, yb - t_r), yb - t_r),
+    }
+    if not pts["P2"][1] < pts["P3"][1]:
+        raise ParameterError("t", t, f"a geometry with y2 < y3 (thesis A.27): y2 = {pts['P2'][1]:.4g}, "
+                             f"y3 = {pts['P3'][1]:.4g}", owner)
+    return {"points": pts, "R_o": R_o, "delta": delta, "t_o": t_o, "t_r": t_r, "R_r": R_r, "theta_o": THETA_OUTER}
+
+
+def dome_with_ring(A: float = 22.0, B: float = 22.0, t: float = 3.5, theta: float = 65.0, n_thickness: int = 4,
+                   n_meridian: int = 40, order: int = 2, cell: str = "quadrilateral", grading: float = 1.0,
+                   corner_refinement: float = 1.0, comm: MPI.Comm = MPI.COMM_WORLD):
+    """The dome with the thesis' flat ring (P6–P7–P8–P9) as one solid, unstructured mesh.
+
+    The ring's top face under the rigid cap's wall (x6 ≤ x ≤ x5) is tagged RING_TIED, its bottom
+    face outside the dome's opening (x ≥ x6) RING_BOTTOM; the scene decides which are held. `grading` is accepted for a uniform
+    interface with `dome` but unused (the mesh is unstructured with one element size).
+    """
+    g = DomeGeometry(A, B, t, theta)
+    owner = "dome_with_ring"
+    check_mesh_controls(owner, order, cell, n_thickness=n_thickness, n_meridian=n_meridian)
+    asm = assembly_points(A, B, t, theta)
+    P = asm["points"]
+    h = min(t / n_thickness, g.meridian_length() / n_meridian)
+    with gmsh_model("dome_with_ring", comm) as building:
+        if building:
+            geo = gmsh.model.geo
+            c = geo.addPoint(0, 0, 0)
+            tag = {k: geo.addPoint(x, y, 0) for k, (x, y) in P.items() if k not in ("P3", "P4")}
+            p5_on_ring = geo.addPoint(P["P5"][0], P["P6"][1], 0)
+            axis = geo.addLine(tag["P1"], tag["P2"])
+            outer = _ellipse_arc(geo, tag["P2"], c, tag["P6"], A + t / 2, B + t / 2)
+            tied = geo.addLine(tag["P6"], p5_on_ring)
+            top = geo.addLine(p5_on_ring, tag["P7"])
+            rim = geo.addLine(tag["P7"], tag["P8"])
+            p6_below = geo.addPoint(P["P6"][0], P["P8"][1], 0)
+            bottom_out = geo.addLine(tag["P8"], p6_below)
+            bottom_in = geo.addLine(p6_below, tag["P9"])
+            inner = _ellipse_arc(geo, tag["P1"], c, tag["P9"], A - t / 2, B - t / 2)
+            loop = geo.addCurveLoop([axis, outer, tied, top, rim, bottom_out, bottom_in, -inner])
+            surface = geo.addPlaneSurface([loop])
+            geo.synchronize()
+            gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+            gmsh.option.setNumber("Mesh.MeshSizeMin", 0.3 * h)
+            gmsh.model.addPhysicalGroup(2, [surface], DomeMarker.SOLID, "solid")
+            for curves, m in (([outer], DomeMarker.OUTER), ([inner], DomeMarker.INNER), ([axis], DomeMarker.AXIS),
+                              ([tied], DomeMarker.RING_TIED), ([top], DomeMarker.RING_TOP),
+                              ([rim, bottom_in], DomeMarker.RING_FREE), ([bottom_out], DomeMarker.RING_BOTTOM)):
+                gmsh.model.addPhysicalGroup(1, curves, m, m.name.lower())
+            generate(2, order, cell)
+        description = {"geometry": "dome_with_ring", **g.as_dict(), "n_thickness": n_thickness,
+                       "n_meridian": n_meridian, "order": order, "cell": cell, "element_size": h,
+                       "variant": "ring", "assembly": {k: v for k, v in asm.items() if k != "points"}}
+        return to_dolfinx(comm, DomeMarker, description)

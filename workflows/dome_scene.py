@@ -1,0 +1,176 @@
+"""Scene S: the thesis' elliptical dome under a water cavity, as a path-following problem.
+
+Units: lengths in mm, stresses and pressures in Pa (so forces in µN, volumes in mm³, work in nJ);
+outputs are converted to kPa, ml and mJ where they are written.
+
+Default model ("no more than the scene needs"): the dome alone, axisymmetric, incompressible
+neo-Hookean with μ = 48 kPa in the mixed u–p formulation (Taylor–Hood Q2/Q1), clamped on its base
+cut, loaded by the follower pressure of the cavity above its outer surface (derived from the
+potential −p·ΔV). The ring-included variant replaces the clamped base by the thesis' flat ring
+tied under the rigid outer cap.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from dolfinx import fem
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from forms.energies import make_energy
+from forms.loads import enclosed_volume
+from geometry.dome import DomeGeometry, DomeMarker, dome, dome_with_ring
+from parameters import ParameterError, Range, check, check_choice, check_positive_int
+from solvers.arclength import ContinuationSettings, LoadedSystem
+from solvers.functionals import PointEvaluator, ScalarFunctional
+from solvers.solid import Solid
+
+RING_SUPPORTS = ("cap", "sandwich")
+
+# The thesis' specimens (Table 6.1) and its mesh-study specimen (B.1); lengths in mm, angle in °.
+SPECIMENS = {
+    "B18": {"A": 22.0, "B": 18.0, "t": 3.5, "theta": 65.0},
+    "B22": {"A": 22.0, "B": 22.0, "t": 3.5, "theta": 65.0},
+    "B26": {"A": 22.0, "B": 26.0, "t": 3.5, "theta": 65.0},
+}
+MESH_STUDY_SPECIMEN = {"A": 22.0, "B": 18.0, "t": 2.5, "theta": 65.0}
+# The thesis' simulated critical pressures (Table 6.2), kPa, for comparison only.
+THESIS_P_CR_KPA = {"B18": 2.525, "B22": 4.069, "B26": 5.139}
+
+
+@dataclass(frozen=True)
+class DomeParams:
+    """One dome run: geometry, material, model variant, mesh and path-following settings."""
+
+    A: float = 22.0
+    B: float = 22.0
+    t: float = 3.5
+    theta: float = 65.0
+    energy: str = "neo_hookean_incompressible"
+    mu: float = 48e3                       # initial shear modulus, Pa (thesis: E = 0.144 MPa, ν = 0.5)
+    energy_params: dict = field(default_factory=dict)   # further parameters of the energy
+    ring: bool = False                     # the thesis' ring under the rigid cap instead of a clamped base
+    ring_support: str = "cap"              # cap: ring tied under the cap's wall only; sandwich: also held below
+    # Mesh: unstructured P2 triangles, element size min(t / n_thickness, meridian / n_meridian),
+    # graded down by `corner_refinement` toward the clamped base corners, whose stress singularity
+    # otherwise makes P_cr converge at first order (structured quads: 0.5 % low at 4 × 48).
+    n_thickness: int = 2
+    n_meridian: int = 24
+    degree: int = 2
+    # Mixed formulation: "discontinuous" (P2 + cubic bubble / P1 discontinuous: J = 1 enforced per
+    # element) or "continuous" (Taylor–Hood P2/P1). Taylor–Hood lets det F fall to ~0.07 at the
+    # clamped inner base corner of the B = 26 dome before P_cr and then fails or wanders onto
+    # spurious branches (extra negative pivots); the discontinuous pressure traces all three.
+    pressure_element: str = "discontinuous"
+    cell: str = "triangle"
+    grading: float = 1.0                   # structured quads only: element growth toward the base
+    corner_refinement: float = 8.0         # h / h_corner at the base corners (1: uniform; quads: structured)
+    control: str = "arclength"
+    step: float = 0.1
+    step_max: float = 0.4
+    max_steps: int = 400
+    psi: float = 0.0
+    stop_depth: float = 0.25               # stop when the pole is this fraction of the dome height below the base plane
+
+    def __post_init__(self):
+        owner = "snap_through"
+        DomeGeometry(self.A, self.B, self.t, self.theta)      # validates the geometry
+        check("mu", self.mu, Range.positive(), owner)
+        check_positive_int("n_thickness", self.n_thickness, owner)
+        check_positive_int("n_meridian", self.n_meridian, owner)
+        check("stop_depth", self.stop_depth, Range(0.0, 2.0, False, True), owner)
+        check_choice("ring_support", self.ring_support, RING_SUPPORTS, owner)
+        self.continuation()                                   # validates the path settings
+        self.make_energy()
+
+    @property
+    def geometry(self) -> DomeGeometry:
+        return DomeGeometry(self.A, self.B, self.t, self.theta)
+
+    def make_energy(self):
+        return make_energy(self.energy, shear_modulus=self.mu, **self.energy_params)
+
+    def continuation(self) -> ContinuationSettings:
+        return ContinuationSettings(control=self.control, step=self.step, step_max=self.step_max,
+                                    step_min=min(1e-4, self.step), max_steps=self.max_steps, psi=self.psi)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+class DomeScene:
+    """Mesh, solid, boundary conditions, cavity load and outputs of one dome."""
+
+    def __init__(self, params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD):
+        self.params = p = params
+        self.comm = comm
+        self.geometry = g = p.geometry
+        builder = dome_with_ring if p.ring else dome
+        self.domain = builder(p.A, p.B, p.t, p.theta, n_thickness=p.n_thickness, n_meridian=p.n_meridian,
+                              order=2, cell=p.cell, grading=p.grading, corner_refinement=p.corner_refinement,
+                              comm=comm)
+        self.energy = p.make_energy()
+        self.solid = s = Solid(self.domain, self.energy, axisymmetric=True, degree=p.degree,
+                               pressure=p.pressure_element)
+        self.bcs = [s.fix_component(DomeMarker.AXIS, 0)]
+        if not p.ring:
+            self.bcs += s.clamp(DomeMarker.BASE)
+        else:
+            self.bcs += s.clamp(DomeMarker.RING_TIED)
+            if p.ring_support == "sandwich":
+                self.bcs += s.clamp(DomeMarker.RING_BOTTOM)
+        self.pressure = fem.Constant(self.domain.mesh, PETSc.ScalarType(0.0))
+        # cavity volume on the wetted outer surface; the cavity lies outside the solid
+        self.volume_form = enclosed_volume(s.u, s.F, s.ds(int(DomeMarker.OUTER)), True, normal_sign=-1.0)
+        self.cavity_volume = ScalarFunctional(self.volume_form, comm)
+        self.V0 = self.cavity_volume()
+        self.poles = PointEvaluator(self.domain.mesh, np.array([g.pole_outer, (0.0, p.B - p.t / 2)]))
+
+    def loaded_system(self) -> LoadedSystem:
+        return LoadedSystem(self.solid.w, self.bcs, self.solid.stored_energy, self.volume_form, self.pressure,
+                            admissible=self.admissible)
+
+    def admissible(self) -> tuple[bool, str]:
+        """Reject states with an inverted element (det F ≤ 0 at a quadrature point)."""
+        j = self.solid.min_J()
+        return (j > 0.0, f"min det F = {j:.3e} at a quadrature point")
+
+    @property
+    def pressure_scale(self) -> float:
+        """μ (t/A)²: the order of the critical pressure of a shallow cap (Pa)."""
+        return self.params.mu * (self.params.t / self.params.A) ** 2
+
+    def pole_displacement(self) -> tuple[float, float]:
+        """u_z at the outer and the inner pole (mm)."""
+        u = self.poles(self.solid.displacement())
+        return float(u[0, 1]), float(u[1, 1])
+
+    def pole_depth(self, uz_outer: float) -> float:
+        """How far the outer pole is below the base plane, as a fraction of the dome height."""
+        g = self.geometry
+        return (g.y_base - (g.pole_outer[1] + uz_outer)) / g.height
+
+    def num_dofs(self) -> int:
+        return self.solid.num_dofs()
+
+
+def case_name(params: DomeParams) -> str:
+    """results/snap_through/<case>: the specimen name when it is one, else the parameters."""
+    base = {"A": params.A, "B": params.B, "t": params.t, "theta": params.theta}
+    name = next((k for k, v in SPECIMENS.items() if v == base), None)
+    name = name or f"A{params.A:g}_B{params.B:g}_t{params.t:g}_th{params.theta:g}"
+    if params.ring:
+        name += "_ring" if params.ring_support == "cap" else f"_ring_{params.ring_support}"
+    if params.energy != DomeParams.energy or params.energy_params:
+        name += f"_{params.energy}"
+    if params.control != "arclength":
+        name += f"_{params.control}"
+    return name
+
+
+def check_specimen(name: str) -> dict:
+    if name not in SPECIMENS:
+        raise ParameterError("specimen", name, "one of " + ", ".join(SPECIMENS))
+    return SPECIMENS[name]

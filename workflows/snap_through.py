@@ -1,0 +1,309 @@
+"""Scene S: the pressure–volume path of an elliptical dome through snap-through (and snap-back).
+
+    python -m workflows.snap_through --specimen B22                       # the thesis' specimen 2
+    python -m workflows.snap_through --A 22 --B 18 --t 3.5 --theta 65 --control arclength \\
+        --energy neo_hookean_incompressible --mu 48e3 [--ring] [--resume]
+
+writes results/snap_through/<case>/{path.csv, meridians.npz, summary.json, meta.json} and VTX
+output of every accepted state in <case>/fields/ (not committed). `--control pressure` and
+`--control volume` stop where they must (the pressure maximum, the volume maximum); that is
+reported, and the traced part written. PETSc options: -snap_snes_monitor, -snap_k_ksp_view, …
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from dolfinx import fem, io
+from mpi4py import MPI
+
+from geometry.dome import DomeMarker
+from parameters import ParameterError, load_parameter_file
+from solvers.arclength import ContinuationState, ContinuationStopped, PathFollower, locate_extrema
+from workflows.checkpoint import Checkpoint
+from workflows.cli import run_cli, say
+from workflows.dome_scene import DomeParams, DomeScene, case_name, check_specimen
+from workflows.output import atomic_write, results_dir, write_csv, write_json
+from workflows.provenance import write_meta
+
+KPA, ML, MJ = 1e-3, 1e-3, 1e-6          # Pa → kPa, mm³ → ml, Pa·mm³ (nJ) → mJ
+PATH_COLUMNS = ["step", "s", "dV_ml", "p_kPa", "pole_uz_mm", "inner_pole_uz_mm", "pole_depth",
+                "negative_pivots", "extra_pivots", "newton_its", "step_size", "rejected_attempts", "min_J",
+                "dp_ds_kPa", "dV_ds_ml"]
+
+
+class MeridianRecorder:
+    """Current coordinates of the outer and inner surfaces at every accepted step (rank 0)."""
+
+    def __init__(self, scene: DomeScene):
+        self.scene = scene
+        V = scene.solid.displacement().function_space
+        fdim = scene.domain.mesh.topology.dim - 1
+        self.parts = {}
+        n_owned = V.dofmap.index_map.size_local
+        X = V.tabulate_dof_coordinates()[:, :2]
+        for name, marker in (("outer", DomeMarker.OUTER), ("inner", DomeMarker.INNER)):
+            dofs = fem.locate_dofs_topological(V, fdim, scene.domain.facet_tags.find(int(marker)))
+            self.parts[name] = dofs[dofs < n_owned]
+        self.X = {k: X[d] for k, d in self.parts.items()}
+        self.frames = {"outer": [], "inner": []}
+        # a fixed ordering along the meridian (polar angle about the ellipse centre), on rank 0
+        self.order = {}
+        comm = scene.comm
+        for k, x in list(self.X.items()):
+            allx = comm.gather(x, root=0)
+            if comm.rank == 0:
+                allx = np.concatenate(allx)
+                self.order[k] = np.argsort(np.arctan2(allx[:, 0], allx[:, 1]))
+                self.X[k + "_all"] = allx[self.order[k]]
+
+    def record(self) -> None:
+        u = self.scene.solid.displacement().x.array.reshape(-1, 2)
+        comm = self.scene.comm
+        for k, dofs in self.parts.items():
+            cur = comm.gather(self.X[k] + u[dofs], root=0)
+            if comm.rank == 0:
+                self.frames[k].append(np.concatenate(cur)[self.order[k]].astype(np.float32))
+
+    def arrays(self) -> dict:
+        if self.scene.comm.rank != 0:
+            return {}
+        return {"reference_outer": self.X["outer_all"], "reference_inner": self.X["inner_all"],
+                "outer": np.array(self.frames["outer"]), "inner": np.array(self.frames["inner"])}
+
+    def restore(self, arrays: dict) -> None:
+        if self.scene.comm.rank == 0 and "meridian_outer" in arrays:
+            self.frames = {"outer": list(arrays["meridian_outer"]), "inner": list(arrays["meridian_inner"])}
+
+
+def critical_points(history: list[dict], V0: float) -> dict:
+    """P_cr (first pressure maximum), the first volume maximum after it (snap-back), the first
+    pressure minimum after the snap, located between accepted steps (solvers.arclength)."""
+    p_ext = locate_extrema(history, "load", "dload_ds", {"response": ("response", "dresponse_ds")})
+    v_ext = locate_extrema(history, "response", "dresponse_ds", {"load": ("load", "dload_ds")})
+    out = {"p_cr_kPa": None, "dV_cr_ml": None, "s_cr": None, "snap_back": False, "dV_volume_max_ml": None,
+           "p_at_volume_max_kPa": None, "p_min_after_snap_kPa": None, "dV_at_p_min_ml": None}
+    pmax = next((e for e in p_ext if e["kind"] == "max"), None)
+    if pmax is None:
+        return out
+    out.update(p_cr_kPa=pmax["load"] * KPA, dV_cr_ml=(pmax["response"] - V0) * ML, s_cr=pmax["s"])
+    vmax = next((e for e in v_ext if e["kind"] == "max" and e["s"] > pmax["s"] - 1e-12), None)
+    if vmax is not None:
+        out.update(snap_back=True, dV_volume_max_ml=(vmax["response"] - V0) * ML,
+                   p_at_volume_max_kPa=vmax["load"] * KPA)
+    pmin = next((e for e in p_ext if e["kind"] == "min" and e["s"] > pmax["s"]), None)
+    if pmin is not None:
+        out.update(p_min_after_snap_kPa=pmin["load"] * KPA, dV_at_p_min_ml=(pmin["response"] - V0) * ML)
+    return out
+
+
+def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
+    """Energy a pressure-controlled snap at P_cr releases: ∫ (P_cr − p) dV along the path from
+    the limit point to where the path regains P_cr (the equal-pressure state on the far branch),
+    i.e. the drop of U − P_cr·V between the two states, in mJ. Returns (value, complete); when the
+    traced path ends before regaining P_cr the value is the part traced (a lower bound)."""
+    if crit["p_cr_kPa"] is None:
+        return None, False
+    pcr, s_cr = crit["p_cr_kPa"], crit["s_cr"]
+    pts = [(crit["dV_cr_ml"], pcr)] + [(r["dV_ml"], r["p_kPa"]) for r in rows if r["s"] > s_cr]
+    total, complete = 0.0, False
+    for (v0, p0), (v1, p1) in zip(pts, pts[1:]):
+        if p1 >= pcr and p0 < pcr:               # regained P_cr inside this segment
+            f = (pcr - p0) / (p1 - p0)
+            v1, p1 = v0 + f * (v1 - v0), pcr
+            complete = True
+        total += 0.5 * ((pcr - p0) + (pcr - p1)) * (v1 - v0)
+        if complete:
+            break
+    return total, complete      # kPa · ml = 1e3 Pa · 1e-6 m³ = 1 mJ
+
+
+def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None, resume: bool = False,
+        quiet: bool = False, write_fields: bool = True, checkpoint: bool = True) -> dict:
+    """Trace one dome's path; write its result files into `out`; return the summary."""
+    t_start = time.perf_counter()
+    case = case_name(params)
+    out = out or results_dir("snap_through", case, comm=comm)
+    scene = DomeScene(params, comm)
+    follower = PathFollower(scene.loaded_system(), params.continuation(), load_scale=scene.pressure_scale,
+                            prefix="snap_")
+    meridians = MeridianRecorder(scene)
+    ckpt = Checkpoint(out / "checkpoints", scene.solid.space, comm) if (checkpoint or resume) else None
+    rows: list[dict] = []
+    vtx = None
+    if write_fields:
+        u_out = scene.solid.displacement()
+        u_out.name = "displacement"
+        # a resumed run writes its states to a file of its own (VTX cannot append to a closed file)
+        name = "path.bp" if not resume else "path_resumed.bp"
+        vtx = io.VTXWriter(comm, str(out / "fields" / name), [u_out], engine="BP4")
+
+    def scene_row(record: dict) -> dict:
+        uz, uz_in = scene.pole_displacement()
+        return {"step": record["step"], "s": record["s"], "dV_ml": (record["response"] - scene.V0) * ML,
+                "p_kPa": record["load"] * KPA, "pole_uz_mm": uz, "inner_pole_uz_mm": uz_in,
+                "pole_depth": scene.pole_depth(uz), "negative_pivots": record["negative_pivots"],
+                "extra_pivots": record["extra_pivots"], "newton_its": record["newton_its"],
+                "step_size": record["step_size"], "rejected_attempts": record["rejected_attempts"],
+                "min_J": scene.solid.min_J(), "dp_ds_kPa": record["dload_ds"] * KPA,
+                "dV_ds_ml": record["dresponse_ds"] * ML}
+
+    def on_accept(record: dict) -> None:
+        row = scene_row(record)
+        rows.append(row)
+        meridians.record()
+        if vtx is not None:
+            u_out.x.array[:] = scene.solid.displacement().x.array
+            vtx.write(float(record["step"]))
+        if ckpt is not None:
+            arrays = follower.checkpoint_arrays()
+            extra = {}
+            if comm.rank == 0:
+                m = meridians.arrays()
+                extra = {"meridian_outer": m["outer"], "meridian_inner": m["inner"]}
+            ckpt.save({"w": arrays["w"], "tangent": arrays["tangent"], **extra},
+                      {"state": follower.state.scalars(), "history": follower.state.history, "rows": rows,
+                       **{k: arrays[k] for k in ("f_ref", "w_ref", "r_ref", "start_pivots")}})
+        if not quiet and comm.rank == 0:
+            print(f"  step {row['step']:3d}  p = {row['p_kPa']:7.4f} kPa  ΔV = {row['dV_ml']:7.4f} ml  "
+                  f"pole u_z = {row['pole_uz_mm']:8.3f} mm  its {row['newton_its']}  Δs {row['step_size']:.3f}"
+                  f"  neg.piv. +{row['extra_pivots']}", flush=True)
+
+    follower.on_accept = on_accept
+    if resume:
+        arrays, saved = ckpt.load()
+        state = ContinuationState(**saved["state"], history=saved["history"])
+        follower.resume(state, arrays["w"], arrays["tangent"], saved["f_ref"], saved["w_ref"], saved["r_ref"],
+                        saved["start_pivots"])
+        rows.extend(saved["rows"])
+        meridians.restore(arrays)
+        say(comm, f"resumed {case} at step {state.step} (p = {state.load * KPA:.4f} kPa)")
+    else:
+        meridians.record()   # the reference state as frame 0
+        follower.start()
+    def stop(record: dict) -> str | None:
+        if rows[-1]["pole_depth"] >= params.stop_depth:
+            return "pole_below_base"
+        return None
+
+    say(comm, f"{case}: {params.control} control, {scene.num_dofs()} dofs, energy {params.energy}")
+    ended, failure = follower.run(stop)
+    if vtx is not None:
+        vtx.close()
+    wall = time.perf_counter() - t_start
+    crit = critical_points(follower.state.history, scene.V0)
+    energy, complete = energy_released(rows, crit)
+    status, diagnosis = _status(params, ended, failure)
+    summary = {"case": case, "A_mm": params.A, "B_mm": params.B, "t_mm": params.t, "theta_deg": params.theta,
+               **{k: crit[k] for k in ("p_cr_kPa", "dV_cr_ml", "snap_back", "dV_volume_max_ml",
+                                       "p_min_after_snap_kPa")},
+               "energy_released_mJ": energy, "energy_complete": complete, "dofs": scene.num_dofs(),
+               "wall_s": round(wall, 3), "steps": follower.state.step, "control": params.control,
+               "ring": params.ring, "energy": params.energy, "status": status}
+    write_csv(out / "path.csv", rows, PATH_COLUMNS, comm)
+    if comm.rank == 0:
+        with atomic_write(out / "meridians.npz", "wb") as fh:
+            np.savez_compressed(fh, **meridians.arrays(), steps=np.arange(len(meridians.frames["outer"])))
+    write_json(out / "summary.json", {**summary, "critical_points": crit, "ended": ended, "diagnosis": diagnosis},
+               comm)
+    write_meta(out, params.as_dict(), wall, comm, mesh=scene.domain.description, dofs=scene.num_dofs(),
+               results=summary)
+    say(comm, f"{case}: {status}; P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = {_k(crit['dV_cr_ml'])} ml, "
+              f"snap-back: {crit['snap_back']}, {follower.state.step} steps, {wall:.1f} s → {out}")
+    follower.destroy()
+    return {**summary, "diagnosis": diagnosis}
+
+
+def _k(v):
+    return "—" if v is None else f"{v:.4f}"
+
+
+def _status(params: DomeParams, ended: str, failure: ContinuationStopped | None) -> tuple[str, dict | None]:
+    """How the run ended, in words: a control failing where it must is an expected outcome."""
+    if failure is None:
+        return ("complete" if ended != "max_steps" else "max_steps"), None
+    diag = dict(failure.diagnosis)
+    if params.control == "pressure":
+        return "limit_point", {**diag, "meaning": "pressure control cannot pass the pressure maximum "
+                                                  "(the dome snaps through): the path ends there, as it must"}
+    if params.control == "volume":
+        return "volume_limit", {**diag, "meaning": "volume control cannot pass a volume maximum (snap-back), "
+                                                   "or failed elsewhere: see last_reason"}
+    return "failed", {**diag, "meaning": "arc-length continuation failed; the traced part is written"}
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m workflows.snap_through", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    d = DomeParams()
+    parser.add_argument("--specimen", help="B18, B22 or B26 (thesis Table 6.1); overrides --A --B --t --theta")
+    parser.add_argument("--params", help="a .json/.toml file of DomeParams fields")
+    for name in ("A", "B", "t", "theta", "mu", "step", "step_max", "psi", "stop_depth", "grading"):
+        parser.add_argument(f"--{name.replace('_', '-')}", type=float, default=None,
+                            help=f"default {getattr(d, name)}")
+    for name in ("n_thickness", "n_meridian", "degree", "max_steps"):
+        parser.add_argument(f"--{name.replace('_', '-')}", type=int, default=None, help=f"default {getattr(d, name)}")
+    parser.add_argument("--control", default=None, help="pressure, volume or arclength (default arclength)")
+    parser.add_argument("--energy", default=None, help=f"a registered strain energy (default {d.energy})")
+    parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
+                        help="a further parameter of the energy, e.g. alpha=1.3,5.0 (repeatable)")
+    parser.add_argument("--cell", default=None, help="quadrilateral or triangle")
+    parser.add_argument("--ring", action="store_true", help="the thesis' ring under the rigid cap, not a clamped base")
+    parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint")
+    parser.add_argument("--out", help="output directory (default results/snap_through/<case>)")
+    parser.add_argument("--no-fields", action="store_true", help="skip the VTX output")
+    parser.add_argument("--quiet", action="store_true")
+    args, _petsc = parser.parse_known_args(argv)
+    return args
+
+
+def params_from_args(args) -> DomeParams:
+    values: dict = {}
+    if args.params:
+        values.update(load_parameter_file(args.params))
+    if args.specimen:
+        values.update(check_specimen(args.specimen))
+    for key in ("A", "B", "t", "theta", "mu", "step", "step_max", "psi", "stop_depth", "grading", "n_thickness",
+                "n_meridian", "degree", "max_steps", "control", "energy", "cell"):
+        v = getattr(args, key)
+        if v is not None:
+            values[key] = v
+    if args.ring:
+        values["ring"] = True
+    if args.energy_param:
+        values["energy_params"] = dict(_parse_energy_param(e) for e in args.energy_param)
+    unknown = sorted(set(values) - set(DomeParams.__dataclass_fields__))
+    if unknown:
+        raise ParameterError(unknown[0], values[unknown[0]], "a field of DomeParams: "
+                             + ", ".join(DomeParams.__dataclass_fields__))
+    return DomeParams(**values)
+
+
+def _parse_energy_param(text: str):
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise ParameterError("energy-param", text, "NAME=VALUE or NAME=V1,V2,…")
+    try:
+        numbers = [float(v) for v in value.split(",")]
+    except ValueError:
+        raise ParameterError(f"energy-param {name}", value, "numbers separated by commas") from None
+    if any(not math.isfinite(x) for x in numbers):
+        raise ParameterError(f"energy-param {name}", value, "finite numbers")
+    return name, tuple(numbers) if "," in value else numbers[0]
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    params = params_from_args(args)
+    out = Path(args.out) if args.out else None
+    summary = run(params, MPI.COMM_WORLD, out, resume=args.resume, quiet=args.quiet, write_fields=not args.no_fields)
+    if summary["status"] == "failed":
+        raise SystemExit(3)
+
+
+if __name__ == "__main__":
+    run_cli(main)
