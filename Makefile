@@ -18,7 +18,9 @@ CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py 
         workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py
 FIGSTYLE := workflows/figures/style.py
 
-.PHONY: all env test test-serial test-mpi figures verification bench lint clean help
+.PHONY: all env test test-serial test-mpi figures verification snap-through bench lint clean help
+comma := ,
+space := $(empty) $(empty)
 .DELETE_ON_ERROR:
 
 all: figures
@@ -54,8 +56,58 @@ $(VERIF)/sphere_inflation/path.csv: $(CORE) workflows/sphere_inflation.py geomet
 $(VERIF)/sphere_inflation.png: $(VERIF)/sphere_inflation/path.csv workflows/figures/sphere_inflation.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.sphere_inflation
 
+# --- Scene S: snap-through of the thesis' domes ---------------------------------------------
+SNAP := results/snap_through
+SNAP_CODE := $(CORE) workflows/dome_scene.py workflows/snap_through.py geometry/dome.py
+SPECIMENS := B18 B22 B26
+SNAP_FIG := $(addprefix $(SNAP)/,pv_paths.png meridians.png render_B22.png controls_B26.png table_6_7_bars.png \
+            table_6_7_errors.png equivalent_circle.png mesh_study.png energy_released.png ring_vs_clamped.png)
+RING_MESH := --n-thickness 4 --n-meridian 48 --max-steps 150 --accept-failure
+snap-through: $(SNAP_FIG)
+
+$(SNAP)/%/summary.json: $(SNAP_CODE)
+	$(PY) -m workflows.snap_through $(SNAP_ARGS_$*) --quiet
+SNAP_ARGS_B18 := --specimen B18
+SNAP_ARGS_B22 := --specimen B22
+SNAP_ARGS_B26 := --specimen B26
+SNAP_ARGS_B26_pressure := --specimen B26 --control pressure --no-fields
+SNAP_ARGS_B26_volume := --specimen B26 --control volume --no-fields
+$(foreach s,$(SPECIMENS),$(eval SNAP_ARGS_$(s)_ring := --specimen $(s) --ring $(RING_MESH) --no-fields))
+$(foreach s,$(SPECIMENS),$(eval SNAP_ARGS_$(s)_ring_sandwich := --specimen $(s) --ring --ring-support sandwich $(RING_MESH) --no-fields))
+
+$(SNAP)/summary.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json) workflows/snap_through_studies.py
+	$(PY) -m workflows.snap_through_studies summary
+$(SNAP)/summary_ring.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring/summary.json) workflows/snap_through_studies.py
+	$(PY) -m workflows.snap_through_studies summary --cases $(subst $(space),$(comma),$(addsuffix _ring,$(SPECIMENS))) --name summary_ring.csv
+$(SNAP)/summary_ring_sandwich.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring_sandwich/summary.json) workflows/snap_through_studies.py
+	$(PY) -m workflows.snap_through_studies summary --cases $(subst $(space),$(comma),$(addsuffix _ring_sandwich,$(SPECIMENS))) --name summary_ring_sandwich.csv
+$(SNAP)/analytic/summary.json: $(CORE) workflows/thesis_models.py
+	$(PY) -m workflows.thesis_models
+$(SNAP)/mesh_study/study.csv: $(SNAP_CODE) workflows/snap_through_studies.py
+	$(PY) -m workflows.snap_through_studies mesh
+
+SNAP_PATHS := $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json)
+$(SNAP)/pv_paths.png: $(SNAP_PATHS) workflows/figures/snap_paths.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.snap_paths
+$(SNAP)/meridians.png: $(SNAP_PATHS) workflows/figures/snap_meridians.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.snap_meridians
+$(SNAP)/render_B22.png: $(SNAP)/B22/summary.json workflows/figures/snap_render.py
+	$(RUN) xvfb-run -a python3 -m workflows.figures.snap_render B22
+$(SNAP)/controls_B26.png: $(SNAP)/B26/summary.json $(SNAP)/B26_pressure/summary.json $(SNAP)/B26_volume/summary.json workflows/figures/snap_controls.py
+	$(PY) -m workflows.figures.snap_controls
+$(SNAP)/table_6_7_bars.png $(SNAP)/table_6_7_errors.png &: $(SNAP)/summary.csv $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/analytic/summary.json workflows/figures/snap_table.py
+	$(PY) -m workflows.figures.snap_table
+$(SNAP)/equivalent_circle.png: $(SNAP)/analytic/summary.json $(SNAP)/summary.csv workflows/figures/snap_equivalent_circle.py
+	$(PY) -m workflows.figures.snap_equivalent_circle
+$(SNAP)/mesh_study.png: $(SNAP)/mesh_study/study.csv workflows/figures/snap_mesh.py
+	$(PY) -m workflows.figures.snap_mesh
+$(SNAP)/energy_released.png: $(SNAP_PATHS) workflows/figures/snap_energy.py
+	$(PY) -m workflows.figures.snap_energy
+$(SNAP)/ring_vs_clamped.png: $(SNAP_PATHS) $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv workflows/figures/snap_ring.py
+	$(PY) -m workflows.figures.snap_ring
+
 # --- the report -----------------------------------------------------------------------------
-figures: verification
+figures: verification snap-through
 
 bench:
 	@echo "no benchmarks yet"

@@ -76,7 +76,8 @@ def write_csv(path: Path, rows: list[dict], columns: list[str] | None = None,
     """CSV with a header (rank 0), atomic; non-finite floats are refused."""
     if comm.rank != 0:
         return
-    columns = columns or (list(rows[0]) if rows else [])
+    if columns is None:  # the union of the rows' keys, in order of first appearance
+        columns = list(dict.fromkeys(k for row in rows for k in row))
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
     writer.writeheader()

@@ -252,11 +252,17 @@ def parse_args(argv=None):
     parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
                         help="a further parameter of the energy, e.g. alpha=1.3,5.0 (repeatable)")
     parser.add_argument("--cell", default=None, help="quadrilateral or triangle")
+    parser.add_argument("--pressure-element", default=None, help="discontinuous (default) or continuous (Taylor–Hood)")
+    parser.add_argument("--ring-support", default=None, help="with --ring: cap (default) or sandwich")
+    parser.add_argument("--corner-refinement", type=float, default=None, help=f"default {d.corner_refinement}")
     parser.add_argument("--ring", action="store_true", help="the thesis' ring under the rigid cap, not a clamped base")
     parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint")
     parser.add_argument("--out", help="output directory (default results/snap_through/<case>)")
     parser.add_argument("--no-fields", action="store_true", help="skip the VTX output")
     parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--accept-failure", action="store_true",
+                        help="exit 0 even if the path fails after its first critical point (the results are "
+                             "written and marked status=failed); for sensitivity runs")
     args, _petsc = parser.parse_known_args(argv)
     return args
 
@@ -268,7 +274,8 @@ def params_from_args(args) -> DomeParams:
     if args.specimen:
         values.update(check_specimen(args.specimen))
     for key in ("A", "B", "t", "theta", "mu", "step", "step_max", "psi", "stop_depth", "grading", "n_thickness",
-                "n_meridian", "degree", "max_steps", "control", "energy", "cell"):
+                "n_meridian", "degree", "max_steps", "control", "energy", "cell", "pressure_element", "ring_support",
+                "corner_refinement"):
         v = getattr(args, key)
         if v is not None:
             values[key] = v
@@ -301,7 +308,7 @@ def main(argv=None) -> None:
     params = params_from_args(args)
     out = Path(args.out) if args.out else None
     summary = run(params, MPI.COMM_WORLD, out, resume=args.resume, quiet=args.quiet, write_fields=not args.no_fields)
-    if summary["status"] == "failed":
+    if summary["status"] == "failed" and not (args.accept_failure and summary["p_cr_kPa"] is not None):
         raise SystemExit(3)
 
 

@@ -161,6 +161,7 @@ def run_continuation(params: InflationParams, control: str, comm: MPI.Comm = MPI
         located = {"p_max": m["load"], "lambda_max": float(np.cbrt(3.0 * m["response"] / (2.0 * np.pi)) / params.A)}
     follower.destroy()
     return {"rows": rows, "ended": ended, "failure": failure, "located_max": located,
+            "load_scale": follower.lam_ref, "response_scale": follower.r_ref, "V0": sphere.V0,
             "wall_s": time.perf_counter() - t0, "dofs": sphere.solid.num_dofs()}
 
 

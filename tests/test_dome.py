@@ -1,0 +1,113 @@
+"""Scene S: the dome geometry, its validation, and a small path through the snap."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome
+from parameters import ParameterError
+from workflows.dome_scene import DomeParams
+from workflows.snap_through import critical_points, energy_released, run
+from workflows.thesis_models import THESIS, equivalent_circle, fit_empirical, empirical_x, zoelly
+
+
+@pytest.mark.parametrize("kw, bad", [
+    (dict(t=44.0), "t"), (dict(t=-1.0), "t"), (dict(theta=0.0), "theta"), (dict(theta=180.0), "theta"),
+    (dict(theta=2.0), "theta"), (dict(A=0.0), "A"), (dict(B=float("inf")), "B"),
+])
+def test_impossible_domes_are_rejected_by_name(kw, bad):
+    args = {"A": 22.0, "B": 22.0, "t": 3.5, "theta": 65.0, **kw}
+    with pytest.raises(ParameterError) as info:
+        DomeGeometry(**args)
+    assert info.value.name == bad
+
+
+def test_assembly_points_satisfy_the_thesis_relations():
+    a = assembly_points(22.0, 18.0, 3.5, 65.0)
+    P, t_o = a["points"], a["t_o"]
+    g = DomeGeometry(22.0, 18.0, 3.5, 65.0)
+    # contact of cap and dome at P6 (A.21): x6 of the outer ellipse = inner radius of the cap wall
+    assert a["R_o"] - t_o / 2 == pytest.approx(P["P6"][0], rel=1e-12)
+    assert P["P6"][1] == pytest.approx(g.y_base) and P["P7"][0] == pytest.approx(1.05 * P["P5"][0])
+    assert P["P9"][0] ** 2 / (22 - 1.75) ** 2 + P["P9"][1] ** 2 / (18 - 1.75) ** 2 == pytest.approx(1.0)
+    assert P["P2"][1] < P["P3"][1]
+    with pytest.raises(ParameterError):
+        assembly_points(22.0, 18.0, 3.5, 95.0)  # θ_i < θ_o = 90° violated
+
+
+def test_mesh_markers_and_curved_boundaries():
+    d = dome(22.0, 26.0, 3.5, 65.0, n_thickness=1, n_meridian=12, corner_refinement=4.0, cell="triangle")
+    import ufl
+    from solvers.functionals import assemble_global
+
+    ds = ufl.Measure("ds", domain=d.mesh, subdomain_data=d.facet_tags)
+    g = DomeGeometry(22.0, 26.0, 3.5, 65.0)
+    base = assemble_global(1.0 * ds(int(DomeMarker.BASE)), d.mesh.comm)
+    assert base == pytest.approx(g.x_base_outer - g.x_base_inner, rel=1e-10)
+    # the outer surface of revolution: area from the FE mesh against a fine quadrature of the ellipse
+    x = ufl.SpatialCoordinate(d.mesh)
+    area = assemble_global(2 * math.pi * x[0] * ds(int(DomeMarker.OUTER)), d.mesh.comm)
+    a, b = 22.0 + 1.75, 26.0 + 1.75
+    phi = np.linspace(0, math.atan2(g.x_base_outer / a, g.y_base / b), 20001)
+    xs, ys = a * np.sin(phi), b * np.cos(phi)
+    exact = np.sum(2 * math.pi * 0.5 * (xs[1:] + xs[:-1]) * np.hypot(np.diff(xs), np.diff(ys)))
+    assert area == pytest.approx(exact, rel=2e-4)  # degree-2 geometry on a coarse mesh
+
+
+def test_thesis_tables_are_reproduced_by_its_own_models():
+    """Table 6.5 (with the parametric angle, as its script), Table 6.6 with E = 3 × 0.144 MPa,
+    the empirical constants (6.4) and the prediction (6.5)."""
+    rows = {}
+    for case, (R, th) in THESIS["equivalent_circle"].items():
+        B = float(case[1:])
+        c = equivalent_circle(22.0, B, 65.0, "parametric")
+        assert c["R_mm"] == pytest.approx(R, abs=0.006) and c["theta_ic_deg"] == pytest.approx(th, abs=0.006)
+        rows[case] = c
+        assert zoelly(0.432e6, 3.5, c["R_mm"]) * 1e-3 == pytest.approx(THESIS["analytical"][case], rel=2e-3)
+    x = {k: empirical_x(3.5, v["R_mm"], v["theta_ic_deg"]) for k, v in rows.items()}
+    c1, c2 = fit_empirical(x["B18"], x["B22"], 2375.0, 3921.0)
+    assert c1 == pytest.approx(179538.0, rel=1e-3) and c2 == pytest.approx(188.589, rel=1e-2)
+    assert (c1 * x["B26"] + c2) * 1e-3 == pytest.approx(5.303, abs=2e-3)
+
+
+@pytest.fixture(scope="module")
+def small_path(tmp_path_factory):
+    out = tmp_path_factory.mktemp("dome")
+    p = DomeParams(B=22.0, n_thickness=1, n_meridian=12, corner_refinement=4.0)
+    return run(p, MPI.COMM_WORLD, out, quiet=True, write_fields=False, checkpoint=False), out
+
+
+def test_small_dome_snaps_at_the_converged_pressure(small_path):
+    s, _ = small_path
+    assert s["status"] == "complete"
+    # converged P_cr of this specimen is 3.955 kPa (results/snap_through/mesh_study); the 1 × 12
+    # mesh is within 0.2 % of it
+    assert s["p_cr_kPa"] == pytest.approx(3.955, rel=2e-3)
+    assert not s["snap_back"]
+    assert 2.1 < s["p_min_after_snap_kPa"] < 2.3
+
+
+def test_energy_release_integrates_the_area_above_the_path():
+    rows = [{"s": 1.0 + i, "dV_ml": 1.0 + i, "p_kPa": p} for i, p in enumerate([2.0, 1.0, 2.0, 4.0])]
+    crit = {"p_cr_kPa": 3.0, "dV_cr_ml": 0.0, "s_cr": 0.5}
+    e, complete = energy_released(rows, crit)
+    # (3−3 … 3−2) trapezoids up to where p regains 3 at ΔV = 3.5
+    expected = 0.5 * (0 + 1) * 1 + 0.5 * (1 + 2) + 0.5 * (2 + 1) + 0.5 * (1 + 0) * 0.5
+    assert complete and e == pytest.approx(expected)
+    assert critical_points([], 0.0)["p_cr_kPa"] is None
+
+
+@pytest.mark.mpi
+def test_dome_in_parallel_gives_the_serial_numbers(tmp_path):
+    p = DomeParams(B=22.0, n_thickness=1, n_meridian=12, corner_refinement=4.0, max_steps=20)
+    par = run(p, MPI.COMM_WORLD, tmp_path / f"par{MPI.COMM_WORLD.rank}", quiet=True, write_fields=False,
+              checkpoint=False)
+    ser = run(p, MPI.COMM_SELF, tmp_path / f"ser{MPI.COMM_WORLD.rank}", quiet=True, write_fields=False,
+              checkpoint=False)
+    assert par["steps"] == ser["steps"] and par["p_cr_kPa"] is not None
+    assert par["p_cr_kPa"] == pytest.approx(ser["p_cr_kPa"], rel=1e-8)
+    assert par["dV_cr_ml"] == pytest.approx(ser["dV_cr_ml"], rel=1e-8)

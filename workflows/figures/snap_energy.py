@@ -1,0 +1,53 @@
+"""Figure: the energy a pressure-held snap releases, ∫ (P_cr − p) dV from the limit point along
+the path until it regains P_cr (the drop of U − P_cr V between the two equal-pressure states), for
+each specimen; where the traced path ends first (the pole below the base plane), the bar is the
+part traced — a lower bound — and is hatched.
+
+Reads results/snap_through/{B18,B22,B26}/; writes results/snap_through/energy_released.png.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from workflows.dome_scene import SPECIMENS
+from workflows.figures.snap_paths import COLORS, load
+from workflows.figures.style import plt, save
+from workflows.output import RESULTS
+
+
+def main() -> None:
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.8), gridspec_kw={"width_ratios": [1.4, 1]})
+    sources = []
+    energies = []
+    for case in SPECIMENS:
+        rows, s, d = load(case)
+        sources.append(d / "summary.json")
+        cp = s["critical_points"]
+        V = np.array([r["dV_ml"] for r in rows])
+        P = np.array([r["p_kPa"] for r in rows])
+        ax.plot(V, P, "-", color=COLORS[case], lw=1.4, label=case.replace("B", "B = ") + " mm")
+        after = np.array([r["s"] for r in rows]) > cp["s_cr"]
+        Va = np.concatenate([[cp["dV_cr_ml"]], V[after]])
+        Pa = np.concatenate([[cp["p_cr_kPa"]], P[after]])
+        upto = np.flatnonzero(Pa >= cp["p_cr_kPa"])
+        stop = upto[1] + 1 if len(upto) > 1 else len(Va)
+        ax.fill_between(Va[:stop], Pa[:stop], cp["p_cr_kPa"], color=COLORS[case], alpha=0.25)
+        energies.append((case, s["energy_released_mJ"], s["energy_complete"]))
+    ax.set_xlabel("ΔV (ml)")
+    ax.set_ylabel("p (kPa)")
+    ax.set_title("area between P$_{cr}$ and the path after the snap (1 kPa·ml = 1 mJ)", fontsize=8)
+    ax.legend(fontsize=7)
+    x = np.arange(len(energies))
+    bx.bar(x, [e[1] for e in energies], color=[COLORS[e[0]] for e in energies],
+           hatch=[None if e[2] else "//" for e in energies], edgecolor="k", lw=0.4)
+    for i, e in enumerate(energies):
+        bx.text(i, e[1], f"{e[1]:.1f}{'' if e[2] else ' (≥)'}", ha="center", va="bottom", fontsize=7)
+    bx.set_xticks(x, [e[0].replace("B", "B = ") for e in energies])
+    bx.set_ylabel("energy released at a pressure-held snap (mJ)")
+    bx.set_title("hatched: path ends before regaining P$_{cr}$ (lower bound)", fontsize=8)
+    save(fig, RESULTS / "snap_through" / "energy_released.png", sources)
+
+
+if __name__ == "__main__":
+    main()
