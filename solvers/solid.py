@@ -22,6 +22,7 @@ from parameters import ParameterError, check_choice, check_positive_int
 
 
 PRESSURE_ELEMENTS = ("continuous", "discontinuous")
+BASES = ("cartesian", "spherical")
 
 
 def _mixed_pair(cell, degree: int, gdim: int, pressure: str):
@@ -50,7 +51,8 @@ class Solid:
     """Unknown w = u (displacement) or w = (u, q) (mixed), and the stored energy of `energy`."""
 
     def __init__(self, domain: MeshedDomain, energy: StrainEnergy, axisymmetric: bool = True,
-                 degree: int = 2, quadrature_degree: int | None = None, pressure: str = "continuous"):
+                 degree: int = 2, quadrature_degree: int | None = None, pressure: str = "continuous",
+                 basis: str = "cartesian"):
         self.domain = domain
         self.mesh = msh = domain.mesh
         self.energy = energy
@@ -77,8 +79,20 @@ class Solid:
             self.w = fem.Function(self.space, name="displacement")
             self.u, self.q = self.w, None
             self.u_space = self.space
+        # The unknown's components: Cartesian (u_r, u_z), or spherical (u_R, u_Θ) about the origin,
+        # in which a zero meridional displacement u·e_Θ = 0 is a plain Dirichlet condition on a
+        # component (dolfinx 0.9 has no Dirichlet condition on a rotated component).
+        check_choice("basis", basis, BASES, "solid")
+        self.basis = basis
+        self.u_components = self.u
+        if basis == "spherical":
+            x = ufl.SpatialCoordinate(msh)
+            rho = ufl.sqrt(x[0] ** 2 + x[1] ** 2)
+            s_, c_ = x[0] / rho, x[1] / rho   # sin Θ, cos Θ with Θ from the +z axis
+            uc = self.u_components
+            self.u = ufl.as_vector([s_ * uc[0] + c_ * uc[1], c_ * uc[0] - s_ * uc[1]])
         self.dw = ufl.TestFunction(self.space)
-        self._u_out = None
+        self._u_out = self._uc_out = None
         self.F = axisymmetric_F(self.u, msh) if axisymmetric else F_3d(self.u)
         self.kinematics = Kinematics(self.F, axisymmetric)
         self.quadrature_degree = quadrature_degree or 2 * degree
@@ -92,6 +106,18 @@ class Solid:
     def num_dofs(self) -> int:
         imap = self.space.dofmap.index_map
         return imap.size_global * self.space.dofmap.index_map_bs
+
+    def displacement_components(self) -> fem.Function:
+        """The unknown's displacement components (e.g. (u_R, u_Θ) in the spherical basis) as a
+        Lagrange P_k vector field; the same Function object every call."""
+        if self.basis == "cartesian":
+            return self.displacement()
+        if self._uc_out is None:
+            V = fem.functionspace(self.mesh, ("Lagrange", self.degree, (self.mesh.geometry.dim,)))
+            self._uc_out = fem.Function(V, name="displacement_components")
+            self._uc_expr = fem.Expression(self.u_components, V.element.interpolation_points())
+        self._uc_out.interpolate(self._uc_expr)
+        return self._uc_out
 
     def displacement(self) -> fem.Function:
         """The displacement as a plain Lagrange P_k vector field (for output, point evaluation and
@@ -109,6 +135,15 @@ class Solid:
         facets = self.domain.facet_tags.find(int(marker))
         sub = self.u_space.sub(component)
         dofs = fem.locate_dofs_topological(sub, fdim, facets)
+        return fem.dirichletbc(PETSc.ScalarType(value), dofs, sub)
+
+    def fix_component_in_cells(self, marker, component: int, value: float = 0.0) -> fem.DirichletBC:
+        """u[component] = value at every dof of the cells tagged `marker` (a region)."""
+        cells = self.domain.cell_tags.find(int(marker))
+        tdim = self.mesh.topology.dim
+        self.mesh.topology.create_connectivity(tdim, tdim)
+        sub = self.u_space.sub(component)
+        dofs = fem.locate_dofs_topological(sub, tdim, cells)
         return fem.dirichletbc(PETSc.ScalarType(value), dofs, sub)
 
     def clamp(self, marker) -> list[fem.DirichletBC]:

@@ -1,0 +1,289 @@
+"""Scene U: the opened shell loaded at its rim (forward picture), released, and integrated in time.
+
+    python -m workflows.unfolding --nu 0.49 --thickness 0.02 --support paper --rho-inf 0.8 \\
+        --dt 0.02 [--t-end 20] [--scheme generalized_alpha|newmark|backward_euler] [--resume]
+
+writes results/unfolding/<case>/{timeseries.csv, forward.csv, modes.csv, summary.json, meta.json}
+and VTX output of the collapse in <case>/fields/ (not committed). Times are in units of
+γ = sqrt(ρ0 R_I²/μ0). Measured: t*_polar (first zero crossing of the rim's mean meridional
+displacement), t*_radial (of the radial displacement at (R_I, Θ_op)), the rim's relaxation half
+time, the dominant periods (FFT of the signals and the natural modes, with the forward state's
+modal content). PETSc options: -fwd_snes_monitor, -collapse_snes_monitor, …
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from dolfinx import io
+from mpi4py import MPI
+
+from parameters import Range, check, check_choice, load_parameter_file
+from solvers.functionals import ScalarFunctional
+from solvers.generalized_alpha import SCHEMES, Scheme, TimeStepper
+from solvers.modes import modal_participation, natural_modes
+from solvers.snes import NonlinearProblem
+from workflows.checkpoint import Checkpoint
+from workflows.cli import run_cli, say
+from workflows.output import results_dir, write_csv, write_json
+from workflows.provenance import write_meta
+from workflows.shell_scene import ShellParams, ShellScene
+
+TIMESERIES_COLUMNS = ["t", "rim_u_theta", "rim_u_theta_elastic", "rim_u_R_inner", "rim_u_R_outer", "pole_u_z",
+                      "kinetic", "strain", "total", "newton_its"]
+# Newton on ~1e-4 strains: the residual of μF − μJ^(−2β)F^(−T) has a floor near 1e-8 relative
+NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-15, "snes_max_it": 10}
+
+
+@dataclass(frozen=True)
+class CollapseSettings:
+    scheme: str = "generalized_alpha"
+    rho_inf: float = 0.8
+    dt: float = 0.02
+    t_end: float | None = None       # None: until both collapse times are found, plus 10 %
+    t_max: float = 60.0
+    reuse_tangent: bool = True
+    fields_every: int = 10           # VTX output of every n-th step (0: none)
+
+    def __post_init__(self):
+        owner = "unfolding"
+        check_choice("scheme", self.scheme, SCHEMES, owner)
+        check("rho_inf", self.rho_inf, Range.closed(0.0, 1.0), owner)
+        check("dt", self.dt, Range.positive(), owner)
+        check("t_max", self.t_max, Range.positive(), owner)
+        if self.t_end is not None:
+            check("t_end", self.t_end, Range(0.0, self.t_max, False, True), owner)
+
+    def make_scheme(self) -> Scheme:
+        return Scheme.named(self.scheme, self.rho_inf)
+
+
+def case_name(p: ShellParams, c: CollapseSettings) -> str:
+    d, dc = ShellParams(), CollapseSettings()
+    parts = [f"{k}{getattr(p, k):g}" for k in ("nu", "thickness", "mu_r", "p_hat", "n_thickness", "n_meridian",
+                                              "n_support", "grading", "bump") if getattr(p, k) != getattr(d, k)]
+    parts += [f"{k}{getattr(c, k):g}" for k in ("rho_inf", "dt") if getattr(c, k) != getattr(dc, k)]
+    if c.scheme != dc.scheme:
+        parts.append(c.scheme)
+    if not c.reuse_tangent:
+        parts.append("full_newton")
+    return "_".join([p.support] + parts)
+
+
+def first_crossing(t: np.ndarray, y: np.ndarray, level: float = 0.0) -> float | None:
+    """First time y(t) crosses `level` (linear interpolation), or None."""
+    s = np.sign(y - level)
+    idx = np.flatnonzero(s[1:] * s[:-1] <= 0)
+    idx = idx[(s[idx] != 0) | (s[idx + 1] != 0)]
+    if idx.size == 0:
+        return None
+    k = idx[0]
+    if y[k + 1] == y[k]:
+        return float(t[k])
+    return float(t[k] + (level - y[k]) * (t[k + 1] - t[k]) / (y[k + 1] - y[k]))
+
+
+def fft_periods(t: np.ndarray, y: np.ndarray, n: int = 3) -> list[float]:
+    """Periods of the n strongest peaks of the spectrum of y − mean (window = the run)."""
+    if len(t) < 8:
+        return []
+    dt = float(np.mean(np.diff(t)))
+    spec = np.abs(np.fft.rfft((y - y.mean()) * np.hanning(len(y))))
+    freq = np.fft.rfftfreq(len(y), dt)
+    peaks = [i for i in range(1, len(spec) - 1) if spec[i] >= spec[i - 1] and spec[i] >= spec[i + 1]]
+    peaks.sort(key=lambda i: -spec[i])
+    return [float(1.0 / freq[i]) for i in peaks[:n] if freq[i] > 0]
+
+
+def forward(scene: ShellScene) -> dict:
+    """The static forward picture under the rim traction."""
+    scene.load_scale.value = 1.0
+    problem = NonlinearProblem(scene.residual, scene.solid.w, scene.bcs, prefix="fwd_", options=NEWTON)
+    report = problem.solve()
+    problem.destroy()
+    return report.as_dict()
+
+
+def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
+        resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 50) -> dict:
+    t_start = time.perf_counter()
+    case = case_name(params, settings)
+    out = out or results_dir("unfolding", case, comm=comm)
+    scene = ShellScene(params, comm)
+    s = scene.solid
+    fwd = forward(scene)
+    u_forward = s.w.x.array.copy()
+    forward_row = {"rim_u_theta": scene.rim_meridional(), "rim_u_R_mean": scene.rim_radial_mean(),
+                   **scene.probes(), "newton_its": fwd["iterations"]}
+    # natural modes about the reference state and the forward state's modal content
+    mode_rows = []
+    if modes:
+        uf = s.w.copy()
+        s.w.x.array[:] = 0.0
+        scene.load_scale.value = 0.0
+        pairs = natural_modes(scene.residual, s.w, scene.inertia, scene.bcs, n=modes, prefix="modes_")
+        coeffs = modal_participation(uf, pairs, scene.inertia)
+        norm2 = ScalarFunctional(scene.inertia(uf, uf), comm)()
+        mode_rows = [{"mode": i, "omega": om, "period": 2 * math.pi / om if om > 0 else 0.0,
+                      "participation": c, "energy_share": c**2 / norm2} for i, ((om, _), c) in
+                     enumerate(zip(pairs, coeffs))]
+        s.w.x.array[:] = u_forward
+    # collapse: traction removed, from rest
+    scene.load_scale.value = 0.0
+    stepper = TimeStepper(s.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(), settings.dt,
+                          stored_energy=scene.stored_energy, prefix="collapse_", options=NEWTON,
+                          reuse_tangent=settings.reuse_tangent)
+    sin_op = math.sin(params.theta_op)
+    rows: list[dict] = []
+
+    def record(its: int) -> None:
+        e = stepper.energies()
+        pr = scene.probes()
+        u_theta = scene.rim_meridional()
+        # the rim's meridional displacement without the axial translation u_z(pole) e_z
+        # (e_z·e_Θ = −sin Θ at the rim) that the small polar support allows
+        rows.append({"t": stepper.t, "rim_u_theta": u_theta, "rim_u_theta_elastic": u_theta + pr["pole_u_z"] * sin_op,
+                     **pr, "kinetic": e["kinetic"], "strain": e["strain"], "total": e["total"], "newton_its": its})
+
+    ckpt = Checkpoint(out / "checkpoints", s.space, comm)
+    if resume:
+        arrays, saved = ckpt.load()
+        stepper.w_n.x.array[:], stepper.v_n.x.array[:], stepper.a_n.x.array[:] = arrays["w"], arrays["v"], arrays["a"]
+        s.w.x.array[:] = arrays["w"]
+        stepper.t, stepper.step_count = saved["t"], saved["step"]
+        rows.extend(saved["rows"])
+        say(comm, f"resumed {case} at t = {stepper.t:.4f} (step {stepper.step_count})")
+    else:
+        stepper.set_initial_state(u_forward, None, acceleration="solve")
+        record(0)
+    vtx = None
+    if settings.fields_every:
+        u_out = s.displacement()
+        vtx = io.VTXWriter(comm, str(out / "fields" / ("collapse.bp" if not resume else "collapse_resumed.bp")),
+                           [u_out], engine="BP4")
+    say(comm, f"unfolding {case}: {scene.num_dofs()} dofs, {settings.scheme} ρ∞ = {settings.rho_inf:g}, "
+              f"Δt = {settings.dt:g}; forward rim u_Θ = {forward_row['rim_u_theta']:.4e}")
+    t_found = None
+    while True:
+        T = np.array([r["t"] for r in rows])
+        tp = first_crossing(T, np.array([r["rim_u_theta"] for r in rows]))
+        tr = first_crossing(T, np.array([r["rim_u_R_inner"] for r in rows]))
+        if settings.t_end is not None:
+            if stepper.t >= settings.t_end - 1e-12:
+                break
+        elif tp is not None and tr is not None:
+            t_found = t_found or 1.1 * max(tp, tr)
+            if stepper.t >= t_found:
+                break
+        if stepper.t >= settings.t_max - 1e-12:
+            break
+        report = stepper.step()
+        record(report.iterations)
+        if vtx is not None and stepper.step_count % settings.fields_every == 0:
+            s.displacement()
+            vtx.write(stepper.t)
+        if stepper.step_count % checkpoint_every == 0:
+            ckpt.save({"w": stepper.w_n.x.array, "v": stepper.v_n.x.array, "a": stepper.a_n.x.array},
+                      {"t": stepper.t, "step": stepper.step_count, "rows": rows})
+        if not quiet and comm.rank == 0 and stepper.step_count % 100 == 0:
+            r = rows[-1]
+            print(f"  t = {r['t']:8.3f}  rim u_Θ = {r['rim_u_theta']: .4e}  rim u_R = {r['rim_u_R_inner']: .4e}  "
+                  f"E = {r['total']:.6e}  its {r['newton_its']}", flush=True)
+    if vtx is not None:
+        vtx.close()
+    stepper.destroy()
+    wall = time.perf_counter() - t_start
+    summary = measures(rows, forward_row, mode_rows)
+    summary.update({"case": case, "support": params.support, "dt": settings.dt, "rho_inf": settings.rho_inf,
+                    "scheme": settings.scheme, "reuse_tangent": settings.reuse_tangent,
+                    "mesh": {"n_thickness": params.n_thickness, "n_meridian": params.n_meridian,
+                             "n_support": params.n_support, "grading": params.grading, "bump": params.bump},
+                    "dofs": scene.num_dofs(), "steps": stepper.step_count,
+                    "t_simulated": stepper.t, "wall_s": round(wall, 3),
+                    "newton_its_mean": float(np.mean([r["newton_its"] for r in rows[1:]])) if len(rows) > 1 else 0.0})
+    write_csv(out / "timeseries.csv", rows, TIMESERIES_COLUMNS, comm)
+    write_csv(out / "forward.csv", [forward_row], comm=comm)
+    if mode_rows:
+        write_csv(out / "modes.csv", mode_rows, comm=comm)
+    write_json(out / "summary.json", summary, comm)
+    write_meta(out, {"shell": params.as_dict(), "collapse": asdict(settings)}, wall, comm,
+               mesh=scene.domain.description, dofs=scene.num_dofs(), results=summary)
+    say(comm, f"unfolding {case}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = {_f(summary['t_star_radial'])}, "
+              f"rim half time {_f(summary['relaxation_half_time'])}, T1 = {_f(summary.get('mode_periods', [None])[0])}, "
+              f"{stepper.step_count} steps, {wall:.1f} s → {out}")
+    return summary
+
+
+def _f(v):
+    return "not reached" if v is None else f"{v:.5g}"
+
+
+def measures(rows: list[dict], forward_row: dict, mode_rows: list[dict]) -> dict:
+    """The collapse times and periods of a time series (see the module docstring)."""
+    t = np.array([r["t"] for r in rows])
+    u_th = np.array([r["rim_u_theta"] for r in rows])
+    u_el = np.array([r["rim_u_theta_elastic"] for r in rows])
+    u_r = np.array([r["rim_u_R_inner"] for r in rows])
+    E = np.array([r["total"] for r in rows])
+    out = {"t_star_polar": first_crossing(t, u_th), "t_star_radial": first_crossing(t, u_r),
+           "t_star_polar_elastic": first_crossing(t, u_el),
+           "relaxation_half_time": first_crossing(t, u_th, 0.5 * u_th[0]) if len(t) > 1 else None,
+           "forward": forward_row,
+           "energy_drift": float(np.max(np.abs(E - E[0])) / abs(E[0])) if E[0] else 0.0,
+           "fft_periods_rim_u_theta": fft_periods(t, u_th), "fft_periods_rim_u_R": fft_periods(t, u_r)}
+    if mode_rows:
+        out["mode_periods"] = [m["period"] for m in mode_rows]
+        out["mode_energy_shares"] = [m["energy_share"] for m in mode_rows]
+        out["dominant_periods"] = [m["period"] for m in sorted(mode_rows, key=lambda m: -m["energy_share"])[:3]]
+    return out
+
+
+def parse(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m workflows.unfolding", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    dp, dc = ShellParams(), CollapseSettings()
+    parser.add_argument("--params", help="a .json/.toml file with 'shell' and/or 'collapse' tables")
+    for name in ("nu", "thickness", "mu_r", "p_hat", "grading", "bump", "theta_s", "theta_op", "rho"):
+        parser.add_argument(f"--{name.replace('_', '-')}", type=float, help=f"default {getattr(dp, name):g}")
+    for name in ("n_thickness", "n_meridian", "n_support"):
+        parser.add_argument(f"--{name.replace('_', '-')}", type=int, help=f"default {getattr(dp, name)}")
+    parser.add_argument("--support", help="paper (u_Θ = 0 on the polar region, default) or clamped")
+    parser.add_argument("--scheme", help=f"one of {', '.join(SCHEMES)} (default {dc.scheme})")
+    for name in ("rho_inf", "dt", "t_end", "t_max"):
+        parser.add_argument(f"--{name.replace('_', '-')}", type=float, help=f"default {getattr(dc, name)}")
+    parser.add_argument("--full-newton", action="store_true", help="re-assemble the tangent at every iteration")
+    parser.add_argument("--fields-every", type=int, help="VTX output every n steps (0: none)")
+    parser.add_argument("--resume", action="store_true")
+    parser.add_argument("--out")
+    parser.add_argument("--quiet", action="store_true")
+    args, _petsc = parser.parse_known_args(argv)
+    shell, collapse = {}, {}
+    if args.params:
+        data = load_parameter_file(args.params)
+        shell.update(data.get("shell", {}))
+        collapse.update(data.get("collapse", {}))
+    for k in ShellParams.__dataclass_fields__:
+        v = getattr(args, k, None)
+        if v is not None:
+            shell[k] = v
+    for k in ("scheme", "rho_inf", "dt", "t_end", "t_max", "fields_every"):
+        v = getattr(args, k, None)
+        if v is not None:
+            collapse[k] = v
+    if args.full_newton:
+        collapse["reuse_tangent"] = False
+    return ShellParams(**shell), CollapseSettings(**collapse), args
+
+
+def main(argv=None) -> None:
+    params, settings, args = parse(argv)
+    run(params, settings, MPI.COMM_WORLD, Path(args.out) if args.out else None, resume=args.resume, quiet=args.quiet)
+
+
+if __name__ == "__main__":
+    run_cli(main)
