@@ -18,7 +18,7 @@ CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py 
         workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py
 FIGSTYLE := workflows/figures/style.py
 
-.PHONY: all env test test-serial test-mpi figures verification snap-through bench lint clean help
+.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding bench lint clean help
 comma := ,
 space := $(empty) $(empty)
 .DELETE_ON_ERROR:
@@ -48,7 +48,7 @@ lint:
 
 # --- verification ---------------------------------------------------------------------------
 VERIF := results/verification
-verification: $(VERIF)/sphere_inflation.png
+verification: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png
 
 $(VERIF)/sphere_inflation/path.csv: $(CORE) workflows/sphere_inflation.py geometry/sphere.py
 	$(PY) -m workflows.sphere_inflation
@@ -106,8 +106,45 @@ $(SNAP)/energy_released.png: $(SNAP_PATHS) workflows/figures/snap_energy.py
 $(SNAP)/ring_vs_clamped.png: $(SNAP_PATHS) $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv workflows/figures/snap_ring.py
 	$(PY) -m workflows.figures.snap_ring
 
+$(VERIF)/stepper/summary.json: $(CORE) workflows/stepper_verification.py workflows/shell_scene.py geometry/opened_shell.py
+	$(PY) -m workflows.stepper_verification
+$(VERIF)/stepper.png: $(VERIF)/stepper/summary.json workflows/figures/stepper_verification.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.stepper_verification
+
+# --- Scene U: unfolding of the opened shell ---------------------------------------------------
+UNF := results/unfolding
+UNF_CODE := $(CORE) workflows/shell_scene.py workflows/unfolding.py geometry/opened_shell.py
+UNF_FIG := $(addprefix $(UNF)/,collapse.png forward.png sweeps.png convergence.png model_only.png)
+unfolding: $(UNF_FIG) $(UNF)/summary.json
+
+$(UNF)/paper/summary.json: $(UNF_CODE)
+	$(PY) -m workflows.unfolding --quiet
+$(UNF)/clamped/summary.json: $(UNF_CODE)
+	$(PY) -m workflows.unfolding --support clamped --quiet
+$(UNF)/paper_model/summary.json: $(CORE) workflows/paper_model.py
+	$(PY) -m workflows.paper_model
+$(UNF)/forward/load_sweep.csv: $(UNF_CODE) workflows/unfolding_studies.py
+	$(PY) -m workflows.unfolding_studies forward
+$(UNF)/sweeps/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
+	$(PY) -m workflows.unfolding_studies sweeps
+$(UNF)/convergence/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
+	$(PY) -m workflows.unfolding_studies convergence
+$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv workflows/unfolding_studies.py
+	$(PY) -m workflows.unfolding_studies summary
+
+$(UNF)/collapse.png: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json workflows/figures/unfold_collapse.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.unfold_collapse
+$(UNF)/forward.png: $(UNF)/forward/load_sweep.csv $(UNF)/paper_model/summary.json workflows/figures/unfold_forward.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.unfold_forward
+$(UNF)/sweeps.png: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json workflows/figures/unfold_sweeps.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.unfold_sweeps
+$(UNF)/convergence.png: $(UNF)/convergence/study.csv workflows/figures/unfold_convergence.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.unfold_convergence
+$(UNF)/model_only.png: $(UNF)/paper_model/summary.json workflows/figures/unfold_model_only.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.unfold_model_only
+
 # --- the report -----------------------------------------------------------------------------
-figures: verification snap-through
+figures: verification snap-through unfolding
 
 bench:
 	@echo "no benchmarks yet"

@@ -57,7 +57,7 @@ class PointEvaluator:
         self.comm.Allreduce((self.cells >= 0).astype(np.int32), found, op=MPI.SUM)
         missing = np.flatnonzero(found == 0)
         if missing.size:
-            raise ValueError(f"points {pts[missing].tolist()} are outside the mesh")
+            raise ValueError(f"{missing.size} points are outside the mesh, e.g. {pts[missing[:3]].tolist()}")
         # Each point is evaluated by exactly one rank: the lowest rank that owns a cell with it.
         candidate = np.where(self.cells >= 0, self.comm.rank, self.comm.size).astype(np.int32)
         owner = np.zeros_like(candidate)
@@ -73,3 +73,39 @@ class PointEvaluator:
         values = np.zeros_like(local)
         self.comm.Allreduce(local, values, op=MPI.SUM)
         return values
+
+
+class BoundaryValues:
+    """Values of a Lagrange vector Function at its dofs on marked facets, gathered on rank 0.
+
+    Exact on curved boundaries (the dofs lie on the boundary), unlike point evaluation, which
+    locates points in the convex hull of a cell's nodes and can miss points between a curved
+    face and its chords.
+    """
+
+    def __init__(self, V, facet_tags, marker: int, order_by=None):
+        from dolfinx import fem as _fem
+
+        msh = V.mesh
+        fdim = msh.topology.dim - 1
+        dofs = _fem.locate_dofs_topological(V, fdim, facet_tags.find(int(marker)))
+        self.dofs = dofs[dofs < V.dofmap.index_map.size_local]
+        self.comm = msh.comm
+        gdim = msh.geometry.dim
+        X = V.tabulate_dof_coordinates()[self.dofs, :gdim]
+        allx = self.comm.gather(X, root=0)
+        self.coordinates = None
+        self.order = None
+        if self.comm.rank == 0:
+            allx = np.concatenate(allx)
+            self.order = np.argsort(order_by(allx)) if order_by is not None else np.arange(len(allx))
+            self.coordinates = allx[self.order]
+
+    def __call__(self, u) -> np.ndarray | None:
+        """(n, bs) values on rank 0 (None elsewhere), in the order of `coordinates`."""
+        bs = u.function_space.dofmap.index_map_bs
+        vals = u.x.array.reshape(-1, bs)[self.dofs]
+        allv = self.comm.gather(vals, root=0)
+        if self.comm.rank != 0:
+            return None
+        return np.concatenate(allv)[self.order]

@@ -53,7 +53,7 @@ class ShellParams:
     support: str = "paper"
     n_thickness: int = 2
     n_meridian: int = 96
-    n_support: int = 0          # elements along the polar support region (0: the uniform element size)
+    n_support: int = 12         # elements along the polar support region (0: the uniform element size)
     grading: float = 1.0
     bump: float = 1.0           # < 1: elements refined toward the support edge and the rim
 

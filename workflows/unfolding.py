@@ -37,7 +37,8 @@ from workflows.shell_scene import ShellParams, ShellScene
 TIMESERIES_COLUMNS = ["t", "rim_u_theta", "rim_u_theta_elastic", "rim_u_R_inner", "rim_u_R_outer", "pole_u_z",
                       "kinetic", "strain", "total", "newton_its"]
 # Newton on ~1e-4 strains: the residual of μF − μJ^(−2β)F^(−T) has a floor near 1e-8 relative
-NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-15, "snes_max_it": 10}
+# (atol: the residual of the released or converged state sits at ~1e-14 in these units)
+NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-13, "snes_max_it": 10}
 
 
 @dataclass(frozen=True)
@@ -101,8 +102,7 @@ def fft_periods(t: np.ndarray, y: np.ndarray, n: int = 3) -> list[float]:
 
 
 def forward(scene: ShellScene) -> dict:
-    """The static forward picture under the rim traction."""
-    scene.load_scale.value = 1.0
+    """The static forward picture under the rim traction (scaled by scene.load_scale)."""
     problem = NonlinearProblem(scene.residual, scene.solid.w, scene.bcs, prefix="fwd_", options=NEWTON)
     report = problem.solve()
     problem.destroy()
@@ -116,6 +116,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     out = out or results_dir("unfolding", case, comm=comm)
     scene = ShellScene(params, comm)
     s = scene.solid
+    scene.load_scale.value = 1.0
     fwd = forward(scene)
     u_forward = s.w.x.array.copy()
     forward_row = {"rim_u_theta": scene.rim_meridional(), "rim_u_R_mean": scene.rim_radial_mean(),

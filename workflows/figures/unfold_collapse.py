@@ -1,0 +1,69 @@
+"""Figure: the FE collapse of the opened shell (both supports) — the rim's meridional and radial
+displacements against time with the paper's reported collapse times, the short-time relaxation,
+and the modal content of the forward state (why the response is not the paper's simple harmonic
+motion).
+
+Reads results/unfolding/{paper,clamped}/ and results/unfolding/paper_model/ (if present); writes
+results/unfolding/collapse.png.
+"""
+
+from __future__ import annotations
+
+import json
+
+from workflows.figures.style import plt, save
+from workflows.output import RESULTS, read_csv
+from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL
+
+
+def load(case):
+    d = RESULTS / "unfolding" / case
+    with open(d / "summary.json") as fh:
+        return read_csv(d / "timeseries.csv"), json.load(fh), read_csv(d / "modes.csv"), d
+
+
+def main() -> None:
+    fig, axs = plt.subplots(2, 2, figsize=(11, 7))
+    sources = []
+    model = RESULTS / "unfolding" / "paper_model"
+    for case, col in (("paper", "C0"), ("clamped", "C1")):
+        ts, s, modes, d = load(case)
+        sources += [d / "timeseries.csv", d / "summary.json"]
+        t = [r["t"] for r in ts]
+        axs[0, 0].plot(t, [r["rim_u_theta"] for r in ts], "-", color=col, lw=0.9,
+                       label=f"FE, {case} support: rim mean u$_Θ$")
+        axs[0, 0].plot(t, [r["rim_u_theta_elastic"] for r in ts], ":", color=col, lw=0.9,
+                       label="  … without the axial translation of the pole")
+        axs[0, 1].plot(t, [r["rim_u_R_inner"] for r in ts], "-", color=col, lw=0.9,
+                       label=f"FE, {case}: u$_R$(R$_I$, Θ$_{{op}}$), t* = {s['t_star_radial']:.2f}")
+        short = [r for r in ts if r["t"] <= 0.6]
+        axs[1, 0].plot([r["t"] for r in short], [r["rim_u_theta"] / ts[0]["rim_u_theta"] for r in short], "-",
+                       color=col, label=f"FE {case}: half time {s['relaxation_half_time']:.4f}")
+        axs[1, 1].semilogy([m["period"] for m in modes], [max(m["energy_share"], 1e-12) for m in modes], "o-",
+                           color=col, ms=4, label=f"{case}: T$_1$ = {modes[0]['period']:.1f}")
+    if (model / "fig10_polar_collapse.csv").exists():
+        rows = read_csv(model / "fig10_polar_collapse.csv")
+        keys = [k for k in rows[0] if k != "t_hat"]
+        for ax in (axs[0, 0], axs[1, 0]):
+            y = [r[keys[0]] for r in rows]
+            scale = 1.0 if ax is axs[0, 0] else 1.0 / y[0]
+            ax.plot([r["t_hat"] for r in rows], [v * scale for v in y], "k--", lw=1, label="paper's model ε h(Θ$_{op}$, t)")
+        sources.append(model / "fig10_polar_collapse.csv")
+    for ax in (axs[0, 0], axs[1, 0]):
+        ax.axvline(PAPER_T_STAR_POLAR, color="crimson", ls=":", lw=1, label=f"paper t* = {PAPER_T_STAR_POLAR}")
+    axs[0, 1].axvline(PAPER_T_STAR_RADIAL, color="crimson", ls=":", lw=1, label=f"paper radial t* ≈ {PAPER_T_STAR_RADIAL}")
+    axs[0, 0].set_title("rim meridional displacement", fontsize=9)
+    axs[0, 1].set_title("radial displacement at the inner rim corner", fontsize=9)
+    axs[1, 0].set_title("first 0.6 γ: the rim's elastic relaxation", fontsize=9)
+    axs[1, 1].set_title("modal content of the forward state (mass-norm share)", fontsize=9)
+    for ax in axs.flat:
+        ax.legend(fontsize=6)
+    for ax in (axs[0, 0], axs[0, 1], axs[1, 0]):
+        ax.set_xlabel("t (units of γ)")
+    axs[1, 1].set_xlabel("natural period (units of γ)")
+    axs[1, 0].set_ylabel("u$_Θ$(t) / u$_Θ$(0)")
+    save(fig, RESULTS / "unfolding" / "collapse.png", sources)
+
+
+if __name__ == "__main__":
+    main()
