@@ -15,7 +15,7 @@ with the numbers it gives, under `readings` in results/unfolding/paper_model/sum
 (the current one makes it an identity); ω² = 8βμ_r(1 − Y a'/a) = 24βμ_r at Y_I, t̂*_radial = 0.065
 (paper 0.09); the printed polar equation (164)–(165) is ill-posed and its finite-difference t̂*
 falls without limit under refinement (0.0096 is a coarse-grid value), while its restoring linear
-reading converges to t̂* ≈ 0.53.
+reading converges (to t̂* ≈ 0.53 for the default shell).
 
     python -m workflows.paper_model [--n-theta 200] [--cfl 0.05] [--y-choice mid]
 """
@@ -33,7 +33,7 @@ from mpi4py import MPI
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from parameters import Range, check, check_choice, check_positive_int
+from parameters import ParameterError, Range, check, check_choice, check_positive_int
 from workflows.cli import run_cli, say
 from workflows.output import results_dir, write_csv, write_json
 from workflows.provenance import write_meta
@@ -110,33 +110,32 @@ class PaperShell:
 # --------------------------------------------------------------------------- forward picture
 
 
+def _off_cap(shell: PaperShell, theta, fn):
+    """fn(Θ) on Θ ≥ Θ_s, 0 in the purely radial cap (evaluated away from sin Θ = 0 there)."""
+    theta = np.asarray(theta, dtype=float)
+    main = theta >= shell.theta_s
+    return np.where(main, fn(np.where(main, theta, shell.theta_op)), 0.0)
+
+
 def angular_g(shell: PaperShell, theta):
     """(118) g(Θ) = (cos Θ_s − cos Θ)/(2β sin Θ) on Θ_s ≤ Θ ≤ Θ_op, and 0 in the polar cap.
 
     It solves (114)–(115) g' + g cot Θ = 1/(2β) with (110) g(Θ_s) = 0; the cap Θ < Θ_s is held
     purely radial (§10: θ = Θ there), so g = 0, matching g(Θ_s) = 0.
     """
-    theta = np.asarray(theta, dtype=float)
-    main = theta >= shell.theta_s
-    safe = np.where(main, theta, shell.theta_op)  # no division at Θ = 0 in the cap
-    return np.where(main, (math.cos(shell.theta_s) - np.cos(safe)) / (2 * shell.beta * np.sin(safe)), 0.0)
+    return _off_cap(shell, theta,
+                    lambda t: (math.cos(shell.theta_s) - np.cos(t)) / (2 * shell.beta * np.sin(t)))
 
 
 def angular_dg(shell: PaperShell, theta):
     """g'(Θ) = 1/(2β) − g cot Θ, from (114)–(115); 0 in the cap."""
-    theta = np.asarray(theta, dtype=float)
-    main = theta >= shell.theta_s
-    safe = np.where(main, theta, shell.theta_op)
-    return np.where(main, shell.kappa - angular_g(shell, safe) / np.tan(safe), 0.0)
+    return _off_cap(shell, theta, lambda t: shell.kappa - angular_g(shell, t) / np.tan(t))
 
 
 def angular_d2g(shell: PaperShell, theta):
     """g''(Θ) = −g' cot Θ + g csc² Θ: (g' + g cot Θ)' = 0, i.e. (113) g'' + g' cot Θ − g csc² Θ = 0."""
-    theta = np.asarray(theta, dtype=float)
-    main = theta >= shell.theta_s
-    safe = np.where(main, theta, shell.theta_op)
-    d2 = -angular_dg(shell, safe) / np.tan(safe) + angular_g(shell, safe) / np.sin(safe) ** 2
-    return np.where(main, d2, 0.0)
+    return _off_cap(shell, theta,
+                    lambda t: -angular_dg(shell, t) / np.tan(t) + angular_g(shell, t) / np.sin(t) ** 2)
 
 
 def indicial_roots(beta: float, K):
@@ -144,13 +143,14 @@ def indicial_roots(beta: float, K):
 
     (124) is what a(Y) = Y^s gives in the radial half of (121): 2Y²a'' + 4Ya' + (K − 4β)a/β = 0.
     """
-    disc = np.sqrt(np.asarray(1.0 - 2.0 * (K - 4.0 * beta) / beta, dtype=complex))
+    # 1 − 4(K − 4β)/(2β) written as (9β − 2K)/β: exactly zero at K = 9β/2 in floating point too
+    disc = np.sqrt(np.asarray((9.0 * beta - 2.0 * np.asarray(K)) / beta, dtype=complex))
     return (-1.0 + disc) / 2.0, (-1.0 - disc) / 2.0
 
 
 def double_root_K(beta: float) -> float:
-    """K at which the discriminant 1 − 2(K − 4β)/β of (124) vanishes: K = 9β/2 (§11)."""
-    return 4.0 * beta + beta / 2.0
+    """K at which the discriminant (9β − 2K)/β of (124) vanishes: K = 9β/2 (§11)."""
+    return 9.0 * beta / 2.0
 
 
 def det_M(shell: PaperShell, K):
@@ -218,10 +218,6 @@ class Quadrature:
     theta: np.ndarray
     wtheta: np.ndarray
 
-    @property
-    def volume(self) -> float:
-        return float(self.wY.sum() * self.wtheta.sum())
-
 
 def _gauss(a: float, b: float, n_panels: int, n_points: int = 8):
     """Composite Gauss–Legendre nodes and weights on [a, b]."""
@@ -271,6 +267,17 @@ def dilatation(shell, c2, quad, fields, T=1.0, c1_over_c2=C1_OVER_C2):
     return 2.0 * f / quad.Y[:, None] + fY + (fields.dg + fields.g / np.tan(quad.theta))[None, :]
 
 
+def jacobians(shell, c2, quad, fields, T=1.0, c1_over_c2=C1_OVER_C2):
+    """(74) J_lin = 1 + εD and the nonlinear (66) J = (y/Y)² y_Y θ_Θ sin θ/sin Θ on the grid."""
+    eps = shell.p_hat
+    f, fY = _displacements(shell, c2, quad, fields, T, c1_over_c2)
+    j_lin = 1.0 + eps * dilatation(shell, c2, quad, fields, T, c1_over_c2)
+    eg = eps * fields.g
+    sin_ratio = np.cos(eg) + np.sin(eg) / np.tan(quad.theta)          # sin(Θ + εg)/sin Θ
+    j_exact = (1 + eps * f / quad.Y[:, None]) ** 2 * (1 + eps * fY) * ((1 + eps * fields.dg) * sin_ratio)
+    return j_lin, j_exact
+
+
 def mass_ratios(shell, c2, quad, fields, T=1.0, c1_over_c2=C1_OVER_C2) -> dict:
     """m/m0 with the density ρ_ref/J of (130), J the linearised (74), by two volume elements.
 
@@ -279,12 +286,7 @@ def mass_ratios(shell, c2, quad, fields, T=1.0, c1_over_c2=C1_OVER_C2) -> dict:
     reference_element: (131) read literally over the reference coordinates, ∫ dV_ref/J_lin / V_ref
         — the condition that fixes c2 (see `solve_c2`).
     """
-    eps = shell.p_hat
-    f, fY = _displacements(shell, c2, quad, fields, T, c1_over_c2)
-    j_lin = 1.0 + eps * dilatation(shell, c2, quad, fields, T, c1_over_c2)
-    eg = eps * fields.g
-    sin_ratio = np.cos(eg) + np.sin(eg) / np.tan(quad.theta)          # sin(Θ + εg)/sin Θ
-    j_exact = (1 + eps * f / quad.Y[:, None]) ** 2 * (1 + eps * fY) * ((1 + eps * fields.dg) * sin_ratio)
+    j_lin, j_exact = jacobians(shell, c2, quad, fields, T, c1_over_c2)
     weights = np.outer(quad.wY, quad.wtheta)
     volume = weights.sum()
     return {"current_element": float((weights * j_exact / j_lin).sum() / volume),
@@ -309,8 +311,8 @@ def solve_c2(shell, quad=None, fields=None, c1_over_c2=C1_OVER_C2) -> float:
     c2 uniquely (D is increasing in c2), depends weakly on p̂ as the paper says, and reproduces the
     paper's Figs 3, 6–8. Solved for x = c2/c2_lin by Brent's method (c2 itself is ~1e-11).
     """
-    quad = quad or forward_quadrature(shell)
-    fields = fields or AngularFields.forward(shell, quad.theta)
+    quad = forward_quadrature(shell) if quad is None else quad
+    fields = AngularFields.forward(shell, quad.theta) if fields is None else fields
     c_lin = c2_linearised(shell, quad, fields, c1_over_c2)
     weights = np.outer(quad.wY, quad.wtheta)
     eps = shell.p_hat
@@ -323,7 +325,7 @@ def solve_c2(shell, quad=None, fields=None, c1_over_c2=C1_OVER_C2) -> float:
 
 
 def lagrangian_mass_best(shell, quad, fields, c2_scale: float, c1_over_c2=C1_OVER_C2) -> dict:
-    """The brief's first reading of (131): m_current(dV_current, ρ_ref/J_lin) = m_ref.
+    """The direct reading of (130)–(131): m_current = ∫ (ρ_ref/J_lin) dV_current = m_ref.
 
     m/m0 − 1 is O(ε²) and, as a function of c2, stays negative: there is no root. Report its
     best value (the maximum over c2 within ±5 c2_scale) and where it is reached.
@@ -368,6 +370,15 @@ class ForwardState:
         """Fig 8: y(Y_O, Θ_op) − y(Y_I, Θ_op)."""
         s = self.shell
         return float(self.y(s.Y_O, s.theta_op) - self.y(s.Y_I, s.theta_op))
+
+    def rim_jacobian_ratio(self) -> float:
+        """min over Y of J_exact/J_lin at Θ_op: the largest local mismatch of the paper's density field."""
+        s = self.shell
+        Y, wY = _y_quadrature(s)
+        quad = Quadrature(Y, wY, np.array([s.theta_op]), np.ones(1))
+        fields = AngularFields.forward(s, quad.theta)
+        j_lin, j_exact = jacobians(s, self.c2, quad, fields, 1.0, self.c1_over_c2)
+        return float((j_exact / j_lin).min())
 
     def mass(self) -> dict:
         quad = forward_quadrature(self.shell)
@@ -459,7 +470,7 @@ def polar_acceleration(u, grid: PolarGrid, reading: str, c_sq: float):
         −2βμ_r(h'' + h' cot Θ + h csc² Θ) has h_tt = −c²h'': ill-posed as well.)
     Working with u = h sin Θ (smooth: u(Θ, 0) = (cos Θ_s − cos Θ)/(2β)) instead of h ∝ 1/sin Θ,
     which is nearly singular at the rim (π − Θ_op = π/36), removes a resolution error that otherwise
-    dominates: a central-difference h-form needs N > 1600 for 10 % on the linear t̂*.
+    dominates: central differences in h are still 4 % low on the linear t̂* at N = 1600 (in u: 1e-5).
     """
     du, d2u = _u_derivatives(u, grid.delta)
     theta = grid.inner
@@ -545,14 +556,14 @@ def integrate_polar(shell: PaperShell, n_theta: int = 200, reading: str = "print
         v += 0.5 * dt * a
         rim.append(u[-1] / s[-1])
         if t_star is None and rim[-2] > 0.0 >= rim[-1]:
-            t_star = (k + rim[-2] / (rim[-2] - rim[-1])) * dt
+            t_star = float((k + rim[-2] / (rim[-2] - rim[-1])) * dt)
             if t_end is None:
                 break
     if t_end is None and t_star is None:
         raise RuntimeError(f"polar collapse ({reading}, N = {n_theta}): no zero of h(Θ_op) "
                            f"within {n_steps * dt:.3g}")
     return PolarCollapse(reading, int(n_theta), Y, dt, t_star, np.arange(len(rim)) * dt, np.array(rim),
-                         np.array(snap_t), np.array(snaps).reshape(len(snaps), -1),
+                         np.array(snap_t), np.array(snaps).reshape(len(snaps), len(grid.theta)),
                          np.concatenate([[0.0], u / s]), grid.theta)
 
 
@@ -632,36 +643,36 @@ def polar_grid_study(shell, reading, grids, y_choice="mid", cfl=0.05) -> dict:
     return out
 
 
+def _rows(constants: dict | None = None, **columns) -> list[dict]:
+    """CSV rows from equal-length numeric columns, each row led by the `constants`."""
+    names = list(columns)
+    return [{**(constants or {}), **dict(zip(names, map(float, values), strict=True))}
+            for values in zip(*(np.asarray(c, dtype=float) for c in columns.values()), strict=True)]
+
+
 def fig02_rows(shell: PaperShell, n: int = 200) -> list[dict]:
     k_double = shell.K
     K = np.union1d(np.linspace(0.0, 1.25 * k_double, n + 1), [k_double])
     det = det_M(shell, K)
-    return [{"K": float(k), "det_M_real": float(d.real), "det_M_imag": float(d.imag)} for k, d in zip(K, det)]
+    return _rows(K=K, det_M_real=det.real, det_M_imag=det.imag)
 
 
 def fig03_rows(state: ForwardState, n: int = 41) -> list[dict]:
     Y = np.linspace(state.shell.Y_I, state.shell.Y_O, n)
-    return [{"Y": float(y), "radial_terms": float(r)} for y, r in zip(Y, state.radial_terms(Y))]
+    return _rows(Y=Y, radial_terms=state.radial_terms(Y))
 
 
-def _theta_axis(shell: PaperShell, n: int = 401):
-    return np.union1d(np.linspace(0.0, shell.theta_op, n), [shell.theta_s])
-
-
-def fig04_05_07_rows(state: ForwardState) -> tuple[list[dict], list[dict], list[dict]]:
+def fig04_05_07_rows(state: ForwardState, n: int = 401) -> tuple[list[dict], list[dict], list[dict]]:
     s = state.shell
-    th = _theta_axis(s)
-    eps_g = s.p_hat * angular_g(s, th)
-    theta_cur = state.theta_current(th)
-    y_out = state.y(s.Y_O, th)
-    return ([{"Theta": float(a), "eps_g": float(b)} for a, b in zip(th, eps_g)],
-            [{"Theta": float(a), "theta": float(b)} for a, b in zip(th, theta_cur)],
-            [{"Theta": float(a), "y_Y_O": float(b)} for a, b in zip(th, y_out)])
+    th = np.union1d(np.linspace(0.0, s.theta_op, n), [s.theta_s])
+    return (_rows(Theta=th, eps_g=s.p_hat * angular_g(s, th)),
+            _rows(Theta=th, theta=state.theta_current(th)),
+            _rows(Theta=th, y_Y_O=state.y(s.Y_O, th)))
 
 
 def fig06_rows(state: ForwardState, n: int = 41) -> list[dict]:
     Y = np.linspace(state.shell.Y_I, state.shell.Y_O, n)
-    return [{"Y": float(a), "y_Theta_op": float(b)} for a, b in zip(Y, state.y(Y, state.shell.theta_op))]
+    return _rows(Y=Y, y_Theta_op=state.y(Y, state.shell.theta_op))
 
 
 def fig08_09_rows(shell: PaperShell, n: int = 21) -> tuple[list[dict], list[dict]]:
@@ -685,8 +696,7 @@ def fig10_rows(shell: PaperShell, runs: list[PolarCollapse]) -> list[dict]:
     rows = []
     for run in runs:
         t, h = _downsample(run)
-        rows += [{"reading": run.reading, "n_theta": run.n_theta, "t_hat": float(a), "eps_h_rim": float(b)}
-                 for a, b in zip(t, shell.p_hat * h)]
+        rows += _rows({"reading": run.reading, "n_theta": run.n_theta}, t_hat=t, eps_h_rim=shell.p_hat * h)
     return rows
 
 
@@ -731,26 +741,14 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv=None) -> None:
-    t0 = time.perf_counter()
-    comm = MPI.COMM_WORLD
-    args = _parser().parse_args(argv)
-    shell = PaperShell(Y_O=args.Y_O, nu=args.nu, mu_r=args.mu_r, p_hat=args.p_hat)
-    n, cfl, ych = check_positive_int("n_theta", args.n_theta, OWNER, 4), args.cfl, args.y_choice
-    check_choice("y_choice", ych, Y_CHOICES, OWNER)
-    grids = [check_positive_int("grids", int(g), OWNER, 4) for g in args.grids.split(",")]
-    out = results_dir("unfolding", "paper_model")
-
-    # forward picture
+def forward_outputs(shell: PaperShell, out) -> tuple[ForwardState, dict]:
+    """Figs 2–9 and the forward numbers of the summary."""
     quad = forward_quadrature(shell)
     fields = AngularFields.forward(shell, quad.theta)
     state = forward_state(shell)
-    c2_lin = c2_linearised(shell, quad, fields)
     mass = state.mass()
-    lagr = lagrangian_mass_best(shell, quad, fields, state.c2)
-    printed129 = forward_state(shell, C1_OVER_C2_PRINTED_129)
-    b_rim = float(angular_b(shell, shell.theta_op)[0])
-    write_csv(out / "fig02_detM.csv", fig02_rows(shell))
+    fig2 = fig02_rows(shell)
+    write_csv(out / "fig02_detM.csv", fig2)
     write_csv(out / "fig03_radial_terms.csv", fig03_rows(state))
     f4, f5, f7 = fig04_05_07_rows(state)
     write_csv(out / "fig04_eps_g.csv", f4)
@@ -760,81 +758,117 @@ def main(argv=None) -> None:
     f8, f9 = fig08_09_rows(shell)
     write_csv(out / "fig08_thickness.csv", f8)
     write_csv(out / "fig09_mass_forward.csv", f9)
-    say(comm, f"forward: c2 = {state.c2:.6e} (ε c2 b(Θ_op) = {shell.p_hat * state.c2 * b_rim:.5f}), "
-              f"rim thickness {state.rim_thickness():.6f}, m/m0 = {mass['current_element']:.8f}")
-
-    # polar collapse: both readings, grid and time-step studies, Y sensitivity, well-posedness
-    study = {r: polar_grid_study(shell, r, grids, ych, cfl) for r in READINGS}
-    t_def = {r: t_star_polar(shell, n, r, ych, cfl) for r in READINGS}
-    dt_check = {r: t_star_polar(shell, n, r, ych, cfl / 2) / t_def[r] - 1.0 for r in READINGS}
-    y_sens = {r: {c: t_star_polar(shell, n, r, c, cfl) for c in Y_CHOICES} for r in READINGS}
-    t_probe = 0.5 * t_def["printed"]
-    hadamard = {r: {str(g): hadamard_amplification(shell, g, r, t_probe, y_choice=ych, cfl=cfl)
-                    for g in (100, 200, 400, 800)} for r in READINGS}
-    rim_est = rim_oscillator_estimate(shell, ych)
-    runs = {r: integrate_polar(shell, n, r, ych, cfl, t_end=1.2 * t_def[r], n_snapshots=41) for r in READINGS}
-    coarse = integrate_polar(shell, 25, "printed", ych, cfl, t_end=1.2 * study["printed"]["by_grid"].get(
-        "25", t_def["printed"]))
-    write_csv(out / "fig10_polar_rim.csv", fig10_rows(shell, [runs["printed"], coarse, runs["linear"]]))
-    write_csv(out / "fig11_t_star_vs_mu.csv",
-              [{"mu_MPa": 20.0 * r["value"], **r} for r in sweep_rows(shell, "mu_r", np.linspace(1, 5, 9), n,
-                                                                      ych, cfl)])
-    write_csv(out / "fig12_t_star_vs_nu.csv", [{"nu": r["value"], **r} for r in sweep_rows(
-        shell, "nu", np.linspace(0.49, 0.495, 11), n, ych, cfl)])
-    write_csv(out / "fig13_t_star_vs_thickness.csv", [{"thickness": r["value"], **r} for r in sweep_rows(
-        shell, "Y_O", np.linspace(0.02, 0.10, 9), n, ych, cfl, transform=lambda d: shell.Y_I + d)])
-    mass14 = {r: collapse_mass(state, runs[r]) for r in READINGS}
-    write_csv(out / "fig14_mass_collapse.csv", [{"reading": r, **row} for r in READINGS for row in mass14[r]])
-    omega = omega_radial(shell)
-    t_rad = t_star_radial(shell)
-    t15 = np.linspace(0.0, 1.2 * max(t_rad, PAPER["t_star_radial"]), 241)
-    write_csv(out / "fig15_radial_collapse.csv",
-              [{"t_hat": float(t), "eps_j_rim_inner": float(j)} for t, j in zip(t15, radial_rim(state, t15))])
-    dim = dimensional_check(n, ych, cfl)
-    say(comm, f"polar t̂*: printed {study['printed']['by_grid']} | linear {study['linear']['by_grid']}; "
-              f"radial t̂* = {t_rad:.5f} (ω = {omega:.4f})")
-
-    summary = {
-        "t_star_polar": {
-            "y_choice": ych, "n_theta_default": n, "cfl": cfl, "paper_reported": PAPER["t_star_polar"],
-            "printed": {**study["printed"], "at_default_grid": t_def["printed"]},
-            "linear": {**study["linear"], "at_default_grid": t_def["linear"]},
-            "relative_change_halving_dt": dt_check,
-            "y_sensitivity": y_sens,
-            "hadamard_amplification": {"t_probe": t_probe, **hadamard},
-            "rim_oscillator_estimate": rim_est,
-        },
-        "t_star_radial": t_rad,
-        "t_star_radial_paper": PAPER["t_star_radial"],
-        "omega_radial": omega,
-        "omega_radial_detail": {"Y_I": omega, "Y_O": omega_radial(shell, shell.Y_O),
-                                "Y_O_linearised_154": omega_radial(shell, shell.Y_O, linearised=True),
-                                "omega_sq_printed_150_sign": -omega**2,
-                                "omega_for_paper_t_star": math.pi / (2 * PAPER["t_star_radial"])},
+    printed129 = forward_state(shell, C1_OVER_C2_PRINTED_129)
+    b_rim = float(angular_b(shell, shell.theta_op)[0])
+    s, th = shell, shell.theta_op
+    rt_inner = float(state.radial_terms(s.Y_I))
+    return state, {
         "c2": state.c2,
-        "c2_linearised": c2_lin,
+        "c2_linearised": c2_linearised(shell, quad, fields),
         "b_rim": b_rim,
-        "eps_c2_b_rim": shell.p_hat * state.c2 * b_rim,
-        "radial_displacement_rim": {"inner": float(shell.p_hat * state.f(shell.Y_I, shell.theta_op)[0]),
-                                    "outer": float(shell.p_hat * state.f(shell.Y_O, shell.theta_op)[0])},
+        "eps_c2_b_rim": s.p_hat * state.c2 * b_rim,
+        "det_M_max": max(r["det_M_real"] for r in fig2),
+        "radial_displacement_rim": {"inner": float(s.p_hat * state.f(s.Y_I, th)[0]),
+                                    "outer": float(s.p_hat * state.f(s.Y_O, th)[0])},
         "rim_thickness": state.rim_thickness(),
-        "radial_terms_rim": {"Y_I": float(state.radial_terms(shell.Y_I)),
-                             "Y_O": float(state.radial_terms(shell.Y_O)), "p_hat": shell.p_hat},
+        "radial_terms_rim": {"Y_I": rt_inner, "Y_O": float(state.radial_terms(s.Y_O)),
+                             "over_p_hat_Y_I": rt_inner / s.p_hat if s.p_hat else 0.0},
         "mass_error_forward": 1.0 - mass["current_element"],
         "mass_error_forward_detail": {
             "current_element": 1.0 - mass["current_element"],
             "reference_element": 1.0 - mass["reference_element"],
             "paper_reported": PAPER["mass_error_forward"],
-            "lagrangian_reading_of_131": lagr},
-        "mass_collapse_range": {r: [min(x["m_over_m0_current_element"] for x in mass14[r]),
-                                    max(x["m_over_m0_current_element"] for x in mass14[r])] for r in READINGS},
-        "printed_129": {"bc127_residual_Y_I": float(bc127_residual(shell, shell.Y_I, C1_OVER_C2_PRINTED_129)),
-                        "bc127_residual_Y_O": float(bc127_residual(shell, shell.Y_O, C1_OVER_C2_PRINTED_129)),
+            "rim_local_J_exact_over_J_lin": state.rim_jacobian_ratio(),
+            "lagrangian_reading_of_131": lagrangian_mass_best(shell, quad, fields, state.c2)},
+        "printed_129": {"bc127_residual_Y_I": float(bc127_residual(s, s.Y_I, C1_OVER_C2_PRINTED_129)),
+                        "bc127_residual_Y_O": float(bc127_residual(s, s.Y_O, C1_OVER_C2_PRINTED_129)),
                         "c2": printed129.c2, "rim_thickness": printed129.rim_thickness()},
-        "bc127_residual_Y_O": float(bc127_residual(shell, shell.Y_O)),
-        "dimensional": dim,
-        "paper_reported": PAPER,
+        "bc127_residual_Y_O": float(bc127_residual(s, s.Y_O)),
     }
+
+
+def polar_outputs(shell: PaperShell, state: ForwardState, out, n: int, grids, ych: str, cfl: float) -> dict:
+    """Figs 10–14: both polar readings, grid / time-step / Y studies and the well-posedness test."""
+    study = {r: polar_grid_study(shell, r, grids, ych, cfl) for r in READINGS}
+    t_def = {r: t_star_polar(shell, n, r, ych, cfl) for r in READINGS}
+    t_probe = 0.5 * t_def["printed"]
+    runs = [integrate_polar(shell, n, r, ych, cfl, t_end=1.2 * t_def[r], n_snapshots=41) for r in READINGS]
+    coarse = integrate_polar(shell, grids[0], "printed", ych, cfl,
+                             t_end=1.2 * t_star_polar(shell, grids[0], "printed", ych, cfl))
+    # Fig 10 as the paper draws it (the printed equation), and every reading/grid beside it
+    t10, h10 = _downsample(runs[0])
+    write_csv(out / "fig10_polar_collapse.csv", _rows(t_hat=t10, eps_h_rim=shell.p_hat * h10))
+    write_csv(out / "fig10_polar_collapse_readings.csv", fig10_rows(shell, [*runs, coarse]))
+    write_csv(out / "fig11_t_star_vs_mu.csv", [
+        {"mu_MPa": 20.0 * r["mu_r"], **r}
+        for r in sweep_rows("mu_r", np.linspace(1, 5, 9), lambda v: replace(shell, mu_r=v), n, ych, cfl)])
+    write_csv(out / "fig12_t_star_vs_nu.csv",
+              sweep_rows("nu", np.linspace(0.49, 0.495, 11), lambda v: replace(shell, nu=v), n, ych, cfl))
+    write_csv(out / "fig13_t_star_vs_thickness.csv",
+              sweep_rows("thickness", np.linspace(0.02, 0.10, 9), lambda v: replace(shell, Y_O=shell.Y_I + v),
+                         n, ych, cfl))
+    mass14 = {run.reading: collapse_mass(state, run) for run in runs}
+    write_csv(out / "fig14_mass_collapse.csv",
+              [{"reading": r, **row} for r, rows in mass14.items() for row in rows])
+    printed = study["printed"]["by_grid"]
+    nearest = min(printed, key=lambda k: abs(printed[k] - PAPER["t_star_polar"]))
+    return {
+        "y_choice": ych, "n_theta_default": n, "cfl": cfl, "paper_reported": PAPER["t_star_polar"],
+        "printed": {**study["printed"], "at_default_grid": t_def["printed"],
+                    "grid_nearest_paper": int(nearest)},
+        "linear": {**study["linear"], "at_default_grid": t_def["linear"]},
+        "relative_change_halving_dt": {r: t_star_polar(shell, n, r, ych, cfl / 2) / t_def[r] - 1.0
+                                       for r in READINGS},
+        "y_sensitivity": {r: {c: t_star_polar(shell, n, r, c, cfl) for c in Y_CHOICES} for r in READINGS},
+        "hadamard_amplification": {"t_probe": t_probe, **{
+            r: {str(g): hadamard_amplification(shell, g, r, t_probe, y_choice=ych, cfl=cfl)
+                for g in (100, 200, 400, 800)} for r in READINGS}},
+        "rim_oscillator_estimate": rim_oscillator_estimate(shell, ych),
+        "nu_ratio_0495_049": math.sqrt(replace(shell, nu=0.49).beta / replace(shell, nu=0.495).beta),
+        "mass_collapse_range": {r: [min(x["m_over_m0_current_element"] for x in rows),
+                                    max(x["m_over_m0_current_element"] for x in rows)]
+                                for r, rows in mass14.items()},
+    }
+
+
+def radial_outputs(shell: PaperShell, state: ForwardState, out) -> dict:
+    """Fig 15 and the radial frequency."""
+    omega, t_rad = omega_radial(shell), t_star_radial(shell)
+    t = np.linspace(0.0, 1.2 * max(t_rad, PAPER["t_star_radial"]), 241)
+    write_csv(out / "fig15_radial_collapse.csv",
+              _rows(t_hat=t, eps_j_rim_inner=radial_rim(state, t)))
+    return {"t_star_radial": t_rad, "t_star_radial_paper": PAPER["t_star_radial"], "omega_radial": omega,
+            "omega_radial_detail": {"Y_I": omega, "Y_O": omega_radial(shell, shell.Y_O),
+                                    "Y_O_linearised_154": omega_radial(shell, shell.Y_O, linearised=True),
+                                    "omega_sq_printed_150_sign": -(omega**2),
+                                    "omega_for_paper_t_star": math.pi / (2 * PAPER["t_star_radial"])}}
+
+
+def main(argv=None) -> None:
+    t0 = time.perf_counter()
+    comm = MPI.COMM_WORLD
+    args = _parser().parse_args(argv)
+    shell = PaperShell(Y_O=args.Y_O, nu=args.nu, mu_r=args.mu_r, p_hat=args.p_hat)
+    n = check_positive_int("n_theta", args.n_theta, OWNER, 4)
+    ych = check_choice("y_choice", args.y_choice, Y_CHOICES, OWNER)
+    cfl = check("cfl", args.cfl, Range(0.0, 1.0, False, True), OWNER)
+    grids = [check_positive_int("grids", int(g), OWNER, 4) for g in args.grids.split(",")]
+    if len(grids) < 3:
+        raise ParameterError("grids", args.grids, "at least three grids", OWNER)
+    out = results_dir("unfolding", "paper_model")
+
+    state, forward = forward_outputs(shell, out)
+    say(comm, f"forward: c2 = {state.c2:.6e}, ε c2 b(Θ_op) = {forward['eps_c2_b_rim']:.5f}, "
+              f"rim thickness {forward['rim_thickness']:.6f}, mass error {forward['mass_error_forward']:.3e}")
+    radial = radial_outputs(shell, state, out)
+    polar = polar_outputs(shell, state, out, n, grids, ych, cfl)
+    say(comm, f"polar t̂*: printed {polar['printed']['by_grid']}; linear {polar['linear']['by_grid']}; "
+              f"radial t̂* = {radial['t_star_radial']:.5f} (ω = {radial['omega_radial']:.4f})")
+    linear = polar["linear"]
+    summary = {"t_star_polar": polar["printed"]["at_default_grid"],
+               "t_star_polar_linear": linear.get("richardson", linear["at_default_grid"]),
+               "t_star_polar_detail": polar, **radial, **forward,
+               "dimensional": dimensional_check(n, ych, cfl), "paper_reported": PAPER}
     summary["readings"] = readings(shell, summary)
     write_json(out / "summary.json", summary)
     write_meta(out, {"shell": asdict(shell), "n_theta": n, "grids": grids, "cfl": cfl, "y_choice": ych,
@@ -842,96 +876,119 @@ def main(argv=None) -> None:
     say(comm, f"→ {out}")
 
 
+def _grid_list(values: dict, fmt: str = ".5f") -> str:
+    return ", ".join(f"N={k}: {v:{fmt}}" for k, v in values.items())
+
+
 def readings(shell: PaperShell, s: dict) -> dict:
     """Plain-English notes on every interpretation, with the numbers this run produced."""
-    tp = s["t_star_polar"]
-    pr, li = tp["printed"]["by_grid"], tp["linear"]["by_grid"]
+    tp = s["t_star_polar_detail"]
     had = tp["hadamard_amplification"]
     dim = s["dimensional"]
     mdet = s["mass_error_forward_detail"]
+    lagr = mdet["lagrangian_reading_of_131"]
+    p129 = s["printed_129"]
+    rt = s["radial_terms_rim"]
+    od = s["omega_radial_detail"]
+    linear_best = s["t_star_polar_linear"]
+    growth = {r: ", ".join(f"{had[r][k]:.3g}" for k in ("100", "200", "400", "800")) for r in READINGS}
+    fig8 = PAPER["fig8_rim_thickness_end"]
     return {
-        "eq118_g": "g(Θ) = (cos Θ_s − cos Θ)/(2β sin Θ) from g' + g cot Θ = 1/(2β), g(Θ_s) = 0 (the printed "
-                   "(118) −cot Θ/(2β) + cos Θ_s csc Θ/(2β) is the same); g = 0 in the cap Θ < Θ_s. It also "
-                   "satisfies (113) g'' + g' cot Θ − g csc² Θ = 0.",
-        "eq122_b": f"b'' + b' cot Θ − K b = 0, b(Θ_s) = 1, b'(Θ_s) = 0, K = 9β/2 = {shell.K:g}, integrated "
-                   f"numerically (DOP853); b(Θ_op) = {s['b_rim']:.4e}: the radial field is a rim boundary "
-                   "layer of width ~1/√K; b = 1 in the cap.",
-        "eq124_125": "s² + s + (K − 4β)/(2β) = 0 (from a = Y^s in the radial half of (121)); the discriminant "
-                     "1 − 2(K − 4β)/β vanishes at K = 9β/2 (double root s = −1/2).",
-        "fig2_detM": "det of [(2 + s_i) Y_j^(s_i − 1)], j = I, O, columns (s₋, s₊): "
-                     "det = (K/(2β))(Y_O^(s₋−1) − Y_O^(s₊−1)) for Y_I = 1; zero at K = 0 and 9β/2, positive "
-                     "between (max ≈ 0.04, as in Fig 2), imaginary beyond 9β/2 (written as det_M_imag).",
-        "eq128_129_a": "a = c2 Y^(−1/2)(log Y − 2/3): (127) 2a/Y + a' = 0 at Y_I = 1 forces c1 = −2c2/3 and this "
-                       "gives (152) and (154) exactly. The printed (129) c1 = −c2/3 leaves (127) violated at "
-                       f"Y_I by c2/2 (residual per c2: {s['printed_129']['bc127_residual_Y_I']:.3f}) and, "
-                       "through (131), a rim thickness of "
-                       f"{s['printed_129']['rim_thickness']:.6f} instead of Fig 8's ≈ 0.0188; used: −2/3. "
-                       f"(127) at Y_O is not imposed (one free constant): residual {s['bc127_residual_Y_O']:.4f} "
-                       "per c2.",
-        "eq130_131_c2": "(131) V_ref = ∫ dV_current/J: with dV_current = J dV_ref it is an identity (any c2); "
-                        "with J the linearised (74) it is O(ε²) and has no real root (max of m/m0 − 1 over c2 is "
-                        f"{-mdet['lagrangian_reading_of_131']['min_mass_deficit']:.3e}, reached at c2 ≈ "
-                        f"{mdet['lagrangian_reading_of_131']['c2_at_best']:.3e}, essentially c2 = 0). Used: "
-                        "the integral over the reference coordinates, (1/V_ref)∫ dV_ref/J_lin = 1, i.e. the mean "
-                        f"density is unchanged, solved numerically: c2 = {s['c2']:.6e} (first order: "
-                        f"{s['c2_linearised']:.6e}); ε c2 b(Θ_op) = {s['eps_c2_b_rim']:.5f}, rim thickness "
-                        f"{s['rim_thickness']:.6f} (Fig 8 ends at ≈ 0.0188), y(Y_I, Θ_op) − 1 = "
-                        f"{s['radial_displacement_rim']['inner']:.5f}.",
-        "fig9_mass": "m/m0 measured as ∫ (ρ_ref/J_lin) dV_current (current element, exact (66) Jacobian): error "
-                     f"{mdet['current_element']:.3e}; by the (131) measure it is {mdet['reference_element']:.1e} "
-                     "(zero by construction). The paper's 0.6 % is not reproduced by either.",
-        "eq112_fig3": "the radial terms ε[(4β + 2)f/Y + 2β f_Y] at Θ_op are "
-                      f"{s['radial_terms_rim']['Y_I']:.4f} (Y_I) … {s['radial_terms_rim']['Y_O']:.4f} (Y_O), "
-                      "matching Fig 3's 0.02–0.06, but the rim condition (111) requires τ̂_θθ = p̂ = "
-                      f"{shell.p_hat:g}: they are ~300 p̂, so dropping them (§11) is not justified by Fig 3.",
-        "eq139_sign": "(139) read as j_tt = μ_r(−4βj + 4βY j_Y − cot Θ j_Θ − j_ΘΘ − 2βY² j_YY) (the paper flips "
-                      "the signs of the first two terms of (120) for 'compression').",
-        "eq148_155_omega": "T = cos ωt, T'' = −ω²T, with (149) gives ω² = 8βμ_r(1 − Y a'/a); the printed (150) "
-                           "μ_r(8βY a'/a − 8β) has the opposite sign (ω² < 0). With (154) Y a'/a ≈ −2 − 9(Y−1)/4: "
-                           f"(155) ω² = 8βμ_r(3 + 9(Y − 1)/4). At Y_I (exact): ω = {s['omega_radial']:.4f}; "
-                           f"Y_O: {s['omega_radial_detail']['Y_O']:.4f} (linearised "
-                           f"{s['omega_radial_detail']['Y_O_linearised_154']:.4f}). ω depends on Y, so the "
-                           "separation j = A(Y)B(Θ)T(t) is only approximate; used ω(Y_I).",
-        "t_star_radial": f"first zero of cos ωt̂: t̂* = π/(2ω) = {s['t_star_radial']:.5f}, against the paper's "
-                         f"≈ 0.09 (which needs ω = {s['omega_radial_detail']['omega_for_paper_t_star']:.2f}, "
-                         "ω² ≈ 12βμ_r, half of 24βμ_r); Fig 15's time axis (0–0.07) fits 0.065 better.",
-        "eq164_165_printed": "Y² h_tt = μ_r(−2β|h''| − 2β|h' cot Θ| − 2β h csc² Θ) as (164) prints it ((165) "
-                             "drops 2β and the prime in the middle term). Where h'' > 0 — most of the shell — "
-                             "this is a backward wave equation, ill-posed: grid-scale perturbations grow by "
-                             f"{had['printed']['100']:.3g}, {had['printed']['200']:.3g}, "
-                             f"{had['printed']['400']:.3g}, {had['printed']['800']:.3g} at N = 100…800 by "
-                             f"t̂ = {had['t_probe']:.4g} (linear reading: {had['linear']['800']:.3g} at N = 800). "
-                             "Its t̂* falls without limit under refinement: "
-                             + ", ".join(f"N={k}: {v:.5f}" for k, v in pr.items())
-                             + f". The paper's 0.0096 is a coarse-grid value (N ≈ 25 here). The rim's initial "
-                             f"deceleration alone gives π/2·√(g/|h_tt|) = {tp['rim_oscillator_estimate']:.5f}.",
-        "eq165_linear": "the restoring linear reading Y² h_tt = 2βμ_r(h'' + h' cot Θ − h csc² Θ) (the forward "
-                        "operator (113); g is its static state under the load, and (166) releases it) converges "
-                        "at second order: " + ", ".join(f"N={k}: {v:.5f}" for k, v in li.items())
-                        + f"; Richardson {tp['linear'].get('richardson', float('nan')):.5f} "
-                        f"(order {tp['linear'].get('observed_order', float('nan')):.2f}) — 55× the paper's "
-                        "0.0096.",
-        "Y_in_Y2": f"Y in Y² h_tt: the mid-surface (Y_I + Y_O)/2 by default ('{tp['y_choice']}'), the only place "
-                   "the thickness enters the polar model (so Fig 13 needs a thickness-dependent Y). t̂* ∝ Y: "
-                   + "; ".join(f"{r}: " + ", ".join(f"{c} {v:.5f}" for c, v in tp["y_sensitivity"][r].items())
-                               for r in READINGS) + ".",
-        "figs11_13_scaling": "in both readings the amplitude of g scales out and t̂* = Y/√(2βμ_r) × F(Θ_s, Θ_op): "
-                             "Fig 11 ∝ μ_r^(−1/2), Fig 12 ∝ β(ν)^(−1/2) (t̂*(0.495)/t̂*(0.49) = 0.704), Fig 13 ∝ Y.",
-        "polar_discretisation": "method of lines in u = h sin Θ on a uniform grid (u smooth; (166) becomes u' = 0, "
-                                "a ghost node), central differences, velocity Verlet at "
-                                f"{tp['cfl']} of the Gershgorin stability limit; halving dt changes t̂* by "
-                                + ", ".join(f"{r} {v:.1e}" for r, v in tp["relative_change_halving_dt"].items())
-                                + ". The zero of h(Θ_op) is interpolated linearly between steps.",
-        "eq168_initial_data": "h(Θ, 0) = g satisfies g' + g cot Θ_op = 1/(2β), not (166): the jump is the released "
-                              "load, a boundary impulse at t̂ = 0+.",
-        "fig14_mass": "m/m0 along the collapse with f → f cos ωt̂ and g → h(Θ, t̂), same measures as Fig 9; "
-                      "range (current element): " + "; ".join(
-                          f"{r} {v[0]:.8f}–{v[1]:.8f}" for r, v in s["mass_collapse_range"].items()) + ".",
-        "dimensional": f"γ = R_I√(ρ/μ0) = {dim['gamma_s']:.4e} s; the paper's 3.2e−7 s is 0.0096 γ = "
-                       f"{dim['paper_t_hat_times_gamma_s']:.3e} s (R_I = 4.5 mm read as the radius). With the "
-                       f"experiment's thickness (Y_O = {dim['Y_O']:.6f}) and N = {dim['n_theta']}: printed "
-                       f"{dim['paper_model_s']:.3e} s (grid-dependent), linear {dim['paper_model_linear_s']:.3e} s, "
-                       f"radial {dim['paper_model_radial_s']:.3e} s; measured 7.4e−7 s.",
+        "eq118_g": (
+            "g(Θ) = (cos Θ_s − cos Θ)/(2β sin Θ) from g' + g cot Θ = 1/(2β), g(Θ_s) = 0 (the printed (118) "
+            "−cot Θ/(2β) + cos Θ_s csc Θ/(2β) is the same); g = 0 in the cap Θ < Θ_s. It also satisfies "
+            "(113) g'' + g' cot Θ − g csc² Θ = 0."),
+        "eq122_b": (
+            f"b'' + b' cot Θ − K b = 0, b(Θ_s) = 1, b'(Θ_s) = 0, K = 9β/2 = {shell.K:g}, integrated "
+            f"numerically (DOP853); b(Θ_op) = {s['b_rim']:.4e}: the radial field is a rim boundary layer of "
+            "width ~1/√K; b = 1, g = 0 in the cap."),
+        "eq124_125": (
+            "s² + s + (K − 4β)/(2β) = 0 (a = Y^s in the radial half of (121)); its discriminant "
+            "(9β − 2K)/β vanishes at K = 9β/2 (double root s = −1/2)."),
+        "fig2_detM": (
+            "det of [(2 + s_i) Y_j^(s_i − 1)], j = I, O, columns (s₋, s₊); for Y_I = 1 it is "
+            "(K/(2β))(Y_O^(s₊−1) − Y_O^(s₋−1)): zero at K = 0 and 9β/2, positive between (max "
+            f"{s['det_M_max']:.4f}; Fig 2's axis 0.01–0.05), imaginary beyond 9β/2 (det_M_imag)."),
+        "eq128_129_a": (
+            "a = c2 Y^(−1/2)(log Y − 2/3): (127) 2a/Y + a' = 0 at Y_I = 1 forces c1 = −2c2/3, and this a "
+            "gives (152) and (154) exactly. The printed (129) c1 = −c2/3 violates (127) at Y_I (residual "
+            f"{p129['bc127_residual_Y_I']:.3f} c2) and, through (131), gives a rim thickness "
+            f"{p129['rim_thickness']:.6f} (Fig 8: ≈ {fig8}); used −2/3. (127) cannot also hold at Y_O (one "
+            f"constant left): residual {s['bc127_residual_Y_O']:.4f} c2 there."),
+        "eq130_131_c2": (
+            "(131) V_ref = ∫ dV_current/J: with dV_current = J dV_ref it is an identity (any c2); with J the "
+            "linearised (74) it is O(ε²) with no real root (the best m/m0 − 1 over c2 is "
+            f"{-lagr['min_mass_deficit']:.3e}, at c2 = {lagr['c2_at_best']:.3e}, i.e. c2 ≈ 0: trivial). "
+            "Used: the integral over the reference coordinates, (1/V_ref)∫ dV_ref/J_lin = 1 (mean density "
+            f"unchanged), solved numerically: c2 = {s['c2']:.6e} (first order {s['c2_linearised']:.6e}); "
+            f"ε c2 b(Θ_op) = {s['eps_c2_b_rim']:.5f}, rim thickness {s['rim_thickness']:.6f} "
+            f"(Fig 8: ≈ {fig8}), y(Y_I, Θ_op) − 1 = {s['radial_displacement_rim']['inner']:.5f}."),
+        "fig9_mass": (
+            "m/m0 as ∫ (ρ_ref/J_lin) dV_current with the exact (66) Jacobian: error "
+            f"{mdet['current_element']:.3e} (∝ p̂²); by the (131) measure {mdet['reference_element']:.1e} "
+            "(zero by construction). The paper's 0.6 % is reproduced by neither; the largest local "
+            f"mismatch, J_exact/J_lin = {mdet['rim_local_J_exact_over_J_lin']:.5f} at the rim, is of its "
+            "order, so the paper may have used a local or differently weighted measure."),
+        "eq112_fig3": (
+            f"the radial terms ε[(4β + 2)f/Y + 2β f_Y] at Θ_op run from {rt['Y_I']:.4f} (Y_I) to "
+            f"{rt['Y_O']:.4f} (Y_O), like Fig 3's 0.02–0.06; but (111) requires τ̂_θθ = p̂, and they are "
+            f"{rt['over_p_hat_Y_I']:.0f} p̂ at Y_I, so Fig 3 does not justify dropping them (§11)."),
+        "eq139_sign": (
+            "(139) read as j_tt = μ_r(−4βj + 4βY j_Y − cot Θ j_Θ − j_ΘΘ − 2βY² j_YY): the first two terms "
+            "of (120) with flipped signs (the paper's 'compression')."),
+        "eq148_155_omega": (
+            "T = cos ωt, T'' = −ω²T, with (149) gives ω² = 8βμ_r(1 − Y a'/a); the printed (150) "
+            "μ_r(8βY a'/a − 8β) has the opposite sign (ω² < 0). (154) Y a'/a ≈ −2 − 9(Y−1)/4 gives (155) "
+            f"ω² = 8βμ_r(3 + 9(Y − 1)/4). At Y_I (exact): ω = {s['omega_radial']:.4f}; at Y_O "
+            f"{od['Y_O']:.4f} (linearised {od['Y_O_linearised_154']:.4f}). ω depends on Y, so "
+            "j = A(Y)B(Θ)T(t) is only approximately separable; used ω(Y_I)."),
+        "t_star_radial": (
+            f"first zero of cos ωt̂: t̂* = π/(2ω) = {s['t_star_radial']:.5f}; the paper's ≈ 0.09 needs "
+            f"ω = {od['omega_for_paper_t_star']:.2f} (ω² ≈ 12βμ_r, half of 24βμ_r). Fig 15's time axis "
+            "(0–0.07) fits 0.065."),
+        "eq164_165_printed": (
+            "Y² h_tt = μ_r(−2β|h''| − 2β|h' cot Θ| − 2β h csc² Θ) as (164) prints it ((165) drops 2β and "
+            "the prime of the middle term). Where h'' > 0 it is a backward wave equation, ill-posed: a "
+            f"grid-scale perturbation grows by {growth['printed']} at N = 100, 200, 400, 800 by "
+            f"t̂ = {had['t_probe']:.4g} (linear reading: {growth['linear']}). Its t̂* falls without limit "
+            f"under refinement: {_grid_list(tp['printed']['by_grid'])}; the paper's {PAPER['t_star_polar']} "
+            f"is a coarse-grid value (nearest at N = {tp['printed']['grid_nearest_paper']}). The rim's "
+            f"initial deceleration alone gives π/2·√(g/|h_tt|) = {tp['rim_oscillator_estimate']:.5f}. "
+            f"'t_star_polar' = {s['t_star_polar']:.5f} is this reading on the default grid "
+            f"N = {tp['n_theta_default']} (grid-dependent; fig10_polar_collapse.csv)."),
+        "eq165_linear": (
+            "the restoring linear reading Y² h_tt = 2βμ_r(h'' + h' cot Θ − h csc² Θ) (the forward operator "
+            "(113); g is its static state under the load, which (166) releases) converges: "
+            f"{_grid_list(tp['linear']['by_grid'])}; extrapolated {linear_best:.5f}, "
+            f"{linear_best / PAPER['t_star_polar']:.0f}× the paper's value ('t_star_polar_linear')."),
+        "Y_in_Y2": (
+            f"Y in Y² h_tt: '{tp['y_choice']}' (default the mid-surface (Y_I + Y_O)/2), the only place the "
+            "thickness enters the polar model (Fig 13 needs a thickness-dependent Y); t̂* ∝ Y: "
+            + "; ".join(f"{r}: " + ", ".join(f"{c} {v:.5f}" for c, v in tp["y_sensitivity"][r].items())
+                        for r in READINGS) + "."),
+        "figs11_13_scaling": (
+            "in both readings the amplitude of g scales out and t̂* = Y/√(2βμ_r) F(Θ_s, Θ_op): Fig 11 "
+            "∝ μ_r^(−1/2), Fig 12 ∝ β(ν)^(−1/2) (t̂*(0.495)/t̂*(0.49) = "
+            f"{tp['nu_ratio_0495_049']:.3f}), Fig 13 ∝ Y."),
+        "polar_discretisation": (
+            "method of lines in u = h sin Θ on a uniform grid (u smooth; (166) is u' = 0, a ghost node), "
+            f"central differences, velocity Verlet at {tp['cfl']} of the Gershgorin stability limit; "
+            "halving dt changes t̂* by "
+            + ", ".join(f"{r} {v:.1e}" for r, v in tp["relative_change_halving_dt"].items())
+            + ". The zero of h(Θ_op) is interpolated linearly between steps."),
+        "eq168_initial_data": (
+            "h(Θ, 0) = g satisfies g' + g cot Θ_op = 1/(2β), not (166): the jump is the released load, a "
+            "boundary impulse at t̂ = 0+."),
+        "fig14_mass": (
+            "m/m0 along the collapse with f → f cos ωt̂ and g → h(Θ, t̂), measured as in Fig 9 (current "
+            "element): "
+            + "; ".join(f"{r} {v[0]:.8f}–{v[1]:.8f}" for r, v in tp["mass_collapse_range"].items()) + "."),
+        "dimensional": (
+            f"γ = R_I√(ρ/μ0) = {dim['gamma_s']:.4e} s; the paper's 3.2e−7 s is {PAPER['t_star_polar']} γ = "
+            f"{dim['paper_t_hat_times_gamma_s']:.3e} s (R_I = 4.5 mm read as the radius). With the "
+            f"experiment's thickness (Y_O = {dim['Y_O']:.6f}), N = {dim['n_theta']}: printed "
+            f"{dim['paper_model_s']:.3e} s (grid-dependent), linear {dim['paper_model_linear_s']:.3e} s, "
+            f"radial {dim['paper_model_radial_s']:.3e} s; measured {PAPER['experiment_t_star_s']} s."),
     }
 
 
