@@ -51,8 +51,10 @@ class DomeGeometry:
         check("B", self.B, Range.positive(), owner)
         check("t", self.t, Range.positive(), owner)
         check("theta", self.theta, Range.open(0.0, 180.0), owner)
-        if self.t >= 2.0 * min(self.A, self.B):
-            raise ParameterError("t", self.t, f"a thickness < 2·min(A, B) = {2 * min(self.A, self.B):g}", owner)
+        if not 1e-4 * min(self.A, self.B) <= self.t < 2.0 * min(self.A, self.B):
+            # (below 1e-4·min(A, B) a solid model of the wall is not meaningful: use a shell model)
+            raise ParameterError("t", self.t, f"a thickness in [1e-4·min(A, B), 2·min(A, B)) = "
+                                 f"[{1e-4 * min(self.A, self.B):g}, {2 * min(self.A, self.B):g})", owner)
         if abs(self.y_base) >= self.B - self.t / 2:
             lo, hi = self.theta_range()
             raise ParameterError("theta", self.theta,

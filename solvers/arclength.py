@@ -116,7 +116,8 @@ class LoadedSystem:
     """The scene's side: Π_int(w), the load functional L(w), the load λ and the response r(w)."""
 
     def __init__(self, w: fem.Function, bcs, internal_energy, load_functional, load: fem.Constant,
-                 response=None, admissible: Callable[[], tuple[bool, str]] | None = None):
+                 response=None, admissible: Callable[[], tuple[bool, str]] | None = None,
+                 diagnostics: Callable[[], dict] | None = None):
         self.w, self.bcs, self.load = w, list(bcs), load
         V = w.function_space
         dw, du = ufl.TestFunction(V), ufl.TrialFunction(V)
@@ -129,6 +130,8 @@ class LoadedSystem:
         self.r = ScalarFunctional(response, w.function_space.mesh.comm)
         self.r_w = fem.form(ufl.derivative(response, w, dw))
         self.admissible = admissible or (lambda: (True, ""))
+        # scene quantities added to a failure's diagnosis (e.g. the smallest det F)
+        self.diagnostics = diagnostics or dict
 
 
 class PathFollower:
@@ -462,7 +465,7 @@ class PathFollower:
                      "step_size": st.step_size, "step_min": cfg.step_min, "last_reason": reason_text,
                      "residual_history": hist, "attempts": len(failures),
                      "tangent_load": st.tangent_load, "tangent_response": self.tangent_response,
-                     "negative_pivots": self._last_pivots})
+                     "negative_pivots": self._last_pivots, **self.sys.diagnostics()})
             st.step_size /= 2.0
         return self._accept(lam, r, its, hist, failures)
 

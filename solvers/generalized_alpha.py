@@ -111,11 +111,8 @@ class TimeStepper:
         dw = ufl.TestFunction(V)
         self._inertia = inertia
         form = inertia(a_alpha, dw) + residual(w_alpha, w)
-        options = dict(options or {})
-        if reuse_tangent:
-            options.update({"snes_lag_jacobian": -2, "snes_lag_jacobian_persists": True,
-                            "snes_lag_preconditioner": -2, "snes_lag_preconditioner_persists": True})
-        self.problem = NonlinearProblem(form, w, self.bcs, prefix=prefix, options=options)
+        self.problem = NonlinearProblem(form, w, self.bcs, prefix=prefix, options=options,
+                                        freeze_jacobian=reuse_tangent)
         self.t = 0.0
         self.step_count = 0
         self.kinetic = ScalarFunctional(0.5 * inertia(self.v, self.v), self.comm)
@@ -163,6 +160,15 @@ class TimeStepper:
         out.x.scatter_forward()
         for obj in (ksp, M, rhs):
             obj.destroy()
+
+    def freeze_tangent_at(self, state: np.ndarray) -> None:
+        """With reuse_tangent: assemble the kept tangent at `state` as the first step of a run
+        from `state` would — call before restoring a checkpoint; the resumed run then repeats
+        the original iterations exactly."""
+        for f in (self.w, self.w_n):   # the first predictor: u_{n+1} = u_n = state
+            f.x.array[:] = state
+            f.x.scatter_forward()
+        self.problem.assemble_jacobian_at_current_state()
 
     def set_dt(self, dt: float) -> None:
         """Change the step (no recompilation: the coefficients are Constants)."""

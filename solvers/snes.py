@@ -110,7 +110,7 @@ class NonlinearProblem:
     """
 
     def __init__(self, R, u: fem.Function, bcs=(), J=None, prefix: str = "softshell_",
-                 options: dict | None = None, jit_options: dict | None = None):
+                 options: dict | None = None, jit_options: dict | None = None, freeze_jacobian: bool = False):
         self.u = u
         self.bcs = list(bcs)
         self.R_form = fem.form(R, jit_options=jit_options)
@@ -118,6 +118,10 @@ class NonlinearProblem:
         self.b = fem_petsc.create_vector(self.R_form)
         self.A = fem_petsc.create_matrix(self.J_form)
         self.x = u.x.petsc_vec.duplicate()
+        # freeze_jacobian: assemble the tangent once (at the first iteration of the first solve,
+        # or explicitly with assemble_jacobian_at_current_state) and reuse it: modified Newton
+        self.freeze_jacobian = freeze_jacobian
+        self._jacobian_ready = False
         comm = u.function_space.mesh.comm
         self.prefix = unique_prefix(prefix)
         set_options(self.prefix, {**DEFAULT_OPTIONS, **(options or {})})
@@ -140,7 +144,15 @@ class NonlinearProblem:
         assemble_residual(b, self.R_form, self.J_form, self.bcs, x)
 
     def _jacobian(self, snes, x, A, P):
+        if self.freeze_jacobian and self._jacobian_ready:
+            return
         assemble_tangent(A, self.J_form, self.bcs)
+        self._jacobian_ready = True
+
+    def assemble_jacobian_at_current_state(self) -> None:
+        """Assemble the tangent at the current u now (a frozen tangent is then kept)."""
+        assemble_tangent(self.A, self.J_form, self.bcs)
+        self._jacobian_ready = True
 
     # --- public ------------------------------------------------------------------------------
     def solve(self) -> SolveReport:

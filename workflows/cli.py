@@ -24,13 +24,33 @@ def say(comm: MPI.Comm, message: str) -> None:
         print(message, flush=True)
 
 
-def _sigterm_as_interrupt(signum, frame):
-    raise KeyboardInterrupt(f"signal {signum}")
+_interrupt = {"signal": None}
+
+
+def _request_stop(signum, frame):
+    """SIGINT/SIGTERM: ask the run to stop at the next safe point (after the step in progress
+    and its checkpoint). Raising here would land inside a PETSc callback, which PETSc turns
+    into a solver error; a second signal stops at once."""
+    if _interrupt["signal"] is not None:
+        raise KeyboardInterrupt(f"signal {signum} (second)")
+    _interrupt["signal"] = signum
+
+
+def interrupt_requested() -> bool:
+    return _interrupt["signal"] is not None
+
+
+def check_interrupt() -> None:
+    """Raise KeyboardInterrupt at a safe point if a stop was requested (call between steps)."""
+    if _interrupt["signal"] is not None:
+        raise KeyboardInterrupt(f"signal {_interrupt['signal']}")
 
 
 def run_cli(main, argv=None) -> None:
     """Run a workflow's main(argv) and turn known failures into messages and exit codes."""
-    signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
+    _interrupt["signal"] = None
+    signal.signal(signal.SIGTERM, _request_stop)
+    signal.signal(signal.SIGINT, _request_stop)
     rank = MPI.COMM_WORLD.rank
     try:
         main(argv)

@@ -21,7 +21,7 @@ from petsc4py import PETSc
 
 from forms.energies import make_energy
 from forms.loads import enclosed_volume
-from geometry.dome import DomeGeometry, DomeMarker, dome, dome_with_ring
+from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
 from parameters import ParameterError, Range, check, check_choice, check_positive_int
 from solvers.arclength import ContinuationSettings, LoadedSystem
 from solvers.functionals import PointEvaluator, ScalarFunctional
@@ -77,6 +77,8 @@ class DomeParams:
     def __post_init__(self):
         owner = "snap_through"
         DomeGeometry(self.A, self.B, self.t, self.theta)      # validates the geometry
+        if self.ring:
+            assembly_points(self.A, self.B, self.t, self.theta)  # and the thesis' constraints (A.27)
         check("mu", self.mu, Range.positive(), owner)
         check_positive_int("n_thickness", self.n_thickness, owner)
         check_positive_int("n_meridian", self.n_meridian, owner)
@@ -130,7 +132,7 @@ class DomeScene:
 
     def loaded_system(self) -> LoadedSystem:
         return LoadedSystem(self.solid.w, self.bcs, self.solid.stored_energy, self.volume_form, self.pressure,
-                            admissible=self.admissible)
+                            admissible=self.admissible, diagnostics=lambda: {"min_J": self.solid.min_J()})
 
     def admissible(self) -> tuple[bool, str]:
         """Reject states with an inverted element (det F ≤ 0 at a quadrature point)."""

@@ -18,7 +18,8 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-RESULTS = Path(__file__).resolve().parent.parent / "results"
+# SOFTSHELL_RESULTS redirects every result (the tests use it to run the real CLIs in a sandbox).
+RESULTS = Path(os.environ.get("SOFTSHELL_RESULTS") or Path(__file__).resolve().parent.parent / "results")
 
 
 def results_dir(*parts: str, comm: MPI.Comm = MPI.COMM_WORLD) -> Path:

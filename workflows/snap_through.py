@@ -25,7 +25,7 @@ from geometry.dome import DomeMarker
 from parameters import ParameterError, load_parameter_file
 from solvers.arclength import ContinuationState, ContinuationStopped, PathFollower, locate_extrema
 from workflows.checkpoint import Checkpoint
-from workflows.cli import run_cli, say
+from workflows.cli import check_interrupt, run_cli, say
 from workflows.dome_scene import DomeParams, DomeScene, case_name, check_specimen
 from workflows.output import atomic_write, results_dir, write_csv, write_json
 from workflows.provenance import write_meta
@@ -168,6 +168,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
             ckpt.save({"w": arrays["w"], "tangent": arrays["tangent"], **extra},
                       {"state": follower.state.scalars(), "history": follower.state.history, "rows": rows,
                        **{k: arrays[k] for k in ("f_ref", "w_ref", "r_ref", "start_pivots")}})
+        check_interrupt()   # a requested stop happens here, with the checkpoint of this step written
         if not quiet and comm.rank == 0:
             print(f"  step {row['step']:3d}  p = {row['p_kPa']:7.4f} kPa  ΔV = {row['dV_ml']:7.4f} ml  "
                   f"pole u_z = {row['pole_uz_mm']:8.3f} mm  its {row['newton_its']}  Δs {row['step_size']:.3f}"

@@ -27,9 +27,9 @@ from parameters import Range, check, check_choice, load_parameter_file
 from solvers.functionals import ScalarFunctional
 from solvers.generalized_alpha import SCHEMES, Scheme, TimeStepper
 from solvers.modes import modal_participation, natural_modes
-from solvers.snes import NonlinearProblem
+from solvers.snes import NonlinearProblem, SolverError
 from workflows.checkpoint import Checkpoint
-from workflows.cli import run_cli, say
+from workflows.cli import check_interrupt, interrupt_requested, run_cli, say
 from workflows.output import results_dir, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.shell_scene import ShellParams, ShellScene
@@ -110,7 +110,8 @@ def forward(scene: ShellScene) -> dict:
 
 
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
-        resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 50) -> dict:
+        resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 50,
+        newton: dict | None = None) -> dict:
     t_start = time.perf_counter()
     case = case_name(params, settings)
     out = out or results_dir("unfolding", case, comm=comm)
@@ -137,7 +138,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     # collapse: traction removed, from rest
     scene.load_scale.value = 0.0
     stepper = TimeStepper(s.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(), settings.dt,
-                          stored_energy=scene.stored_energy, prefix="collapse_", options=NEWTON,
+                          stored_energy=scene.stored_energy, prefix="collapse_", options={**NEWTON, **(newton or {})},
                           reuse_tangent=settings.reuse_tangent)
     sin_op = math.sin(params.theta_op)
     rows: list[dict] = []
@@ -154,6 +155,8 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     ckpt = Checkpoint(out / "checkpoints", s.space, comm)
     if resume:
         arrays, saved = ckpt.load()
+        if settings.reuse_tangent:  # the kept tangent of the original run: at its first predictor
+            stepper.freeze_tangent_at(u_forward)
         stepper.w_n.x.array[:], stepper.v_n.x.array[:], stepper.a_n.x.array[:] = arrays["w"], arrays["v"], arrays["a"]
         s.w.x.array[:] = arrays["w"]
         stepper.t, stepper.step_count = saved["t"], saved["step"]
@@ -183,14 +186,23 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
                 break
         if stepper.t >= settings.t_max - 1e-12:
             break
-        report = stepper.step()
+        try:
+            report = stepper.step()
+        except SolverError as exc:
+            # keep the last converged state (u_n, v_n, a_n are still the previous step's)
+            ckpt.save({"w": stepper.w_n.x.array, "v": stepper.v_n.x.array, "a": stepper.a_n.x.array},
+                      {"t": stepper.t, "step": stepper.step_count, "rows": rows})
+            raise exc.with_context(step=stepper.step_count + 1, t=round(stepper.t + stepper.dt, 12),
+                                   min_J=s.min_J(), saved_state=f"t = {stepper.t:g} in {ckpt.dir}") from None
         record(report.iterations)
         if vtx is not None and stepper.step_count % settings.fields_every == 0:
             s.displacement()
             vtx.write(stepper.t)
-        if stepper.step_count % checkpoint_every == 0:
+        stop_requested = interrupt_requested()
+        if stepper.step_count % checkpoint_every == 0 or stop_requested:
             ckpt.save({"w": stepper.w_n.x.array, "v": stepper.v_n.x.array, "a": stepper.a_n.x.array},
                       {"t": stepper.t, "step": stepper.step_count, "rows": rows})
+        check_interrupt()
         if not quiet and comm.rank == 0 and stepper.step_count % 100 == 0:
             r = rows[-1]
             print(f"  t = {r['t']:8.3f}  rim u_Θ = {r['rim_u_theta']: .4e}  rim u_R = {r['rim_u_R_inner']: .4e}  "

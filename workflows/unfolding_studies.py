@@ -108,11 +108,14 @@ def forward_picture(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     polar = lambda x: np.arctan2(x[:, 0], x[:, 1])  # noqa: E731
     outer_face = BoundaryValues(uc.function_space, scene.domain.facet_tags, ShellMarker.OUTER, order_by=polar)
     outer_vals = outer_face(uc)
-    meridian = [{"Theta": float(th), "eps_g_fe": float(m[1] / R_mid), "theta_fe": float(th + m[1] / R_mid)}
-                for th, m in zip(thetas, mid)]
+    # the axial translation d e_z that the small polar support allows (u_Θ = −d sin Θ, u_R = d cos Θ)
+    d = scene.probes()["pole_u_z"]
+    meridian = [{"Theta": float(th), "eps_g_fe": float(m[1] / R_mid), "theta_fe": float(th + m[1] / R_mid),
+                 "eps_g_fe_elastic": float((m[1] + d * math.sin(th)) / R_mid)} for th, m in zip(thetas, mid)]
     outer_rows = []
     if comm.rank == 0:
-        outer_rows = [{"Theta": float(t), "y_outer_fe": float(p.R_O + v[0])}
+        outer_rows = [{"Theta": float(t), "y_outer_fe": float(p.R_O + v[0]),
+                       "y_outer_fe_elastic": float(p.R_O + v[0] - d * math.cos(t))}
                       for t, v in zip(polar(outer_face.coordinates), outer_vals)]
     Y = np.linspace(p.R_I, p.R_O, 21)[1:-1]   # interior points (see BoundaryValues for the faces)
     th_op = np.full_like(Y, p.theta_op)
@@ -167,7 +170,12 @@ def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
             "mode_periods", "energy_drift", "support", "mesh", "dt", "rho_inf", "scheme", "wall_s", "dofs")
     out = {**{k: default.get(k) for k in keep},
            "clamped": {k: clamped.get(k) for k in keep},
-           "paper_model": {"t_star_polar": model.get("t_star_polar"), "t_star_radial": model.get("t_star_radial")},
+           "paper_model": {"t_star_polar": model.get("t_star_polar"),
+                           "t_star_polar_linear_reading": model.get("t_star_polar_linear"),
+                           "t_star_radial": model.get("t_star_radial"),
+                           "note": "t_star_polar: the printed (164)-(165) by finite differences, N = 200 — "
+                                   "ill-posed, falls without limit under refinement (0.0096 at N = 25); "
+                                   "the linear (restoring) reading converges; see paper_model/summary.json"},
            "paper_reported": {"t_star_polar": PAPER_T_STAR_POLAR, "t_star_radial": PAPER_T_STAR_RADIAL},
            "dimensional": {"time_unit_s": gamma, "thickness_over_radius": ratio,
                            "paper_s": EXPERIMENT["paper_t_star_s"], "experiment_s": EXPERIMENT["measured_t_star_s"],

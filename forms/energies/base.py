@@ -96,11 +96,11 @@ class StrainEnergy(abc.ABC):
         """Constraints between parameters (override when there are any); raise ParameterError."""
 
     @classmethod
-    def from_shear_modulus(cls, mu: float, **params) -> "StrainEnergy":
+    def from_shear_modulus(cls, shear_modulus: float, **params) -> "StrainEnergy":
         """This energy with small-strain shear modulus `mu` (other parameters as given).
 
         The default sets the parameter `mu`; energies parametrised otherwise override it."""
-        return cls(mu=mu, **params)
+        return cls(mu=shear_modulus, **params)
 
     # --- generic ----------------------------------------------------------------------------
     def parameters(self) -> dict:

@@ -25,10 +25,10 @@ class MooneyRivlin(StrainEnergy):
                                  self.name)
 
     @classmethod
-    def from_shear_modulus(cls, mu: float, **params):
+    def from_shear_modulus(cls, shear_modulus: float, **params):
         """c1 = μ/2 − c2 (c2 as given, default 0)."""
         c2 = params.pop("c2", 0.0)
-        return cls(c1=mu / 2.0 - c2, c2=c2, **params)
+        return cls(c1=shear_modulus / 2.0 - c2, c2=c2, **params)
 
     def W(self, k):
         return self.c1 * (k.I1 - 3.0) + self.c2 * (k.I2 - 3.0)

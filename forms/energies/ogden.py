@@ -32,14 +32,15 @@ class Ogden(StrainEnergy):
             raise ParameterError("mu", self.mu, "moduli with mu0 = sum mu_k > 0", self.name)
 
     @classmethod
-    def from_shear_modulus(cls, mu: float, **params):
+    def from_shear_modulus(cls, shear_modulus: float, **params):
         """One term with α = 2 by default; given moduli μ_k are rescaled so that Σ μ_k = μ."""
         alpha = tuple(params.pop("alpha", (2.0,)))
-        weights = tuple(params.pop("mu", (1.0,) * len(alpha)))
+        weights = params.pop("mu", (1.0,) * len(alpha))
+        weights = tuple(weights) if isinstance(weights, (tuple, list)) else (weights,)
         total = sum(weights)
         if total <= 0:
             raise ParameterError("mu", weights, "moduli with a positive sum", cls.name)
-        return cls(mu=tuple(mu * w / total for w in weights), alpha=alpha, **params)
+        return cls(mu=tuple(shear_modulus * w / total for w in weights), alpha=alpha, **params)
 
     def W(self, k):
         stretches = k.principal_stretches

@@ -1,0 +1,109 @@
+"""Interrupted runs: SIGTERM leaves previous results intact and a usable checkpoint; --resume
+continues to the same result as an uninterrupted run (≤ 1e-8 relative)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from workflows.output import read_csv
+
+REPO = Path(__file__).resolve().parent.parent
+SNAP = ["-m", "workflows.snap_through", "--specimen", "B22", "--n-thickness", "1", "--n-meridian", "12",
+        "--corner-refinement", "4", "--step", "0.05", "--step-max", "0.05", "--no-fields", "--quiet"]
+UNFOLD = ["-m", "workflows.unfolding", "--n-thickness", "1", "--n-meridian", "32", "--n-support", "4",
+          "--dt", "0.01", "--t-end", "6", "--fields-every", "0", "--quiet"]
+
+
+def _run(argv, out: Path, *extra):
+    return subprocess.run([sys.executable, *argv, "--out", str(out), *extra], cwd=REPO, capture_output=True,
+                          text=True, env={**os.environ, "SOFTSHELL_RESULTS": str(out.parent)})
+
+
+def _kill_after(argv, out: Path, progressed) -> subprocess.CompletedProcess:
+    """Start a run, SIGTERM it once `progressed(latest)` holds for its checkpoint, wait for it."""
+    proc = subprocess.Popen([sys.executable, *argv, "--out", str(out)], cwd=REPO, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env={**os.environ, "SOFTSHELL_RESULTS": str(out.parent)})
+    latest = out / "checkpoints" / "latest.json"
+    start = time.time()
+    deadline = start + 120
+    while time.time() < deadline and proc.poll() is None:
+        try:   # a checkpoint of this run (a previous run may have left one)
+            if latest.exists() and latest.stat().st_mtime > start and progressed(json.loads(latest.read_text())):
+                break
+        except json.JSONDecodeError:
+            pass
+        time.sleep(0.01)
+    assert proc.poll() is None, "the run finished before it could be interrupted"
+    proc.send_signal(signal.SIGTERM)
+    stdout, stderr = proc.communicate(timeout=60)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
+
+
+def _compare(a: Path, b: Path, columns):
+    ra, rb = read_csv(a), read_csv(b)
+    assert len(ra) == len(rb)
+    for x, y in zip(ra, rb):
+        for c in columns:
+            assert y[c] == pytest.approx(x[c], rel=1e-8, abs=1e-14), (c, x["step"] if "step" in x else x["t"])
+
+
+def test_snap_through_killed_and_resumed_gives_the_same_path(tmp_path):
+    ref = tmp_path / "ref"
+    assert _run(SNAP, ref).returncode == 0
+    run = tmp_path / "run"
+    killed = _kill_after(SNAP, run, lambda latest: latest["state"]["step"] >= 15)
+    assert killed.returncode == 130, killed.stderr
+    assert "interrupted" in killed.stderr
+    assert not (run / "path.csv").exists()           # nothing half-written
+    step_at_kill = json.loads((run / "checkpoints" / "latest.json").read_text())["state"]["step"]
+    resumed = _run(SNAP, run, "--resume")
+    assert resumed.returncode == 0, resumed.stderr
+    rows = read_csv(run / "path.csv")
+    assert rows[-1]["step"] > step_at_kill
+    _compare(ref / "path.csv", run / "path.csv", ["dV_ml", "p_kPa", "pole_uz_mm", "negative_pivots"])
+    a, b = (json.loads((d / "summary.json").read_text()) for d in (ref, run))
+    assert b["p_cr_kPa"] == pytest.approx(a["p_cr_kPa"], rel=1e-8)
+
+
+def test_unfolding_killed_and_resumed_gives_the_same_collapse(tmp_path):
+    ref = tmp_path / "ref"
+    assert _run(UNFOLD, ref).returncode == 0
+    run = tmp_path / "run"
+    killed = _kill_after(UNFOLD, run, lambda latest: latest["step"] >= 100)
+    assert killed.returncode == 130, killed.stderr
+    assert not (run / "timeseries.csv").exists()
+    resumed = _run(UNFOLD, run, "--resume")
+    assert resumed.returncode == 0, resumed.stderr
+    _compare(ref / "timeseries.csv", run / "timeseries.csv", ["rim_u_theta", "rim_u_R_inner", "total"])
+    a, b = (json.loads((d / "summary.json").read_text()) for d in (ref, run))
+    for k in ("relaxation_half_time", "t_star_polar_elastic"):
+        if a[k] is not None:
+            assert b[k] == pytest.approx(a[k], rel=1e-8)
+
+
+def test_previous_results_survive_an_interrupted_rerun(tmp_path):
+    out = tmp_path / "case"
+    assert _run(SNAP, out).returncode == 0
+    before = (out / "path.csv").read_bytes()
+    killed = _kill_after(SNAP, out, lambda latest: latest["state"]["step"] >= 5)
+    assert killed.returncode == 130
+    assert (out / "path.csv").read_bytes() == before
+    assert not list(out.glob(".*.part"))
+
+
+def test_a_checkpoint_for_another_mesh_is_refused(tmp_path):
+    out = tmp_path / "case"
+    assert _run(SNAP, out).returncode == 0
+    other = [a if a != "12" else "14" for a in SNAP]
+    r = _run(other, out, "--resume")
+    assert r.returncode != 0 and "another mesh" in r.stderr
+    assert np.isfinite(1.0)

@@ -1,0 +1,39 @@
+"""Figure: collapse times against μ_r, ν and thickness (paper Figs 11–13), FE (radial t*, the
+rim's relaxation half time) beside the paper's model (printed and linear readings, radial).
+
+Reads results/unfolding/sweeps/study.csv and results/unfolding/paper_model/; writes
+results/unfolding/sweeps.png.
+"""
+
+from __future__ import annotations
+
+from workflows.figures.style import plt, save
+from workflows.output import RESULTS, read_csv
+
+
+def main() -> None:
+    sw, pm = RESULTS / "unfolding" / "sweeps", RESULTS / "unfolding" / "paper_model"
+    rows = read_csv(sw / "study.csv")
+    model = {"mu_r": read_csv(pm / "fig11_t_star_vs_mu.csv"), "nu": read_csv(pm / "fig12_t_star_vs_nu.csv"),
+             "thickness": read_csv(pm / "fig13_t_star_vs_thickness.csv")}
+    xkey = {"mu_r": "mu_r", "nu": "nu", "thickness": "thickness"}
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4))
+    for a, (par, label) in zip(axs, (("mu_r", "μ$_r$ = μ / 20 MPa (Fig 11)"), ("nu", "ν (Fig 12)"),
+                                      ("thickness", "thickness Y$_O$ − Y$_I$ (Fig 13)"))):
+        sub = [r for r in rows if r["parameter"] == par]
+        x = [r["value"] for r in sub]
+        a.plot(x, [r["t_star_radial"] for r in sub], "o-", color="C0", label="FE: radial t* (≈ T$_1$/4)")
+        a.plot(x, [r["relaxation_half_time"] for r in sub], "s-", color="C1", label="FE: rim relaxation half time")
+        m = model[par]
+        mx = [r[xkey[par]] for r in m]
+        a.plot(mx, [r["t_star_polar_printed"] for r in m], "k--", label="paper model, printed (N = 200)")
+        a.plot(mx, [r["t_star_polar_linear"] for r in m], "k-.", label="paper model, linear reading")
+        a.plot(mx, [r["t_star_radial"] for r in m], "k:", label="paper model, radial")
+        a.set(xlabel=label, ylabel="t* (units of γ)", yscale="log")
+        a.legend(fontsize=6)
+    axs[0].set_title("FE and the paper's collapse times: 2–3 orders apart", fontsize=9)
+    save(fig, RESULTS / "unfolding" / "sweeps.png", [sw / "study.csv", pm / "summary.json"])
+
+
+if __name__ == "__main__":
+    main()
