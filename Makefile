@@ -144,10 +144,15 @@ $(UNF)/model_only.png: $(UNF)/paper_model/summary.json workflows/figures/unfold_
 	$(PY) -m workflows.figures.unfold_model_only
 
 # --- the report -----------------------------------------------------------------------------
-figures: verification snap-through unfolding
+figures: verification snap-through unfolding results/README.md
 
-bench:
-	@echo "no benchmarks yet"
+results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(UNF)/summary.json workflows/figures/gallery.py
+	$(PY) -m workflows.figures.gallery
+
+bench: results/benchmarks/bench.png
+results/benchmarks/bench.png: $(SNAP_CODE) $(UNF_CODE) workflows/bench.py workflows/figures/bench.py
+	$(PY) -m workflows.bench
+	$(PY) -m workflows.figures.bench
 
 clean:
 	rm -rf .pytest_cache .hypothesis

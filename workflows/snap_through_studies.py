@@ -113,6 +113,9 @@ def mesh_study(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         for r in fam:
             r["observed_order"] = q
     write_csv(out / "study.csv", rows, comm=comm)
+    # the thesis-rule curves in one small file (the per-run folders under runs/ are not committed)
+    write_csv(out / "thesis_rule_curves.csv", [{"M": M, "dV_ml": r["dV_ml"], "p_kPa": r["p_kPa"]}
+                                               for M, path in curves.items() for r in path], comm=comm)
     write_json(out / "orders.json", orders, comm)
     write_meta(out, {"thesis_rule_specimen": g, "refinement_specimen": b22}, time.perf_counter() - t0, comm,
                results={"orders": orders})

@@ -25,11 +25,12 @@ def main() -> None:
     fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(13, 3.9))
     sources = [base / "study.csv"]
     curves = {}
+    all_curves = read_csv(base / "thesis_rule_curves.csv")
+    sources.append(base / "thesis_rule_curves.csv")
     for r in rows:
         if r["study"] != "thesis_rule":
             continue
-        path = read_csv(base / "runs" / r["label"] / "path.csv")
-        sources.append(base / "runs" / r["label"] / "path.csv")
+        path = [c for c in all_curves if f"M{c['M']}" == r["label"]]
         curves[r["label"]] = path
         ax.plot([0] + [p["dV_ml"] for p in path], [0] + [p["p_kPa"] for p in path], "-", lw=1,
                 label=f"{r['label']}: {r['n_thickness']} × {r['n_meridian']}, {r['dofs']} dofs")

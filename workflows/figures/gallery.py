@@ -1,0 +1,97 @@
+"""results/README.md: the gallery of every figure, with a one-line caption, the seed figure or
+table it reproduces, and the headline numbers read from the result files (never typed in).
+
+    python -m workflows.figures.gallery
+"""
+
+from __future__ import annotations
+
+import json
+
+from workflows.output import RESULTS, atomic_write, read_csv
+
+GALLERY = [
+    # (file, caption, what it reproduces)
+    ("verification/sphere_inflation.png", "thick incompressible neo-Hookean sphere (A/B = 0.9) inflated by follower "
+     "pressure to 95 % of P_max against the closed form; error against mesh size", "analytic check (no seed)"),
+    ("verification/stepper.png", "time steppers: SDOF error and observed orders, traces of three schemes, the "
+     "breathing mode of a closed thin sphere", "analytic checks (no seed)"),
+    ("snap_through/pv_paths.png", "P–ΔV paths of the three specimens by arc length, P_cr and volume maxima marked, "
+     "the thesis' P_cr dotted", "thesis Fig 6.1, Fig 3.4, Table 6.2"),
+    ("snap_through/meridians.png", "deformed meridians along each path, the critical state in red", "thesis Fig 6.1 (shapes)"),
+    ("snap_through/render_B22.png", "pyvista render of the revolved B = 22 dome before, at and after the snap",
+     "thesis Fig 3.3 (deformed model)"),
+    ("snap_through/controls_B26.png", "pressure control stops at the pressure maximum, volume control at the volume "
+     "maximum, arc length passes both (real runs)", "thesis Fig 2.4/2.5, made real"),
+    ("snap_through/table_6_7_bars.png", "critical pressures by method with our FE columns", "thesis Fig 6.4, Table 6.7"),
+    ("snap_through/table_6_7_errors.png", "relative differences against the thesis' FE and against ours",
+     "thesis Fig 6.5"),
+    ("snap_through/equivalent_circle.png", "equivalent circles and the analytical estimates (Zoelly with the stated "
+     "and the Table-6.6 E, the empirical law) beside our FE", "thesis Fig 5.2, Tables 6.5, 6.6, eq. 6.3–6.5"),
+    ("snap_through/mesh_study.png", "mesh independence: the thesis' M = 2, 4, 8 rule and our refinement of P_cr "
+     "with the observed order", "thesis Fig B.2"),
+    ("snap_through/energy_released.png", "energy a pressure-held snap releases, per specimen", "thesis §3.2.2"),
+    ("snap_through/ring_vs_clamped.png", "the thesis' ring (tied under the cap, or held above and below) against the "
+     "clamped base", "model adequacy (thesis Appendix A assembly)"),
+    ("unfolding/collapse.png", "FE collapse of the opened shell, both supports: rim displacements, the first 0.6 γ, "
+     "the forward state's modal content", "paper Figs 10, 15"),
+    ("unfolding/forward.png", "forward picture, FE beside the paper's asymptotics", "paper Figs 4–9"),
+    ("unfolding/sweeps.png", "collapse times against μ_r, ν and thickness, FE and the paper's model",
+     "paper Figs 11–13"),
+    ("unfolding/model_only.png", "the paper's model where no FE curve exists: det M(K), the rim's radial terms, "
+     "the polar collapse under grid refinement, the radial collapse", "paper Figs 2, 3, 10, 15"),
+    ("unfolding/convergence.png", "convergence of the FE collapse measures in Δt and mesh", "accuracy (no seed)"),
+    ("benchmarks/bench.png", "wall times of the full runs (warm, one core) against their targets and against one "
+     "assembly + LU solve of the same system", "speed (no seed)"),
+]
+
+
+def _load(path):
+    with open(RESULTS / path) as fh:
+        return json.load(fh)
+
+
+def headline() -> list[str]:
+    lines = []
+    try:
+        s = _load("verification/sphere_inflation/meta.json")["results"]["sphere_inflation"]
+        lines.append(f"- Sphere inflation: max pressure error {s['max_pressure_error']:.2e} along the path "
+                     f"({s['dofs']} dofs).")
+        b = _load("verification/stepper/summary.json")
+        lines.append(f"- Breathing period of the closed sphere: FE {b['breathing']['period_fe']:.5f} γ, thin-shell "
+                     f"theory {b['breathing']['period_thin_shell']:.5f} ({100 * b['breathing']['rel_error_vs_thin_shell']:.3f} %).")
+        rows = read_csv(RESULTS / "snap_through" / "summary.csv")
+        thesis = read_csv(RESULTS / "snap_through" / "table_6_7.csv")
+        th = {r["case"]: r["simulated"] for r in thesis}
+        lines.append("- P_cr (clamped base, neo-Hookean μ = 48 kPa): " + ", ".join(
+            f"{r['case']} {r['p_cr_kPa']:.3f} kPa (thesis {th[r['case']]:.3f})" for r in rows) + ".")
+        u = _load("unfolding/summary.json")
+        lines.append(f"- Unfolding (paper support): rim relaxation half time {u['relaxation_half_time']:.4f} γ, "
+                     f"t*_radial {u['t_star_radial']:.2f} γ (first natural period {u['mode_periods'][0]:.1f} γ); "
+                     f"the paper's t̂* = {u['paper_reported']['t_star_polar']} (polar), ≈ {u['paper_reported']['t_star_radial']} "
+                     f"(radial); its model re-implemented: printed reading {u['paper_model']['t_star_polar']:.4f} at N = 200 "
+                     f"(grid-dependent), linear reading {u['paper_model']['t_star_polar_linear_reading']:.4f}.")
+    except (FileNotFoundError, KeyError, TypeError) as exc:
+        lines.append(f"- (headline numbers incomplete: {exc})")
+    return lines
+
+
+def main() -> None:
+    out = ["# Results", "", "Every figure below is regenerated by `make figures` from the code and parameters in "
+           "this repository; each folder's `meta.json` records the parameters, versions, git revision and wall time.",
+           "", "## Headline numbers (read from the result files)", "", *headline(), "", "## Gallery", "",
+           "| figure | what it shows | reproduces |", "|---|---|---|"]
+    for path, caption, seed in GALLERY:
+        mark = "" if (RESULTS / path).exists() else " (missing)"
+        out.append(f"| [{path}]({path}){mark} | {caption} | {seed} |")
+    out.append("")
+    for path, caption, _ in GALLERY:
+        if (RESULTS / path).exists():
+            out += [f"### {path}", "", caption + ".", "", f"![{path}]({path})", ""]
+    with atomic_write(RESULTS / "README.md") as fh:
+        fh.write("\n".join(out))
+    print(f"wrote {RESULTS / 'README.md'}")
+
+
+if __name__ == "__main__":
+    main()
