@@ -82,7 +82,21 @@ class Scheme:
                 "c_va": dt * (1 - g) + g * dt * c_aa}
 
 
-class TimeStepper:
+class _EnergyBookkeeping:
+    """Kinetic and stored energy and the external work; their balance is the drift."""
+
+    kinetic: ScalarFunctional
+    strain: ScalarFunctional | None
+    external_work: float
+
+    def energies(self) -> dict[str, float]:
+        e = {"kinetic": self.kinetic(), "external_work": self.external_work}
+        e["strain"] = self.strain() if self.strain is not None else math.nan
+        e["total"] = e["kinetic"] + e["strain"] - e["external_work"]
+        return e
+
+
+class TimeStepper(_EnergyBookkeeping):
     """Implicit integration of the scene's residual. The scene supplies:
 
     - `w`: the unknown Function (its value is u_{n+1} during a solve);
@@ -197,17 +211,12 @@ class TimeStepper:
         self.step_count += 1
         return report
 
-    def energies(self) -> dict[str, float]:
-        e = {"kinetic": self.kinetic(), "external_work": self.external_work}
-        e["strain"] = self.strain() if self.strain is not None else math.nan
-        e["total"] = e["kinetic"] + e["strain"] - e["external_work"]
-        return e
 
     def destroy(self) -> None:
         self.problem.destroy()
 
 
-class CentralDifference:
+class CentralDifference(_EnergyBookkeeping):
     """Explicit central differences with a lumped mass: stable only for Δt < 2/ω_max.
 
     u_{n+1} = u_n + Δt v_n + ½Δt² a_n;  a_{n+1} = M_L⁻¹ (−R(u_{n+1}));  v_{n+1} = v_n + ½Δt (a_n + a_{n+1}).
@@ -286,8 +295,3 @@ class CentralDifference:
         self.step_count += 1
         return None
 
-    def energies(self) -> dict[str, float]:
-        e = {"kinetic": self.kinetic(), "external_work": self.external_work}
-        e["strain"] = self.strain() if self.strain is not None else math.nan
-        e["total"] = e["kinetic"] + e["strain"] - e["external_work"]
-        return e
