@@ -60,7 +60,7 @@ $(VERIF)/sphere_inflation.png: $(VERIF)/sphere_inflation/path.csv workflows/figu
 SNAP := results/snap_through
 SNAP_CODE := $(CORE) workflows/dome_scene.py workflows/snap_through.py geometry/dome.py
 SPECIMENS := B18 B22 B26
-SNAP_FIG := $(addprefix $(SNAP)/,pv_paths.png meridians.png render_B22.png controls_B26.png table_6_7_bars.png \
+SNAP_FIG := $(addprefix $(SNAP)/,assembly.png pv_paths.png meridians.png render_B22.png controls_B26.png table_6_7_bars.png \
             table_6_7_errors.png equivalent_circle.png mesh_study.png energy_released.png ring_vs_clamped.png)
 RING_MESH := --n-thickness 4 --n-meridian 48 --max-steps 150 --accept-failure
 snap-through: $(SNAP_FIG)
@@ -87,6 +87,8 @@ $(SNAP)/mesh_study/study.csv: $(SNAP_CODE) workflows/snap_through_studies.py
 	$(PY) -m workflows.snap_through_studies mesh
 
 SNAP_PATHS := $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json)
+$(SNAP)/assembly.png: geometry/dome.py workflows/figures/snap_assembly.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.snap_assembly
 $(SNAP)/pv_paths.png: $(SNAP_PATHS) workflows/figures/snap_paths.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.snap_paths
 $(SNAP)/meridians.png: $(SNAP_PATHS) workflows/figures/snap_meridians.py $(FIGSTYLE)

@@ -23,7 +23,7 @@ from mpi4py import MPI
 from parameters import ParameterError
 from workflows.cli import run_cli, say
 from workflows.dome_scene import MESH_STUDY_SPECIMEN, SPECIMENS, DomeParams
-from workflows.output import RESULTS, read_csv, results_dir, write_csv, write_json
+from workflows.output import RESULTS, atomic_write, read_csv, results_dir, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.snap_through import run
 
@@ -98,9 +98,15 @@ def mesh_study(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
             n_thickness=n, n_meridian=12 * n))
     for n in (1, 2, 3, 4, 6):
         one("graded_triangles_default", f"triDC_{n}", DomeParams(**b22, n_thickness=n, n_meridian=12 * n))
+    # the default family for the other two specimens: is the default mesh within 0.5 % there too?
+    for case in ("B18", "B26"):
+        for n in (1, 2, 3):
+            one(f"graded_triangles_default_{case}", f"triDC_{case}_{n}",
+                DomeParams(**SPECIMENS[case], n_thickness=n, n_meridian=12 * n))
     # observed order and error against the finest run of each family
     orders = {}
-    for study in ("structured_quads_taylor_hood", "graded_triangles_default"):
+    for study in ("structured_quads_taylor_hood", "graded_triangles_default", "graded_triangles_default_B18",
+                  "graded_triangles_default_B26"):
         fam = [r for r in rows if r["study"] == study]
         ref = fam[-1]["p_cr_kPa"]
         for r in fam:
@@ -113,6 +119,15 @@ def mesh_study(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         for r in fam:
             r["observed_order"] = q
     write_csv(out / "study.csv", rows, comm=comm)
+    table = ["| specimen | mesh | dofs | P_cr (kPa) | vs finest of its family |", "|---|---|---|---|---|"]
+    for r in rows:
+        if r["study"].startswith("graded_triangles_default"):
+            case = r["study"].rsplit("_", 1)[-1] if r["study"] != "graded_triangles_default" else "B22"
+            table.append(f"| {case} | {r['n_thickness']} × {r['n_meridian']}{' (default)' if r['n_thickness'] == 2 else ''}"
+                         f" | {r['dofs']} | {r['p_cr_kPa']:.4f} | {100 * r['rel_diff_to_finest']:.3f} % |")
+    if comm.rank == 0:
+        with atomic_write(out / "p_cr_table.md") as fh:
+            fh.write("\n".join(table) + "\n")
     # the thesis-rule curves in one small file (the per-run folders under runs/ are not committed)
     write_csv(out / "thesis_rule_curves.csv", [{"M": M, "dV_ml": r["dV_ml"], "p_kPa": r["p_kPa"]}
                                                for M, path in curves.items() for r in path], comm=comm)

@@ -16,6 +16,8 @@ GALLERY = [
      "pressure to 95 % of P_max against the closed form; error against mesh size", "analytic check (no seed)"),
     ("verification/stepper.png", "time steppers: SDOF error and observed orders, traces of three schemes, the "
      "breathing mode of a closed thin sphere", "analytic checks (no seed)"),
+    ("snap_through/assembly.png", "the thesis' full assembly (dome, ring, rigid outer cap) with the points P1…P9 "
+     "of its Appendix A, for the three specimens", "thesis Fig 3.1, Fig A.1, eqs A.10–A.29"),
     ("snap_through/pv_paths.png", "P–ΔV paths of the three specimens by arc length, P_cr and volume maxima marked, "
      "the thesis' P_cr dotted", "thesis Fig 6.1, Fig 3.4, Table 6.2"),
     ("snap_through/meridians.png", "deformed meridians along each path, the critical state in red", "thesis Fig 6.1 (shapes)"),

@@ -1,7 +1,7 @@
 """Figure: pieces of the paper's model without an FE counterpart: det M(K) (Fig 2), the radial
 terms of the rim condition (Fig 3), the polar collapse under grid refinement for the printed and
 the linear readings of (164)–(165) (Fig 10: 0.0096 is a coarse-grid value), and the radial
-collapse (Fig 15).
+collapse (Fig 15) and the mass during the collapse (Fig 14).
 
 Reads results/unfolding/paper_model/; writes results/unfolding/model_only.png.
 """
@@ -20,7 +20,8 @@ def main() -> None:
         s = json.load(fh)
     f2, f3 = read_csv(pm / "fig02_detM.csv"), read_csv(pm / "fig03_radial_terms.csv")
     f10, f15 = read_csv(pm / "fig10_polar_collapse_readings.csv"), read_csv(pm / "fig15_radial_collapse.csv")
-    fig, axs = plt.subplots(1, 4, figsize=(15, 3.8))
+    f14 = read_csv(pm / "fig14_mass_collapse.csv")
+    fig, axs = plt.subplots(1, 5, figsize=(18, 3.8))
     axs[0].plot([r["K"] for r in f2], [r["det_M_real"] for r in f2])
     axs[0].set(xlabel="K", ylabel="det M(K)", title="Fig 2: zeros at K = 0 and 9β/2")
     axs[1].plot([r["Y"] for r in f3], [r["radial_terms"] for r in f3])
@@ -40,6 +41,13 @@ def main() -> None:
     axs[3].axvline(0.09, color="crimson", ls=":", label="paper t* ≈ 0.09")
     axs[3].set(xlabel="t̂", ylabel="ε j(Y$_I$, Θ$_{op}$, t̂)", title="Fig 15: radial collapse")
     axs[3].legend(fontsize=6)
+    for reading, ls in (("printed", "-"), ("linear", "--")):
+        sub = [r for r in f14 if r["reading"] == reading]
+        axs[4].plot([r["t_hat"] for r in sub], [r["m_over_m0_current_element"] for r in sub], ls,
+                    label=f"paper's model ({reading} polar reading)")
+    axs[4].axhline(1.0, color="C0", lw=1.4, label="FE: exactly 1 at all times (Lagrangian mesh)")
+    axs[4].set(xlabel="t̂", ylabel="m / m$_0$", title="Fig 14: mass during the collapse")
+    axs[4].legend(fontsize=6)
     save(fig, RESULTS / "unfolding" / "model_only.png", [pm / "summary.json"])
 
 
