@@ -18,7 +18,7 @@ CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py 
         workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py
 FIGSTYLE := workflows/figures/style.py
 
-.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding bench lint clean help
+.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding studies bench lint clean help
 comma := ,
 space := $(empty) $(empty)
 .DELETE_ON_ERROR:
@@ -145,10 +145,27 @@ $(UNF)/convergence.png: $(UNF)/convergence/study.csv workflows/figures/unfold_co
 $(UNF)/model_only.png: $(UNF)/paper_model/summary.json workflows/figures/unfold_model_only.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.unfold_model_only
 
-# --- the report -----------------------------------------------------------------------------
-figures: verification snap-through unfolding results/README.md
+# --- cross-scene studies ---------------------------------------------------------------------
+STUDY := results/studies
+STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png)
+studies: $(STUDY_FIG)
+$(STUDY)/stability/series.csv: $(UNF_CODE) workflows/studies.py workflows/stepper_verification.py
+	$(PY) -m workflows.studies stability
+$(STUDY)/fidelity/study.csv: $(UNF_CODE) workflows/studies.py
+	$(PY) -m workflows.studies fidelity
+$(STUDY)/ogden/table.csv: $(SNAP_CODE) workflows/studies.py
+	$(PY) -m workflows.studies ogden
+$(STUDY)/stability.png: $(STUDY)/stability/series.csv workflows/figures/study_stability.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.study_stability
+$(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(SNAP)/mesh_study/study.csv workflows/figures/study_pareto.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.study_pareto
+$(STUDY)/ogden.png: $(STUDY)/ogden/table.csv workflows/figures/study_ogden.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.study_ogden
 
-results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(UNF)/summary.json workflows/figures/gallery.py
+# --- the report -----------------------------------------------------------------------------
+figures: verification snap-through unfolding studies results/README.md
+
+results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(UNF)/summary.json workflows/figures/gallery.py
 	$(PY) -m workflows.figures.gallery
 
 bench: results/benchmarks/bench.png

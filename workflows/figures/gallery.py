@@ -43,6 +43,11 @@ GALLERY = [
     ("unfolding/model_only.png", "the paper's model where no FE curve exists: det M(K), the rim's radial terms, "
      "the polar collapse under grid refinement, the radial collapse", "paper Figs 2, 3, 10, 15"),
     ("unfolding/convergence.png", "convergence of the FE collapse measures in Δt and mesh", "accuracy (no seed)"),
+    ("studies/pareto.png", "speed against accuracy: P_cr over mesh families, the unfolding's collapse measures "
+     "over model fidelity and Δt", "studies (no seed)"),
+    ("studies/stability.png", "integrators where they fail or differ: dissipation, a step change under Newmark, "
+     "explicit central differences around the critical step", "studies (no seed)"),
+    ("studies/ogden.png", "P_cr across second-order Ogden sets with μ0 = 48 kPa", "thesis §4.1.4 (lost fit)"),
     ("benchmarks/bench.png", "wall times of the full runs (warm, one core) against their targets and against one "
      "assembly + LU solve of the same system", "speed (no seed)"),
 ]

@@ -1,0 +1,210 @@
+"""Cross-scene studies: model fidelity against cost, stability where methods fail, material
+sensitivity of the domes.
+
+    python -m workflows.studies fidelity    # unfolding: nonlinear / frozen-tangent / linearised gen-α, modal superposition
+    python -m workflows.studies stability   # integrators on the released shell and the SDOF oscillator
+    python -m workflows.studies ogden       # P_cr across second-order Ogden sets with μ0 = 48 kPa
+
+Each writes results/studies/<name>/ with its meta.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+
+from solvers.functionals import ScalarFunctional
+from solvers.generalized_alpha import CentralDifference, Scheme, TimeStepper
+from solvers.modes import modal_participation, natural_modes
+from workflows.cli import run_cli, say
+from workflows.dome_scene import SPECIMENS, DomeParams
+from workflows.output import results_dir, write_csv, write_json
+from workflows.provenance import write_meta
+from workflows.shell_scene import ShellParams, ShellScene
+from workflows.snap_through import run as run_dome
+from workflows.stepper_verification import SDOF
+from workflows.unfolding import NEWTON, first_crossing, forward
+
+# Second-order Ogden sets (ABAQUS form, thesis eq. 2.27), μ_k as weights rescaled to μ0 = 48 kPa:
+# the thesis' fitted values are lost, so these span plausible silicone behaviour.
+OGDEN_SETS = {
+    "neo-Hookean (α = 2, 2)": {"mu": (0.5, 0.5), "alpha": (2.0, 2.0)},
+    "stiffening (α = 1.3, 5)": {"mu": (0.97, 0.03), "alpha": (1.3, 5.0)},
+    "strongly stiffening (α = 3, 8)": {"mu": (0.9, 0.1), "alpha": (3.0, 8.0)},
+    "softening (α = 1.5, −2)": {"mu": (0.8, 0.2), "alpha": (1.5, -2.0)},
+    "mixed (α = 0.5, 4)": {"mu": (0.7, 0.3), "alpha": (0.5, 4.0)},
+}
+
+
+def _signals(scene: ShellScene):
+    return lambda: (scene.rim_meridional(), scene.rim_radial_inner())
+
+
+def collapse_series(scene: ShellScene, residual, u0, scheme: Scheme, dt: float, t_end: float, reuse: bool,
+                    dt_change: tuple[float, float] | None = None, prefix: str = "study_"):
+    """Integrate the released shell with a given residual and scheme; (t, rim u_Θ, rim u_R, E)."""
+    s = scene.solid
+    st = TimeStepper(s.w, residual, scene.inertia, scene.bcs, scheme, dt, stored_energy=scene.stored_energy,
+                     prefix=prefix, options=NEWTON, reuse_tangent=reuse)
+    st.set_initial_state(u0, None, acceleration="solve")
+    sig = _signals(scene)
+    rows = [(0.0, *sig(), st.energies()["total"])]
+    while st.t < t_end - 1e-12:
+        if dt_change and st.t >= dt_change[0] - 1e-12 and st.dt != dt_change[1]:
+            st.set_dt(dt_change[1])
+            if reuse:  # the effective tangent depends on Δt
+                st.problem.assemble_jacobian_at_current_state()
+        st.step()
+        rows.append((st.t, *sig(), st.energies()["total"]))
+    st.destroy()
+    return np.array(rows)
+
+
+def measures(series: np.ndarray) -> dict:
+    t, uth, ur = series[:, 0], series[:, 1], series[:, 2]
+    return {"t_star_radial": first_crossing(t, ur), "relaxation_half_time": first_crossing(t, uth, 0.5 * uth[0]),
+            "t_star_polar": first_crossing(t, uth)}
+
+
+def linearised(scene: ShellScene):
+    """R(0) + K(0) u: the residual linearised about the reference state."""
+    s = scene.solid
+    zero = fem.Function(s.space)
+    du = ufl.TrialFunction(s.space)
+    J0 = ufl.replace(ufl.derivative(scene.residual, s.w, du), {s.w: zero})
+    R0 = ufl.replace(scene.residual, {s.w: zero})
+    return lambda wa, we: R0 + ufl.replace(J0, {du: wa})
+
+
+def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    t0 = time.perf_counter()
+    out = results_dir("studies", "fidelity", comm=comm)
+    params = ShellParams()
+    scene = ShellScene(params, comm)
+    scene.load_scale.value = 1.0
+    forward(scene)
+    u0 = scene.solid.w.x.array.copy()
+    scene.load_scale.value = 0.0
+    t_end = 16.0
+    rows = []
+
+    def timed(label, fn):
+        t1 = time.perf_counter()
+        series = fn()
+        wall = time.perf_counter() - t1
+        rows.append({"model": label, **measures(series), "wall_s": wall})
+        say(comm, f"  {label}: t*_radial {rows[-1]['t_star_radial']}, half {rows[-1]['relaxation_half_time']}, "
+                  f"{wall:.2f} s")
+
+    ga = Scheme.generalized_alpha(0.8)
+    # the reference: nonlinear, full Newton, a fine step
+    timed("reference: nonlinear gen-α, full Newton, Δt = 0.005",
+          lambda: collapse_series(scene, scene.residual_at, u0, ga, 0.005, t_end, reuse=False, prefix="ref_"))
+    for dt in (0.04, 0.02, 0.01):
+        timed(f"nonlinear gen-α, full Newton, Δt = {dt:g}",
+              lambda dt=dt: collapse_series(scene, scene.residual_at, u0, ga, dt, t_end, False, prefix="full_"))
+        timed(f"nonlinear gen-α, frozen tangent, Δt = {dt:g}",
+              lambda dt=dt: collapse_series(scene, scene.residual_at, u0, ga, dt, t_end, True, prefix="frozen_"))
+        timed(f"linearised gen-α, Δt = {dt:g}",
+              lambda dt=dt: collapse_series(scene, linearised(scene), u0, ga, dt, t_end, True, prefix="lin_"))
+    s = scene.solid
+    for n in (4, 16, 48):
+        def modal(n=n):
+            s.w.x.array[:] = 0.0
+            pairs = natural_modes(scene.residual, s.w, scene.inertia, scene.bcs, n=n, prefix="fidmodes_")
+            uf = fem.Function(s.space)
+            uf.x.array[:] = u0
+            c = modal_participation(uf, pairs, scene.inertia)
+            sig = []
+            for _, phi in pairs:
+                s.w.x.array[:] = phi.x.array
+                sig.append(_signals(scene)())
+            t = np.linspace(0.0, t_end, 8001)
+            om = np.array([p[0] for p in pairs])
+            sig = np.array(sig)
+            cos = np.cos(np.outer(t, om)) * np.array(c)
+            return np.column_stack([t, cos @ sig[:, 0], cos @ sig[:, 1], np.zeros_like(t)])
+        timed(f"modal superposition, {n} modes (linearised)", modal)
+    ref = rows[0]
+    for r in rows:
+        for k in ("t_star_radial", "relaxation_half_time"):
+            r[f"{k}_error"] = abs(r[k] / ref[k] - 1) if r[k] is not None and ref[k] else None
+    write_csv(out / "study.csv", [{k: ("" if v is None else v) for k, v in r.items()} for r in rows], comm=comm)
+    write_meta(out, {"shell": params.as_dict(), "t_end": t_end}, time.perf_counter() - t0, comm)
+
+
+def stability(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    t0 = time.perf_counter()
+    out = results_dir("studies", "stability", comm=comm)
+    params = ShellParams()
+    scene = ShellScene(params, comm)
+    scene.load_scale.value = 1.0
+    forward(scene)
+    u0 = scene.solid.w.x.array.copy()
+    scene.load_scale.value = 0.0
+    runs = {"Newmark (average acceleration)": (Scheme.newmark(), None),
+            "Newmark, Δt 0.02 → 0.005 at t = 1": (Scheme.newmark(), (1.0, 0.005)),
+            "gen-α ρ∞ = 0.8, Δt 0.02 → 0.005 at t = 1": (Scheme.generalized_alpha(0.8), (1.0, 0.005)),
+            "gen-α ρ∞ = 1": (Scheme.generalized_alpha(1.0), None),
+            "gen-α ρ∞ = 0.8": (Scheme.generalized_alpha(0.8), None),
+            "gen-α ρ∞ = 0.5": (Scheme.generalized_alpha(0.5), None),
+            "gen-α ρ∞ = 0": (Scheme.generalized_alpha(0.0), None),
+            "backward Euler": (Scheme.backward_euler(), None)}
+    rows = []
+    for label, (scheme, change) in runs.items():
+        series = collapse_series(scene, scene.residual_at, u0, scheme, 0.02, 2.0, reuse=True, dt_change=change)
+        rows += [{"run": label, "t": r[0], "rim_u_theta": r[1], "rim_u_R": r[2], "energy": r[3]} for r in series]
+        say(comm, f"  {label}: energy {series[0, 3]:.4e} → {series[-1, 3]:.4e}")
+    # explicit central differences on the SDOF oscillator, just below and just above Δt_crit = 2/ω
+    omega = math.sqrt(SDOF["k"] / SDOF["m"])
+    from dolfinx import mesh as dmesh
+
+    for factor in (0.98, 1.02):
+        msh = dmesh.create_unit_interval(MPI.COMM_SELF, 1)
+        V = fem.functionspace(msh, ("DG", 0))
+        w = fem.Function(V)
+        v = ufl.TestFunction(V)
+        cd = CentralDifference(w, lambda wa, we, v=v: SDOF["k"] * wa * v * ufl.dx,
+                               lambda a, dw: SDOF["m"] * a * dw * ufl.dx, [], factor * 2.0 / omega)
+        cd.set_initial_state(np.array([1.0]))
+        for _ in range(150):
+            rows.append({"run": f"central differences, Δt = {factor:g} Δt_crit (SDOF)", "t": cd.t,
+                         "rim_u_theta": float(w.x.array[0]), "rim_u_R": 0.0, "energy": 0.0})
+            cd.step()
+    write_csv(out / "series.csv", rows, comm=comm)
+    write_meta(out, {"shell": params.as_dict(), "dt": 0.02, "sdof": SDOF}, time.perf_counter() - t0, comm)
+
+
+def ogden(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    t0 = time.perf_counter()
+    out = results_dir("studies", "ogden", comm=comm)
+    rows = []
+    for label, params in OGDEN_SETS.items():
+        for case, g in SPECIMENS.items():
+            p = DomeParams(**g, energy="ogden", energy_params=params)
+            s = run_dome(p, comm, out / "runs" / f"{case}_{params['alpha']}", quiet=True, write_fields=False,
+                         checkpoint=False)
+            rows.append({"set": label, "mu_weights": str(params["mu"]), "alpha": str(params["alpha"]), "case": case,
+                         "p_cr_kPa": s["p_cr_kPa"] if s["p_cr_kPa"] is not None else "", "status": s["status"]})
+            say(comm, f"  {label}, {case}: P_cr = {s['p_cr_kPa']}")
+    write_csv(out / "table.csv", rows, comm=comm)
+    write_json(out / "sets.json", OGDEN_SETS, comm)
+    write_meta(out, {"sets": OGDEN_SETS, "mu0_Pa": 48e3}, time.perf_counter() - t0, comm)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m workflows.studies", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("study", choices=["fidelity", "stability", "ogden"])
+    args = parser.parse_args(argv)
+    {"fidelity": fidelity, "stability": stability, "ogden": ogden}[args.study]()
+
+
+if __name__ == "__main__":
+    run_cli(main)
