@@ -19,7 +19,6 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from solvers.functionals import ScalarFunctional
 from solvers.generalized_alpha import CentralDifference, Scheme, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from workflows.cli import run_cli, say
