@@ -131,7 +131,7 @@ $(UNF)/sweeps/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies sweeps
 $(UNF)/convergence/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies convergence
-$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv workflows/unfolding_studies.py
+$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies summary
 
 $(UNF)/collapse.png: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json workflows/figures/unfold_collapse.py $(FIGSTYLE)

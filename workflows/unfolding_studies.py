@@ -71,7 +71,32 @@ def convergence(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         say(comm, f"  {support}: " + "; ".join(f"{r['label']}: t*_r {r['t_star_radial']}" for r in rows
                                             if r["support"] == support))
     write_csv(out / "study.csv", _clean(rows), comm=comm)
+    write_json(out / "extrapolated.json", extrapolate(rows), comm)
     write_meta(out, {"base": ShellParams().as_dict()}, time.perf_counter() - t0, comm)
+
+
+def extrapolate(rows: list[dict]) -> dict:
+    """Richardson extrapolation of each measure over the mesh sequence refined by 2 (48, 96, 192,
+    384 along the meridian, the support scaled with it): observed order from the three finest,
+    the extrapolated value, and how far the default mesh (96) is from it."""
+    out = {}
+    for support in ("paper", "clamped"):
+        seq = sorted((r for r in rows if r["support"] == support and r["label"].startswith("mesh")
+                      and r["n_thickness"] == 2), key=lambda r: r["n_meridian"])
+        default = next(r for r in seq if r["n_meridian"] == ShellParams().n_meridian)
+        out[support] = {}
+        for key in ("t_star_radial", "T1", "relaxation_half_time"):
+            f1, f2, f3 = (r[key] for r in seq[-3:])
+            if None in (f1, f2, f3) or (f2 - f3) == 0 or (f1 - f2) / (f2 - f3) <= 1:
+                out[support][key] = {"values": [r[key] for r in seq], "converging": False}
+                continue
+            q = math.log2((f1 - f2) / (f2 - f3))
+            f_inf = f3 + (f3 - f2) / (2**q - 1)
+            out[support][key] = {"values": [r[key] for r in seq], "n_meridian": [r["n_meridian"] for r in seq],
+                                 "observed_order": q, "extrapolated": f_inf,
+                                 "finest_rel_error": abs(f3 / f_inf - 1),
+                                 "default_rel_error": abs(default[key] / f_inf - 1)}
+    return out
 
 
 def sweeps(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
@@ -160,6 +185,11 @@ def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
 
     default, clamped = load("paper"), load("clamped")
     try:
+        with open(RESULTS / "unfolding" / "convergence" / "extrapolated.json") as fh:
+            converged = json.load(fh)
+    except FileNotFoundError:
+        converged = None
+    try:
         model = load("paper_model")
     except FileNotFoundError:
         model = {}
@@ -170,6 +200,7 @@ def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
             "mode_periods", "energy_drift", "support", "mesh", "dt", "rho_inf", "scheme", "wall_s", "dofs")
     out = {**{k: default.get(k) for k in keep},
            "clamped": {k: clamped.get(k) for k in keep},
+           "mesh_converged": converged,
            "paper_model": {"t_star_polar": model.get("t_star_polar"),
                            "t_star_polar_linear_reading": model.get("t_star_polar_linear"),
                            "t_star_radial": model.get("t_star_radial"),
