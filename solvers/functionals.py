@@ -23,16 +23,27 @@ def assemble_global(expr, comm: MPI.Comm) -> float:
     return ScalarFunctional(expr, comm)()
 
 
-def min_at_quadrature_points(expr, mesh, degree: int) -> float:
-    """min of a scalar UFL expression over the quadrature points of every local cell, over ranks."""
-    import basix
+class QuadratureMinimum:
+    """min of a scalar UFL expression over the quadrature points of every local cell, over ranks
+    (compiled once, evaluated on demand)."""
 
-    points, _ = basix.make_quadrature(mesh.basix_cell(), degree)
-    e = fem.Expression(expr, points)
-    num_cells = mesh.topology.index_map(mesh.topology.dim).size_local
-    values = e.eval(mesh, np.arange(num_cells, dtype=np.int32))
-    local = float(np.min(values)) if values.size else np.inf
-    return mesh.comm.allreduce(local, op=MPI.MIN)
+    def __init__(self, expr, mesh, degree: int):
+        import basix
+
+        points, _ = basix.make_quadrature(mesh.basix_cell(), degree)
+        self.expr = fem.Expression(expr, points)
+        self.mesh = mesh
+        self.cells = np.arange(mesh.topology.index_map(mesh.topology.dim).size_local, dtype=np.int32)
+
+    def __call__(self) -> float:
+        values = self.expr.eval(self.mesh, self.cells)
+        local = float(np.min(values)) if values.size else np.inf
+        return self.mesh.comm.allreduce(local, op=MPI.MIN)
+
+
+def min_at_quadrature_points(expr, mesh, degree: int) -> float:
+    """One-off QuadratureMinimum (compiles the expression: do not use in a loop)."""
+    return QuadratureMinimum(expr, mesh, degree)()
 
 
 class PointEvaluator:

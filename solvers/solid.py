@@ -92,7 +92,7 @@ class Solid:
             uc = self.u_components
             self.u = ufl.as_vector([s_ * uc[0] + c_ * uc[1], c_ * uc[0] - s_ * uc[1]])
         self.dw = ufl.TestFunction(self.space)
-        self._u_out = self._uc_out = None
+        self._u_out = self._uc_out = self._min_J = None
         self.F = axisymmetric_F(self.u, msh) if axisymmetric else F_3d(self.u)
         self.kinematics = Kinematics(self.F, axisymmetric)
         self.quadrature_degree = quadrature_degree or 2 * degree
@@ -151,8 +151,11 @@ class Solid:
         return [self.fix_component(marker, i, 0.0) for i in range(self.mesh.geometry.dim)]
 
     def min_J(self) -> float:
-        """Smallest det F over the quadrature points of all cells (reduced over ranks)."""
-        from solvers.functionals import min_at_quadrature_points
+        """Smallest det F over the quadrature points of all cells (reduced over ranks); the
+        expression is compiled once and re-evaluated."""
+        from solvers.functionals import QuadratureMinimum
 
-        return min_at_quadrature_points(self.kinematics.J, self.mesh, self.quadrature_degree)
+        if self._min_J is None:
+            self._min_J = QuadratureMinimum(self.kinematics.J, self.mesh, self.quadrature_degree)
+        return self._min_J()
 

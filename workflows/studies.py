@@ -28,7 +28,7 @@ from workflows.provenance import write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 from workflows.snap_through import run as run_dome
 from workflows.stepper_verification import SDOF
-from workflows.unfolding import NEWTON, first_crossing, forward
+from workflows.unfolding import NEWTON, first_crossing, loaded_shell
 
 # Second-order Ogden sets (ABAQUS form, thesis eq. 2.27), μ_k as weights rescaled to μ0 = 48 kPa:
 # the thesis' fitted values are lost, so these span plausible silicone behaviour.
@@ -85,11 +85,8 @@ def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
     out = results_dir("studies", "fidelity", comm=comm)
     params = ShellParams()
-    scene = ShellScene(params, comm)
-    scene.load_scale.value = 1.0
-    forward(scene)
-    u0 = scene.solid.w.x.array.copy()
-    scene.load_scale.value = 0.0
+    scene, u0, _ = loaded_shell(params, comm)
+    scene.load_scale.value = 0.0   # released
     t_end = 16.0
     rows = []
 
@@ -142,11 +139,8 @@ def stability(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
     out = results_dir("studies", "stability", comm=comm)
     params = ShellParams()
-    scene = ShellScene(params, comm)
-    scene.load_scale.value = 1.0
-    forward(scene)
-    u0 = scene.solid.w.x.array.copy()
-    scene.load_scale.value = 0.0
+    scene, u0, _ = loaded_shell(params, comm)
+    scene.load_scale.value = 0.0   # released
     runs = {"Newmark (average acceleration)": (Scheme.newmark(), None),
             "Newmark, Δt 0.02 → 0.005 at t = 1": (Scheme.newmark(), (1.0, 0.005)),
             "gen-α ρ∞ = 0.8, Δt 0.02 → 0.005 at t = 1": (Scheme.generalized_alpha(0.8), (1.0, 0.005)),

@@ -109,17 +109,23 @@ def forward(scene: ShellScene) -> dict:
     return report.as_dict()
 
 
+def loaded_shell(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[ShellScene, np.ndarray, dict]:
+    """The scene with its forward picture solved: (scene, the forward state's local array, the
+    solve's report); the scene's load is left switched on."""
+    scene = ShellScene(params, comm)
+    scene.load_scale.value = 1.0
+    report = forward(scene)
+    return scene, scene.solid.w.x.array.copy(), report
+
+
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
         resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 50,
         newton: dict | None = None) -> dict:
     t_start = time.perf_counter()
     case = case_name(params, settings)
     out = out or results_dir("unfolding", case, comm=comm)
-    scene = ShellScene(params, comm)
+    scene, u_forward, fwd = loaded_shell(params, comm)
     s = scene.solid
-    scene.load_scale.value = 1.0
-    fwd = forward(scene)
-    u_forward = s.w.x.array.copy()
     forward_row = {"rim_u_theta": scene.rim_meridional(), "rim_u_R_mean": scene.rim_radial_mean(),
                    **scene.probes(), "newton_its": fwd["iterations"]}
     # natural modes about the reference state and the forward state's modal content

@@ -25,8 +25,8 @@ from solvers.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
 from workflows.cli import run_cli, say
 from workflows.output import RESULTS, results_dir, write_csv, write_json
 from workflows.provenance import write_meta
-from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL, ShellParams, ShellScene
-from workflows.unfolding import CollapseSettings, forward, run
+from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL, ShellParams
+from workflows.unfolding import CollapseSettings, forward, loaded_shell, run
 
 # The paper's dimensional check (its §16): a smectic millibubble.
 EXPERIMENT = {"rho_kg_m3": 1100.0, "mu0_Pa": 20e6, "nu": 0.49, "R_I_m": 4.5e-3, "thickness_m": 1460e-9,
@@ -121,9 +121,7 @@ def forward_picture(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
     out = results_dir("unfolding", "forward", comm=comm)
     p = ShellParams()
-    scene = ShellScene(p, comm)
-    scene.load_scale.value = 1.0
-    forward(scene)
+    scene, _, _ = loaded_shell(p, comm)
     s = scene.solid
     uc = s.displacement_components()
     R_mid = p.R_I + p.thickness / 2
