@@ -189,15 +189,15 @@ class PathFollower:
                                   "ksp_type": "preonly", **(options or {})})
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(self.prefix)
-        self.J = PETSc.Mat().createPython(((self.z.getLocalSize(), self.n_global + 1),) * 2,
-                                          _BorderedJacobian(self), comm=comm)
+        shell = _BorderedShell(self)
+        self.J = PETSc.Mat().createPython(((self.z.getLocalSize(), self.n_global + 1),) * 2, shell, comm=comm)
         self.J.setUp()
         self.snes.setFunction(self._residual, self.fz)
         self.snes.setJacobian(self._jacobian, self.J, self.J)
         self.snes.setFromOptions()
         pc = self.snes.getKSP().getPC()
         pc.setType(PETSc.PC.Type.PYTHON)
-        pc.setPythonContext(_BorderedSolve(self))
+        pc.setPythonContext(shell)
         self.snes.setConvergenceHistory(length=settings.max_iterations + 1, reset=True)
 
         self.state = ContinuationState(step_size=settings.step)
@@ -545,42 +545,33 @@ class PathFollower:
             obj.destroy()
 
 
-class _BorderedJacobian:
-    """MatShell context: y = [[K, R_λ], [c_w, c_λ]] x (for line searches and monitors)."""
+class _BorderedShell:
+    """Context of the bordered Jacobian: `mult` (MatShell) y = [[K, R_λ], [c_w, c_λ]] x, for line
+    searches and monitors, and `apply` (PCShell) its exact inverse by bordering on K's factors.
+    The w-part work vectors are allocated once."""
 
     def __init__(self, pf: PathFollower):
         self.pf = pf
+        self.xw, self.yw = pf.b.duplicate(), pf.b.duplicate()
+
+    def _load(self, x) -> float:
+        """Copy the w-part of an augmented vector into self.xw; return its λ-part."""
+        xw_arr, x_lam = self.pf._split(x)
+        self.xw.getArray()[: self.pf.n_local] = xw_arr
+        return x_lam
 
     def mult(self, mat, x, y):
         pf = self.pf
-        xw_arr, x_lam = pf._split(x)
-        xw = pf.b.duplicate()
-        xw.getArray()[: pf.n_local] = xw_arr
-        yw = pf.b.duplicate()
-        pf.K.mult(xw, yw)
-        yw.axpy(x_lam, pf.R_load)
-        y_lam = pf.c_w.dot(xw) + pf.c_lam * x_lam
-        pf._pack(yw, pf.f_ref * y_lam, y)
-        xw.destroy()
-        yw.destroy()
-
-
-class _BorderedSolve:
-    """PCShell context: the exact inverse of the bordered Jacobian by bordering on K's factors."""
-
-    def __init__(self, pf: PathFollower):
-        self.pf = pf
+        x_lam = self._load(x)
+        pf.K.mult(self.xw, self.yw)
+        self.yw.axpy(x_lam, pf.R_load)
+        pf._pack(self.yw, pf.f_ref * (pf.c_w.dot(self.xw) + pf.c_lam * x_lam), y)
 
     def apply(self, pc, x, y):
         pf = self.pf
-        xw_arr, x_lam = pf._split(x)
-        rhs = pf.b.duplicate()
-        rhs.getArray()[: pf.n_local] = xw_arr
-        out = pf.b.duplicate()
-        y_lam = pf.solve_bordered(rhs, x_lam / pf.f_ref, out)
-        pf._pack(out, y_lam, y)
-        rhs.destroy()
-        out.destroy()
+        x_lam = self._load(x)
+        y_lam = pf.solve_bordered(self.xw, x_lam / pf.f_ref, self.yw)
+        pf._pack(self.yw, y_lam, y)
 
 
 # --- reading a traced path -------------------------------------------------------------------

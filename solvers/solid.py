@@ -92,7 +92,8 @@ class Solid:
             uc = self.u_components
             self.u = ufl.as_vector([s_ * uc[0] + c_ * uc[1], c_ * uc[0] - s_ * uc[1]])
         self.dw = ufl.TestFunction(self.space)
-        self._u_out = self._uc_out = self._min_J = None
+        self._fields: dict = {}
+        self._min_J = None
         self.F = axisymmetric_F(self.u, msh) if axisymmetric else F_3d(self.u)
         self.kinematics = Kinematics(self.F, axisymmetric)
         self.quadrature_degree = quadrature_degree or 2 * degree
@@ -112,22 +113,21 @@ class Solid:
         Lagrange P_k vector field; the same Function object every call."""
         if self.basis == "cartesian":
             return self.displacement()
-        if self._uc_out is None:
-            V = fem.functionspace(self.mesh, ("Lagrange", self.degree, (self.mesh.geometry.dim,)))
-            self._uc_out = fem.Function(V, name="displacement_components")
-            self._uc_expr = fem.Expression(self.u_components, V.element.interpolation_points())
-        self._uc_out.interpolate(self._uc_expr)
-        return self._uc_out
+        return self._lagrange_field("displacement_components", self.u_components)
 
     def displacement(self) -> fem.Function:
         """The displacement as a plain Lagrange P_k vector field (for output, point evaluation and
         boundary curves), interpolated from the unknown; the same Function object every call."""
-        if self._u_out is None:
+        return self._lagrange_field("displacement", self.u)
+
+    def _lagrange_field(self, name: str, expr) -> fem.Function:
+        """`expr` interpolated into a P_k vector field, Function and Expression built once."""
+        if name not in self._fields:
             V = fem.functionspace(self.mesh, ("Lagrange", self.degree, (self.mesh.geometry.dim,)))
-            self._u_out = fem.Function(V, name="displacement")
-            self._u_expr = fem.Expression(self.u, V.element.interpolation_points())
-        self._u_out.interpolate(self._u_expr)
-        return self._u_out
+            self._fields[name] = (fem.Function(V, name=name), fem.Expression(expr, V.element.interpolation_points()))
+        f, e = self._fields[name]
+        f.interpolate(e)
+        return f
 
     def fix_component(self, marker, component: int, value: float = 0.0) -> fem.DirichletBC:
         """u[component] = value on the facets tagged `marker`."""

@@ -18,12 +18,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-from dolfinx import fem, io
+from dolfinx import io
 from mpi4py import MPI
 
 from geometry.dome import DomeMarker
 from parameters import ParameterError, load_parameter_file
 from solvers.arclength import ContinuationState, ContinuationStopped, PathFollower, locate_extrema
+from solvers.functionals import BoundaryValues
 from workflows.checkpoint import Checkpoint
 from workflows.cli import check_interrupt, run_cli, say
 from workflows.dome_scene import DomeParams, DomeScene, case_name, check_specimen
@@ -42,37 +43,24 @@ class MeridianRecorder:
     def __init__(self, scene: DomeScene):
         self.scene = scene
         V = scene.solid.displacement().function_space
-        fdim = scene.domain.mesh.topology.dim - 1
-        self.parts = {}
-        n_owned = V.dofmap.index_map.size_local
-        X = V.tabulate_dof_coordinates()[:, :2]
-        for name, marker in (("outer", DomeMarker.OUTER), ("inner", DomeMarker.INNER)):
-            dofs = fem.locate_dofs_topological(V, fdim, scene.domain.facet_tags.find(int(marker)))
-            self.parts[name] = dofs[dofs < n_owned]
-        self.X = {k: X[d] for k, d in self.parts.items()}
+        # ordered along the meridian by the polar angle about the ellipse centre
+        polar = lambda x: np.arctan2(x[:, 0], x[:, 1])  # noqa: E731
+        self.surfaces = {name: BoundaryValues(V, scene.domain.facet_tags, marker, order_by=polar)
+                         for name, marker in (("outer", DomeMarker.OUTER), ("inner", DomeMarker.INNER))}
         self.frames = {"outer": [], "inner": []}
-        # a fixed ordering along the meridian (polar angle about the ellipse centre), on rank 0
-        self.order = {}
-        comm = scene.comm
-        for k, x in list(self.X.items()):
-            allx = comm.gather(x, root=0)
-            if comm.rank == 0:
-                allx = np.concatenate(allx)
-                self.order[k] = np.argsort(np.arctan2(allx[:, 0], allx[:, 1]))
-                self.X[k + "_all"] = allx[self.order[k]]
 
     def record(self) -> None:
-        u = self.scene.solid.displacement().x.array.reshape(-1, 2)
-        comm = self.scene.comm
-        for k, dofs in self.parts.items():
-            cur = comm.gather(self.X[k] + u[dofs], root=0)
-            if comm.rank == 0:
-                self.frames[k].append(np.concatenate(cur)[self.order[k]].astype(np.float32))
+        u = self.scene.solid.displacement()
+        for name, surface in self.surfaces.items():
+            values = surface(u)
+            if self.scene.comm.rank == 0:
+                self.frames[name].append((surface.coordinates + values).astype(np.float32))
 
     def arrays(self) -> dict:
         if self.scene.comm.rank != 0:
             return {}
-        return {"reference_outer": self.X["outer_all"], "reference_inner": self.X["inner_all"],
+        return {"reference_outer": self.surfaces["outer"].coordinates,
+                "reference_inner": self.surfaces["inner"].coordinates,
                 "outer": np.array(self.frames["outer"]), "inner": np.array(self.frames["inner"])}
 
     def restore(self, arrays: dict) -> None:
@@ -136,8 +124,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     rows: list[dict] = []
     vtx = None
     if write_fields:
-        u_out = scene.solid.displacement()
-        u_out.name = "displacement"
+        u_out = scene.solid.displacement()   # the solid's own output field, refreshed by each call
         # a resumed run writes its states to a file of its own (VTX cannot append to a closed file)
         name = "path.bp" if not resume else "path_resumed.bp"
         vtx = io.VTXWriter(comm, str(out / "fields" / name), [u_out], engine="BP4")
@@ -157,7 +144,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
         rows.append(row)
         meridians.record()
         if vtx is not None:
-            u_out.x.array[:] = scene.solid.displacement().x.array
+            scene.solid.displacement()
             vtx.write(float(record["step"]))
         if ckpt is not None:
             arrays = follower.checkpoint_arrays()

@@ -178,11 +178,17 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
                            [u_out], engine="BP4")
     say(comm, f"unfolding {case}: {scene.num_dofs()} dofs, {settings.scheme} ρ∞ = {settings.rho_inf:g}, "
               f"Δt = {settings.dt:g}; forward rim u_Θ = {forward_row['rim_u_theta']:.4e}")
+    # first zero crossings, found on each new segment (and on the restored series after a resume)
+    crossing = {k: first_crossing(np.array([r["t"] for r in rows]), np.array([r[k] for r in rows]))
+                for k in ("rim_u_theta", "rim_u_R_inner")}
     t_found = None
     while True:
-        T = np.array([r["t"] for r in rows])
-        tp = first_crossing(T, np.array([r["rim_u_theta"] for r in rows]))
-        tr = first_crossing(T, np.array([r["rim_u_R_inner"] for r in rows]))
+        if len(rows) >= 2:
+            for k in crossing:
+                if crossing[k] is None:
+                    crossing[k] = first_crossing(np.array([rows[-2]["t"], rows[-1]["t"]]),
+                                                 np.array([rows[-2][k], rows[-1][k]]))
+        tp, tr = crossing["rim_u_theta"], crossing["rim_u_R_inner"]
         if settings.t_end is not None:
             if stepper.t >= settings.t_end - 1e-12:
                 break
