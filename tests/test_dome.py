@@ -111,3 +111,16 @@ def test_dome_in_parallel_gives_the_serial_numbers(tmp_path):
     assert par["steps"] == ser["steps"] and par["p_cr_kPa"] is not None
     assert par["p_cr_kPa"] == pytest.approx(ser["p_cr_kPa"], rel=1e-8)
     assert par["dV_cr_ml"] == pytest.approx(ser["dV_cr_ml"], rel=1e-8)
+
+
+@pytest.mark.parametrize("specimen, converged", [("B18", 2.6618), ("B26", 10.009)])
+def test_the_other_specimens_snap_at_their_converged_pressures(specimen, converged, tmp_path):
+    """Regression against the converged P_cr of results/snap_through/mesh_study/p_cr_table.md
+    (finest default-family mesh): the coarse 1 × 12 mesh lies within 0.1 % of it, so a change of
+    formulation, load or path following that moves P_cr by more than that fails here."""
+    from workflows.dome_scene import SPECIMENS
+
+    p = DomeParams(**SPECIMENS[specimen], n_thickness=1, n_meridian=12)
+    s = run(p, MPI.COMM_WORLD, tmp_path, quiet=True, write_fields=False, checkpoint=False)
+    assert s["p_cr_kPa"] == pytest.approx(converged, rel=1e-3)
+    assert s["snap_back"] == (specimen == "B26")

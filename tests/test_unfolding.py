@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 
+import math
+
 import numpy as np
 import pytest
 from mpi4py import MPI
@@ -90,3 +92,15 @@ def test_unfolding_in_parallel_gives_the_serial_numbers(tmp_path):
     for k in ("relaxation_half_time", "t_star_polar_elastic"):
         assert par[k] == pytest.approx(ser[k], rel=1e-8)
     assert par["forward"]["rim_u_theta"] == pytest.approx(ser["forward"]["rim_u_theta"], rel=1e-8)
+
+
+def test_slow_mode_period_of_the_default_shell():
+    """Regression of the first natural period at the default mesh (52.61 γ with the paper's
+    support, 37.86 γ clamped: results/unfolding/*/modes.csv); it sets t*_radial ≈ T1/4."""
+    from solvers.modes import natural_modes
+
+    for support, period in (("paper", 52.615), ("clamped", 37.865)):
+        scene = ShellScene(ShellParams(support=support))
+        scene.load_scale.value = 0.0
+        (omega, _), = natural_modes(scene.residual, scene.solid.w, scene.inertia, scene.bcs, n=1)
+        assert 2 * math.pi / omega == pytest.approx(period, rel=1e-4)
