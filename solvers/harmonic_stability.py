@@ -1,0 +1,147 @@
+"""Is an axisymmetric equilibrium stable against non-axisymmetric perturbations? One Fourier
+harmonic n at a time (forms.fourier), on the meridional mesh of the axisymmetric solid.
+
+For each n the Hessian H_n of the total potential (stored energy minus p times the enclosed
+volume, for every pressure-loaded surface) is assembled at the current state and factorised by
+MUMPS LDLᵀ. Its inertia counts the unstable harmonic-n modes: a mixed u–p Hessian is a saddle
+matrix whose pressure block is zero, so it has exactly as many negative pivots as pressure dofs
+plus one per unstable displacement mode (Haynsworth); a displacement-only Hessian has one per
+unstable mode. The same factorisation, used as the shift-and-invert operator of SLEPc, gives the
+eigenvalues of H_n φ = λ M φ nearest zero (M the mass of a unit density): λ = ω² of the harmonic
+(dry, without the water's added mass), which falls to zero where the harmonic bifurcates.
+
+Under volume control the cavity volume is held; for n ≥ 1 a harmonic does not change the volume
+at first order (∫ cos nΘ dΘ = 0), so its stability is the same under either control. For n = 0
+the count is the pressure-controlled one (it turns at the pressure maximum).
+"""
+
+from __future__ import annotations
+
+import basix.ufl
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+from slepc4py import SLEPc
+
+from forms.formulations import stored_energy_density
+from forms.fourier import axis_conditions, circumferential_weight, harmonic
+from forms.kinematics import Kinematics, as_3d_vector
+from forms.loads import nanson
+from solvers.snes import set_options, unique_prefix
+from solvers.solid import Solid, _mixed_pair
+
+
+class HarmonicStability:
+    """Inertia and lowest eigenvalues of the harmonic-n Hessian of `solid` at its current state.
+
+    `pressure_loads`: (p, ds, normal_sign) for each fluid-loaded surface: p a fem.Constant (read
+    at evaluation time), ds the surface measure, normal_sign as in forms.loads.enclosed_volume.
+    `clamped`: facet markers where δu = 0; `axis`: the facet marker of the symmetry axis.
+    """
+
+    def __init__(self, solid: Solid, pressure_loads, clamped, axis, prefix: str = "harmonic_"):
+        if not solid.axisymmetric:
+            raise ValueError("harmonic stability needs an axisymmetric solid")
+        self.solid = s = solid
+        msh = s.mesh
+        cell = msh.basix_cell()
+        self.mixed = s.formulation == "mixed"
+        if self.mixed:
+            vec, q_el = _mixed_pair(cell, s.degree, 3, s.pressure_element)
+            self.space = Z = fem.functionspace(msh, basix.ufl.mixed_element([vec, q_el]))
+            self.zeta = fem.Function(Z, name="zeta")     # stays zero: the Hessian is taken at ζ = 0
+            zu, zq = ufl.split(self.zeta)
+            self.u_space = Z.sub(0)
+            q_sub, _ = Z.sub(1).collapse()
+            self.n_pressure = q_sub.dofmap.index_map.size_global * q_sub.dofmap.index_map_bs
+        else:
+            self.space = Z = fem.functionspace(msh, ("Lagrange", s.degree, (3,)))
+            self.zeta = fem.Function(Z, name="zeta")
+            zu, zq = self.zeta, None
+            self.u_space = Z
+            self.n_pressure = 0
+        self.n = fem.Constant(msh, PETSc.ScalarType(0.0))
+        h = harmonic(zu, self.n, msh)
+        weight = circumferential_weight(msh)
+        F0, q0 = s.F, s.q
+        energy = stored_energy_density(s.energy, Kinematics(F0 + h.dF_c), None if q0 is None else q0 + zq)
+        energy += stored_energy_density(s.energy, Kinematics(F0 + h.dF_s), q0)
+        phi = energy * weight * s.dx
+        X = ufl.SpatialCoordinate(msh)
+        N = ufl.FacetNormal(msh)
+        x0 = as_3d_vector(X + s.u)
+        for p, ds, sign in pressure_loads:
+            for du, dF in ((h.du_c, h.dF_c), (h.du_s, h.dF_s)):
+                volume = sign / 3.0 * ufl.dot(x0 + du, nanson(F0 + dF, N))
+                phi -= p * volume * weight * ds
+        dz, tz = ufl.TestFunction(Z), ufl.TrialFunction(Z)
+        self.H_form = fem.form(ufl.derivative(ufl.derivative(phi, self.zeta, dz), self.zeta, tz))
+        dzu = ufl.split(dz)[0] if self.mixed else dz
+        tzu = ufl.split(tz)[0] if self.mixed else tz
+        hd, ht = harmonic(dzu, self.n, msh), harmonic(tzu, self.n, msh)
+        self.M_form = fem.form((ufl.dot(hd.du_c, ht.du_c) + ufl.dot(hd.du_s, ht.du_s)) * weight * s.dx)
+        self._clamped = [int(m) for m in clamped]
+        self._axis = int(axis)
+        self._bcs: dict[tuple, list] = {}
+        self.H = fem_petsc.create_matrix(self.H_form)
+        self.M = fem_petsc.create_matrix(self.M_form)
+        self.prefix = unique_prefix(prefix)
+
+    def _component_bc(self, marker: int, component: int) -> fem.DirichletBC:
+        fdim = self.solid.mesh.topology.dim - 1
+        sub = self.u_space.sub(component)
+        dofs = fem.locate_dofs_topological(sub, fdim, self.solid.domain.facet_tags.find(marker))
+        return fem.dirichletbc(PETSc.ScalarType(0.0), dofs, sub)
+
+    def bcs(self, n: int) -> list:
+        key = axis_conditions(n)
+        if key not in self._bcs:
+            bcs = [self._component_bc(m, c) for m in self._clamped for c in range(3)]
+            self._bcs[key] = bcs + [self._component_bc(self._axis, c) for c in key]
+        return self._bcs[key]
+
+    def analyse(self, n: int, nev: int = 2) -> dict:
+        """{'unstable': number of unstable harmonic-n modes, 'eigenvalues': the `nev` eigenvalues
+        λ of H φ = λ M φ nearest zero, ascending} at the solid's current state."""
+        self.n.value = float(n)
+        bcs = self.bcs(n)
+        for A, form, diag in ((self.H, self.H_form, 1.0), (self.M, self.M_form, 0.0)):
+            A.zeroEntries()
+            fem_petsc.assemble_matrix(A, form, bcs=bcs, diagonal=diag)
+            A.assemble()
+        eps = SLEPc.EPS().create(self.solid.mesh.comm)
+        set_options(self.prefix, {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0,
+                                  "eps_target_magnitude": None, "eps_tol": 1e-9, "st_ksp_type": "preonly",
+                                  "st_pc_type": "cholesky", "st_pc_factor_mat_solver_type": "mumps",
+                                  "st_mat_mumps_icntl_13": 1})
+        eps.setOptionsPrefix(self.prefix)
+        eps.setOperators(self.H, self.M)
+        eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
+        eps.setDimensions(nev)
+        eps.setFromOptions()
+        eps.solve()
+        # shift 0: the factorised operator is H itself, so its inertia comes for free
+        negative = int(eps.getST().getKSP().getPC().getFactorMatrix().getMumpsInfog(12))
+        values = sorted(float(eps.getEigenvalue(i).real) for i in range(min(nev, eps.getConverged())))
+        eps.destroy()
+        if len(values) < nev:
+            raise RuntimeError(f"harmonic n = {n}: SLEPc converged {len(values)} of {nev} eigenvalues")
+        return {"unstable": negative - self.n_pressure, "negative_pivots": negative, "eigenvalues": values}
+
+    def destroy(self) -> None:
+        self.H.destroy()
+        self.M.destroy()
+
+
+def first_crossing(rows: list[dict], key: str = "lambda", along: str = "s") -> dict | None:
+    """Where a harmonic's eigenvalue nearest zero first changes sign along the path: linear
+    interpolation of `key` in `along` between the last stable and the first unstable row, and of
+    every other numeric column at that point. `rows` must be ordered along the path."""
+    for a, b in zip(rows, rows[1:]):
+        if a["unstable"] == 0 and b["unstable"] > 0:
+            fa, fb = a[key], b[key]
+            f = fa / (fa - fb) if fa > 0 > fb else 1.0
+            return {k: (a[k] + f * (b[k] - a[k])) if isinstance(a[k], float) else b[k] for k in a}
+    return None
+

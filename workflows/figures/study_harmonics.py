@@ -1,0 +1,71 @@
+"""Figure: non-axisymmetric stability of the domes along their axisymmetric paths — the lowest
+eigenvalue of each Fourier harmonic n (ω_n² of the dry dome, over its unloaded value) against
+ΔV, and where each harmonic first bifurcates on the P–ΔV path.
+
+Reads results/studies/harmonic_stability/{modes.csv, crossings.csv, summary.json}; writes
+results/studies/harmonic_stability.png.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from workflows.dome_scene import THESIS_P_CR_KPA
+from workflows.figures.style import plt, save
+from workflows.output import RESULTS, read_csv
+
+SRC = RESULTS / "studies" / "harmonic_stability"
+
+
+def main() -> None:
+    rows = [r for r in read_csv(SRC / "modes.csv") if r["mesh"] == "default"]
+    cross = read_csv(SRC / "crossings.csv")
+    info = {(s["specimen"], s["mesh"]): s for s in json.loads((SRC / "summary.json").read_text())["specimens"]}
+    specimens = list(dict.fromkeys(r["specimen"] for r in rows))
+    harmonics = sorted({int(r["n"]) for r in rows})
+    cmap = plt.get_cmap("viridis")
+    fig, axes = plt.subplots(1, len(specimens) + 1, figsize=(4.2 * (len(specimens) + 1), 4.0))
+    for ax, sp in zip(axes, specimens):
+        s_cr = info[(sp, "default")]["s_cr"]
+        for n in harmonics:
+            series = [r for r in rows if r["specimen"] == sp and int(r["n"]) == n]
+            ax.plot([r["s"] / s_cr for r in series], [r["lambda_ratio"] for r in series],
+                    color="k" if n == 0 else cmap(n / max(harmonics)), lw=1.8 if n == 0 else 1.1,
+                    ls="--" if n == 0 else "-", label=f"n = {n}")
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        ax.axvline(1.0, color="r", ls=":", lw=1)
+        ax.set_ylim(-0.3, 1.6)
+        ax.set_xlabel("path arc length / arc length at P$_{cr}$")
+        ax.set_title(f"{sp.replace('B', 'B = ')}: P$_{{cr}}$ = {info[(sp, 'default')]['p_cr_kPa']:.2f} kPa (red)",
+                     fontsize=9)
+    axes[0].set_ylabel("λ$_n$ / λ$_n$(0)  (ω$_n^2$ of the dry dome)")
+    axes[0].legend(fontsize=6, ncol=2)
+    # the P–ΔV paths with the first bifurcation of every harmonic n ≥ 1
+    ax = axes[-1]
+    for i, sp in enumerate(specimens):
+        path = [r for r in rows if r["specimen"] == sp and int(r["n"]) == 0]
+        line, = ax.plot([r["dV_ml"] for r in path], [r["p_kPa"] for r in path], label=sp, color=f"C{i}")
+        ax.axhline(THESIS_P_CR_KPA[sp], color=line.get_color(), ls=":", lw=0.8)
+        for c in cross:
+            if c["specimen"] == sp and c["bifurcates"] is True and int(c["n"]) > 0:
+                marker = "o" if c["mesh"] == "default" else "x"
+                ax.plot(c["dV_ml"], c["p_kPa"], marker, color=line.get_color(), ms=5)
+                if c["mesh"] == "default":
+                    ax.annotate(f"n={c['n']}", (c["dV_ml"], c["p_kPa"]), fontsize=6, xytext=(3, -8),
+                                textcoords="offset points")
+    ax.plot([], [], "ko", ms=4, label="first bifurcation of harmonic n")
+    ax.plot([], [], "kx", ms=4, label="same, mesh 2× finer")
+    ax.plot([], [], "k:", lw=0.8, label="thesis FE P$_{cr}$ (Table 6.2)")
+    ax.set_xlabel("ΔV (ml)")
+    ax.set_ylabel("p (kPa)")
+    ax.set_xlim(left=0)
+    ax.set_ylim(0, np.nanmax([r["p_kPa"] for r in rows]) * 1.05)
+    ax.legend(fontsize=6)
+    ax.set_title("axisymmetric paths, where symmetry breaks", fontsize=9)
+    save(fig, RESULTS / "studies" / "harmonic_stability.png", [SRC / "modes.csv", SRC / "crossings.csv"])
+
+
+if __name__ == "__main__":
+    main()
