@@ -1,0 +1,179 @@
+"""Generalized-α for a solid wetted by a fluid cavity whose pressure is one more unknown.
+
+The cavity pressure p and the solid's state w are tied by one linear drive
+
+    a·p + b·V(w) = d(t)        pressure ramp: a = 1, b = 0, d = p(t)
+                               pump flow (volume rate): a = 0, b = 1, d = V0 + Q t
+
+so the same stepper runs a snap under a pressure ramp and under a prescribed volume rate. The
+balance is imposed at the α-levels (solvers.generalized_alpha, Chung–Hulbert),
+
+    M a_{n+1−α_m} + R_int(u_{n+1−α_f}, q_{n+1}) − p_{n+1−α_f} δV(u_{n+1−α_f}) = 0,
+
+with the algebraic fields (a mixed pressure q: the scene says which) and the drive at t_{n+1}:
+imposing a constraint at the α-level makes its multiplier oscillate. Each Newton iteration
+factorises the tangent K once (MUMPS LU) and solves the bordered system by two solves,
+K x1 = −R, K x2 = ∂R/∂p: δp = −(c + b gᵀx1)/(a + b gᵀx2), δw = x1 + δp x2.
+
+Energy bookkeeping: kinetic, stored, and the work ∫ p dV done by the cavity on the solid
+(trapezoidal in time); their balance is the integrator's drift.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+
+from parameters import Range, check
+from solvers.functionals import ScalarFunctional
+from solvers.generalized_alpha import Scheme
+from solvers.snes import SolverError, assemble_residual, assemble_tangent, set_options, unique_prefix
+
+
+class CavityTimeStepper:
+    """w: the solid's unknown; `residual_at(w_alpha, w_end, p)`: the static residual 1-form
+    (internal forces minus the cavity load p·δV) with the displacement at the α-level and the
+    algebraic fields at t_{n+1}; `inertia(a, dw)`; `volume(w)`: the cavity volume 0-form;
+    `drive = (a, b, d)` with d(t) a callable."""
+
+    def __init__(self, w: fem.Function, residual_at: Callable, inertia: Callable, volume: Callable, bcs,
+                 scheme: Scheme, dt: float, drive: tuple[float, float, Callable[[float], float]],
+                 stored_energy=None, force_scale: float = 1.0, prefix: str = "cavity_dyn_",
+                 rtol: float = 1e-9, max_iterations: int = 25):
+        self.w, self.bcs, self.scheme = w, list(bcs), scheme
+        self.dt = check("dt", dt, Range.positive(), "cavity time stepper")
+        self.drive_a, self.drive_b, self.drive_d = float(drive[0]), float(drive[1]), drive[2]
+        if self.drive_a == 0.0 and self.drive_b == 0.0:
+            raise ValueError("drive: a and b cannot both be zero")
+        V = w.function_space
+        msh = V.mesh
+        self.comm = msh.comm
+        self.w_n, self.v_n, self.a_n = (fem.Function(V, name=n) for n in ("u_n", "v_n", "a_n"))
+        self.v, self.a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
+        self.c = {k: fem.Constant(msh, PETSc.ScalarType(v)) for k, v in scheme.coefficients(dt).items()}
+        self.p_alpha = fem.Constant(msh, PETSc.ScalarType(0.0))
+        am, af = scheme.alpha_m, scheme.alpha_f
+        a_new = self.c["c_au"] * (w - self.w_n) + self.c["c_av"] * self.v_n + self.c["c_aa"] * self.a_n
+        w_alpha = (1 - af) * w + af * self.w_n
+        dw, du = ufl.TestFunction(V), ufl.TrialFunction(V)
+        R = inertia((1 - am) * a_new + am * self.a_n, dw) + residual_at(w_alpha, w, self.p_alpha)
+        self.R_form = fem.form(R)
+        self.K_form = fem.form(ufl.derivative(R, w, du))
+        # ∂R/∂p_{n+1} = (1 − α_f) ∂R/∂p_α = −(1 − α_f) δV(u_α) = −d/dw V(w_α)
+        self.dR_dp_form = fem.form(-ufl.derivative(volume(w_alpha), w, dw))
+        self.V_form = ScalarFunctional(volume(w), self.comm)
+        self.g_form = fem.form(ufl.derivative(volume(w), w, dw))
+        self.kinetic = ScalarFunctional(0.5 * inertia(self.v, self.v), self.comm)
+        self.strain = ScalarFunctional(stored_energy(w), self.comm) if stored_energy else None
+        self.K = fem_petsc.create_matrix(self.K_form)
+        self.b = fem_petsc.create_vector(self.R_form)
+        self.dRp = fem_petsc.create_vector(self.dR_dp_form)
+        self.g = fem_petsc.create_vector(self.g_form)
+        self.x1, self.x2 = self.b.duplicate(), self.b.duplicate()
+        prefix = unique_prefix(prefix)
+        set_options(prefix, {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
+        self.ksp = PETSc.KSP().create(self.comm)
+        self.ksp.setOptionsPrefix(prefix)
+        self.ksp.setOperators(self.K)
+        self.ksp.setFromOptions()
+        self.force_scale, self.rtol, self.max_iterations = float(force_scale), rtol, max_iterations
+        self.t, self.step_count, self.p, self.p_n = 0.0, 0, 0.0, 0.0
+        self.external_work = 0.0
+        self.volume = self.V_form()
+
+    def set_initial_state(self, w0: np.ndarray | None = None, p0: float = 0.0) -> None:
+        """Start at rest in equilibrium at (w0, p0) (a = 0: a mixed mass is singular)."""
+        for f in (self.w_n, self.w):
+            f.x.array[:] = 0.0 if w0 is None else w0
+            f.x.scatter_forward()
+        for f in (self.v_n, self.a_n, self.v, self.a):
+            f.x.array[:] = 0.0
+        self.p = self.p_n = float(p0)
+        self.volume = self.V_form()
+
+    def set_dt(self, dt: float) -> None:
+        self.dt = check("dt", dt, Range.positive(), "cavity time stepper")
+        for k, v in self.scheme.coefficients(dt).items():
+            self.c[k].value = v
+
+    def _assemble_vector(self, vec, form, zero_bc_rows: bool = True) -> None:
+        with vec.localForm() as loc:
+            loc.set(0.0)
+        fem_petsc.assemble_vector(vec, form)
+        vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        if zero_bc_rows:
+            fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
+
+    def step(self) -> dict:
+        """Advance one step; returns {'iterations', 'residuals'}; raises SolverError (with the
+        step, time and residual history) if Newton does not converge."""
+        af = self.scheme.alpha_f
+        t_new = self.t + self.dt
+        d_new = float(self.drive_d(t_new))
+        self.w.x.array[:] = self.w_n.x.array   # predictor: the last state
+        self.w.x.scatter_forward()
+        a_c, b_c = self.drive_a, self.drive_b
+        p = self.p_n if a_c == 0.0 else (d_new - b_c * self.V_form()) / a_c
+        history = []
+        f_ref = self.force_scale
+        for it in range(self.max_iterations + 1):
+            self.p_alpha.value = (1 - af) * p + af * self.p_n
+            assemble_residual(self.b, self.R_form, self.K_form, self.bcs, self.w.x.petsc_vec)
+            c = a_c * p + b_c * self.V_form() - d_new
+            r_norm = self.b.norm()
+            history.append(float(r_norm))
+            c_scale = abs(a_c) * max(abs(p), 1.0) + abs(b_c) * max(abs(d_new), 1.0)
+            if not math.isfinite(r_norm):
+                break
+            if r_norm <= self.rtol * f_ref and abs(c) <= 1e-10 * c_scale:
+                return self._accept(p, t_new, it, history)
+            if it == self.max_iterations:
+                break
+            assemble_tangent(self.K, self.K_form, self.bcs)
+            self._assemble_vector(self.dRp, self.dR_dp_form)
+            self._assemble_vector(self.g, self.g_form)
+            self.b.scale(-1.0)
+            self.ksp.solve(self.b, self.x1)
+            self.ksp.solve(self.dRp, self.x2)
+            self.x2.scale(-1.0)   # K x2 = −∂R/∂p, so that δw = x1 + δp x2
+            dp = -(c + b_c * self.g.dot(self.x1)) / (a_c + b_c * self.g.dot(self.x2))
+            self.w.x.petsc_vec.axpy(1.0, self.x1)
+            self.w.x.petsc_vec.axpy(dp, self.x2)
+            self.w.x.scatter_forward()
+            p += dp
+        raise SolverError("cavity time step failed", len(history) - 1, "newton_not_converged", history,
+                          {"step": self.step_count + 1, "t": t_new, "p": p, "dt": self.dt})
+
+    def _accept(self, p: float, t_new: float, its: int, history: list[float]) -> dict:
+        c = {k: float(v.value) for k, v in self.c.items()}
+        du = self.w.x.array - self.w_n.x.array
+        a_new = c["c_au"] * du + c["c_av"] * self.v_n.x.array + c["c_aa"] * self.a_n.x.array
+        v_new = c["c_vu"] * du + c["c_vv"] * self.v_n.x.array + c["c_va"] * self.a_n.x.array
+        self.a.x.array[:] = a_new
+        self.v.x.array[:] = v_new
+        volume = self.V_form()
+        self.external_work += 0.5 * (p + self.p_n) * (volume - self.volume)
+        self.volume = volume
+        self.w_n.x.array[:] = self.w.x.array
+        self.v_n.x.array[:] = v_new
+        self.a_n.x.array[:] = a_new
+        self.p_n = self.p = p
+        self.t = t_new
+        self.step_count += 1
+        return {"iterations": its, "residuals": history}
+
+    def energies(self) -> dict[str, float]:
+        e = {"kinetic": self.kinetic(), "external_work": self.external_work}
+        e["strain"] = self.strain() if self.strain is not None else math.nan
+        e["total"] = e["kinetic"] + e["strain"] - e["external_work"]
+        return e
+
+    def destroy(self) -> None:
+        for obj in (self.ksp, self.K, self.b, self.dRp, self.g, self.x1, self.x2):
+            obj.destroy()

@@ -1,0 +1,79 @@
+"""Generalized-α with the cavity pressure as an unknown: the drive holds exactly, a slow pump
+follows the quasi-static path, and the undamped scheme keeps the energy balance."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from solvers.cavity_dynamics import CavityTimeStepper
+from solvers.generalized_alpha import Scheme
+from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
+from solvers.arclength import PathFollower
+from workflows.dynamic_snap import DENSITY, DynamicDome
+
+
+@pytest.fixture(scope="module")
+def dome():
+    scene = DomeScene(DomeParams(**SPECIMENS["B22"]))
+    return scene, DynamicDome(scene, DENSITY)
+
+
+def _stepper(scene, dyn, scheme, dt, drive):
+    scene.solid.w.x.array[:] = 0.0
+    st = CavityTimeStepper(scene.solid.w, dyn.residual_at, dyn.inertia, dyn.volume, scene.bcs, scheme, dt, drive,
+                           stored_energy=dyn.stored_energy,
+                           force_scale=dyn.force_scale(), prefix="test_cav_")
+    st.set_initial_state(None, 0.0)
+    return st
+
+
+def test_a_drive_needs_a_pressure_or_a_volume(dome):
+    scene, dyn = dome
+    with pytest.raises(ValueError):
+        _stepper(scene, dyn, Scheme.newmark(), 1e-3, (0.0, 0.0, lambda t: 0.0))
+
+
+def _rising_path(scene):
+    """(ΔV ml, p kPa) of the arc-length path up to its pressure maximum; the state is reset."""
+    follower = PathFollower(scene.loaded_system(), scene.params.continuation(), load_scale=scene.pressure_scale,
+                            prefix="test_cav_path_")
+    pts = [(0.0, 0.0)]
+    follower.on_accept = lambda rec: pts.append(((rec["response"] - scene.V0) * 1e-3, rec["load"] * 1e-3))
+    follower.start()
+    follower.run(lambda rec: "past" if rec["dload_ds"] < 0 else None)
+    follower.destroy()
+    scene.solid.w.x.array[:] = 0.0
+    scene.pressure.value = 0.0
+    return np.array(pts[:-1])
+
+
+def test_slow_pump_follows_the_quasi_static_path_and_holds_the_volume(dome):
+    """A pump at 2 ml/s (ΔV_cr in ~0.7 s ≈ 70 T0) with ρ∞ = 0.5: the cavity pressure at each
+    prescribed volume agrees with the arc-length path within 0.5 % of P_cr, and ΔV is held to
+    round-off (the constraint is imposed at t_{n+1})."""
+    scene, dyn = dome
+    path = _rising_path(scene)
+    Q = 2.0e3   # mm³/s
+    st = _stepper(scene, dyn, Scheme.generalized_alpha(0.5), 2e-3, (0.0, 1.0, lambda t: scene.V0 + Q * t))
+    samples = []
+    for _ in range(250):   # to ΔV = 1.0 ml
+        st.step()
+        samples.append(((st.volume - scene.V0) * 1e-3, st.p * 1e-3, st.t))
+    st.destroy()
+    for v, pk, t in samples[50:]:   # after the start-up transient of an abrupt pump start
+        assert v == pytest.approx(Q * t * 1e-3, rel=1e-9)
+        assert abs(pk - np.interp(v, path[:, 0], path[:, 1])) < 5e-3 * path[:, 1].max()
+
+
+def test_newmark_keeps_the_energy_balance_through_a_ramp(dome):
+    """Average acceleration (no numerical dissipation), a ramp to 3 kPa in ~2 T0: kinetic +
+    stored − ∫p dV stays within 0.2 % of the work done."""
+    scene, dyn = dome
+    st = _stepper(scene, dyn, Scheme.newmark(), 2.5e-4, (1.0, 0.0, lambda t: 1.5e5 * t))
+    for _ in range(80):
+        st.step()
+    e = st.energies()
+    st.destroy()
+    assert e["kinetic"] > 1e-3 * e["external_work"]   # a dynamic run, not a quasi-static one
+    assert abs(e["total"]) < 2e-3 * e["external_work"]
