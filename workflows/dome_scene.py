@@ -73,6 +73,7 @@ class DomeParams:
     max_steps: int = 400
     psi: float = 0.0
     stop_depth: float = 0.25               # stop when the pole is this fraction of the dome height below the base plane
+    #                                        (negative: still above it, e.g. -0.7 to stop just past P_cr of B = 22)
 
     def __post_init__(self):
         owner = "snap_through"
@@ -82,7 +83,7 @@ class DomeParams:
         check("mu", self.mu, Range.positive(), owner)
         check_positive_int("n_thickness", self.n_thickness, owner)
         check_positive_int("n_meridian", self.n_meridian, owner)
-        check("stop_depth", self.stop_depth, Range(0.0, 2.0, False, True), owner)
+        check("stop_depth", self.stop_depth, Range(-1.0, 2.0, False, True), owner)
         check_choice("ring_support", self.ring_support, RING_SUPPORTS, owner)
         self.continuation()                                   # validates the path settings
         self.make_energy()
