@@ -1,14 +1,16 @@
 """Scene U: the opened shell loaded at its rim (forward picture), released, and integrated in time.
 
     python -m workflows.unfolding --nu 0.49 --thickness 0.02 --support paper --rho-inf 0.8 \\
-        --dt 0.02 [--t-end 20] [--scheme generalized_alpha|newmark|backward_euler] [--resume]
+        --dt 0.02 [--t-end 20] [--scheme generalized_alpha|newmark|backward_euler] [--frames 100] [--resume]
 
 writes results/unfolding/<case>/{timeseries.csv, forward.csv, modes.csv, summary.json, meta.json}
-and VTX output of the collapse in <case>/fields/ (not committed). Times are in units of
-γ = sqrt(ρ0 R_I²/μ0). Measured: t*_polar (first zero crossing of the rim's mean meridional
-displacement), t*_radial (of the radial displacement at (R_I, Θ_op)), the rim's relaxation half
-time, the dominant periods (FFT of the signals and the natural modes, with the forward state's
-modal content). PETSc options: -fwd_snes_monitor, -collapse_snes_monitor, …
+and VTX output of the collapse in <case>/fields/ (not committed); with --frames N also
+<case>/frames.npz, the displacement of the outer and inner surfaces at up to N evenly spaced
+times (for animations). Times are in units of γ = sqrt(ρ0 R_I²/μ0). Measured: t*_polar (first
+zero crossing of the rim's mean meridional displacement), t*_radial (of the radial displacement
+at (R_I, Θ_op)), the rim's relaxation half time, the dominant periods (FFT of the signals and
+the natural modes, with the forward state's modal content). PETSc options: -fwd_snes_monitor,
+-collapse_snes_monitor, …
 """
 
 from __future__ import annotations
@@ -23,14 +25,15 @@ import numpy as np
 from dolfinx import io
 from mpi4py import MPI
 
+from geometry.opened_shell import ShellMarker
 from parameters import Range, check, check_choice, load_parameter_file
-from solvers.functionals import ScalarFunctional
+from solvers.functionals import BoundaryValues, ScalarFunctional
 from solvers.generalized_alpha import SCHEMES, Scheme, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
 from workflows.checkpoint import Checkpoint
 from workflows.cli import check_interrupt, interrupt_requested, run_cli, say
-from workflows.output import results_dir, write_csv, write_json
+from workflows.output import atomic_write, results_dir, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 
@@ -50,6 +53,7 @@ class CollapseSettings:
     t_max: float = 60.0
     reuse_tangent: bool = True
     fields_every: int = 10           # VTX output of every n-th step (0: none)
+    frames: int = 0                  # surfaces recorded at up to this many evenly spaced times (0: none)
 
     def __post_init__(self):
         owner = "unfolding"
@@ -57,6 +61,8 @@ class CollapseSettings:
         check("rho_inf", self.rho_inf, Range.closed(0.0, 1.0), owner)
         check("dt", self.dt, Range.positive(), owner)
         check("t_max", self.t_max, Range.positive(), owner)
+        if self.frames:
+            check("frames", self.frames, Range.closed(2, 10_000), owner)
         if self.t_end is not None:
             check("t_end", self.t_end, Range(0.0, self.t_max, False, True), owner)
 
@@ -99,6 +105,67 @@ def fft_periods(t: np.ndarray, y: np.ndarray, n: int = 3) -> list[float]:
     peaks = [i for i in range(1, len(spec) - 1) if spec[i] >= spec[i - 1] and spec[i] >= spec[i + 1]]
     peaks.sort(key=lambda i: -spec[i])
     return [float(1.0 / freq[i]) for i in peaks[:n] if freq[i] > 0]
+
+
+class SurfaceRecorder:
+    """Displacement (u_r, u_z) of the outer and inner surfaces at up to `capacity` evenly
+    spaced steps of a run whose length is not known in advance: every `stride`-th step is kept,
+    and when the record is full every other state is dropped and the stride doubled (so between
+    capacity/2 and capacity states, always evenly spaced). Every rank keeps the steps and times
+    (they decide when to record), rank 0 the values."""
+
+    def __init__(self, scene: ShellScene, capacity: int):
+        self.scene = scene
+        self.capacity = capacity + capacity % 2     # even, so thinning keeps the latest state
+        V = scene.solid.displacement().function_space
+        polar = lambda x: np.arctan2(x[:, 0], x[:, 1])  # noqa: E731  (Θ: pole → rim)
+        self.surfaces = {name: BoundaryValues(V, scene.domain.facet_tags, marker, order_by=polar)
+                         for name, marker in (("outer", ShellMarker.OUTER), ("inner", ShellMarker.INNER))}
+        self.steps: list[int] = []
+        self.times: list[float] = []
+        self.values: dict[str, list] = {"outer": [], "inner": []}
+        self.stride = 1
+
+    def record(self, step: int, t: float) -> None:
+        if self.steps and (step - self.steps[0]) % self.stride:
+            return
+        u = self.scene.solid.displacement()
+        for name, surface in self.surfaces.items():
+            values = surface(u)
+            if self.scene.comm.rank == 0:
+                self.values[name].append(values.astype(np.float32))
+        self.steps.append(step)
+        self.times.append(t)
+        if len(self.steps) > self.capacity:
+            self.steps, self.times = self.steps[::2], self.times[::2]
+            self.values = {k: v[::2] for k, v in self.values.items()}
+            self.stride *= 2
+
+    def arrays(self) -> dict:
+        """The checkpoint's share: steps and times on every rank, the values on rank 0."""
+        out = {"frame_steps": np.array(self.steps, dtype=np.int64), "frame_t": np.array(self.times)}
+        if self.scene.comm.rank == 0:
+            out.update({f"frame_u_{k}": np.array(v, dtype=np.float32) for k, v in self.values.items()})
+        return out
+
+    def restore(self, arrays: dict) -> None:
+        if "frame_steps" not in arrays:   # a checkpoint without a record: record from here on
+            return
+        self.steps = [int(k) for k in arrays["frame_steps"]]
+        self.times = [float(t) for t in arrays["frame_t"]]
+        if self.scene.comm.rank == 0:
+            self.values = {k: list(arrays[f"frame_u_{k}"]) for k in self.values}
+        self.stride = self.steps[1] - self.steps[0] if len(self.steps) > 1 else 1
+
+    def write(self, path: Path) -> None:
+        if self.scene.comm.rank != 0:
+            return
+        with atomic_write(path, "wb") as fh:
+            np.savez_compressed(fh, reference_outer=self.surfaces["outer"].coordinates,
+                                reference_inner=self.surfaces["inner"].coordinates,
+                                u_outer=np.array(self.values["outer"]),
+                                u_inner=np.array(self.values["inner"]),
+                                t=np.array(self.times), steps=np.array(self.steps, dtype=np.int64))
 
 
 def forward(scene: ShellScene) -> dict:
@@ -157,6 +224,15 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
         # (e_z·e_Θ = −sin Θ at the rim) that the small polar support allows
         rows.append({"t": stepper.t, "rim_u_theta": u_theta, "rim_u_theta_elastic": u_theta + pr["pole_u_z"] * sin_op,
                      **pr, "kinetic": e["kinetic"], "strain": e["strain"], "total": e["total"], "newton_its": its})
+        if frames is not None:
+            frames.record(stepper.step_count, stepper.t)
+
+    frames = SurfaceRecorder(scene, settings.frames) if settings.frames else None
+
+    def save_checkpoint() -> None:
+        ckpt.save({"w": stepper.w_n.x.array, "v": stepper.v_n.x.array, "a": stepper.a_n.x.array,
+                   **(frames.arrays() if frames is not None else {})},
+                  {"t": stepper.t, "step": stepper.step_count, "rows": rows})
 
     ckpt = Checkpoint(out / "checkpoints", s.space, comm)
     if resume:
@@ -167,6 +243,8 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
         s.w.x.array[:] = arrays["w"]
         stepper.t, stepper.step_count = saved["t"], saved["step"]
         rows.extend(saved["rows"])
+        if frames is not None:
+            frames.restore(arrays)
         say(comm, f"resumed {case} at t = {stepper.t:.4f} (step {stepper.step_count})")
     else:
         stepper.set_initial_state(u_forward, None, acceleration="solve")
@@ -202,8 +280,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
             report = stepper.step()
         except SolverError as exc:
             # keep the last converged state (u_n, v_n, a_n are still the previous step's)
-            ckpt.save({"w": stepper.w_n.x.array, "v": stepper.v_n.x.array, "a": stepper.a_n.x.array},
-                      {"t": stepper.t, "step": stepper.step_count, "rows": rows})
+            save_checkpoint()
             raise exc.with_context(step=stepper.step_count + 1, t=round(stepper.t + stepper.dt, 12),
                                    min_J=s.min_J(), saved_state=f"t = {stepper.t:g} in {ckpt.dir}") from None
         record(report.iterations)
@@ -212,8 +289,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
             vtx.write(stepper.t)
         stop_requested = interrupt_requested()
         if stepper.step_count % checkpoint_every == 0 or stop_requested:
-            ckpt.save({"w": stepper.w_n.x.array, "v": stepper.v_n.x.array, "a": stepper.a_n.x.array},
-                      {"t": stepper.t, "step": stepper.step_count, "rows": rows})
+            save_checkpoint()
         check_interrupt()
         if not quiet and comm.rank == 0 and stepper.step_count % 100 == 0:
             r = rows[-1]
@@ -235,6 +311,8 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     write_csv(out / "forward.csv", [forward_row], comm=comm)
     if mode_rows:
         write_csv(out / "modes.csv", mode_rows, comm=comm)
+    if frames is not None:
+        frames.write(out / "frames.npz")
     write_json(out / "summary.json", summary, comm)
     write_meta(out, {"shell": params.as_dict(), "collapse": asdict(settings)}, wall, comm,
                mesh=scene.domain.description, dofs=scene.num_dofs(), results=summary)
@@ -283,6 +361,8 @@ def parse(argv=None):
         parser.add_argument(f"--{name.replace('_', '-')}", type=float, help=f"default {getattr(dc, name)}")
     parser.add_argument("--full-newton", action="store_true", help="re-assemble the tangent at every iteration")
     parser.add_argument("--fields-every", type=int, help="VTX output every n steps (0: none)")
+    parser.add_argument("--frames", type=int, help="record the outer and inner surfaces at up to N evenly "
+                                                   "spaced times into frames.npz (default 0: none)")
     parser.add_argument("--resume", action="store_true")
     parser.add_argument("--out")
     parser.add_argument("--quiet", action="store_true")
@@ -296,7 +376,7 @@ def parse(argv=None):
         v = getattr(args, k, None)
         if v is not None:
             shell[k] = v
-    for k in ("scheme", "rho_inf", "dt", "t_end", "t_max", "fields_every"):
+    for k in ("scheme", "rho_inf", "dt", "t_end", "t_max", "fields_every", "frames"):
         v = getattr(args, k, None)
         if v is not None:
             collapse[k] = v

@@ -16,11 +16,16 @@ from workflows.figures.snap_paths import load
 from workflows.output import RESULTS, atomic_write
 
 
+def section_outline(outer: np.ndarray, inner: np.ndarray) -> np.ndarray:
+    """The closed meridional outline of a wall: outer pole→base, (base,) inner base→pole, (axis)."""
+    return np.vstack([outer, inner[::-1]])
+
+
 def section_solid(outer: np.ndarray, inner: np.ndarray):
-    """The closed meridional outline (outer pole→base, base, inner base→pole, axis) revolved."""
+    """The section_outline revolved 270° about the axis (a pyvista solid, the cut shows the wall)."""
     import pyvista as pv
 
-    ring = np.vstack([outer, inner[::-1]])
+    ring = section_outline(outer, inner)
     pts = np.column_stack([ring[:, 0], np.zeros(len(ring)), ring[:, 1]])
     lines = np.hstack([[len(pts) + 1], np.arange(len(pts)), [0]])
     return pv.PolyData(pts, lines=lines).extrude_rotate(resolution=72, angle=270.0, capping=True)
