@@ -60,7 +60,7 @@ $(VERIF)/sphere_inflation.png: $(VERIF)/sphere_inflation/path.csv workflows/figu
 SNAP := results/snap_through
 SNAP_CODE := $(CORE) workflows/dome_scene.py workflows/snap_through.py geometry/dome.py
 SPECIMENS := B18 B22 B26
-SNAP_FIG := $(addprefix $(SNAP)/,assembly.png pv_paths.png meridians.png render_B22.png controls_B26.png table_6_7_bars.png \
+SNAP_FIG := $(addprefix $(SNAP)/,assembly.png pv_paths.png meridians.png render_B22.png snap_B22.gif controls_B26.png table_6_7_bars.png \
             table_6_7_errors.png equivalent_circle.png mesh_study.png energy_released.png ring_vs_clamped.png)
 RING_MESH := --n-thickness 4 --n-meridian 48 --max-steps 150 --accept-failure
 snap-through: $(SNAP_FIG)
@@ -95,6 +95,8 @@ $(SNAP)/meridians.png: $(SNAP_PATHS) workflows/figures/snap_meridians.py $(FIGST
 	$(PY) -m workflows.figures.snap_meridians
 $(SNAP)/render_B22.png: $(SNAP)/B22/summary.json workflows/figures/snap_render.py
 	$(RUN) xvfb-run -a python3 -m workflows.figures.snap_render B22
+$(SNAP)/snap_B22.gif: $(SNAP)/B22/summary.json workflows/figures/animate_snap.py workflows/figures/snap_render.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.animate_snap B22
 $(SNAP)/controls_B26.png: $(SNAP)/B26/summary.json $(SNAP)/B26_pressure/summary.json $(SNAP)/B26_volume/summary.json workflows/figures/snap_controls.py
 	$(PY) -m workflows.figures.snap_controls
 $(SNAP)/table_6_7_bars.png $(SNAP)/table_6_7_errors.png &: $(SNAP)/summary.csv $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/analytic/summary.json workflows/figures/snap_table.py
@@ -116,11 +118,11 @@ $(VERIF)/stepper.png: $(VERIF)/stepper/summary.json workflows/figures/stepper_ve
 # --- Scene U: unfolding of the opened shell ---------------------------------------------------
 UNF := results/unfolding
 UNF_CODE := $(CORE) workflows/shell_scene.py workflows/unfolding.py geometry/opened_shell.py
-UNF_FIG := $(addprefix $(UNF)/,collapse.png forward.png sweeps.png convergence.png model_only.png)
+UNF_FIG := $(addprefix $(UNF)/,collapse.png forward.png sweeps.png convergence.png model_only.png unfolding.gif)
 unfolding: $(UNF_FIG) $(UNF)/summary.json
 
 $(UNF)/paper/summary.json: $(UNF_CODE)
-	$(PY) -m workflows.unfolding --quiet
+	$(PY) -m workflows.unfolding --frames 100 --quiet
 $(UNF)/clamped/summary.json: $(UNF_CODE)
 	$(PY) -m workflows.unfolding --support clamped --quiet
 $(UNF)/paper_model/summary.json: $(CORE) workflows/paper_model.py
@@ -142,12 +144,14 @@ $(UNF)/sweeps.png: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json workf
 	$(PY) -m workflows.figures.unfold_sweeps
 $(UNF)/convergence.png: $(UNF)/convergence/study.csv workflows/figures/unfold_convergence.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.unfold_convergence
+$(UNF)/unfolding.gif: $(UNF)/paper/summary.json workflows/figures/animate_unfolding.py workflows/figures/animate_snap.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.animate_unfolding
 $(UNF)/model_only.png: $(UNF)/paper_model/summary.json workflows/figures/unfold_model_only.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.unfold_model_only
 
 # --- cross-scene studies ---------------------------------------------------------------------
 STUDY := results/studies
-STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png)
+STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_stability.png dynamic_snap.png pcr_methods.png)
 studies: $(STUDY_FIG)
 $(STUDY)/stability/series.csv: $(UNF_CODE) workflows/studies.py workflows/stepper_verification.py
 	$(PY) -m workflows.studies stability
@@ -155,6 +159,18 @@ $(STUDY)/fidelity/study.csv: $(UNF_CODE) workflows/studies.py
 	$(PY) -m workflows.studies fidelity
 $(STUDY)/ogden/table.csv: $(SNAP_CODE) workflows/studies.py
 	$(PY) -m workflows.studies ogden
+$(STUDY)/pcr_methods/study.csv: $(SNAP_CODE) $(SNAP)/mesh_study/study.csv workflows/pcr_methods.py
+	$(PY) -m workflows.pcr_methods
+$(STUDY)/pcr_methods.png: $(STUDY)/pcr_methods/study.csv workflows/figures/study_pcr_methods.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.study_pcr_methods
+$(STUDY)/harmonic_stability/summary.json: $(SNAP_CODE) workflows/harmonic_stability.py
+	$(PY) -m workflows.harmonic_stability --quiet
+$(STUDY)/dynamic_snap/summary.json: $(SNAP_CODE) workflows/dynamic_snap.py
+	$(PY) -m workflows.dynamic_snap --quiet
+$(STUDY)/harmonic_stability.png: $(STUDY)/harmonic_stability/summary.json workflows/figures/study_harmonics.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.study_harmonics
+$(STUDY)/dynamic_snap.png: $(STUDY)/dynamic_snap/summary.json $(SNAP)/B22/summary.json workflows/figures/study_dynamic_snap.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.study_dynamic_snap
 $(STUDY)/stability.png: $(STUDY)/stability/series.csv workflows/figures/study_stability.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.study_stability
 $(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(SNAP)/mesh_study/study.csv workflows/figures/study_pareto.py $(FIGSTYLE)

@@ -23,6 +23,8 @@ GALLERY = [
     ("snap_through/meridians.png", "deformed meridians along each path, the critical state in red", "thesis Fig 6.1 (shapes)"),
     ("snap_through/render_B22.png", "pyvista render of the revolved B = 22 dome before, at and after the snap",
      "thesis Fig 3.3 (deformed model)"),
+    ("snap_through/snap_B22.gif", "animation: the B = 22 dome's meridional section along its arc-length path to "
+     "past inversion, with the P–ΔV path, a moving marker and P_cr", "thesis Fig 3.3, Fig 6.1 (animated)"),
     ("snap_through/controls_B26.png", "pressure control stops at the pressure maximum, volume control at the volume "
      "maximum, arc length passes both (real runs)", "thesis Fig 2.4/2.5, made real"),
     ("snap_through/table_6_7_bars.png", "critical pressures by method with our FE columns", "thesis Fig 6.4, Table 6.7"),
@@ -37,6 +39,8 @@ GALLERY = [
      "clamped base", "model adequacy (thesis Appendix A assembly)"),
     ("unfolding/collapse.png", "FE collapse of the opened shell, both supports: rim displacements, the first 0.6 γ, "
      "the forward state's modal content", "paper Figs 10, 15"),
+    ("unfolding/unfolding.gif", "animation: the opened shell after the rim's release, displacement magnified (factor "
+     "on the frame), with the rim displacements against time and t*_polar, t*_radial marked", "paper Figs 10, 15 (animated)"),
     ("unfolding/forward.png", "forward picture, FE beside the paper's asymptotics", "paper Figs 4–9"),
     ("unfolding/sweeps.png", "collapse times against μ_r, ν and thickness, FE and the paper's model",
      "paper Figs 11–13"),
@@ -47,6 +51,13 @@ GALLERY = [
      "over model fidelity and Δt", "studies (no seed)"),
     ("studies/stability.png", "integrators where they fail or differ: dissipation, a step change under Newmark, "
      "explicit central differences around the critical step", "studies (no seed)"),
+    ("studies/pcr_methods.png", "speed against accuracy of P_cr by method: mixed P2+/P1ᵈⁱˢᶜ, Taylor–Hood P2/P1 and "
+     "P3/P2, penalty P2 and P1 (κ/μ = 10…10⁴: P1 locks), arc length, volume and pressure control", "studies (no seed)"),
+    ("studies/harmonic_stability.png", "non-axisymmetric stability along the axisymmetric paths: the lowest "
+     "eigenvalue of each Fourier harmonic n against ΔV, and where each first bifurcates (B = 26: n = 2 long "
+     "before its axisymmetric limit point)", "model adequacy; thesis §6.2 (B = 26 snapped early)"),
+    ("studies/dynamic_snap.png", "dynamic snap-through of B = 22 by generalized-α under a pressure ramp (two rates) "
+     "and a pump flow: pole displacement, kinetic energy, p–ΔV on the quasi-static path", "thesis §7 future work"),
     ("studies/ogden.png", "P_cr across second-order Ogden sets with μ0 = 48 kPa", "thesis §4.1.4 (lost fit)"),
     ("benchmarks/bench.png", "wall times of the full runs (warm, one core) against their targets and against one "
      "assembly + LU solve of the same system", "speed (no seed)"),
