@@ -4,7 +4,7 @@
 #   make figures   the whole report: every figure and table under results/ (the main job)
 #   make test      the physics test suite, serially and under mpirun -n 2
 #   make env       build or check the environment and print its versions
-#   make bench     speed benchmarks → results/benchmarks/
+#   make bench     speed benchmarks → results/benchmarks/ (with the dolfiny peer run: make peer)
 #   make lint      pyflakes over the code
 #   make clean     remove caches and bulky regenerated fields (keeps committed results)
 
@@ -18,7 +18,7 @@ CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py 
         workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py
 FIGSTYLE := workflows/figures/style.py
 
-.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding studies bench lint clean help
+.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding studies bench peer lint clean help
 comma := ,
 space := $(empty) $(empty)
 .DELETE_ON_ERROR:
@@ -184,10 +184,20 @@ figures: verification snap-through unfolding studies results/README.md
 results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(UNF)/summary.json workflows/figures/gallery.py
 	$(PY) -m workflows.figures.gallery
 
-bench: results/benchmarks/bench.png
+bench: results/benchmarks/bench.png peer
 results/benchmarks/bench.png: $(SNAP_CODE) $(UNF_CODE) workflows/bench.py workflows/figures/bench.py
 	$(PY) -m workflows.bench
 	$(PY) -m workflows.figures.bench
+
+# --- peer comparison with dolfiny 0.9.0, pip-installed into the container's ~/.cache/softshell/peer
+# at benchmark time (not vendored); PEER_WHEELS=DIR installs offline from `pip download`ed wheels
+PEER := results/benchmarks
+peer: $(PEER)/peer_dolfiny.png
+$(PEER)/peer_dolfiny.json: $(SNAP_CODE) $(UNF_CODE) workflows/peer_dolfiny.py
+	$(PY) -m workflows.peer_dolfiny --install-only $(if $(PEER_WHEELS),--wheels $(PEER_WHEELS))
+	$(PY) -m workflows.peer_dolfiny --quiet
+$(PEER)/peer_dolfiny.png: $(PEER)/peer_dolfiny.json workflows/figures/peer_dolfiny.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.peer_dolfiny
 
 clean:
 	rm -rf .pytest_cache .hypothesis

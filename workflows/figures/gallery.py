@@ -61,6 +61,9 @@ GALLERY = [
     ("studies/ogden.png", "P_cr across second-order Ogden sets with μ0 = 48 kPa", "thesis §4.1.4 (lost fit)"),
     ("benchmarks/bench.png", "wall times of the full runs (warm, one core) against their targets and against one "
      "assembly + LU solve of the same system", "speed (no seed)"),
+    ("benchmarks/peer_dolfiny.png", "peer comparison with dolfiny 0.9.0 on the same meshes and forms: P–ΔV of our "
+     "arc length and dolfiny's Crisfield (fixed steps; where they fail), wall times, the unfolding traces of both "
+     "generalized-α integrators and their difference", "speed and robustness against a peer (no seed)"),
 ]
 
 
