@@ -30,13 +30,12 @@ from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
-from parameters import Range, check
 from solvers.functionals import ScalarFunctional
-from solvers.generalized_alpha import Scheme
+from solvers.generalized_alpha import Scheme, EnergyBookkeeping, NewmarkState
 from solvers.snes import SolverError, assemble_residual, assemble_tangent, set_options, unique_prefix
 
 
-class CavityTimeStepper:
+class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
     """w: the solid's unknown; `residual_at(w_alpha, w_end, p)`: the static residual 1-form
     (internal forces minus the cavity load p·δV) with the displacement at the α-level and the
     algebraic fields at t_{n+1}; `inertia(a, dw)`; `volume(w)`: the cavity volume 0-form;
@@ -46,23 +45,16 @@ class CavityTimeStepper:
                  scheme: Scheme, dt: float, drive: tuple[float, float, Callable[[float], float]],
                  stored_energy=None, force_scale: float = 1.0, prefix: str = "cavity_dyn_",
                  rtol: float = 1e-9, max_iterations: int = 25):
-        self.w, self.bcs, self.scheme = w, list(bcs), scheme
-        self.dt = check("dt", dt, Range.positive(), "cavity time stepper")
+        self._init_state(w, scheme, dt, "cavity time stepper")
+        self.bcs = list(bcs)
         self.drive_a, self.drive_b, self.drive_d = float(drive[0]), float(drive[1]), drive[2]
         if self.drive_a == 0.0 and self.drive_b == 0.0:
             raise ValueError("drive: a and b cannot both be zero")
         V = w.function_space
-        msh = V.mesh
-        self.comm = msh.comm
-        self.w_n, self.v_n, self.a_n = (fem.Function(V, name=n) for n in ("u_n", "v_n", "a_n"))
-        self.v, self.a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
-        self.c = {k: fem.Constant(msh, PETSc.ScalarType(v)) for k, v in scheme.coefficients(dt).items()}
-        self.p_alpha = fem.Constant(msh, PETSc.ScalarType(0.0))
-        am, af = scheme.alpha_m, scheme.alpha_f
-        a_new = self.c["c_au"] * (w - self.w_n) + self.c["c_av"] * self.v_n + self.c["c_aa"] * self.a_n
-        w_alpha = (1 - af) * w + af * self.w_n
+        self.p_alpha = fem.Constant(V.mesh, PETSc.ScalarType(0.0))
+        a_alpha, w_alpha = self._alpha_levels()
         dw, du = ufl.TestFunction(V), ufl.TrialFunction(V)
-        R = inertia((1 - am) * a_new + am * self.a_n, dw) + residual_at(w_alpha, w, self.p_alpha)
+        R = inertia(a_alpha, dw) + residual_at(w_alpha, w, self.p_alpha)
         self.R_form = fem.form(R)
         self.K_form = fem.form(ufl.derivative(R, w, du))
         # ∂R/∂p_{n+1} = (1 − α_f) ∂R/∂p_α = −(1 − α_f) δV(u_α) = −d/dw V(w_α)
@@ -97,11 +89,6 @@ class CavityTimeStepper:
         self.p = self.p_n = float(p0)
         self.volume = self.V_form()
 
-    def set_dt(self, dt: float) -> None:
-        self.dt = check("dt", dt, Range.positive(), "cavity time stepper")
-        for k, v in self.scheme.coefficients(dt).items():
-            self.c[k].value = v
-
     def _assemble_vector(self, vec, form, zero_bc_rows: bool = True) -> None:
         with vec.localForm() as loc:
             loc.set(0.0)
@@ -132,7 +119,7 @@ class CavityTimeStepper:
             if not math.isfinite(r_norm):
                 break
             if r_norm <= self.rtol * f_ref and abs(c) <= 1e-10 * c_scale:
-                return self._accept(p, t_new, it, history)
+                return self._accept(p, it, history)
             if it == self.max_iterations:
                 break
             assemble_tangent(self.K, self.K_form, self.bcs)
@@ -150,29 +137,13 @@ class CavityTimeStepper:
         raise SolverError("cavity time step failed", len(history) - 1, "newton_not_converged", history,
                           {"step": self.step_count + 1, "t": t_new, "p": p, "dt": self.dt})
 
-    def _accept(self, p: float, t_new: float, its: int, history: list[float]) -> dict:
-        c = {k: float(v.value) for k, v in self.c.items()}
-        du = self.w.x.array - self.w_n.x.array
-        a_new = c["c_au"] * du + c["c_av"] * self.v_n.x.array + c["c_aa"] * self.a_n.x.array
-        v_new = c["c_vu"] * du + c["c_vv"] * self.v_n.x.array + c["c_va"] * self.a_n.x.array
-        self.a.x.array[:] = a_new
-        self.v.x.array[:] = v_new
+    def _accept(self, p: float, its: int, history: list[float]) -> dict:
         volume = self.V_form()
         self.external_work += 0.5 * (p + self.p_n) * (volume - self.volume)
         self.volume = volume
-        self.w_n.x.array[:] = self.w.x.array
-        self.v_n.x.array[:] = v_new
-        self.a_n.x.array[:] = a_new
         self.p_n = self.p = p
-        self.t = t_new
-        self.step_count += 1
+        self._advance()
         return {"iterations": its, "residuals": history}
-
-    def energies(self) -> dict[str, float]:
-        e = {"kinetic": self.kinetic(), "external_work": self.external_work}
-        e["strain"] = self.strain() if self.strain is not None else math.nan
-        e["total"] = e["kinetic"] + e["strain"] - e["external_work"]
-        return e
 
     def destroy(self) -> None:
         for obj in (self.ksp, self.K, self.b, self.dRp, self.g, self.x1, self.x2):

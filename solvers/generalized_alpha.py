@@ -82,7 +82,48 @@ class Scheme:
                 "c_va": dt * (1 - g) + g * dt * c_aa}
 
 
-class _EnergyBookkeeping:
+class NewmarkState:
+    """u_n, v_n, a_n, the step's v and a, and the update coefficients as fem.Constants (changing
+    Δt recompiles nothing); shared by the implicit steppers of this family."""
+
+    def _init_state(self, w: fem.Function, scheme: Scheme, dt: float, owner: str) -> None:
+        self.w, self.scheme = w, scheme
+        self.dt = check("dt", dt, Range.positive(), owner)
+        self._owner = owner
+        V = w.function_space
+        self.comm = V.mesh.comm
+        self.w_n, self.v_n, self.a_n = (fem.Function(V, name=n) for n in ("u_n", "v_n", "a_n"))
+        self.v, self.a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
+        self.c = {k: fem.Constant(V.mesh, PETSc.ScalarType(v)) for k, v in scheme.coefficients(dt).items()}
+
+    def _alpha_levels(self):
+        """(a_{n+1−α_m}, w_{n+1−α_f}) as UFL expressions of the unknown w = u_{n+1}."""
+        am, af = self.scheme.alpha_m, self.scheme.alpha_f
+        a_new = self.c["c_au"] * (self.w - self.w_n) + self.c["c_av"] * self.v_n + self.c["c_aa"] * self.a_n
+        return (1 - am) * a_new + am * self.a_n, (1 - af) * self.w + af * self.w_n
+
+    def set_dt(self, dt: float) -> None:
+        """Change the step (no recompilation: the coefficients are Constants)."""
+        self.dt = check("dt", dt, Range.positive(), self._owner)
+        for k, v in self.scheme.coefficients(dt).items():
+            self.c[k].value = v
+
+    def _advance(self) -> None:
+        """After a converged solve: the new v and a from the scheme, and (u, v, a)_n ← (u, v, a)_{n+1}."""
+        c = {k: float(v.value) for k, v in self.c.items()}
+        du = self.w.x.array - self.w_n.x.array
+        a_new = c["c_au"] * du + c["c_av"] * self.v_n.x.array + c["c_aa"] * self.a_n.x.array
+        v_new = c["c_vu"] * du + c["c_vv"] * self.v_n.x.array + c["c_va"] * self.a_n.x.array
+        self.a.x.array[:] = a_new
+        self.v.x.array[:] = v_new
+        self.w_n.x.array[:] = self.w.x.array
+        self.v_n.x.array[:] = v_new
+        self.a_n.x.array[:] = a_new
+        self.t += self.dt
+        self.step_count += 1
+
+
+class EnergyBookkeeping:
     """Kinetic and stored energy and the external work; their balance is the drift."""
 
     kinetic: ScalarFunctional
@@ -96,7 +137,7 @@ class _EnergyBookkeeping:
         return e
 
 
-class TimeStepper(_EnergyBookkeeping):
+class TimeStepper(NewmarkState, EnergyBookkeeping):
     """Implicit integration of the scene's residual. The scene supplies:
 
     - `w`: the unknown Function (its value is u_{n+1} during a solve);
@@ -109,19 +150,10 @@ class TimeStepper(_EnergyBookkeeping):
     def __init__(self, w: fem.Function, residual: Callable, inertia: Callable, bcs, scheme: Scheme, dt: float,
                  stored_energy: Callable | None = None, prefix: str = "dyn_", options: dict | None = None,
                  reuse_tangent: bool = False):
-        self.w, self.bcs, self.scheme = w, list(bcs), scheme
-        self.dt = check("dt", dt, Range.positive(), "time stepper")
+        self._init_state(w, scheme, dt, "time stepper")
+        self.bcs = list(bcs)
         V = w.function_space
-        msh = V.mesh
-        self.comm = msh.comm
-        self.w_n, self.v_n, self.a_n = (fem.Function(V, name=n) for n in ("u_n", "v_n", "a_n"))
-        self.v, self.a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
-        self.c = {k: fem.Constant(msh, PETSc.ScalarType(v)) for k, v in scheme.coefficients(dt).items()}
-        am, af = scheme.alpha_m, scheme.alpha_f
-        du = w - self.w_n
-        a_new = self.c["c_au"] * du + self.c["c_av"] * self.v_n + self.c["c_aa"] * self.a_n
-        w_alpha = (1 - af) * w + af * self.w_n
-        a_alpha = (1 - am) * a_new + am * self.a_n
+        a_alpha, w_alpha = self._alpha_levels()
         dw = ufl.TestFunction(V)
         self._inertia = inertia
         form = inertia(a_alpha, dw) + residual(w_alpha, w)
@@ -184,31 +216,15 @@ class TimeStepper(_EnergyBookkeeping):
             f.x.scatter_forward()
         self.problem.assemble_jacobian_at_current_state()
 
-    def set_dt(self, dt: float) -> None:
-        """Change the step (no recompilation: the coefficients are Constants)."""
-        self.dt = check("dt", dt, Range.positive(), "time stepper")
-        for k, v in self.scheme.coefficients(dt).items():
-            self.c[k].value = v
-
     # --- stepping ---------------------------------------------------------------------------
     def step(self, external_work: Callable[[], float] | None = None):
         """Advance one step; returns the SNES report. `external_work()` (optional) is called
         after the solve and must return the work of the external loads over the step."""
         self.w.x.array[:] = self.w_n.x.array  # predictor: the last state
         report = self.problem.solve()
-        c = {k: float(v.value) for k, v in self.c.items()}
-        du = self.w.x.array - self.w_n.x.array
-        a_new = c["c_au"] * du + c["c_av"] * self.v_n.x.array + c["c_aa"] * self.a_n.x.array
-        v_new = c["c_vu"] * du + c["c_vv"] * self.v_n.x.array + c["c_va"] * self.a_n.x.array
-        self.a.x.array[:] = a_new
-        self.v.x.array[:] = v_new
         if external_work is not None:
             self.external_work += external_work()
-        self.w_n.x.array[:] = self.w.x.array
-        self.v_n.x.array[:] = v_new
-        self.a_n.x.array[:] = a_new
-        self.t += self.dt
-        self.step_count += 1
+        self._advance()
         return report
 
 
@@ -216,7 +232,7 @@ class TimeStepper(_EnergyBookkeeping):
         self.problem.destroy()
 
 
-class CentralDifference(_EnergyBookkeeping):
+class CentralDifference(EnergyBookkeeping):
     """Explicit central differences with a lumped mass: stable only for Δt < 2/ω_max.
 
     u_{n+1} = u_n + Δt v_n + ½Δt² a_n;  a_{n+1} = M_L⁻¹ (−R(u_{n+1}));  v_{n+1} = v_n + ½Δt (a_n + a_{n+1}).
