@@ -111,3 +111,71 @@ def test_b26_breaks_symmetry_at_n2_before_its_limit_point():
     c = first_crossing(rows)
     assert c is not None and c["path_unstable"] == 0          # still axisymmetrically stable
     assert c["p"] * 1e-3 == pytest.approx(5.58, rel=0.02)
+
+
+@pytest.fixture(scope="module")
+def inflated_sphere():
+    """A closed thick sphere (compressible neo-Hookean) inflated by an internal follower pressure:
+    a free body, loaded, in equilibrium. The 2D solve holds u_Θ = 0 (the state is radial by
+    symmetry, and this removes the axial translation); its reactions vanish up to discretisation."""
+    import ufl
+    from petsc4py import PETSc
+
+    from forms.energies import make_energy
+    from forms.loads import enclosed_volume
+    from geometry.opened_shell import ShellMarker, closed_shell
+    from solvers.snes import NonlinearProblem
+    from solvers.solid import Solid
+
+    domain = closed_shell(1.0, 1.15, n_thickness=2, n_meridian=48)
+    s = Solid(domain, make_energy("neo_hookean", mu=1.0, nu=0.45), axisymmetric=True, degree=2, basis="spherical")
+    bcs = [s.fix_component_in_cells(m, 1) for m in (ShellMarker.SHELL, ShellMarker.SUPPORT)]
+    p = fem.Constant(domain.mesh, PETSc.ScalarType(0.08))
+    ds_in = s.ds(int(ShellMarker.INNER))
+    potential = s.stored_energy - p * enclosed_volume(s.u, s.F, ds_in, True, normal_sign=-1.0)
+    problem = NonlinearProblem(ufl.derivative(potential, s.w, s.dw), s.w, bcs, prefix="test_sphere_",
+                               options={"snes_rtol": 1e-12, "snes_atol": 1e-13, "snes_max_it": 20})
+    problem.solve()
+    problem.destroy()
+    hs = HarmonicStability(s, [(p, ds_in, -1.0)], clamped=[], axis=ShellMarker.AXIS, prefix="test_sphere_h_")
+    return s, hs
+
+
+def _generator(hs, solid, components):
+    """ζ = (s, U_z, d) of a rigid motion given as (U_r, U_z, U_θ) of the current position x = X + u."""
+    import ufl
+
+    x = ufl.SpatialCoordinate(solid.mesh) + solid.u
+    Ur, Uz, Ut = components(x[0], x[1])
+    V0, dofs = hs.space.sub(0).collapse() if hs.mixed else (hs.space, None)
+    f = fem.Function(V0)
+    f.interpolate(fem.Expression(ufl.as_vector([Ur + Ut, Uz, Ur - Ut]), V0.element.interpolation_points(),
+                                 comm=solid.mesh.comm))
+    return f
+
+
+@pytest.mark.parametrize("n, components, what", [
+    (1, lambda r, z: (z, -r, -z), "rotation about a diameter"),
+    (0, lambda r, z: (0.0 * r, 0.0 * r, r), "rotation about the axis"),
+    (1, lambda r, z: (1.0 + 0.0 * r, 0.0 * r, -1.0 + 0.0 * r), "translation perpendicular to the axis"),
+])
+def test_loaded_free_body_rigid_motions_cost_nothing(inflated_sphere, n, components, what):
+    """At an equilibrium the Hessian of a rotation- and translation-invariant potential (stored
+    energy minus p times the enclosed volume) vanishes on the generators of rigid motions: this
+    checks the pressure load's second variation and the prestress terms for n ≥ 1, which the
+    path's own (n = 0) inertia cannot. Without the load term the rotation costs p d²V ≠ 0."""
+    s, hs = inflated_sphere
+    z = _generator(hs, s, components)
+    hs.n.value = float(n)
+    H = fem_petsc.assemble_matrix(hs.H_form)
+    H.assemble()
+    Hz = H.createVecLeft()
+    H.mult(z.x.petsc_vec, Hz)
+    value = z.x.petsc_vec.dot(Hz)
+    ref = fem.Function(hs.space)
+    ref.interpolate(lambda x: np.vstack([np.sin(3 * x[0]), x[1] ** 2, np.cos(2 * x[0])]))
+    H.mult(ref.x.petsc_vec, Hz)
+    scale = ref.x.petsc_vec.dot(Hz)
+    H.destroy()
+    assert scale > 0
+    assert abs(value) < 1e-7 * scale, f"{what}: zᵀHz = {value:.3e} (scale {scale:.3e})"
