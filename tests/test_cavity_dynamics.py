@@ -66,6 +66,7 @@ def test_slow_pump_follows_the_quasi_static_path_and_holds_the_volume(dome):
         assert abs(pk - np.interp(v, path[:, 0], path[:, 1])) < 5e-3 * path[:, 1].max()
 
 
+@pytest.mark.mpi
 def test_newmark_keeps_the_energy_balance_through_a_ramp(dome):
     """Average acceleration (no numerical dissipation), a ramp to 3 kPa in ~2 T0: kinetic +
     stored − ∫p dV stays within 0.2 % of the work done."""

@@ -63,6 +63,7 @@ def test_axis_conditions_follow_regularity():
         axis_conditions(-1)
 
 
+@pytest.mark.mpi
 def test_unloaded_dome_is_stable_and_pressure_dofs_explain_the_negative_pivots(b22):
     _, hs = b22
     for n in range(4):
@@ -71,6 +72,7 @@ def test_unloaded_dome_is_stable_and_pressure_dofs_explain_the_negative_pivots(b
         assert r["eigenvalues"][0] > 0
 
 
+@pytest.mark.mpi
 def test_n0_turns_where_the_path_inertia_turns(b22):
     """Two independent assemblies of the same axisymmetric Hessian (the path's 2D one and the
     harmonic one with n = 0) must agree on stability at every step through the limit point."""

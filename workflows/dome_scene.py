@@ -117,13 +117,8 @@ class DomeScene:
         self.energy = p.make_energy()
         self.solid = s = Solid(self.domain, self.energy, axisymmetric=True, degree=p.degree,
                                pressure=p.pressure_element)
-        self.bcs = [s.fix_component(DomeMarker.AXIS, 0)]
-        if not p.ring:
-            self.bcs += s.clamp(DomeMarker.BASE)
-        else:
-            self.bcs += s.clamp(DomeMarker.RING_TIED)
-            if p.ring_support == "sandwich":
-                self.bcs += s.clamp(DomeMarker.RING_BOTTOM)
+        self.clamped = clamped_markers(p)
+        self.bcs = [s.fix_component(DomeMarker.AXIS, 0)] + [bc for m in self.clamped for bc in s.clamp(m)]
         self.pressure = fem.Constant(self.domain.mesh, PETSc.ScalarType(0.0))
         # cavity volume on the wetted outer surface; the cavity lies outside the solid
         self.volume_form = enclosed_volume(s.u, s.F, s.ds(int(DomeMarker.OUTER)), True, normal_sign=-1.0)
@@ -157,6 +152,14 @@ class DomeScene:
 
     def num_dofs(self) -> int:
         return self.solid.num_dofs()
+
+
+def clamped_markers(params: DomeParams) -> list[DomeMarker]:
+    """Where the model holds the dome (u = 0): its base cut, or the ring's face tied under the
+    rigid cap (and, held from below too, its bottom face)."""
+    if not params.ring:
+        return [DomeMarker.BASE]
+    return [DomeMarker.RING_TIED] + ([DomeMarker.RING_BOTTOM] if params.ring_support == "sandwich" else [])
 
 
 def case_name(params: DomeParams) -> str:

@@ -20,7 +20,7 @@ import time
 from mpi4py import MPI
 
 from geometry.dome import DomeMarker
-from parameters import ParameterError
+from parameters import ParameterError, check_choice
 from solvers.arclength import PathFollower
 from solvers.harmonic_stability import HarmonicStability, first_crossing
 from workflows.cli import run_cli, say
@@ -29,23 +29,34 @@ from workflows.output import results_dir, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.snap_through import KPA, ML, critical_points
 
-MODE_COLUMNS = ["specimen", "mesh", "step", "s", "p_kPa", "dV_ml", "pole_depth", "n", "unstable", "lambda",
+MODE_COLUMNS = ["specimen", "model", "step", "s", "p_kPa", "dV_ml", "pole_depth", "n", "unstable", "lambda",
                 "lambda_ratio", "lambda_2", "path_extra_pivots"]
 
 
-def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, refine: int = 1, until_all_crossed: bool = False,
+# The model variants a check may use: the default mesh, one twice as fine, and the thesis' ring
+# (tied under the cap, or also held below) on the ring runs' mesh (as the Makefile's ring runs).
+VARIANTS = {
+    "default": {},
+    "refined": {"n_thickness": 2 * DomeParams.n_thickness, "n_meridian": 2 * DomeParams.n_meridian},
+    "ring": {"ring": True, "n_thickness": 4, "n_meridian": 48, "max_steps": 150},
+    "ring_sandwich": {"ring": True, "ring_support": "sandwich", "n_thickness": 4, "n_meridian": 48, "max_steps": 150},
+}
+STOPS = ("path", "all_crossed", "limit_point")
+
+
+def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, variant: str = "default", stop_at: str = "path",
           quiet: bool = True) -> tuple[list[dict], dict]:
     """The specimen's path with the harmonic analysis at every accepted state (and the unloaded
-    one), on the default mesh or one `refine` times finer in both directions; with
-    `until_all_crossed` the path stops once every harmonic has turned unstable (a mesh check
-    needs no more)."""
-    d = DomeParams()
-    params = DomeParams(**check_specimen(specimen), n_thickness=d.n_thickness * refine,
-                        n_meridian=d.n_meridian * refine)
-    mesh = "default" if refine == 1 else f"refined x{refine}"
+    one), for a model `variant`; `stop_at`: the whole path (to the scene's stop depth), until
+    every harmonic has turned unstable (a mesh check needs no more), or just past the pressure
+    maximum (is any harmonic first?)."""
+    check_choice("variant", variant, tuple(VARIANTS), "harmonic_stability")
+    check_choice("stop_at", stop_at, STOPS, "harmonic_stability")
+    params = DomeParams(**check_specimen(specimen), **VARIANTS[variant])
+    model = variant
     scene = DomeScene(params, comm)
     hs = HarmonicStability(scene.solid, [(scene.pressure, scene.solid.ds(int(DomeMarker.OUTER)), -1.0)],
-                           clamped=[DomeMarker.BASE], axis=DomeMarker.AXIS, prefix="hstab_")
+                           clamped=scene.clamped, axis=DomeMarker.AXIS, prefix="hstab_")
     follower = PathFollower(scene.loaded_system(), params.continuation(), load_scale=scene.pressure_scale,
                             prefix="hpath_")
     rows: list[dict] = []
@@ -61,7 +72,7 @@ def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, refine: int = 1, 
             # harmonic is stable, the negative one once it is not
             lam = r["eigenvalues"][0]
             reference.setdefault(n, lam)
-            rows.append({"specimen": specimen, "mesh": mesh, "step": record["step"], "s": float(record["s"]),
+            rows.append({"specimen": specimen, "model": model, "step": record["step"], "s": float(record["s"]),
                          "p_kPa": record["load"] * KPA, "dV_ml": (record["response"] - scene.V0) * ML,
                          "pole_depth": scene.pole_depth(uz), "n": n, "unstable": r["unstable"],
                          "lambda": lam, "lambda_ratio": lam / reference[n], "lambda_2": r["eigenvalues"][1],
@@ -79,13 +90,15 @@ def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, refine: int = 1, 
 
     def stop(record: dict) -> str | None:
         crossed.update(r["n"] for r in rows[-len(harmonics):] if r["unstable"] > 0)
-        if until_all_crossed and crossed >= set(harmonics):
+        if stop_at == "all_crossed" and crossed >= set(harmonics):
             return "all_harmonics_crossed"
+        if stop_at == "limit_point" and record["dload_ds"] < 0:
+            return "past_limit_point"
         return "pole_below_base" if rows[-1]["pole_depth"] >= params.stop_depth else None
 
     ended, failure = follower.run(stop)
     crit = critical_points(follower.state.history, scene.V0)
-    info = {"specimen": specimen, "mesh": mesh, "ended": ended, "failure": None if failure is None else str(failure),
+    info = {"specimen": specimen, "model": model, "ended": ended, "failure": None if failure is None else str(failure),
             "p_cr_kPa": crit["p_cr_kPa"], "dV_cr_ml": crit["dV_cr_ml"], "s_cr": crit["s_cr"], "steps": follower.state.step,
             "dofs_path": scene.num_dofs(), "dofs_harmonic": hs.space.dofmap.index_map.size_global
             * hs.space.dofmap.index_map_bs, "wall_s": round(time.perf_counter() - t_start, 2),
@@ -101,13 +114,13 @@ def crossings(rows: list[dict], harmonics: list[int], info: dict) -> list[dict]:
     for n in harmonics:
         series = [r for r in rows if r["n"] == n]
         c = first_crossing(series, key="lambda", along="s")
-        row = {"specimen": info["specimen"], "mesh": info["mesh"], "n": n, "bifurcates": c is not None,
+        row = {"specimen": info["specimen"], "model": info["model"], "n": n, "bifurcates": c is not None,
                "p_kPa": None, "dV_ml": None, "pole_depth": None, "before_limit_point": None,
                "p_over_p_cr": None}
         if c is not None:
             # n = 0 under pressure control is the limit point itself
             # (a path stopped once all harmonics crossed, before any pressure maximum, is before it)
-            before = None if n == 0 else (c["dV_ml"] < info["dV_cr_ml"] if info["dV_cr_ml"] is not None
+            before = None if n == 0 else (c["s"] < info["s_cr"] if info["s_cr"] is not None
                                           else info["ended"] == "all_harmonics_crossed")
             row.update(p_kPa=c["p_kPa"], dV_ml=c["dV_ml"], pole_depth=c["pole_depth"], before_limit_point=before,
                        p_over_p_cr=c["p_kPa"] / info["p_cr_kPa"] if info["p_cr_kPa"] else None)
@@ -120,6 +133,25 @@ def consistency(rows: list[dict]) -> dict:
     n0 = [r for r in rows if r["n"] == 0]
     mismatched = [r["step"] for r in n0 if r["unstable"] != r["path_extra_pivots"]]
     return {"n0_steps": len(n0), "n0_count_mismatches": mismatched}
+
+
+DEFAULT_CHECKS = "B26:2,3:refined;B26:1-4:ring_sandwich"
+
+
+def parse_checks(text: str) -> list[tuple]:
+    """'B26:2,3:refined;…' → [(specimen, harmonics, variant, stop_at), …]."""
+    if text == "none":
+        return []
+    runs = []
+    for item in text.split(";"):
+        parts = item.split(":")
+        if len(parts) != 3:
+            raise ParameterError("checks", item, "SPECIMEN:HARMONICS:VARIANT, e.g. B26:2,3:refined")
+        sp, harm, variant = parts
+        check_specimen(sp)
+        check_choice("check variant", variant, tuple(v for v in VARIANTS if v != "default"), "harmonic_stability")
+        runs.append((sp, parse_harmonics(harm), variant, "all_crossed" if variant == "refined" else "limit_point"))
+    return runs
 
 
 def parse_harmonics(text: str) -> list[int]:
@@ -141,22 +173,20 @@ def main(argv=None) -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--specimens", default="B18,B22,B26")
     parser.add_argument("--harmonics", default="0-8", help="wave numbers, e.g. 0-8 or 0,2,4 (default 0-8)")
-    parser.add_argument("--check", default="B26:2,3",
-                        help="SPECIMEN:HARMONICS re-run on a mesh twice as fine in both directions, up to where "
-                             "all of them have turned unstable (default B26:2,3; 'none' to skip)")
+    parser.add_argument("--checks", default=DEFAULT_CHECKS,
+                        help="SPECIMEN:HARMONICS:VARIANT[;…] further runs: 'refined' (a mesh twice as fine, up to "
+                             "where all harmonics have turned unstable) or 'ring'/'ring_sandwich' (the thesis' "
+                             f"ring, up to just past its pressure maximum); default {DEFAULT_CHECKS!r}; 'none' to skip")
     parser.add_argument("--quiet", action="store_true")
     args, _ = parser.parse_known_args(argv)
     specimens = [check_specimen(s) and s for s in args.specimens.split(",")]
     harmonics = parse_harmonics(args.harmonics)
     comm = MPI.COMM_WORLD
     t0 = time.perf_counter()
-    runs = [(sp, harmonics, 1) for sp in specimens]
-    if args.check != "none":
-        sp, _, hs = args.check.partition(":")
-        runs.append((check_specimen(sp) and sp, parse_harmonics(hs or "2"), 2))
+    runs = [(sp, harmonics, "default", "path") for sp in specimens] + parse_checks(args.checks)
     all_rows, all_cross, infos = [], [], []
-    for sp, harm, refine in runs:
-        rows, info = trace(sp, harm, comm, refine=refine, until_all_crossed=refine > 1, quiet=args.quiet)
+    for sp, harm, variant, stop_at in runs:
+        rows, info = trace(sp, harm, comm, variant=variant, stop_at=stop_at, quiet=args.quiet)
         info.update(consistency(rows))
         cross = crossings(rows, harm, info)
         all_rows += rows
@@ -165,7 +195,7 @@ def main(argv=None) -> None:
         first = min((c for c in cross if c["bifurcates"] and c["n"] > 0), key=lambda c: c["dV_ml"], default=None)
         limit = ("not reached" if info["p_cr_kPa"] is None else
                  f"{info['p_cr_kPa']:.3f} kPa at ΔV = {info['dV_cr_ml']:.3f} ml")
-        say(comm, f"{sp} ({info['mesh']} mesh): P_cr {limit}; first harmonic "
+        say(comm, f"{sp} ({info['model']} model): P_cr {limit}; first harmonic "
                   + ("none" if first is None else
                      f"n = {first['n']} at p = {first['p_kPa']:.3f} kPa, ΔV = {first['dV_ml']:.3f} ml "
                      f"({'before' if first['before_limit_point'] else 'after'} the limit point)")
@@ -175,7 +205,7 @@ def main(argv=None) -> None:
     write_csv(out / "crossings.csv", all_cross, list(all_cross[0]), comm)
     write_json(out / "summary.json", {"specimens": infos, "harmonics": harmonics, "crossings": all_cross}, comm)
     wall = time.perf_counter() - t0
-    write_meta(out, {"specimens": specimens, "harmonics": harmonics, "check": args.check, "dome": DomeParams().as_dict(),
+    write_meta(out, {"specimens": specimens, "harmonics": harmonics, "checks": args.checks, "variants": VARIANTS, "dome": DomeParams().as_dict(),
                      "specimen_geometry": {s: SPECIMENS[s] for s in specimens}}, wall, comm)
 
 

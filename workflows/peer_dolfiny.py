@@ -34,7 +34,7 @@ elsewhere (`pip download --no-deps -d DIR ...`), for a container whose pip canno
     every solver first compiles (or loads) every form.
 
 Writes results/benchmarks/peer_dolfiny.json and results/benchmarks/peer_dolfiny/{paths.csv,
-unfolding.csv, meta.json}. Scratch output of our runs goes to .scratch/peer/ (not committed).
+unfolding.csv, meta.json}. Our runs' own result files go to results/benchmarks/peer_dolfiny/runs/ (not committed).
 """
 
 from __future__ import annotations
@@ -63,15 +63,15 @@ from solvers.functionals import ScalarFunctional
 from solvers.snes import DEFAULT_OPTIONS, set_options, unique_prefix
 from workflows.cli import run_cli, say
 from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene, check_specimen
-from workflows.output import read_csv, results_dir, write_csv, write_json
-from workflows.provenance import REPO, machine, versions, write_meta
+from workflows.output import RESULTS, read_csv, results_dir, write_csv, write_json
+from workflows.provenance import machine, versions, write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 from workflows.snap_through import run as run_dome
 from workflows.unfolding import NEWTON, CollapseSettings, measures, run as run_shell
 
 DOLFINY_PIN = "dolfiny==0.9.0"
 NUMBA_PINS = ("numba==0.61.2", "llvmlite==0.44.0")   # the last numba for NumPy 2.2 (Debian 13) on Python 3.13
-SCRATCH = REPO / ".scratch" / "peer"
+RUNS = RESULTS / "benchmarks" / "peer_dolfiny" / "runs"     # our runs' own files (not committed)
 KPA, ML = 1e-3, 1e-3
 HEADLINE_H = 0.4          # = our step_max: the step ours takes over most of the path
 DOME_NEWTON_TOL = 1e-9    # ours: ContinuationSettings.tolerance, on the residual relative to f_ref
@@ -300,7 +300,7 @@ def dolfiny_dome(dolfiny, specimen: str, h: float, inner_kind: str, comm: MPI.Co
 
 def ours_dome(specimen: str, comm: MPI.Comm, quiet: bool, warm: bool = False) -> tuple[dict, list[dict]]:
     params = DomeParams(**check_specimen(specimen), **({"max_steps": 2} if warm else {}))
-    out = SCRATCH / (f"warm_{specimen}" if warm else f"ours_{specimen}")
+    out = RUNS / (f"warm_{specimen}" if warm else f"ours_{specimen}")
     t0 = time.perf_counter()
     summary = run_dome(params, comm, out, quiet=True, write_fields=False, checkpoint=False)
     wall = time.perf_counter() - t0
@@ -404,7 +404,7 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
 
 
 def ours_unfolding(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm, tag: str) -> tuple[dict, list[dict]]:
-    out = SCRATCH / f"ours_unfolding_{tag}"
+    out = RUNS / f"ours_unfolding_{tag}"
     t0 = time.perf_counter()
     summary = run_shell(params, settings, comm, out, quiet=True, modes=0, checkpoint_every=10**9)
     wall = time.perf_counter() - t0

@@ -20,9 +20,10 @@ SRC = RESULTS / "studies" / "harmonic_stability"
 
 
 def main() -> None:
-    rows = [r for r in read_csv(SRC / "modes.csv") if r["mesh"] == "default"]
+    all_rows = read_csv(SRC / "modes.csv")
+    rows = [r for r in all_rows if r["model"] == "default"]
     cross = read_csv(SRC / "crossings.csv")
-    info = {(s["specimen"], s["mesh"]): s for s in json.loads((SRC / "summary.json").read_text())["specimens"]}
+    info = {(s["specimen"], s["model"]): s for s in json.loads((SRC / "summary.json").read_text())["specimens"]}
     specimens = list(dict.fromkeys(r["specimen"] for r in rows))
     harmonics = sorted({int(r["n"]) for r in rows})
     cmap = plt.get_cmap("viridis")
@@ -48,15 +49,22 @@ def main() -> None:
         path = [r for r in rows if r["specimen"] == sp and int(r["n"]) == 0]
         line, = ax.plot([r["dV_ml"] for r in path], [r["p_kPa"] for r in path], label=sp, color=f"C{i}")
         ax.axhline(THESIS_P_CR_KPA[sp], color=line.get_color(), ls=":", lw=0.8)
+        # the thesis' ring variants, traced to just past their own pressure maximum
+        for model in sorted({r["model"] for r in all_rows if r["specimen"] == sp} - {"default", "refined"}):
+            n_first = min(int(r["n"]) for r in all_rows if r["specimen"] == sp and r["model"] == model)
+            vpath = [r for r in all_rows if r["specimen"] == sp and r["model"] == model and int(r["n"]) == n_first]
+            ax.plot([r["dV_ml"] for r in vpath], [r["p_kPa"] for r in vpath], "--", color=line.get_color(), lw=1,
+                    label=f"{sp}, {model.replace('_', ' ')} (to past its P$_{{cr}}$)")
         for c in cross:
             if c["specimen"] == sp and c["bifurcates"] is True and int(c["n"]) > 0:
-                marker = "o" if c["mesh"] == "default" else "x"
-                ax.plot(c["dV_ml"], c["p_kPa"], marker, color=line.get_color(), ms=5)
-                if c["mesh"] == "default":
+                marker = {"default": "o", "refined": "x"}.get(c["model"], "+")
+                ax.plot(c["dV_ml"], c["p_kPa"], marker, color=line.get_color(), ms=6)
+                if c["model"] != "refined":
                     ax.annotate(f"n={c['n']}", (c["dV_ml"], c["p_kPa"]), fontsize=6, xytext=(3, -8),
                                 textcoords="offset points")
     ax.plot([], [], "ko", ms=4, label="first bifurcation of harmonic n")
     ax.plot([], [], "kx", ms=4, label="same, mesh 2× finer")
+    ax.plot([], [], "k+", ms=5, label="same, ring variant")
     ax.plot([], [], "k:", lw=0.8, label="thesis FE P$_{cr}$ (Table 6.2)")
     ax.set_xlabel("ΔV (ml)")
     ax.set_ylabel("p (kPa)")
