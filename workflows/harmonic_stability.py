@@ -135,7 +135,7 @@ def consistency(rows: list[dict]) -> dict:
     return {"n0_steps": len(n0), "n0_count_mismatches": mismatched}
 
 
-DEFAULT_CHECKS = "B26:2,3:refined;B26:1-4:ring_sandwich"
+DEFAULT_CHECKS = "B26:2,3:refined;B26:1-4:ring_sandwich;B26:1-4:ring;B22:1-4:ring_sandwich"
 
 
 def parse_checks(text: str) -> list[tuple]:
