@@ -164,6 +164,53 @@ def _size_field(h: float, corner_refinement: float, t: float, corners: list[int]
         gmsh.option.setNumber(opt, 0)
 
 
+def _section(geo, g: DomeGeometry):
+    """The meridional section in the x–y plane (y: the axis): its surface, its curves (axis,
+    outer, base, inner: the order of its boundary loop) and the base corners (inner, outer)."""
+    A, B, t, yb = g.A, g.B, g.t, g.y_base
+    c = geo.addPoint(0, 0, 0)
+    p_in_pole, p_out_pole = geo.addPoint(0, B - t / 2, 0), geo.addPoint(0, B + t / 2, 0)
+    p_in_base, p_out_base = geo.addPoint(g.x_base_inner, yb, 0), geo.addPoint(g.x_base_outer, yb, 0)
+    axis = geo.addLine(p_in_pole, p_out_pole)
+    outer = _ellipse_arc(geo, p_out_pole, c, p_out_base, A + t / 2, B + t / 2)
+    base = geo.addLine(p_out_base, p_in_base)
+    inner = _ellipse_arc(geo, p_in_pole, c, p_in_base, A - t / 2, B - t / 2)
+    surface = geo.addPlaneSurface([geo.addCurveLoop([axis, outer, base, -inner])])
+    return surface, (axis, outer, base, inner), (p_in_base, p_out_base)
+
+
+def dome_3d(A: float = 22.0, B: float = 26.0, t: float = 3.5, theta: float = 65.0, h: float = 1.75,
+            comm: MPI.Comm = MPI.COMM_WORLD):
+    """The whole dome in 3D (quadratic tetrahedra of size ≈ h), the section revolved about the
+    y axis in four quarter turns; markers as the section's (OUTER, INNER, BASE surfaces, SOLID)
+    — for checking what the axisymmetric model leaves out (non-axisymmetric modes)."""
+    g = DomeGeometry(A, B, t, theta)
+    h = check("h", h, Range(t / 8, t * 4, True, True), "dome_3d")
+    with gmsh_model("dome_3d", comm) as building:
+        if building:
+            geo = gmsh.model.geo
+            surface, _, _ = _section(geo, g)
+            volumes, faces = [], {DomeMarker.OUTER: [], DomeMarker.BASE: [], DomeMarker.INNER: []}
+            current = [(2, surface)]
+            for _ in range(4):
+                out = geo.revolve(current, 0, 0, 0, 0, 1, 0, math.pi / 2)
+                current = [out[0]]
+                volumes.append(out[1][1])
+                # lateral faces in the order of the section's loop; the axis curve gives none
+                for marker, (_, tag) in zip((DomeMarker.OUTER, DomeMarker.BASE, DomeMarker.INNER), out[-3:]):
+                    faces[marker].append(tag)
+            geo.synchronize()
+            gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+            gmsh.option.setNumber("Mesh.MeshSizeMin", 0.3 * h)
+            gmsh.model.addPhysicalGroup(3, volumes, DomeMarker.SOLID, "solid")
+            for marker, tags in faces.items():
+                gmsh.model.addPhysicalGroup(2, tags, marker, marker.name.lower())
+            generate(3, 2, "triangle")
+        description = {"geometry": "dome_3d", **g.as_dict(), "h": h, "order": 2, "cell": "tetrahedron",
+                       "variant": "clamped"}
+        return to_dolfinx(comm, DomeMarker, description, gdim=3)
+
+
 def dome(A: float = 22.0, B: float = 22.0, t: float = 3.5, theta: float = 65.0, n_thickness: int = 4,
          n_meridian: int = 40, order: int = 2, cell: str = "quadrilateral", grading: float = 1.0,
          corner_refinement: float = 1.0, comm: MPI.Comm = MPI.COMM_WORLD):
@@ -178,20 +225,10 @@ def dome(A: float = 22.0, B: float = 22.0, t: float = 3.5, theta: float = 65.0, 
     check_mesh_controls(owner, order, cell, n_thickness=n_thickness, n_meridian=n_meridian)
     grading = check("grading", grading, Range(0.5, 2.0, True, True), owner)
     corner_refinement = check("corner_refinement", corner_refinement, Range(1.0, 100.0, True, True), owner)
-    yb = g.y_base
     with gmsh_model("dome", comm) as building:
         if building:
-            geo = gmsh.model.geo
-            c = geo.addPoint(0, 0, 0)
-            p_in_pole, p_out_pole = geo.addPoint(0, B - t / 2, 0), geo.addPoint(0, B + t / 2, 0)
-            p_in_base, p_out_base = geo.addPoint(g.x_base_inner, yb, 0), geo.addPoint(g.x_base_outer, yb, 0)
-            axis = geo.addLine(p_in_pole, p_out_pole)
-            outer = _ellipse_arc(geo, p_out_pole, c, p_out_base, A + t / 2, B + t / 2)
-            base = geo.addLine(p_out_base, p_in_base)
-            inner = _ellipse_arc(geo, p_in_pole, c, p_in_base, A - t / 2, B - t / 2)
-            loop = geo.addCurveLoop([axis, outer, base, -inner])
-            surface = geo.addPlaneSurface([loop])
-            geo.synchronize()
+            surface, (axis, outer, base, inner), (p_in_base, p_out_base) = _section(gmsh.model.geo, g)
+            gmsh.model.geo.synchronize()
             if cell == "quadrilateral" and corner_refinement == 1.0:
                 for curve in (axis, base):
                     gmsh.model.mesh.setTransfiniteCurve(curve, n_thickness + 1)

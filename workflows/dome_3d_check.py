@@ -1,0 +1,117 @@
+"""A 3D check of the Fourier-harmonic prediction: the whole B = 26 dome in 3D (quadratic
+tetrahedra, Taylor–Hood P2/P1, clamped base), traced by the same arc-length wrapper, counts the
+negative pivots of its tangent along the path. Every non-axisymmetric harmonic n ≥ 1 is a pair
+of modes (cos nθ, sin nθ) in 3D, so the count must rise by two where the 2D analysis
+(workflows.harmonic_stability) says a harmonic turns unstable.
+
+    python -m workflows.dome_3d_check [--specimen B26] [--h 1.75] [--max-steps 24]
+
+About 8 minutes on one core at the default h = t/2 (52k dofs); it is not part of `make figures`
+(`make check-3d`). Writes results/studies/dome_3d_check/{path.csv, summary.json, meta.json}.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from dolfinx import fem
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from forms.loads import enclosed_volume
+from geometry.dome import DomeMarker, dome_3d
+from solvers.arclength import LoadedSystem, PathFollower
+from solvers.solid import Solid
+from workflows.cli import run_cli, say
+from workflows.dome_scene import DomeParams, check_specimen
+from workflows.output import RESULTS, read_csv, results_dir, write_csv, write_json
+from workflows.provenance import write_meta
+from workflows.snap_through import KPA, ML
+
+COLUMNS = ["step", "p_kPa", "dV_ml", "extra_pivots", "newton_its", "min_J", "wall_s"]
+
+
+def brackets(rows: list[dict]) -> list[dict]:
+    """Each rise of the negative-pivot count: between which accepted pressures it happened."""
+    out = []
+    for a, b in zip(rows, rows[1:]):
+        if b["extra_pivots"] > a["extra_pivots"]:
+            out.append({"from": a["extra_pivots"], "to": b["extra_pivots"], "p_before_kPa": a["p_kPa"],
+                        "p_after_kPa": b["p_kPa"], "dV_before_ml": a["dV_ml"], "dV_after_ml": b["dV_ml"]})
+    return out
+
+
+def fourier_prediction(specimen: str) -> list[dict]:
+    """The 2D analysis' first crossings of the specimen's default model, ordered by pressure."""
+    path = RESULTS / "studies" / "harmonic_stability" / "crossings.csv"
+    rows = [r for r in read_csv(path) if r["specimen"] == specimen and r["model"] == "default"
+            and r["bifurcates"] is True and int(r["n"]) > 0]
+    return sorted(({"n": int(r["n"]), "p_kPa": r["p_kPa"]} for r in rows), key=lambda r: r["p_kPa"])
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m workflows.dome_3d_check", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--specimen", default="B26")
+    parser.add_argument("--h", type=float, default=None, help="element size (mm), default t/2")
+    parser.add_argument("--max-steps", type=int, default=24)
+    parser.add_argument("--quiet", action="store_true")
+    args, _ = parser.parse_known_args(argv)
+    geometry = check_specimen(args.specimen)
+    params = DomeParams(**geometry, pressure_element="continuous", max_steps=args.max_steps)
+    h = args.h if args.h is not None else params.t / 2
+    comm = MPI.COMM_WORLD
+    t0 = time.perf_counter()
+    domain = dome_3d(params.A, params.B, params.t, params.theta, h=h, comm=comm)
+    solid = Solid(domain, params.make_energy(), axisymmetric=False, degree=2, pressure="continuous")
+    pressure = fem.Constant(domain.mesh, PETSc.ScalarType(0.0))
+    volume = enclosed_volume(solid.u, solid.F, solid.ds(int(DomeMarker.OUTER)), False, normal_sign=-1.0)
+    system = LoadedSystem(solid.w, solid.clamp(DomeMarker.BASE), solid.stored_energy, volume, pressure,
+                          diagnostics=lambda: {"min_J": solid.min_J()})
+    follower = PathFollower(system, params.continuation(), load_scale=params.mu * (params.t / params.A) ** 2,
+                            prefix="dome3d_")
+    follower.start()
+    V0 = follower.state.response
+    rows = [{"step": 0, "p_kPa": 0.0, "dV_ml": 0.0, "extra_pivots": 0, "newton_its": 0, "min_J": 1.0,
+             "wall_s": time.perf_counter() - t0}]
+    prediction = fourier_prediction(args.specimen)
+    say(comm, f"{args.specimen} in 3D: {solid.num_dofs()} dofs, h = {h:g} mm; Fourier prediction: "
+              + ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in prediction[:3]))
+
+    def on_accept(record: dict) -> None:
+        rows.append({"step": record["step"], "p_kPa": record["load"] * KPA, "dV_ml": (record["response"] - V0) * ML,
+                     "extra_pivots": record["extra_pivots"], "newton_its": record["newton_its"],
+                     "min_J": solid.min_J(), "wall_s": time.perf_counter() - t0})
+        if not args.quiet:
+            r = rows[-1]
+            say(comm, f"  step {r['step']:3d}  p = {r['p_kPa']:.4f} kPa  extra negative pivots {r['extra_pivots']}  "
+                      f"its {r['newton_its']}  {r['wall_s']:.0f} s")
+
+    follower.on_accept = on_accept
+    # stop once the two lowest harmonics (two pairs of modes) have turned unstable, or the pressure falls
+    ended, failure = follower.run(lambda rec: "two_harmonics_unstable" if rec["extra_pivots"] >= 4
+                                  else ("past_limit_point" if rec["dload_ds"] < 0 else None))
+    follower.destroy()
+    wall = time.perf_counter() - t0
+    found = brackets(rows)
+    for b in found:   # the k-th harmonic to turn unstable takes the count to 2k (a cos/sin pair)
+        b["predicted"] = [{**c, "inside": b["p_before_kPa"] <= c["p_kPa"] <= b["p_after_kPa"]}
+                          for k, c in enumerate(prediction, start=1) if b["from"] < 2 * k <= b["to"]]
+    summary = {"specimen": args.specimen, "h_mm": h, "dofs": solid.num_dofs(), "steps": follower.state.step,
+               "ended": ended, "failure": None if failure is None else str(failure), "brackets": found,
+               "fourier_prediction": prediction, "wall_s": round(wall, 1)}
+    out = results_dir("studies", "dome_3d_check", comm=comm)
+    write_csv(out / "path.csv", rows, COLUMNS, comm)
+    write_json(out / "summary.json", summary, comm)
+    write_meta(out, {**params.as_dict(), "h": h, "element": "Taylor–Hood P2/P1 tetrahedra"}, wall, comm,
+               mesh=domain.description, dofs=solid.num_dofs(), results=summary)
+    for b in found:
+        said = ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in b["predicted"]) or "none"
+        say(comm, f"negative pivots {b['from']} → {b['to']} between {b['p_before_kPa']:.3f} and "
+                  f"{b['p_after_kPa']:.3f} kPa (Fourier prediction: {said})")
+    say(comm, f"{ended}, {follower.state.step} steps, {wall:.0f} s → {out}")
+
+
+if __name__ == "__main__":
+    run_cli(main)
