@@ -5,6 +5,7 @@
 #   make test      the physics test suite, serially and under mpirun -n 2
 #   make env       build or check the environment and print its versions
 #   make bench     speed benchmarks → results/benchmarks/ (with the dolfiny peer run: make peer)
+#   make check-3d  the 3D dome against the Fourier-harmonic prediction (~8 min, not in figures)
 #   make lint      pyflakes over the code
 #   make clean     remove caches and bulky regenerated fields (keeps committed results)
 
@@ -18,7 +19,7 @@ CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py 
         workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py
 FIGSTYLE := workflows/figures/style.py
 
-.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding studies bench peer lint clean help
+.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding studies bench peer check-3d lint clean help
 comma := ,
 space := $(empty) $(empty)
 .DELETE_ON_ERROR:
@@ -26,7 +27,7 @@ space := $(empty) $(empty)
 all: figures
 
 help:
-	@sed -n '2,12p' Makefile
+	@sed -n '2,13p' Makefile
 
 env:
 	@$(PY) -c "import sys, dolfinx, basix, ufl, ffcx, petsc4py, gmsh, pyvista; \
@@ -177,6 +178,11 @@ $(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(SNAP)/mesh_study/study.csv wo
 	$(PY) -m workflows.figures.study_pareto
 $(STUDY)/ogden.png: $(STUDY)/ogden/table.csv workflows/figures/study_ogden.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.study_ogden
+
+# the 3D check of the harmonic study (too long for the report: ~8 min on one core)
+check-3d: $(STUDY)/dome_3d_check/summary.json
+$(STUDY)/dome_3d_check/summary.json: $(SNAP_CODE) workflows/dome_3d_check.py $(STUDY)/harmonic_stability/summary.json
+	$(PY) -m workflows.dome_3d_check --quiet
 
 # --- the report -----------------------------------------------------------------------------
 figures: verification snap-through unfolding studies results/README.md
