@@ -59,7 +59,9 @@ def main() -> None:
             if c["specimen"] == sp and c["bifurcates"] is True and int(c["n"]) > 0:
                 marker = {"default": "o", "refined": "x"}.get(c["model"], "+")
                 ax.plot(c["dV_ml"], c["p_kPa"], marker, color=line.get_color(), ms=6)
-                if c["model"] != "refined":
+                firsts = [d for d in cross if d["specimen"] == sp and d["model"] == c["model"]
+                          and d["bifurcates"] is True and int(d["n"]) > 0]
+                if c["model"] == "default" or c is min(firsts, key=lambda d: d["dV_ml"]):
                     ax.annotate(f"n={c['n']}", (c["dV_ml"], c["p_kPa"]), fontsize=6, xytext=(3, -8),
                                 textcoords="offset points")
     ax.plot([], [], "ko", ms=4, label="first bifurcation of harmonic n")
