@@ -85,7 +85,7 @@ class HarmonicStability:
         self._axis = int(axis)
         self._bcs: dict[tuple, list] = {}
         self.H = fem_petsc.create_matrix(self.H_form)
-        self.M = fem_petsc.create_matrix(self.M_form)
+        self._M: dict[tuple, PETSc.Mat] = {}   # the mass is state- and n-independent: one per set of conditions
         self.prefix = unique_prefix(prefix)
 
     def _component_bc(self, marker: int, component: int) -> fem.DirichletBC:
@@ -101,22 +101,31 @@ class HarmonicStability:
             self._bcs[key] = bcs + [self._component_bc(self._axis, c) for c in key]
         return self._bcs[key]
 
+    def mass(self, n: int) -> PETSc.Mat:
+        """M with zero rows on the conditions of wave number n (Dirichlet modes sent to infinity)."""
+        key = axis_conditions(n)
+        if key not in self._M:
+            M = fem_petsc.assemble_matrix(self.M_form, bcs=self.bcs(n), diagonal=0.0)
+            M.assemble()
+            self._M[key] = M
+        return self._M[key]
+
     def analyse(self, n: int, nev: int = 2) -> dict:
         """{'unstable': number of unstable harmonic-n modes, 'eigenvalues': the `nev` eigenvalues
         λ of H φ = λ M φ nearest zero, ascending} at the solid's current state."""
         self.n.value = float(n)
         bcs = self.bcs(n)
-        for A, form, diag in ((self.H, self.H_form, 1.0), (self.M, self.M_form, 0.0)):
-            A.zeroEntries()
-            fem_petsc.assemble_matrix(A, form, bcs=bcs, diagonal=diag)
-            A.assemble()
+        self.H.zeroEntries()
+        fem_petsc.assemble_matrix(self.H, self.H_form, bcs=bcs, diagonal=1.0)
+        self.H.assemble()
+        M = self.mass(n)
         eps = SLEPc.EPS().create(self.solid.mesh.comm)
         set_options(self.prefix, {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0,
                                   "eps_target_magnitude": None, "eps_tol": 1e-9, "st_ksp_type": "preonly",
                                   "st_pc_type": "cholesky", "st_pc_factor_mat_solver_type": "mumps",
                                   "st_mat_mumps_icntl_13": 1})
         eps.setOptionsPrefix(self.prefix)
-        eps.setOperators(self.H, self.M)
+        eps.setOperators(self.H, M)
         eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
         eps.setDimensions(nev)
         eps.setFromOptions()
@@ -131,7 +140,8 @@ class HarmonicStability:
 
     def destroy(self) -> None:
         self.H.destroy()
-        self.M.destroy()
+        for M in self._M.values():
+            M.destroy()
 
 
 def first_crossing(rows: list[dict], key: str = "lambda", along: str = "s") -> dict | None:
