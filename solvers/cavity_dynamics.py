@@ -32,7 +32,8 @@ from petsc4py import PETSc
 
 from solvers.functionals import ScalarFunctional
 from solvers.generalized_alpha import Scheme, EnergyBookkeeping, NewmarkState
-from solvers.snes import SolverError, assemble_residual, assemble_tangent, set_options, unique_prefix
+from solvers.snes import (SolverError, assemble_load_vector, assemble_residual, assemble_tangent, set_options,
+                          unique_prefix)
 
 
 class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
@@ -89,14 +90,6 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.p = self.p_n = float(p0)
         self.volume = self.V_form()
 
-    def _assemble_vector(self, vec, form, zero_bc_rows: bool = True) -> None:
-        with vec.localForm() as loc:
-            loc.set(0.0)
-        fem_petsc.assemble_vector(vec, form)
-        vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        if zero_bc_rows:
-            fem_petsc.set_bc(vec, self.bcs, alpha=0.0)
-
     def step(self) -> dict:
         """Advance one step; returns {'iterations', 'residuals'}; raises SolverError (with the
         step, time and residual history) if Newton does not converge."""
@@ -112,24 +105,28 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         for it in range(self.max_iterations + 1):
             self.p_alpha.value = (1 - af) * p + af * self.p_n
             assemble_residual(self.b, self.R_form, self.K_form, self.bcs, self.w.x.petsc_vec)
-            c = a_c * p + b_c * self.V_form() - d_new
+            volume = self.V_form()
+            c = a_c * p + b_c * volume - d_new
             r_norm = self.b.norm()
             history.append(float(r_norm))
             c_scale = abs(a_c) * max(abs(p), 1.0) + abs(b_c) * max(abs(d_new), 1.0)
             if not math.isfinite(r_norm):
                 break
             if r_norm <= self.rtol * f_ref and abs(c) <= 1e-10 * c_scale:
-                return self._accept(p, it, history)
+                return self._accept(p, volume, it, history)
             if it == self.max_iterations:
                 break
             assemble_tangent(self.K, self.K_form, self.bcs)
-            self._assemble_vector(self.dRp, self.dR_dp_form)
-            self._assemble_vector(self.g, self.g_form)
+            assemble_load_vector(self.dR_dp_form, self.bcs, self.dRp)
             self.b.scale(-1.0)
             self.ksp.solve(self.b, self.x1)
             self.ksp.solve(self.dRp, self.x2)
             self.x2.scale(-1.0)   # K x2 = −∂R/∂p, so that δw = x1 + δp x2
-            dp = -(c + b_c * self.g.dot(self.x1)) / (a_c + b_c * self.g.dot(self.x2))
+            if b_c != 0.0:        # the volume's gradient enters only a drive that involves the volume
+                assemble_load_vector(self.g_form, self.bcs, self.g)
+                dp = -(c + b_c * self.g.dot(self.x1)) / (a_c + b_c * self.g.dot(self.x2))
+            else:
+                dp = -c / a_c
             self.w.x.petsc_vec.axpy(1.0, self.x1)
             self.w.x.petsc_vec.axpy(dp, self.x2)
             self.w.x.scatter_forward()
@@ -137,8 +134,7 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         raise SolverError("cavity time step failed", len(history) - 1, "newton_not_converged", history,
                           {"step": self.step_count + 1, "t": t_new, "p": p, "dt": self.dt})
 
-    def _accept(self, p: float, its: int, history: list[float]) -> dict:
-        volume = self.V_form()
+    def _accept(self, p: float, volume: float, its: int, history: list[float]) -> dict:
         self.external_work += 0.5 * (p + self.p_n) * (volume - self.volume)
         self.volume = volume
         self.p_n = self.p = p

@@ -35,7 +35,7 @@ from petsc4py import PETSc
 
 from parameters import ParameterError, Range, check, check_choice
 from solvers.functionals import ScalarFunctional
-from solvers.snes import NonlinearProblem, set_options, unique_prefix
+from solvers.snes import NonlinearProblem, assemble_load_vector, set_options, unique_prefix
 
 SCHEMES = ("generalized_alpha", "newmark", "backward_euler")
 
@@ -186,10 +186,7 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
         self.a.x.array[:] = self.a_n.x.array
 
     def _residual_vector(self, state: fem.Function) -> PETSc.Vec:
-        b = fem_petsc.assemble_vector(self._residual_form)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        fem_petsc.set_bc(b, self.bcs, alpha=0.0)
-        return b
+        return assemble_load_vector(self._residual_form, self.bcs)
 
     def _solve_mass(self, rhs: PETSc.Vec, out: fem.Function, scale: float) -> None:
         M = fem_petsc.assemble_matrix(self._mass_form, bcs=self.bcs)

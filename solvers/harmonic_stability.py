@@ -144,10 +144,10 @@ class HarmonicStability:
             M.destroy()
 
 
-def first_crossing(rows: list[dict], key: str = "lambda", along: str = "s") -> dict | None:
-    """Where a harmonic's eigenvalue nearest zero first changes sign along the path: linear
-    interpolation of `key` in `along` between the last stable and the first unstable row, and of
-    every other numeric column at that point. `rows` must be ordered along the path."""
+def first_instability(rows: list[dict], key: str = "lambda") -> dict | None:
+    """Where a harmonic first turns unstable along the path: the zero of its eigenvalue `key`,
+    linearly interpolated between the last stable and the first unstable row, with every other
+    numeric column interpolated to that point. `rows` must be ordered along the path."""
     for a, b in zip(rows, rows[1:]):
         if a["unstable"] == 0 and b["unstable"] > 0:
             fa, fb = a[key], b[key]

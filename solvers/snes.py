@@ -182,6 +182,19 @@ def assemble_residual(b: PETSc.Vec, R_form, J_form, bcs, x: PETSc.Vec) -> None:
     fem_petsc.set_bc(b, bcs, x, -1.0)
 
 
+def assemble_load_vector(form, bcs, out: PETSc.Vec | None = None) -> PETSc.Vec:
+    """The vector of a 1-form with the Dirichlet rows zeroed (a load, a functional's gradient,
+    a static residual as a right-hand side); into `out` if given, else a new vector."""
+    if out is None:
+        out = fem_petsc.create_vector(form)
+    with out.localForm() as loc:
+        loc.set(0.0)
+    fem_petsc.assemble_vector(out, form)
+    out.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    fem_petsc.set_bc(out, bcs, alpha=0.0)
+    return out
+
+
 def assemble_tangent(A: PETSc.Mat, J_form, bcs) -> None:
     """A = dR/du with Dirichlet rows and columns replaced by the identity."""
     A.zeroEntries()

@@ -9,7 +9,6 @@ import pytest
 from solvers.cavity_dynamics import CavityTimeStepper
 from solvers.generalized_alpha import Scheme
 from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
-from solvers.arclength import PathFollower
 from workflows.dynamic_snap import DENSITY, DynamicDome
 
 
@@ -36,15 +35,13 @@ def test_a_drive_needs_a_pressure_or_a_volume(dome):
 
 def _rising_path(scene):
     """(ΔV ml, p kPa) of the arc-length path up to its pressure maximum; the state is reset."""
-    follower = PathFollower(scene.loaded_system(), scene.params.continuation(), load_scale=scene.pressure_scale,
-                            prefix="test_cav_path_")
+    follower = scene.path_follower("test_cav_path_")
     pts = [(0.0, 0.0)]
     follower.on_accept = lambda rec: pts.append(((rec["response"] - scene.V0) * 1e-3, rec["load"] * 1e-3))
     follower.start()
     follower.run(lambda rec: "past" if rec["dload_ds"] < 0 else None)
     follower.destroy()
-    scene.solid.w.x.array[:] = 0.0
-    scene.pressure.value = 0.0
+    scene.reset()
     return np.array(pts[:-1])
 
 

@@ -11,8 +11,7 @@ from dolfinx.fem import petsc as fem_petsc
 
 from forms.fourier import axis_conditions
 from geometry.dome import DomeMarker
-from solvers.arclength import PathFollower
-from solvers.harmonic_stability import HarmonicStability, first_crossing
+from solvers.harmonic_stability import HarmonicStability, first_instability
 from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
 
 
@@ -77,15 +76,13 @@ def test_n0_turns_where_the_path_inertia_turns(b22):
     """Two independent assemblies of the same axisymmetric Hessian (the path's 2D one and the
     harmonic one with n = 0) must agree on stability at every step through the limit point."""
     scene, hs = b22
-    follower = PathFollower(scene.loaded_system(), scene.params.continuation(), load_scale=scene.pressure_scale,
-                            prefix="test_hpath_")
+    follower = scene.path_follower("test_hpath_")
     seen = []
     follower.on_accept = lambda rec: seen.append((rec["extra_pivots"], hs.analyse(0)["unstable"]))
     follower.start()
     follower.run(lambda rec: "done" if rec["step"] >= 20 else None)
     follower.destroy()
-    scene.solid.w.x.array[:] = 0.0
-    scene.pressure.value = 0.0
+    scene.reset()
     assert any(a == 1 for a, _ in seen) and any(a == 0 for a, _ in seen)   # the limit point is inside
     assert all(a == b for a, b in seen)
 
@@ -96,8 +93,7 @@ def test_b26_breaks_symmetry_at_n2_before_its_limit_point():
     (a mesh twice as fine moves it by less than the tolerance, see crossings.csv)."""
     scene = DomeScene(DomeParams(**SPECIMENS["B26"]))
     hs = _stability(scene)
-    follower = PathFollower(scene.loaded_system(), scene.params.continuation(), load_scale=scene.pressure_scale,
-                            prefix="test_hpath26_")
+    follower = scene.path_follower("test_hpath26_")
     rows = []
 
     def on_accept(rec):
@@ -110,7 +106,7 @@ def test_b26_breaks_symmetry_at_n2_before_its_limit_point():
     follower.start()
     follower.run(lambda rec: "bifurcated" if rows[-1]["unstable"] > 0 else None)
     follower.destroy()
-    c = first_crossing(rows)
+    c = first_instability(rows)
     assert c is not None and c["path_unstable"] == 0          # still axisymmetrically stable
     assert c["p"] * 1e-3 == pytest.approx(5.58, rel=0.02)
 

@@ -23,7 +23,7 @@ from forms.energies import make_energy
 from forms.loads import enclosed_volume
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
 from parameters import ParameterError, Range, check, check_choice, check_positive_int
-from solvers.arclength import ContinuationSettings, LoadedSystem
+from solvers.arclength import ContinuationSettings, LoadedSystem, PathFollower
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.solid import Solid
 
@@ -129,6 +129,17 @@ class DomeScene:
     def loaded_system(self) -> LoadedSystem:
         return LoadedSystem(self.solid.w, self.bcs, self.solid.stored_energy, self.volume_form, self.pressure,
                             admissible=self.admissible, diagnostics=lambda: {"min_J": self.solid.min_J()})
+
+    def path_follower(self, prefix: str) -> PathFollower:
+        """The scene's path with its own settings (params.continuation()) and pressure scale."""
+        return PathFollower(self.loaded_system(), self.params.continuation(), load_scale=self.pressure_scale,
+                            prefix=prefix)
+
+    def reset(self) -> None:
+        """Back to the unloaded reference state (for another run on the same scene)."""
+        self.solid.w.x.array[:] = 0.0
+        self.solid.w.x.scatter_forward()
+        self.pressure.value = 0.0
 
     def admissible(self) -> tuple[bool, str]:
         """Reject states with an inverted element (det F ≤ 0 at a quadrature point)."""

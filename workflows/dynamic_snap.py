@@ -25,21 +25,20 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import ufl
 from dolfinx import fem
-from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
-from petsc4py import PETSc
 
 from forms.inertia import inertial_work
 from parameters import ParameterError, Range, check, check_choice
-from solvers.arclength import PathFollower
 from solvers.cavity_dynamics import CavityTimeStepper
 from solvers.generalized_alpha import Scheme
-from solvers.snes import SolverError
+from solvers.modes import natural_modes
+from solvers.snes import SolverError, assemble_load_vector
 from workflows.cli import check_interrupt, run_cli, say
 from workflows.dome_scene import DomeParams, DomeScene, check_specimen
 from workflows.output import results_dir, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.snap_through import KPA, ML, critical_points
+from workflows.unfolding import first_crossing
 
 DRIVES = ("pressure_ramp", "pump")
 COLUMNS = ["t_s", "p_kPa", "dV_ml", "pole_uz_mm", "pole_depth", "pole_v_mm_s", "kinetic_mJ", "strain_mJ",
@@ -119,9 +118,7 @@ class DynamicDome:
         """|P_scale δV|: the cavity load's force norm at the scene's pressure scale (Newton's
         residual tolerance is relative to it)."""
         s = self.scene.solid
-        g = fem_petsc.assemble_vector(fem.form(ufl.derivative(self.scene.volume_form, s.w, ufl.TestFunction(s.space))))
-        g.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        fem_petsc.set_bc(g, self.scene.bcs, alpha=0.0)
+        g = assemble_load_vector(fem.form(ufl.derivative(self.scene.volume_form, s.w, self._dw)), self.scene.bcs)
         value = g.norm()
         g.destroy()
         return self.scene.pressure_scale * value
@@ -129,8 +126,6 @@ class DynamicDome:
 
 def slowest_period(dyn: DynamicDome) -> float:
     """T0 = 2π/ω0 of the unloaded dome's slowest axisymmetric mode (dry; s)."""
-    from solvers.modes import natural_modes
-
     s = dyn.scene.solid
     static = ufl.derivative(s.stored_energy, s.w, ufl.TestFunction(s.space))
     (omega, _), *_ = natural_modes(static, s.w, dyn.inertia, dyn.scene.bcs, n=1, prefix="dynsnap_modes_")
@@ -140,9 +135,7 @@ def slowest_period(dyn: DynamicDome) -> float:
 def quasi_static_limit(scene: DomeScene) -> dict:
     """P_cr, ΔV_cr and the pole deflection there, from an arc-length run of the same scene (the
     reference the dynamics is measured against; the state is reset afterwards)."""
-    p = scene.params
-    follower = PathFollower(scene.loaded_system(), p.continuation(), load_scale=scene.pressure_scale,
-                            prefix="dynsnap_qs_")
+    follower = scene.path_follower("dynsnap_qs_")
     rows = []
 
     def on_accept(record):
@@ -155,9 +148,7 @@ def quasi_static_limit(scene: DomeScene) -> dict:
     follower.destroy()
     s_cr = crit["s_cr"]
     uz_cr = float(np.interp(s_cr, [r["s"] for r in rows], [r["uz"] for r in rows]))
-    scene.solid.w.x.array[:] = 0.0
-    scene.solid.w.x.scatter_forward()
-    scene.pressure.value = 0.0
+    scene.reset()
     return {"p_cr_kPa": crit["p_cr_kPa"], "dV_cr_ml": crit["dV_cr_ml"], "pole_uz_cr_mm": uz_cr}
 
 
@@ -227,16 +218,8 @@ def measures(rows: list[dict], limit: dict, case: DynamicCase, T0: float) -> dic
     ke = np.array([r["kinetic_mJ"] for r in rows])
     pcr, uz_cr = limit["p_cr_kPa"], limit["pole_uz_cr_mm"]
 
-    def crossing(signal, level):
-        idx = np.nonzero((signal[:-1] - level) * (signal[1:] - level) <= 0)[0]
-        idx = [i for i in idx if signal[i + 1] != signal[i]]
-        if not idx:
-            return None
-        i = idx[0]
-        return float(t[i] + (level - signal[i]) / (signal[i + 1] - signal[i]) * (t[i + 1] - t[i]))
-
-    t_cr = crossing(uz, uz_cr)               # the pole passes the limit-point deflection (uz < 0 downwards)
-    t_base = crossing(depth, 0.0)             # the pole reaches the base plane
+    t_cr = first_crossing(t, uz, uz_cr)       # the pole passes the limit-point deflection (uz < 0 downwards)
+    t_base = first_crossing(t, depth, 0.0)    # the pole reaches the base plane
     travel = None if (t_cr is None or t_base is None) else t_base - t_cr
     out = {"T0_s": T0, "t_pass_limit_deflection_s": t_cr, "t_pole_at_base_s": t_base,
            "limit_to_base_s": travel,
@@ -247,7 +230,7 @@ def measures(rows: list[dict], limit: dict, case: DynamicCase, T0: float) -> dic
            "max_p_kPa": float(p.max()), "max_p_over_p_cr": float(p.max() / pcr),
            "energy_drift_mJ": float(max(abs(r["balance_mJ"]) for r in rows)),
            "max_work_mJ": float(max(abs(r["work_mJ"]) for r in rows))}
-    out["snap_duration_T0"] = None if travel is None else travel / T0
+    out["limit_to_base_T0"] = None if travel is None else travel / T0
     if case.drive == "pressure_ramp":
         out["t_quasi_static_p_cr_s"] = pcr / case.rate
         out["p_at_limit_deflection_over_p_cr"] = None if t_cr is None else case.rate * t_cr / pcr
@@ -283,12 +266,11 @@ def main(argv=None) -> None:
     summaries = []
     for name in names:
         rows, summ = run_case(scene, dyn, CASES[name], limit, T0, comm)
-        scene.solid.w.x.array[:] = 0.0
-        scene.solid.w.x.scatter_forward()
+        scene.reset()
         write_csv(out / name / "timeseries.csv", rows, COLUMNS, comm)
         summaries.append(summ)
         say(comm, f"  {name}: {summ['ended']} after {summ['steps']} steps, {summ['wall_s']} s; limit deflection "
-                  f"to base plane {_fmt(summ['limit_to_base_s'], 1e3)} ms ({_fmt(summ['snap_duration_T0'])} T0); "
+                  f"to base plane {_fmt(summ['limit_to_base_s'], 1e3)} ms ({_fmt(summ['limit_to_base_T0'])} T0); "
                   f"max p / P_cr = "
                   f"{summ['max_p_over_p_cr']:.4f}; peak E_kin = {summ['peak_kinetic_mJ']:.4g} mJ; "
                   f"energy drift {summ['energy_drift_mJ']:.2e} of work {summ['max_work_mJ']:.3g} mJ")

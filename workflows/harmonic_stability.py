@@ -21,8 +21,7 @@ from mpi4py import MPI
 
 from geometry.dome import DomeMarker
 from parameters import ParameterError, check_choice
-from solvers.arclength import PathFollower
-from solvers.harmonic_stability import HarmonicStability, first_crossing
+from solvers.harmonic_stability import HarmonicStability, first_instability
 from workflows.cli import run_cli, say
 from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene, check_specimen
 from workflows.output import results_dir, write_csv, write_json
@@ -53,12 +52,10 @@ def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, variant: str = "d
     check_choice("variant", variant, tuple(VARIANTS), "harmonic_stability")
     check_choice("stop_at", stop_at, STOPS, "harmonic_stability")
     params = DomeParams(**check_specimen(specimen), **VARIANTS[variant])
-    model = variant
     scene = DomeScene(params, comm)
     hs = HarmonicStability(scene.solid, [(scene.pressure, scene.solid.ds(int(DomeMarker.OUTER)), -1.0)],
                            clamped=scene.clamped, axis=DomeMarker.AXIS, prefix="hstab_")
-    follower = PathFollower(scene.loaded_system(), params.continuation(), load_scale=scene.pressure_scale,
-                            prefix="hpath_")
+    follower = scene.path_follower("hpath_")
     rows: list[dict] = []
     reference: dict[int, float] = {}
     timing = {"analysis_s": 0.0}
@@ -72,7 +69,7 @@ def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, variant: str = "d
             # harmonic is stable, the negative one once it is not
             lam = r["eigenvalues"][0]
             reference.setdefault(n, lam)
-            rows.append({"specimen": specimen, "model": model, "step": record["step"], "s": float(record["s"]),
+            rows.append({"specimen": specimen, "model": variant, "step": record["step"], "s": float(record["s"]),
                          "p_kPa": record["load"] * KPA, "dV_ml": (record["response"] - scene.V0) * ML,
                          "pole_depth": scene.pole_depth(uz), "n": n, "unstable": r["unstable"],
                          "lambda": lam, "lambda_ratio": lam / reference[n], "lambda_2": r["eigenvalues"][1],
@@ -98,7 +95,7 @@ def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, variant: str = "d
 
     ended, failure = follower.run(stop)
     crit = critical_points(follower.state.history, scene.V0)
-    info = {"specimen": specimen, "model": model, "ended": ended, "failure": None if failure is None else str(failure),
+    info = {"specimen": specimen, "model": variant, "ended": ended, "failure": None if failure is None else str(failure),
             "p_cr_kPa": crit["p_cr_kPa"], "dV_cr_ml": crit["dV_cr_ml"], "s_cr": crit["s_cr"], "steps": follower.state.step,
             "dofs_path": scene.num_dofs(), "dofs_harmonic": hs.space.dofmap.index_map.size_global
             * hs.space.dofmap.index_map_bs, "wall_s": round(time.perf_counter() - t_start, 2),
@@ -113,7 +110,7 @@ def crossings(rows: list[dict], harmonics: list[int], info: dict) -> list[dict]:
     out = []
     for n in harmonics:
         series = [r for r in rows if r["n"] == n]
-        c = first_crossing(series, key="lambda", along="s")
+        c = first_instability(series)
         row = {"specimen": info["specimen"], "model": info["model"], "n": n, "bifurcates": c is not None,
                "p_kPa": None, "dV_ml": None, "pole_depth": None, "before_limit_point": None,
                "p_over_p_cr": None}
@@ -199,7 +196,8 @@ def main(argv=None) -> None:
                   + ("none" if first is None else
                      f"n = {first['n']} at p = {first['p_kPa']:.3f} kPa, ΔV = {first['dV_ml']:.3f} ml "
                      f"({'before' if first['before_limit_point'] else 'after'} the limit point)")
-                  + f"; n = 0 vs path inertia mismatches: {info['n0_count_mismatches']}; {info['wall_s']} s")
+                  + f"; n = 0 vs path inertia mismatches: {info['n0_count_mismatches']}; path {info['ended']}"
+                  + (f" ({info['failure']})" if info["failure"] else "") + f"; {info['wall_s']} s")
     out = results_dir("studies", "harmonic_stability", comm=comm)
     write_csv(out / "modes.csv", all_rows, MODE_COLUMNS, comm)
     write_csv(out / "crossings.csv", all_cross, list(all_cross[0]), comm)

@@ -23,7 +23,7 @@ from mpi4py import MPI
 
 from geometry.dome import DomeMarker
 from parameters import ParameterError, load_parameter_file
-from solvers.arclength import ContinuationState, ContinuationStopped, PathFollower, locate_extrema
+from solvers.arclength import ContinuationState, ContinuationStopped, locate_extrema
 from solvers.functionals import BoundaryValues
 from workflows.checkpoint import Checkpoint
 from workflows.cli import check_interrupt, run_cli, say
@@ -117,8 +117,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     case = case_name(params)
     out = out or results_dir("snap_through", case, comm=comm)
     scene = DomeScene(params, comm)
-    follower = PathFollower(scene.loaded_system(), params.continuation(), load_scale=scene.pressure_scale,
-                            prefix="snap_")
+    follower = scene.path_follower("snap_")
     meridians = MeridianRecorder(scene)
     ckpt = Checkpoint(out / "checkpoints", scene.solid.space, comm) if (checkpoint or resume) else None
     rows: list[dict] = []
