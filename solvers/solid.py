@@ -10,6 +10,7 @@ opened shell all use it.
 from __future__ import annotations
 
 import basix.ufl
+import numpy as np
 import ufl
 from dolfinx import fem
 from petsc4py import PETSc
@@ -107,6 +108,15 @@ class Solid:
     def num_dofs(self) -> int:
         imap = self.space.dofmap.index_map
         return imap.size_global * self.space.dofmap.index_map_bs
+
+    def displacement_dofs(self) -> np.ndarray:
+        """This rank's owned dofs of the displacement (all owned dofs unless mixed), as indices
+        into the unknown's local array."""
+        n_owned = self.space.dofmap.index_map.size_local * self.space.dofmap.index_map_bs
+        if self.formulation != "mixed":
+            return np.arange(n_owned, dtype=np.int32)
+        dofs = np.asarray(self.space.sub(0).collapse()[1], dtype=np.int32)
+        return np.sort(dofs[dofs < n_owned])
 
     def displacement_components(self) -> fem.Function:
         """The unknown's displacement components (e.g. (u_R, u_Θ) in the spherical basis) as a

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from solvers.arclength import ContinuationSettings, locate_extrema
+from solvers.continuation import ContinuationSettings, locate_extrema
 from parameters import ParameterError
 from workflows import closed_forms
 from workflows.sphere_inflation import InflationParams, run_continuation
@@ -45,13 +45,16 @@ def test_inertia_flags_the_limit_point(traced):
 
 
 def test_arclength_constraint_holds_at_every_accepted_step():
-    """(Δr/r_ref)² + (Δλ/λ_ref)² = Δs² between consecutive accepted points, to solver precision."""
-    r = run_continuation(COARSE, "arclength", MPI.COMM_WORLD, lambda_end=1.6)
+    """(Δr/r_ref)² + (Δλ/λ_ref)² = Δs² between consecutive accepted points (ψ = 0: the metric of
+    the response and the load only), to solver precision."""
+    r = run_continuation(COARSE, "arclength", MPI.COMM_WORLD, lambda_end=1.6, psi=0.0)
     r_ref, lam_ref = r["response_scale"], r["load_scale"]
     prev = {"load": 0.0, "response": r["V0"]}
     for x in r["rows"]:
         ds = np.hypot((x["response"] - prev["response"]) / r_ref, (x["load"] - prev["load"]) / lam_ref)
-        assert ds == pytest.approx(x["step_size"], rel=1e-7)
+        # the constraint c = (Δs² − h²)/(2h) is one row of the Newton residual, |c| ≤ tolerance,
+        # so |Δs − h| ≤ tolerance in scaled units
+        assert abs(ds - x["step_size"]) <= ContinuationSettings.tolerance
         prev = x
 
 

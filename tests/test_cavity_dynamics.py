@@ -34,8 +34,9 @@ def test_a_drive_needs_a_pressure_or_a_volume(dome):
 
 
 def _rising_path(scene):
-    """(ΔV ml, p kPa) of the arc-length path up to its pressure maximum; the state is reset."""
-    follower = scene.path_follower("test_cav_path_")
+    """(ΔV ml, p kPa) of the arc-length path up to its pressure maximum, sampled densely enough
+    for linear interpolation (steps ≤ 0.1); the state is reset."""
+    follower = scene.path_follower("test_cav_path_", step=0.1, step_max=0.1)
     pts = [(0.0, 0.0)]
     follower.on_accept = lambda rec: pts.append(((rec["response"] - scene.V0) * 1e-3, rec["load"] * 1e-3))
     follower.start()

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from solvers.arclength import ContinuationSettings, PathFollower
+from solvers.continuation import ContinuationSettings, PathFollower
 from solvers.snes import SolverError
 from workflows.dome_scene import DomeParams, DomeScene
 from workflows.output import write_csv, write_json

@@ -21,7 +21,7 @@ from petsc4py import PETSc
 
 from forms.loads import enclosed_volume
 from geometry.dome import DomeMarker, dome_3d
-from solvers.arclength import LoadedSystem, PathFollower
+from solvers.continuation import LoadedSystem, PathFollower
 from solvers.solid import Solid
 from workflows.cli import run_cli, say
 from workflows.dome_scene import DomeParams, check_specimen
@@ -68,7 +68,7 @@ def main(argv=None) -> None:
     pressure = fem.Constant(domain.mesh, PETSc.ScalarType(0.0))
     volume = enclosed_volume(solid.u, solid.F, solid.ds(int(DomeMarker.OUTER)), False, normal_sign=-1.0)
     system = LoadedSystem(solid.w, solid.clamp(DomeMarker.BASE), solid.stored_energy, volume, pressure,
-                          diagnostics=lambda: {"min_J": solid.min_J()})
+                          diagnostics=lambda: {"min_J": solid.min_J()}, metric_dofs=solid.displacement_dofs())
     follower = PathFollower(system, params.continuation(), load_scale=params.mu * (params.t / params.A) ** 2,
                             prefix="dome3d_")
     follower.start()

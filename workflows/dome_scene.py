@@ -12,7 +12,7 @@ tied under the rigid outer cap.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from dolfinx import fem
@@ -23,7 +23,7 @@ from forms.energies import make_energy
 from forms.loads import enclosed_volume
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
 from parameters import ParameterError, Range, check, check_choice, check_positive_int
-from solvers.arclength import ContinuationSettings, LoadedSystem, PathFollower
+from solvers.continuation import ContinuationSettings, LoadedSystem, PathFollower
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.solid import Solid
 
@@ -68,10 +68,10 @@ class DomeParams:
     grading: float = 1.0                   # structured quads only: element growth toward the base
     corner_refinement: float = 8.0         # h / h_corner at the base corners (1: uniform; quads: structured)
     control: str = "arclength"
-    step: float = 0.1
-    step_max: float = 0.4
+    step: float = ContinuationSettings.step
+    step_max: float = ContinuationSettings.step_max
     max_steps: int = 400
-    psi: float = 0.0
+    psi: float = ContinuationSettings.psi
     stop_depth: float = 0.25               # stop when the pole is this fraction of the dome height below the base plane
     #                                        (negative: still above it, e.g. -0.7 to stop just past P_cr of B = 22)
 
@@ -128,12 +128,14 @@ class DomeScene:
 
     def loaded_system(self) -> LoadedSystem:
         return LoadedSystem(self.solid.w, self.bcs, self.solid.stored_energy, self.volume_form, self.pressure,
-                            admissible=self.admissible, diagnostics=lambda: {"min_J": self.solid.min_J()})
+                            admissible=self.admissible, diagnostics=lambda: {"min_J": self.solid.min_J()},
+                            metric_dofs=self.solid.displacement_dofs())
 
-    def path_follower(self, prefix: str) -> PathFollower:
-        """The scene's path with its own settings (params.continuation()) and pressure scale."""
-        return PathFollower(self.loaded_system(), self.params.continuation(), load_scale=self.pressure_scale,
-                            prefix=prefix)
+    def path_follower(self, prefix: str, **settings) -> PathFollower:
+        """The scene's path with its own settings (params.continuation(), with `settings`
+        replaced, e.g. a small step_max for a densely sampled reference) and pressure scale."""
+        return PathFollower(self.loaded_system(), replace(self.params.continuation(), **settings),
+                            load_scale=self.pressure_scale, prefix=prefix)
 
     def reset(self) -> None:
         """Back to the unloaded reference state (for another run on the same scene)."""

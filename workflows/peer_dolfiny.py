@@ -84,7 +84,7 @@ NOTES = [
     "inner='displacement': Crisfield's arc length over the displacement dofs only, psi from the unloaded "
     "tangent; inner='all': dolfiny's default plain dot over all dofs (mm and the mixed pressure in Pa), psi = 1.",
     "dolfiny's P_cr and volume maximum: parabola through the three samples around the extremum; ours: Hermite "
-    "interpolation with the path tangents (solvers.arclength.locate_extrema).",
+    "interpolation with the path tangents (solvers.continuation.locate_extrema).",
     "ODEInt2 imposes the balance at t_{n+1} with an auxiliary acceleration (Arnold-Brüls); our TimeStepper at "
     "the α-levels (Chung-Hulbert); same α_m, α_f, γ, β from ρ∞. Started from the released forward state with "
     "a_0 = -M⁻¹R(u_0) for both.",

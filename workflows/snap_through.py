@@ -23,7 +23,7 @@ from mpi4py import MPI
 
 from geometry.dome import DomeMarker
 from parameters import ParameterError, load_parameter_file
-from solvers.arclength import ContinuationState, ContinuationStopped, locate_extrema
+from solvers.continuation import ContinuationStopped, locate_extrema
 from solvers.functionals import BoundaryValues
 from workflows.checkpoint import Checkpoint
 from workflows.cli import check_interrupt, run_cli, say
@@ -68,11 +68,16 @@ class MeridianRecorder:
             self.frames = {"outer": list(arrays["meridian_outer"]), "inner": list(arrays["meridian_inner"])}
 
 
-def critical_points(history: list[dict], V0: float) -> dict:
+def critical_points(history: list[dict], V0: float, located: list[dict] | None = None) -> dict:
     """P_cr (first pressure maximum), the first volume maximum after it (snap-back), the first
-    pressure minimum after the snap, located between accepted steps (solvers.arclength)."""
-    p_ext = locate_extrema(history, "load", "dload_ds", {"response": ("response", "dresponse_ds")})
-    v_ext = locate_extrema(history, "response", "dresponse_ds", {"load": ("load", "dload_ds")})
+    pressure minimum after the snap: the follower's located extrema (`state.extrema`, solved for),
+    or else the Hermite interpolant between accepted steps (solvers.continuation)."""
+    if located is not None:
+        p_ext = [e for e in located if e["of"] == "load"]
+        v_ext = [e for e in located if e["of"] == "response"]
+    else:
+        p_ext = locate_extrema(history, "load", "dload_ds", {"response": ("response", "dresponse_ds")})
+        v_ext = locate_extrema(history, "response", "dresponse_ds", {"load": ("load", "dload_ds")})
     out = {"p_cr_kPa": None, "dV_cr_ml": None, "s_cr": None, "snap_back": False, "dV_volume_max_ml": None,
            "p_at_volume_max_kPa": None, "p_min_after_snap_kPa": None, "dV_at_p_min_ml": None}
     pmax = next((e for e in p_ext if e["kind"] == "max"), None)
@@ -146,14 +151,11 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
             scene.solid.displacement()
             vtx.write(float(record["step"]))
         if ckpt is not None:
-            arrays = follower.checkpoint_arrays()
-            extra = {}
+            arrays, scalars = follower.snapshot()
             if comm.rank == 0:
                 m = meridians.arrays()
-                extra = {"meridian_outer": m["outer"], "meridian_inner": m["inner"]}
-            ckpt.save({"w": arrays["w"], "tangent": arrays["tangent"], **extra},
-                      {"state": follower.state.scalars(), "history": follower.state.history, "rows": rows,
-                       **{k: arrays[k] for k in ("f_ref", "w_ref", "r_ref", "start_pivots")}})
+                arrays.update(meridian_outer=m["outer"], meridian_inner=m["inner"])
+            ckpt.save(arrays, {**scalars, "rows": rows})
         check_interrupt()   # a requested stop happens here, with the checkpoint of this step written
         if not quiet and comm.rank == 0:
             print(f"  step {row['step']:3d}  p = {row['p_kPa']:7.4f} kPa  ΔV = {row['dV_ml']:7.4f} ml  "
@@ -163,12 +165,10 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     follower.on_accept = on_accept
     if resume:
         arrays, saved = ckpt.load()
-        state = ContinuationState(**saved["state"], history=saved["history"])
-        follower.resume(state, arrays["w"], arrays["tangent"], saved["f_ref"], saved["w_ref"], saved["r_ref"],
-                        saved["start_pivots"])
+        follower.restore(arrays, saved)
         rows.extend(saved["rows"])
         meridians.restore(arrays)
-        say(comm, f"resumed {case} at step {state.step} (p = {state.load * KPA:.4f} kPa)")
+        say(comm, f"resumed {case} at step {follower.state.step} (p = {follower.state.load * KPA:.4f} kPa)")
     else:
         meridians.record()   # the reference state as frame 0
         follower.start()
@@ -182,7 +182,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     if vtx is not None:
         vtx.close()
     wall = time.perf_counter() - t_start
-    crit = critical_points(follower.state.history, scene.V0)
+    crit = critical_points(follower.state.history, scene.V0, follower.state.extrema if follower.cfg.locate_extrema else None)
     energy, complete = energy_released(rows, crit)
     status, diagnosis = _status(params, ended, failure)
     summary = {"case": case, "A_mm": params.A, "B_mm": params.B, "t_mm": params.t, "theta_deg": params.theta,

@@ -28,7 +28,7 @@ from forms.energies import make_energy
 from forms.loads import enclosed_volume
 from geometry.sphere import SphereMarker, thick_sphere_quarter
 from parameters import Range, check, check_positive_int
-from solvers.arclength import ContinuationSettings, LoadedSystem, PathFollower, locate_extrema
+from solvers.continuation import ContinuationSettings, LoadedSystem, PathFollower, locate_extrema
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.snes import NonlinearProblem
 from solvers.solid import Solid
@@ -129,7 +129,8 @@ def run_pressure_control(params: InflationParams, comm: MPI.Comm = MPI.COMM_WORL
 
 
 def run_continuation(params: InflationParams, control: str, comm: MPI.Comm = MPI.COMM_WORLD,
-                     lambda_end: float = 2.0, step: float = 0.1, step_max: float = 0.5):
+                     lambda_end: float = 2.0, step: float = 0.1, step_max: float = 0.5,
+                     psi: float = ContinuationSettings.psi):
     """Trace the inflation curve through its pressure maximum with `volume` or `arclength`
     control (or fail at it with `pressure` control); returns the path, the located pressure
     maximum and, on failure, the solver's diagnosis."""
@@ -137,8 +138,8 @@ def run_continuation(params: InflationParams, control: str, comm: MPI.Comm = MPI
     sphere = InflatedSphere(params, comm, prefix=f"sphere_{control}_")
     _, p_max = closed_forms.sphere_pressure_maximum(params.ratio, params.mu)
     system = LoadedSystem(sphere.solid.w, sphere.bcs, sphere.solid.stored_energy, sphere.volume_form,
-                          sphere.pressure)
-    settings = ContinuationSettings(control=control, step=step, step_max=step_max, max_steps=200)
+                          sphere.pressure, metric_dofs=sphere.solid.displacement_dofs())
+    settings = ContinuationSettings(control=control, step=step, step_max=step_max, max_steps=200, psi=psi)
     follower = PathFollower(system, settings, load_scale=p_max, prefix=f"sphere_{control}_path_")
     follower.start()
     rows = []
