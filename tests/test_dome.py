@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.integrate import quad
+from scipy.optimize import brentq
 import pytest
 from mpi4py import MPI
 
@@ -92,12 +94,21 @@ def test_small_dome_snaps_at_the_converged_pressure(small_path):
 
 
 def test_energy_release_integrates_the_area_above_the_path():
-    rows = [{"s": 1.0 + i, "dV_ml": 1.0 + i, "p_kPa": p} for i, p in enumerate([2.0, 1.0, 2.0, 4.0])]
-    crit = {"p_cr_kPa": 3.0, "dV_cr_ml": 0.0, "s_cr": 0.5}
+    """A path p(s) = cos s + c s, ΔV(s) = s, sampled every 0.7 with its tangents: the energy from
+    its maximum to where p regains it is ∫ (P_cr − p) ds (quadrature of the closed form); Hermite
+    steps make it exact to O(Δs⁴), where trapezoids on these samples are off by 0.8 %."""
+    c = 0.08
+    p, dp = (lambda x: np.cos(x) + c * x), (lambda x: -np.sin(x) + c)
+    s_cr = brentq(dp, 0.0, 1.0)
+    s_back = brentq(lambda x: p(x) - p(s_cr), 4.0, 7.0)
+    exact = quad(lambda x: p(s_cr) - p(x), s_cr, s_back)[0]
+    s = np.arange(0.0, 7.7, 0.7)
+    rows = [{"s": x, "dV_ml": x, "p_kPa": p(x), "dV_ds_ml": 1.0, "dp_ds_kPa": dp(x)} for x in s]
+    crit = {"p_cr_kPa": p(s_cr), "dV_cr_ml": s_cr, "s_cr": s_cr}
     e, complete = energy_released(rows, crit)
-    # (3−3 … 3−2) trapezoids up to where p regains 3 at ΔV = 3.5
-    expected = 0.5 * (0 + 1) * 1 + 0.5 * (1 + 2) + 0.5 * (2 + 1) + 0.5 * (1 + 0) * 0.5
-    assert complete and e == pytest.approx(expected)
+    assert complete and e == pytest.approx(exact, rel=1e-3)
+    part, complete = energy_released(rows[:6], crit)        # ends at s = 3.5: a lower bound
+    assert not complete and part == pytest.approx(quad(lambda x: p(s_cr) - p(x), s_cr, 3.5)[0], rel=1e-3)
     assert critical_points([], 0.0)["p_cr_kPa"] is None
 
 

@@ -18,12 +18,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import brentq
 from dolfinx import io
 from mpi4py import MPI
 
 from geometry.dome import DomeMarker
 from parameters import ParameterError, load_parameter_file
 from solvers.continuation import ContinuationStopped, locate_extrema
+from solvers.continuation.path import hermite, hermite_slope
 from solvers.functionals import BoundaryValues
 from workflows.checkpoint import Checkpoint
 from workflows.cli import check_interrupt, run_cli, say
@@ -34,7 +36,7 @@ from workflows.provenance import write_meta
 KPA, ML, MJ = 1e-3, 1e-3, 1e-6          # Pa → kPa, mm³ → ml, Pa·mm³ (nJ) → mJ
 PATH_COLUMNS = ["step", "s", "dV_ml", "p_kPa", "pole_uz_mm", "inner_pole_uz_mm", "pole_depth",
                 "negative_pivots", "extra_pivots", "newton_its", "step_size", "rejected_attempts", "min_J",
-                "dp_ds_kPa", "dV_ds_ml"]
+                "dp_ds_kPa", "dV_ds_ml", "predictor_error", "turn_deg"]
 
 
 class MeridianRecorder:
@@ -98,18 +100,35 @@ def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
     """Energy a pressure-controlled snap at P_cr releases: ∫ (P_cr − p) dV along the path from
     the limit point to where the path regains P_cr (the equal-pressure state on the far branch),
     i.e. the drop of U − P_cr·V between the two states, in mJ. Returns (value, complete); when the
-    traced path ends before regaining P_cr the value is the part traced (a lower bound)."""
+    traced path ends before regaining P_cr the value is the part traced (a lower bound).
+
+    Between accepted steps p(s) and ΔV(s) are the cubic Hermite interpolants of the values and
+    the path tangents (dp/ds, dΔV/ds) at both ends, so the integral is exact to O(Δs⁴) however
+    long the steps: 3-point Gauss per step integrates (P_cr − p) dΔV/ds, a quintic, exactly."""
     if crit["p_cr_kPa"] is None:
         return None, False
     pcr, s_cr = crit["p_cr_kPa"], crit["s_cr"]
-    pts = [(crit["dV_cr_ml"], pcr)] + [(r["dV_ml"], r["p_kPa"]) for r in rows if r["s"] > s_cr]
-    total, complete = 0.0, False
-    for (v0, p0), (v1, p1) in zip(pts, pts[1:]):
-        if p1 >= pcr and p0 < pcr:               # regained P_cr inside this segment
-            f = (pcr - p0) / (p1 - p0)
-            v1, p1 = v0 + f * (v1 - v0), pcr
-            complete = True
-        total += 0.5 * ((pcr - p0) + (pcr - p1)) * (v1 - v0)
+    total, complete, below = 0.0, False, False
+    for a, b in zip(rows, rows[1:]):
+        if b["s"] <= s_cr:
+            continue
+        h = b["s"] - a["s"]
+        coef_p = (a["p_kPa"], b["p_kPa"], h * a["dp_ds_kPa"], h * b["dp_ds_kPa"])
+        coef_v = (a["dV_ml"], b["dV_ml"], h * a["dV_ds_ml"], h * b["dV_ds_ml"])
+        lo, hi = (max(a["s"], s_cr) - a["s"]) / h, 1.0
+        # where p comes back up to P_cr inside this step (after having been below it)
+        grid = np.linspace(lo, hi, 33)
+        over = [hermite(*coef_p, t) >= pcr for t in grid]
+        for k in range(1, len(grid)):
+            below = below or not over[k]
+            if below and over[k] and not over[k - 1]:
+                hi = brentq(lambda t: hermite(*coef_p, t) - pcr, grid[k - 1], grid[k], xtol=1e-14)
+                complete = True
+                break
+        x, w = np.polynomial.legendre.leggauss(3)
+        t = lo + (hi - lo) * (x + 1) / 2
+        integrand = [(pcr - hermite(*coef_p, ti)) * hermite_slope(*coef_v, ti) for ti in t]
+        total += (hi - lo) / 2 * float(np.dot(w, integrand))
         if complete:
             break
     return total, complete      # kPa · ml = 1e3 Pa · 1e-6 m³ = 1 mJ
@@ -141,7 +160,8 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
                 "extra_pivots": record["extra_pivots"], "newton_its": record["newton_its"],
                 "step_size": record["step_size"], "rejected_attempts": record["rejected_attempts"],
                 "min_J": scene.solid.min_J(), "dp_ds_kPa": record["dload_ds"] * KPA,
-                "dV_ds_ml": record["dresponse_ds"] * ML}
+                "dV_ds_ml": record["dresponse_ds"] * ML, "predictor_error": record["predictor_error"],
+                "turn_deg": record["turn_deg"]}
 
     def on_accept(record: dict) -> None:
         row = scene_row(record)
@@ -189,14 +209,15 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
                **{k: crit[k] for k in ("p_cr_kPa", "dV_cr_ml", "snap_back", "dV_volume_max_ml",
                                        "p_min_after_snap_kPa")},
                "energy_released_mJ": energy, "energy_complete": complete, "dofs": scene.num_dofs(),
-               "wall_s": round(wall, 3), "steps": follower.state.step, "control": params.control,
-               "ring": params.ring, "energy": params.energy, "status": status}
+               "wall_s": round(wall, 3), "steps": follower.state.step, "newton_its": follower.state.newton_its,
+               "factorisations": follower.factorisations, "rejected_steps": follower.state.rejected,
+               "control": params.control, "ring": params.ring, "energy": params.energy, "status": status}
     write_csv(out / "path.csv", rows, PATH_COLUMNS, comm)
     if comm.rank == 0:
         with atomic_write(out / "meridians.npz", "wb") as fh:
             np.savez_compressed(fh, **meridians.arrays(), steps=np.arange(len(meridians.frames["outer"])))
-    write_json(out / "summary.json", {**summary, "critical_points": crit, "ended": ended, "diagnosis": diagnosis},
-               comm)
+    write_json(out / "summary.json", {**summary, "critical_points": crit, "located_extrema": follower.state.extrema,
+                                      "ended": ended, "diagnosis": diagnosis}, comm)
     write_meta(out, params.as_dict(), wall, comm, mesh=scene.domain.description, dofs=scene.num_dofs(),
                results=summary)
     say(comm, f"{case}: {status}; P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = {_k(crit['dV_cr_ml'])} ml, "

@@ -5,8 +5,9 @@ constraint (solvers.continuation.controls). Its Jacobian [[K, R_λ], [c_w, c_λ]
 exact inverse, a shell preconditioner, borders one LDLᵀ factorisation of K per Newton iteration
 (solvers.continuation.bordered). Every step:
 
-1. predicts along the path: z_n + α t_n (tangent) or z_n + α t_n + α²/2 κ_n (quadratic, with the
-   curvature κ_n = (t_n − t_{n−1})/Δs_n from the last two tangents);
+1. predicts along the path: z_n + α t_n (tangent), z_n + α t_n + α²/2 κ_n (quadratic, with the
+   curvature κ_n = (t_n − t_{n−1})/Δs_n from the last two tangents), or the cubic Hermite
+   interpolant of the last two points and tangents extrapolated by α (cubic, the default);
 2. corrects with SNES; rejects a corrector that did not converge, jumped off the path or reached
    an inadmissible state (e.g. an inverted element), rolls back and halves the step;
 3. takes the unit tangent at the new point from the factorisation of K that Newton's last
@@ -35,7 +36,7 @@ from petsc4py import PETSc
 
 from solvers.continuation.bordered import BorderedTangent
 from solvers.continuation.controls import CONSTRAINTS, ArcLength
-from solvers.continuation.path import Metric, PathPoint
+from solvers.continuation.path import Metric, PathPoint, hermite, hermite_vector
 from solvers.continuation.settings import ContinuationSettings
 from solvers.continuation.step_control import StepController
 from solvers.continuation import extrema as extrema_mod
@@ -244,7 +245,6 @@ class PathFollower:
         out_w.axpy(length, p.t_w)
         lam, r = p.lam + length * p.t_lam, p.r + length * p.t_r
         if self.cfg.predictor == "cubic" and q is not None and p.s > q.s:
-            from solvers.continuation.path import hermite, hermite_vector
             ds = p.s - q.s
             tau = 1.0 + length / ds
             hermite_vector(q, p, ds, tau, out_w)

@@ -88,6 +88,11 @@ def hermite(f0: float, f1: float, d0: float, d1: float, t: float) -> float:
     return h00 * f0 + h10 * d0 + h01 * f1 + h11 * d1
 
 
+def hermite_slope(f0: float, f1: float, d0: float, d1: float, t: float) -> float:
+    """d/dt of `hermite` (per unit t; divide by the interval length for d/ds)."""
+    return (6 * t**2 - 6 * t) * (f0 - f1) + (3 * t**2 - 4 * t + 1) * d0 + (3 * t**2 - 2 * t) * d1
+
+
 def hermite_vector(a: PathPoint, b: PathPoint, length: float, t: float, out: PETSc.Vec) -> None:
     """out = the Hermite interpolant of w between a and b (chord `length`) at t ∈ [0, 1]."""
     h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2
