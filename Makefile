@@ -15,7 +15,7 @@ PY := $(RUN) python3
 MPIRUN := mpirun -n 2
 export OMP_NUM_THREADS ?= 1
 
-CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py solvers/*.py) \
+CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py solvers/*.py solvers/*/*.py) \
         workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py
 FIGSTYLE := workflows/figures/style.py
 
@@ -152,7 +152,8 @@ $(UNF)/model_only.png: $(UNF)/paper_model/summary.json workflows/figures/unfold_
 
 # --- cross-scene studies ---------------------------------------------------------------------
 STUDY := results/studies
-STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_stability.png dynamic_snap.png pcr_methods.png)
+STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_stability.png dynamic_snap.png pcr_methods.png \
+             continuation.png)
 studies: $(STUDY_FIG)
 $(STUDY)/stability/series.csv: $(UNF_CODE) workflows/studies.py workflows/stepper_verification.py
 	$(PY) -m workflows.studies stability
@@ -162,6 +163,10 @@ $(STUDY)/ogden/table.csv: $(SNAP_CODE) workflows/studies.py
 	$(PY) -m workflows.studies ogden
 $(STUDY)/pcr_methods/study.csv: $(SNAP_CODE) $(SNAP)/mesh_study/study.csv workflows/pcr_methods.py
 	$(PY) -m workflows.pcr_methods
+$(STUDY)/continuation/summary.json: $(SNAP_CODE) workflows/continuation_study.py
+	$(PY) -m workflows.continuation_study --quiet
+$(STUDY)/continuation.png: $(STUDY)/continuation/summary.json workflows/figures/study_continuation.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.study_continuation
 $(STUDY)/pcr_methods.png: $(STUDY)/pcr_methods/study.csv workflows/figures/study_pcr_methods.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.study_pcr_methods
 $(STUDY)/harmonic_stability/summary.json: $(SNAP_CODE) workflows/harmonic_stability.py

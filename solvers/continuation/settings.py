@@ -34,7 +34,7 @@ class ContinuationSettings:
     max_turn_deg: float = 45.0
     max_iterations: int = 6         # Newton iterations per step before the step is rejected
     max_steps: int = 400
-    tolerance: float = 3e-5         # on ‖[R; f_ref c]‖ relative to the reference load f_ref
+    tolerance: float = 1e-5         # on ‖[R; f_ref c]‖ relative to the reference load f_ref
     psi: float = 1.0                # weight of the displacement norm in the arc length
     jump_factor: float = 5.0        # corrector farther than this × step from the predictor: off the path
     locate_extrema: bool = True     # solve for the load and response extrema (else: Hermite between steps)
