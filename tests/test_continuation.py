@@ -1,0 +1,63 @@
+"""The path follower at its defaults against a finely traced path, and its step controller."""
+
+from __future__ import annotations
+
+import pytest
+from mpi4py import MPI
+
+from solvers.continuation import ContinuationSettings
+from solvers.continuation.step_control import GROW_MAX, StepController
+from workflows.continuation_study import REFERENCE, DomeBench
+
+# The coarse B = 22 mesh of the tests (1 × 12): its pressure maximum is sharp in the arc length.
+CASE = "B22_coarse"
+
+
+@pytest.fixture(scope="module")
+def traced():
+    bench = DomeBench(CASE, MPI.COMM_WORLD)
+    return bench.trace(), bench.trace(**REFERENCE)
+
+
+def test_critical_points_of_a_coarse_path_match_a_fine_one(traced):
+    """At the defaults (~13 steps to the stop depth) every critical point is within 1e-5 of the
+    same mesh traced with 0.1-long steps and Newton to 1e-10 (the study measures ~2e-8; Hermite
+    interpolation between the coarse steps alone is off by 2e-3)."""
+    run, ref = traced
+    assert run["ended"] == ref["ended"] == "pole_below_base"
+    for key in ("p_cr_kPa", "dV_cr_ml", "p_min_after_snap_kPa"):
+        assert run[key] == pytest.approx(ref[key], rel=1e-5), key
+    assert run["steps"] < ref["steps"] / 10
+
+
+def test_the_tangent_costs_no_factorisation_of_its_own(traced):
+    """One LDLᵀ factorisation per Newton iteration, plus the start (and a rare refresh when a
+    corrector needed no iteration): a tangent factorised at each accepted point would add one
+    per step (13 here)."""
+    run, _ = traced
+    assert run["factorisations"] <= run["newton_its"] + 3
+    assert run["newton_its"] <= 45            # the study: 37 at the defaults
+
+
+def test_the_step_controller_aims_at_its_targets():
+    cfg = ContinuationSettings()
+    ctl = StepController(cfg)
+    # on target: the step stays (up to the safety factor); a quiet step grows, at most GROW_MAX
+    a = ctl.assess(1.0, cfg.path_tolerance, cfg.turn_deg / 2, 2, order=3)
+    assert a.reject is None and a.next_step == pytest.approx(0.9)
+    quiet = ctl.assess(1.0, 1e-6, 0.1, 1, order=3)
+    assert quiet.reject is None and quiet.next_step == pytest.approx(min(GROW_MAX, cfg.step_max))
+    # the error of an order-q predictor scales like h^q: an eighth of the aimed error at q = 3
+    # doubles the step
+    assert ctl.assess(1.0, cfg.path_tolerance * 0.9**3 / 8, 0.0, 2, order=3).next_step == pytest.approx(2.0)
+    # the turn: twice the target turn, half the step
+    assert ctl.assess(1.0, 1e-9, 2 * cfg.turn_deg, 2, order=3).next_step == pytest.approx(0.5)
+    # far beyond the targets: rejected, and redone with at most half the step
+    for bad in (dict(error=1.01 * cfg.reject_factor * cfg.path_tolerance, turn_deg=0.0),
+                dict(error=0.0, turn_deg=1.01 * cfg.max_turn_deg)):
+        r = ctl.assess(1.0, bad["error"], bad["turn_deg"], 2, order=3)
+        assert r.reject is not None and r.next_step <= 0.5
+    # under pressure control the step is a load increment: only Newton's count sets it
+    load = StepController(ContinuationSettings(control="pressure"))
+    assert load.assess(1.0, 0.9, 80.0, 2, order=3).reject is None
+    assert load.assess(1.0, 0.0, 0.0, 16, order=3).next_step == pytest.approx(0.5)
