@@ -196,19 +196,22 @@ results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG
 	$(PY) -m workflows.figures.gallery
 
 bench: results/benchmarks/bench.png peer
-results/benchmarks/bench.png: $(SNAP_CODE) $(UNF_CODE) workflows/bench.py workflows/figures/bench.py
+results/benchmarks/bench.png: $(SNAP_CODE) $(UNF_CODE) workflows/bench.py workflows/continuation_study.py workflows/figures/bench.py
 	$(PY) -m workflows.bench
 	$(PY) -m workflows.figures.bench
 
-# --- peer comparison with dolfiny 0.9.0, pip-installed into the container's ~/.cache/softshell/peer
-# at benchmark time (not vendored); PEER_WHEELS=DIR installs offline from `pip download`ed wheels
+# --- peers side by side with ours: dolfiny 0.9.0 (pip-installed into the container's
+# ~/.cache/softshell/peer at benchmark time, not vendored; PEER_WHEELS=DIR installs offline from
+# `pip download`ed wheels) and PETSc's own SNESNEWTONAL
 PEER := results/benchmarks
-peer: $(PEER)/peer_dolfiny.png
-$(PEER)/peer_dolfiny.json: $(SNAP_CODE) $(UNF_CODE) workflows/peer_dolfiny.py
-	$(PY) -m workflows.peer_dolfiny --install-only $(if $(PEER_WHEELS),--wheels $(PEER_WHEELS))
-	$(PY) -m workflows.peer_dolfiny --quiet
-$(PEER)/peer_dolfiny.png: $(PEER)/peer_dolfiny.json workflows/figures/peer_dolfiny.py $(FIGSTYLE)
-	$(PY) -m workflows.figures.peer_dolfiny
+peer: $(PEER)/peer_front.png $(PEER)/peer_unfolding.png
+$(PEER)/peers/summary.json: $(SNAP_CODE) $(UNF_CODE) workflows/peer_benchmark.py workflows/peers/*.py workflows/continuation_study.py
+	$(PY) -m workflows.peer_benchmark --install-only $(if $(PEER_WHEELS),--wheels $(PEER_WHEELS))
+	$(PY) -m workflows.peer_benchmark --quiet
+$(PEER)/peer_front.png: $(PEER)/peers/summary.json workflows/figures/peer_front.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.peer_front
+$(PEER)/peer_unfolding.png: $(PEER)/peers/summary.json workflows/figures/peer_unfolding.py $(FIGSTYLE)
+	$(PY) -m workflows.figures.peer_unfolding
 
 clean:
 	rm -rf .pytest_cache .hypothesis

@@ -1,16 +1,25 @@
-"""Speed benchmarks (warm: every form compiled by a first, untimed run), with the bare floor of
-one assembly plus one LU solve of the same system timed in the same process.
+"""Speed benchmarks, warm (every form compiled or loaded by a first, untimed run), with the floor
+of one assembly of the tangent plus one LU factorisation and solve of the same system, timed in
+the same process, and a profile of one B = 22 path.
 
-    python -m workflows.bench            # → results/benchmarks/{snap_through,unfolding}.json, bench.png
+    python -m workflows.bench [--repeat 3]   # → results/benchmarks/{snap_through,unfolding,profile_B22}.json
 
-Targets (issue notes): the B = 22 dome from zero to past inversion ≤ 4 s on one core, all three
-specimens ≤ 15 s; the default unfolding run (forward + collapse past t*_radial) ≤ 10 s.
+Per dome: the path (the follower from the unloaded state to the stop depth: what the targets
+are about), the whole run as `workflows.snap_through` does it (scene built, result files
+written, no fields or checkpoints), steps, Newton iterations (all: rejected attempts and the
+located extrema included), LDLᵀ factorisations, time per iteration against the floor. Targets
+(issue 10): the B = 22 path in ≤ 40 Newton iterations and ≤ 0.6 s, the three together ≤ 2.5 s;
+the default unfolding run ≤ 3 s. Each time is the fastest of `repeat` runs (the machine is
+shared: the spread is written too).
 """
 
 from __future__ import annotations
 
+import argparse
+import cProfile
 import os
 import platform
+import pstats
 import tempfile
 import time
 from pathlib import Path
@@ -22,12 +31,21 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from workflows.cli import run_cli, say
-from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
+from workflows.continuation_study import DomeBench
+from workflows.dome_scene import SPECIMENS, DomeParams
 from workflows.output import results_dir, write_json
 from workflows.provenance import machine, versions, write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 from workflows.snap_through import run as run_dome
 from workflows.unfolding import CollapseSettings, run as run_shell
+
+TARGETS = {"B22_path_s": 0.6, "B22_newton_its": 40, "three_paths_s": 2.5, "unfolding_s": 3.0}
+# where the time of a path goes: cProfile's functions by what they do
+PROFILE_GROUPS = {
+    "assembly": ("assemble_matrix", "assemble_vector", "apply_lifting", "assemble_scalar", "_assemble"),
+    "factorisation": ("method 'setUp' of 'petsc4py.PETSc.KSP'",),
+    "back-substitution": ("method 'solve' of 'petsc4py.PETSc.KSP'",),
+}
 
 
 def floor(form_R, w, bcs, repeats: int = 5) -> float:
@@ -60,51 +78,101 @@ def floor(form_R, w, bcs, repeats: int = 5) -> float:
     return best
 
 
+def profile_path(bench: DomeBench) -> dict:
+    """Where one path's time goes: assembly, factorisation, back-substitution, the rest (Python,
+    PETSc's own bookkeeping, the scene's outputs)."""
+    prof = cProfile.Profile()
+    prof.enable()
+    run = bench.trace()
+    prof.disable()
+    stats = pstats.Stats(prof).stats
+    total = sum(tt for (_, _, tt, _, _) in stats.values())
+    groups = {g: 0.0 for g in PROFILE_GROUPS}
+    for (filename, _, name), (_, _, tt, _, _) in stats.items():
+        text = f"{filename}:{name}"
+        for g, keys in PROFILE_GROUPS.items():
+            if any(k in text for k in keys):
+                groups[g] += tt
+                break
+    groups["python and the rest"] = total - sum(groups.values())
+    return {"total_s": total, "seconds": groups, "shares": {g: v / total for g, v in groups.items()},
+            "newton_its": run["newton_its"], "factorisations": run["factorisations"], "steps": run["steps"]}
+
+
+def dome_benchmarks(comm: MPI.Comm, repeat: int, tmp: Path, log) -> tuple[list[dict], dict]:
+    rows, profile = [], None
+    for case, g in SPECIMENS.items():
+        p = DomeParams(**g)
+        bench = DomeBench(case, comm)
+        bench.trace(max_steps=2)
+        runs = [bench.trace() for _ in range(repeat)]
+        path = min(runs, key=lambda r: r["path_wall_s"])
+        run_dome(p, comm, tmp / f"warm_{case}", quiet=True, write_fields=False, checkpoint=False)
+        whole = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            run_dome(p, comm, tmp / case, quiet=True, write_fields=False, checkpoint=False)
+            whole.append(time.perf_counter() - t0)
+        sc = bench.scene
+        f = floor(ufl.derivative(sc.solid.stored_energy - sc.pressure * sc.volume_form, sc.solid.w, sc.solid.dw),
+                  sc.solid.w, sc.bcs)
+        per_it = path["path_wall_s"] / max(path["newton_its"], 1)
+        rows.append({"case": case, "dofs": sc.num_dofs(), "path_s": path["path_wall_s"],
+                     "path_s_runs": [r["path_wall_s"] for r in runs], "whole_run_s": min(whole), "whole_run_s_runs": whole,
+                     "steps": path["steps"], "newton_its": path["newton_its"], "factorisations": path["factorisations"],
+                     "rejected": path["rejected"], "p_cr_kPa": path["p_cr_kPa"],
+                     "floor_assemble_plus_lu_s": f, "time_per_iteration_s": per_it,
+                     "time_per_iteration_over_floor": per_it / f, "path_over_floor": path["path_wall_s"] / f})
+        log(f"  {case}: path {path['path_wall_s']:.3f} s ({path['steps']} steps, {path['newton_its']} its, "
+            f"{path['factorisations']} factorisations), whole run {min(whole):.2f} s, floor {1e3 * f:.1f} ms, "
+            f"{per_it / f:.2f} floors per iteration")
+        if case == "B22":
+            profile = profile_path(bench)
+    return rows, profile
+
+
 def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m workflows.bench", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each benchmark (the fastest counts)")
+    parser.add_argument("--quiet", action="store_true")
+    args = parser.parse_args(argv)
     comm = MPI.COMM_WORLD
+    log = (lambda m: None) if args.quiet else (lambda m: say(comm, m))
     t_start = time.perf_counter()
     out = results_dir("benchmarks", comm=comm)
     env = {"machine": machine(comm), "versions": versions(), "python": platform.python_version(),
-           "omp_num_threads": os.environ.get("OMP_NUM_THREADS", "")}
+           "omp_num_threads": os.environ.get("OMP_NUM_THREADS", ""), "loadavg_start": os.getloadavg()}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        dome_rows = []
-        for case, g in SPECIMENS.items():
-            p = DomeParams(**g)
-            run_dome(p, comm, tmp / f"warm_{case}", quiet=True, write_fields=False, checkpoint=False)   # warm-up
-            t0 = time.perf_counter()
-            s = run_dome(p, comm, tmp / case, quiet=True, write_fields=False, checkpoint=False)
-            wall = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            run_dome(p, comm, tmp / f"ck_{case}", quiet=True, write_fields=True, checkpoint=True)
-            wall_io = time.perf_counter() - t0
-            scene = DomeScene(p, comm)
-            R = ufl.derivative(scene.solid.stored_energy - scene.pressure * scene.volume_form, scene.solid.w,
-                               scene.solid.dw)
-            f = floor(R, scene.solid.w, scene.bcs)
-            dome_rows.append({"case": case, "wall_s": wall, "wall_with_checkpoints_and_fields_s": wall_io,
-                              "steps": s["steps"], "dofs": s["dofs"], "p_cr_kPa": s["p_cr_kPa"],
-                              "floor_assemble_plus_lu_s": f, "ratio_to_floor": wall / f,
-                              "floor_per_step": wall / f / max(s["steps"], 1)})
-            say(comm, f"  {case}: {wall:.2f} s ({s['steps']} steps, {s['dofs']} dofs), floor {1e3 * f:.1f} ms")
-        shell = ShellParams()
-        st = CollapseSettings(fields_every=0)
+        dome_rows, profile = dome_benchmarks(comm, args.repeat, tmp, log)
+        shell, st = ShellParams(), CollapseSettings(fields_every=0)
         run_shell(shell, st, comm, tmp / "warm_shell", quiet=True, modes=8)
-        t0 = time.perf_counter()
-        u = run_shell(shell, st, comm, tmp / "shell", quiet=True, modes=8)
-        wall_u = time.perf_counter() - t0
+        walls = []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            u = run_shell(shell, st, comm, tmp / "shell", quiet=True, modes=8)
+            walls.append(time.perf_counter() - t0)
         scene = ShellScene(shell, comm)
         f_u = floor(scene.residual, scene.solid.w, scene.bcs)
-    snap = {"specimens": dome_rows, "all_three_s": sum(r["wall_s"] for r in dome_rows),
-            "targets": {"B22_s": 4.0, "all_three_s": 15.0}, **env}
-    unfold = {"wall_s": wall_u, "steps": u["steps"], "dofs": u["dofs"], "t_simulated": u["t_simulated"],
-              "t_star_radial": u["t_star_radial"], "floor_assemble_plus_lu_s": f_u, "ratio_to_floor": wall_u / f_u,
-              "target_s": 10.0, **env}
+    three = sum(r["path_s"] for r in dome_rows)
+    b22 = next(r for r in dome_rows if r["case"] == "B22")
+    snap = {"specimens": dome_rows, "three_paths_s": three, "three_whole_runs_s": sum(r["whole_run_s"] for r in dome_rows),
+            "targets": TARGETS, "met": {"B22_path_s": b22["path_s"] <= TARGETS["B22_path_s"],
+                                        "B22_newton_its": b22["newton_its"] <= TARGETS["B22_newton_its"],
+                                        "three_paths_s": three <= TARGETS["three_paths_s"]}, **env}
+    unfold = {"wall_s": min(walls), "wall_s_runs": walls, "steps": u["steps"], "dofs": u["dofs"],
+              "t_simulated": u["t_simulated"], "t_star_radial": u["t_star_radial"],
+              "floor_assemble_plus_lu_s": f_u, "ratio_to_floor": min(walls) / f_u,
+              "target_s": TARGETS["unfolding_s"], "met": min(walls) <= TARGETS["unfolding_s"], **env}
+    env["loadavg_end"] = os.getloadavg()
     write_json(out / "snap_through.json", snap, comm)
     write_json(out / "unfolding.json", unfold, comm)
-    write_meta(out, {"specimens": SPECIMENS, "shell": shell.as_dict()}, time.perf_counter() - t_start, comm)
-    say(comm, f"benchmarks: domes {snap['all_three_s']:.2f} s (B22 {dome_rows[1]['wall_s']:.2f} s), unfolding "
-              f"{wall_u:.2f} s → {out}")
+    write_json(out / "profile_B22.json", {**profile, **env}, comm)
+    write_meta(out, {"specimens": SPECIMENS, "shell": shell.as_dict(), "repeat": args.repeat},
+               time.perf_counter() - t_start, comm)
+    say(comm, f"benchmarks: three dome paths {three:.2f} s (B22 {b22['path_s']:.3f} s, {b22['newton_its']} its), "
+              f"unfolding {min(walls):.2f} s → {out}")
 
 
 if __name__ == "__main__":

@@ -71,7 +71,9 @@ class DomeBench:
         self.scene = DomeScene(self.params, comm)
         self.system = self.scene.loaded_system()
 
-    def trace(self, extra_depth: float = 0.0, **settings) -> dict:
+    def trace(self, extra_depth: float = 0.0, path: list | None = None, **settings) -> dict:
+        """One path from the unloaded state to the stop depth (plus `extra_depth`); its accepted
+        points are appended to `path` if given."""
         sc, p = self.scene, self.params
         sc.reset()
         cfg = replace(p.continuation(), **settings)
@@ -85,6 +87,10 @@ class DomeBench:
         pf.start()
         ended, failure = pf.run(stop)
         wall = time.perf_counter() - t0
+        if path is not None:
+            path += [{"step": 0, "dV_ml": 0.0, "p_kPa": 0.0}] + [
+                {"step": h["step"], "dV_ml": (h["response"] - sc.V0) * 1e-3, "p_kPa": h["load"] * 1e-3}
+                for h in pf.state.history]
         crit = critical_points(pf.state.history, sc.V0, pf.state.extrema if cfg.locate_extrema else None)
         out = {"ended": ended, "failure": None if failure is None else failure.diagnosis["last_reason"],
                "steps": pf.state.step, "newton_its": pf.state.newton_its, "factorisations": pf.factorisations,

@@ -1,7 +1,9 @@
-"""Figure: wall time of each benchmarked run against its target and against the floor (one
-assembly + one LU solve of the same system).
+"""Figure: the benchmarks (workflows.bench) — the domes' paths and the unfolding run against their
+targets, each path's Newton iterations and factorisations, the time per Newton iteration against
+the floor (one assembly + one LU solve of the same system, timed in the same run), and where one
+B = 22 path spends its time.
 
-Reads results/benchmarks/{snap_through,unfolding}.json; writes results/benchmarks/bench.png.
+Reads results/benchmarks/{snap_through,unfolding,profile_B22}.json; writes results/benchmarks/bench.png.
 """
 
 from __future__ import annotations
@@ -11,32 +13,57 @@ import json
 from workflows.figures.style import plt, save
 from workflows.output import RESULTS
 
+DIR = RESULTS / "benchmarks"
+
 
 def main() -> None:
-    d = RESULTS / "benchmarks"
-    with open(d / "snap_through.json") as fh:
-        snap = json.load(fh)
-    with open(d / "unfolding.json") as fh:
-        unf = json.load(fh)
-    labels = [r["case"] for r in snap["specimens"]] + ["unfolding"]
-    walls = [r["wall_s"] for r in snap["specimens"]] + [unf["wall_s"]]
-    floors = [r["floor_assemble_plus_lu_s"] for r in snap["specimens"]] + [unf["floor_assemble_plus_lu_s"]]
-    steps = [r["steps"] for r in snap["specimens"]] + [unf["steps"]]
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.6))
-    ax.bar(labels, walls, color=["C0"] * 3 + ["C1"])
-    ax.axhline(snap["targets"]["B22_s"], color="C0", ls=":", label="target B22: 4 s")
-    ax.axhline(unf["target_s"], color="C1", ls=":", label="target unfolding: 10 s")
-    for i, (w, n) in enumerate(zip(walls, steps)):
-        ax.text(i, w, f"{w:.2f} s\n{n} steps", ha="center", va="bottom", fontsize=7)
-    ax.set_ylabel("wall time, warm, 1 core (s)")
-    ax.set_title(f"full runs (all three domes {snap['all_three_s']:.1f} s; target 15 s)", fontsize=9)
-    ax.legend(fontsize=7)
-    bx.bar(labels, [w / f for w, f in zip(walls, floors)], color="0.5")
-    for i, (w, f, n) in enumerate(zip(walls, floors, steps)):
-        bx.text(i, w / f, f"{w / f:.0f}× floor\n({w / f / n:.1f}× per step)", ha="center", va="bottom", fontsize=7)
-    bx.set_ylabel("wall time / (one assembly + one LU solve)")
-    bx.set_title("ours against the bare floor of the same system", fontsize=9)
-    save(fig, d / "bench.png", [d / "snap_through.json", d / "unfolding.json"])
+    snap, unf, prof = (json.loads((DIR / f"{n}.json").read_text()) for n in ("snap_through", "unfolding", "profile_B22"))
+    rows, targets = snap["specimens"], snap["targets"]
+    labels = [r["case"] for r in rows]
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.8), gridspec_kw={"width_ratios": [1.3, 1, 1, 1.1]})
+    ax = axes[0]
+    x = range(len(rows) + 1)
+    walls = [r["path_s"] for r in rows] + [unf["wall_s"]]
+    ax.bar(x, walls, color=["C0"] * len(rows) + ["C1"])
+    ax.plot([-0.4, len(rows) - 0.6], [targets["B22_path_s"]] * 2, "C0:", label=f"B22 path target {targets['B22_path_s']} s")
+    ax.plot([len(rows) - 0.4, len(rows) + 0.4], [targets["unfolding_s"]] * 2, "C1:",
+            label=f"unfolding target {targets['unfolding_s']} s")
+    for i, w in enumerate(walls):
+        ax.text(i, w, f"{w:.2f} s", ha="center", va="bottom", fontsize=8)
+    ax.set_ylim(0, 1.2 * max(walls))
+    ax.set_xticks(list(x), labels + ["unfolding\n(whole run)"])
+    ax.set_ylabel("wall time, warm, one core (s)")
+    ax.set_title(f"dome paths: {snap['three_paths_s']:.2f} s for all three (target {targets['three_paths_s']} s)",
+                 fontsize=9)
+    ax.legend(fontsize=7.5, loc="upper left")
+    bx = axes[1]
+    w = 0.27
+    for k, (key, color, name) in enumerate((("steps", "0.6", "steps"), ("newton_its", "C0", "Newton iterations"),
+                                            ("factorisations", "C2", "LDLᵀ factorisations"))):
+        bx.bar([i + (k - 1) * w for i in range(len(rows))], [r[key] for r in rows], w, color=color, label=name)
+    bx.axhline(targets["B22_newton_its"], color="C0", ls=":", lw=0.8)
+    bx.text(-0.45, targets["B22_newton_its"], f"B22 target {targets['B22_newton_its']} its", fontsize=7, va="bottom")
+    bx.set_xticks(range(len(rows)), labels)
+    bx.set_title("work per path (extrema solved for included)", fontsize=9)
+    bx.legend(fontsize=7.5, loc="upper left")
+    cx = axes[2]
+    ratios = [r["time_per_iteration_over_floor"] for r in rows]
+    cx.bar(labels, ratios, color="0.5")
+    for i, (r, row) in enumerate(zip(ratios, rows)):
+        cx.text(i, r, f"{r:.2f}×\n({1e3 * row['time_per_iteration_s']:.1f} ms)", ha="center", va="bottom", fontsize=7.5)
+    cx.set_ylim(0, 1.3 * max(ratios))
+    cx.set_ylabel("time per Newton iteration / floor")
+    cx.set_title("one iteration against one assembly + LU", fontsize=9)
+    dx = axes[3]
+    shares = prof["shares"]
+    dx.barh(list(shares), [100 * v for v in shares.values()], color=["C0", "C2", "C4", "0.6"])
+    for i, (g, v) in enumerate(shares.items()):
+        dx.text(100 * v, i, f" {100 * v:.0f} % ({prof['seconds'][g]:.3f} s)", va="center", fontsize=7.5)
+    dx.set_xlim(0, 100)
+    dx.invert_yaxis()
+    dx.set_xlabel("share of the profiled B22 path (%)")
+    dx.set_title(f"where a B22 path goes ({prof['newton_its']} its, profiled)", fontsize=9)
+    save(fig, DIR / "bench.png", [DIR / "snap_through.json", DIR / "unfolding.json", DIR / "profile_B22.json"])
 
 
 if __name__ == "__main__":

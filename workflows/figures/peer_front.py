@@ -1,0 +1,84 @@
+"""Figure: speed against accuracy of the domes' critical points, ours beside dolfiny's Crisfield
+and PETSc's SNESNEWTONAL on the same meshes and forms (workflows.peer_benchmark) — per dome, the
+traced paths (ours at its defaults, the peers at h = 1.6), then the error of P_cr and of ΔV at
+P_cr against the path's wall time, every point a real run to the stop depth; runs that failed
+are crosses on the top edge. The title of each column gives the smallest ratio of the peers'
+fastest run to ours at an accuracy the peer reaches.
+
+Reads results/benchmarks/peers/{front.csv, paths.csv, summary.json}; writes
+results/benchmarks/peer_front.png.
+"""
+
+from __future__ import annotations
+
+import json
+
+from workflows.figures.style import plt, save
+from workflows.output import RESULTS, read_csv
+
+DIR = RESULTS / "benchmarks" / "peers"
+SOLVERS = {"ours": ("C0", "o", "ours (adaptive, extrema solved for)"),
+           "dolfiny Crisfield": ("C1", "s", "dolfiny 0.9 Crisfield (fixed h)"),
+           "PETSc SNESNEWTONAL": ("C2", "^", "PETSc 3.22 SNESNEWTONAL (fixed h)")}
+ERRORS = {"p_cr_kPa": "relative error of P$_{cr}$", "dV_cr_ml": "relative error of ΔV at P$_{cr}$"}
+FAILED_Y = 3e-1         # where a failed run is drawn
+FLOOR = 1e-13           # errors below this are drawn at it
+PATH_H = "1.6"
+
+
+def _paths(ax, paths: list[dict], case: str) -> None:
+    sel = {"ours": "('ours', 'defaults')", "dolfiny Crisfield": f"('crisfield', {PATH_H})",
+           "PETSc SNESNEWTONAL": f"('newtonal', {PATH_H})"}
+    for solver, key in sel.items():
+        color, marker, label = SOLVERS[solver]
+        pts = [p for p in paths if p["case"] == case and p["key"] == key]
+        if pts:
+            ax.plot([p["dV_ml"] for p in pts], [p["p_kPa"] for p in pts], "-", color=color, marker=marker,
+                    ms=3.5, lw=0.8, mfc="none" if solver != "ours" else color,
+                    label=f"{label.split(' (')[0]}{'' if solver == 'ours' else f' h = {PATH_H}'}: {len(pts) - 1} steps")
+    ax.set_xlabel("ΔV (ml)")
+    ax.set_ylabel("p (kPa)")
+    ax.legend(fontsize=7.5, loc="lower right")
+
+
+def _front(ax, rows: list[dict], case: str, key: str) -> None:
+    for solver, (color, marker, label) in SOLVERS.items():
+        sel = [r for r in rows if r["case"] == case and r["solver"] == solver
+               and r.get("inner", "") in ("", "displacement") and r.get("correction", "") in ("", "exact")]
+        ok = sorted([r for r in sel if r["ended"] == "pole_below_base" and r[f"error_{key}"] != ""],
+                    key=lambda r: r["path_wall_s"])
+        ax.loglog([r["path_wall_s"] for r in ok], [max(r[f"error_{key}"], FLOOR) for r in ok], marker,
+                  color=color, ms=5.5, ls="-" if solver != "ours" else "none", lw=0.6, label=label)
+        for r in ok:
+            note = r["config"].replace("h = ", "") if solver != "ours" else ""
+            if note:
+                ax.annotate(note, (r["path_wall_s"], max(r[f"error_{key}"], FLOOR)), fontsize=6.5, color=color,
+                            xytext=(3, 3), textcoords="offset points")
+        bad = [r for r in sel if r["ended"] != "pole_below_base"]
+        ax.plot([r["path_wall_s"] for r in bad], [FAILED_Y] * len(bad), "x", color=color, ms=7, mew=1.5)
+    ax.set_ylim(FLOOR / 3, 1.0)
+    ax.set_xlabel("wall time of the path (s)")
+    ax.set_ylabel(ERRORS[key])
+
+
+def main() -> None:
+    rows, paths = read_csv(DIR / "front.csv"), read_csv(DIR / "paths.csv")
+    summary = json.loads((DIR / "summary.json").read_text())
+    cases = list(summary["domes"])
+    fig, axes = plt.subplots(3, len(cases), figsize=(4.6 * len(cases), 11), squeeze=False)
+    for j, case in enumerate(cases):
+        d = summary["domes"][case]
+        ratios = ", ".join(f"{p.split()[-1]} ≥ {d[p]['min_ratio']:.1f}×" if d[p]["min_ratio"] else f"{p.split()[-1]}: —"
+                           for p in ("dolfiny Crisfield", "PETSc SNESNEWTONAL"))
+        axes[0, j].set_title(f"{case}: peer's fastest / ours at its accuracy: {ratios}", fontsize=9)
+        _paths(axes[0, j], paths, case)
+        for i, key in enumerate(ERRORS, start=1):
+            _front(axes[i, j], rows, case, key)
+    axes[1, 0].legend(fontsize=7.5, loc="lower left")
+    axes[2, 0].text(0.02, 0.97, "× failed before the stop depth (drawn at the top)", transform=axes[2, 0].transAxes,
+                    fontsize=7.5, va="top")
+    save(fig, RESULTS / "benchmarks" / "peer_front.png", [DIR / "front.csv", DIR / "paths.csv", DIR / "summary.json"])
+
+
+if __name__ == "__main__":
+    main()

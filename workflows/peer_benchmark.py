@@ -1,0 +1,227 @@
+"""Peers side by side with ours, on the same meshes, spaces and forms, in one process: speed
+against accuracy of the domes' critical points, and the unfolding's integrators.
+
+    python -m workflows.peer_benchmark [--install-only] [--wheels DIR] [--specimens B18,B22,B26]
+                                       [--h 0.1,0.2,0.4,0.8,1.6,3.2] [--repeat 3] [--no-unfolding] [--quiet]
+
+(a) Domes. The reference of each dome is our finely traced path (workflows.continuation_study's
+    REFERENCE: steps of 0.1, Newton to 1e-10, extrema solved for). Then, every run a real one, to
+    the stop depth, only the stepping timed (warm: a short untimed run of each solver first
+    compiles or loads every form), each configuration `repeat` times interleaved with the others
+    (the fastest counts):
+    - ours at several settings along the front (OURS_FRONT, the defaults among them);
+    - dolfiny 0.9.0's Crisfield at every fixed step h (workflows.peers.crisfield), and once with
+      its default plain-dot arc length;
+    - PETSc's own SNESNEWTONAL at every fixed step h (workflows.peers.newtonal), exact and once
+      normal correction.
+    The error of P_cr and of ΔV at P_cr against the reference; per peer, at every accuracy one of
+    its runs reaches, the fastest of its runs that reach it against the fastest of ours that do.
+(b) Unfolding (default shell): dolfiny's ODEInt2 (full Newton, and PETSc's lagged Jacobian) for
+    as many steps as our fixed-step run takes, against ours with its frozen tangent and full Newton
+    (workflows.peers.odeint).
+
+Writes results/benchmarks/peers/{front.csv, paths.csv, unfolding.csv, summary.json, meta.json};
+our runs' own files go to results/benchmarks/peers/runs/ (not committed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+from importlib import metadata
+
+from mpi4py import MPI
+
+from parameters import ParameterError
+from workflows.cli import run_cli, say
+from workflows.continuation_study import REFERENCE, REFERENCE_EXTRA_DEPTH, DomeBench
+from workflows.dome_scene import SPECIMENS, DomeParams, check_specimen
+from workflows.output import results_dir, write_csv, write_json
+from workflows.peers import crisfield, newtonal, odeint
+from workflows.peers.install import ensure_dolfiny, import_dolfiny
+from workflows.provenance import machine, versions, write_meta
+from workflows.shell_scene import ShellParams
+from workflows.unfolding import CollapseSettings
+
+# ours along the front, from the most accurate to the fastest (the defaults among them)
+OURS_FRONT = {
+    "defaults": {},
+    "Newton 1e-9": {"tolerance": 1e-9},
+    "path tolerance 0.05": {"path_tolerance": 0.05},
+    "one solve per extremum": {"extremum_tolerance": 0.5, "extremum_newton_tolerance": 1e-5},
+    "extrema by Hermite only": {"locate_extrema": False},
+    "quick look: Hermite only, path tolerance 0.4, steps ≤ 8, Newton 1e-4":
+        {"locate_extrema": False, "path_tolerance": 0.4, "step_max": 8.0, "tolerance": 1e-4},
+}
+ERRORS = ("p_cr_kPa", "dV_cr_ml")
+
+
+def _rel(a, b):
+    return None if a is None or b is None else abs(a / b - 1.0)
+
+
+def speedups(ours: list[dict], peer: list[dict], key: str) -> list[dict]:
+    """At every accuracy a completed peer run reaches (its error of `key`), the fastest peer run
+    reaching it against the fastest of ours reaching it."""
+    done = lambda runs: [r for r in runs if r["ended"] == "pole_below_base" and r[f"error_{key}"] is not None]  # noqa: E731
+    out = []
+    for d in sorted(done(peer), key=lambda r: r[f"error_{key}"]):
+        e = d[f"error_{key}"]
+        t_peer = min(r["path_wall_s"] for r in done(peer) if r[f"error_{key}"] <= e)
+        mine = [r["path_wall_s"] for r in done(ours) if r[f"error_{key}"] <= e]
+        t_ours = min(mine) if mine else None
+        out.append({"accuracy": e, "peer_config": d["config"], "peer_fastest_s": t_peer, "ours_fastest_s": t_ours,
+                    "ratio_peer_over_ours": None if t_ours is None else t_peer / t_ours})
+    return out
+
+
+def dome_front(case: str, dolfiny, steps_h: list[float], repeat: int, comm: MPI.Comm, log) -> tuple[dict, list, list]:
+    params = DomeParams(**check_specimen(case))
+    tol = params.continuation().tolerance
+    bench = DomeBench(case, comm)
+    # warm-up: every solver's forms compiled or loaded before anything is timed
+    bench.trace(max_steps=2)
+    crisfield.crisfield_dome(dolfiny, params, 0.4, "displacement", tol, comm, max_steps=1)
+    newtonal.newtonal_dome(params, 0.4, tol, comm, max_steps=1)
+    ref = bench.trace(extra_depth=REFERENCE_EXTRA_DEPTH, **REFERENCE)
+    log(f"{case}: reference P_cr = {ref['p_cr_kPa']:.7f} kPa, ΔV_cr = {ref['dV_cr_ml']:.7f} ml")
+    best: dict[tuple, dict] = {}
+    paths = []
+
+    def keep(key, record, rows=None):
+        if key not in best or record["path_wall_s"] < best[key]["path_wall_s"]:
+            best[key] = record
+            if rows is not None:
+                paths[:] = [p for p in paths if p["key"] != str(key)] + [{"key": str(key), **r} for r in rows]
+
+    for rep in range(repeat):
+        for name, settings in OURS_FRONT.items():
+            rows_ours: list = []
+            r = bench.trace(path=rows_ours, **settings)
+            keep(("ours", name), {"solver": "ours", "config": name, **r}, rows_ours)
+        for h in steps_h:
+            keep(("crisfield", h), *crisfield.crisfield_dome(dolfiny, params, h, "displacement", tol, comm))
+            keep(("newtonal", h), *newtonal.newtonal_dome(params, h, tol, comm))
+        if rep == 0:
+            keep(("crisfield all", 0.4), *crisfield.crisfield_dome(dolfiny, params, 0.4, "all", tol, comm))
+            keep(("newtonal normal", 0.4), *newtonal.newtonal_dome(params, 0.4, tol, comm, correction="normal"))
+    rows = []
+    for record in best.values():
+        row = {"case": case, **{k: v for k, v in record.items() if not isinstance(v, dict)},
+               "failure": "" if not record.get("failure") else str(record["failure"])}
+        for k in ERRORS:
+            row[f"error_{k}"] = _rel(record.get(k), ref[k])
+        rows.append(row)
+        log(f"  {case} {row['solver']} {row['config']}: {row['path_wall_s']:.3f} s, {row['steps']} steps, "
+            f"{row['newton_its']} its, {row['ended']}, error P_cr {row['error_p_cr_kPa']}")
+    ours = [r for r in rows if r["solver"] == "ours"]
+    result = {"reference": {k: ref[k] for k in ("p_cr_kPa", "dV_cr_ml", "dV_volume_max_ml", "steps")},
+              "at_defaults": next(r for r in ours if r["config"] == "defaults")}
+    for peer in ("dolfiny Crisfield", "PETSc SNESNEWTONAL"):
+        theirs = [r for r in rows if r["solver"] == peer and r.get("inner", "displacement") == "displacement"
+                  and r.get("correction", "exact") == "exact"]
+        entry = {k: speedups(ours, theirs, k) for k in ERRORS}
+        ratios = [x["ratio_peer_over_ours"] for k in ERRORS for x in entry[k]]
+        entry["min_ratio"] = min((x for x in ratios if x is not None), default=None)
+        entry["peer_completed_runs"] = sum(r["ended"] == "pole_below_base" for r in theirs)
+        entry["peer_failed_runs"] = [r["config"] for r in theirs if r["ended"] != "pole_below_base"]
+        result[peer] = entry
+    for p in paths:
+        p["case"] = case
+    return result, rows, paths
+
+
+def unfolding_peer(dolfiny, comm: MPI.Comm, log) -> tuple[dict, list[dict]]:
+    shell = ShellParams()
+    runs = results_dir("benchmarks", "peers", "runs", comm=comm)
+    warm = CollapseSettings(fields_every=0, t_end=2 * CollapseSettings().dt)
+    odeint.ours_unfolding(shell, warm, comm, runs / "warm")
+    odeint.dolfiny_unfolding(dolfiny, shell, warm, 2, False, comm)
+    st = CollapseSettings(fields_every=0)
+    ours, ours_rows = odeint.ours_unfolding(shell, st, comm, runs / "ours_frozen")
+    ours_full, _ = odeint.ours_unfolding(shell, CollapseSettings(fields_every=0, reuse_tangent=False), comm,
+                                         runs / "ours_full")
+    theirs, their_rows = odeint.dolfiny_unfolding(dolfiny, shell, st, ours["steps"], False, comm)
+    lagged, lag_rows = odeint.dolfiny_unfolding(dolfiny, shell, st, ours["steps"], True, comm)
+    log(f"unfolding: ours {ours['wall_s']:.2f} s (frozen), {ours_full['wall_s']:.2f} s (full Newton); dolfiny "
+        f"{theirs['wall_s']:.2f} s (full Newton), {lagged['wall_s']:.2f} s (lagged Jacobian)")
+    result = {"dt": st.dt, "rho_inf": st.rho_inf, "dofs": ours["dofs"], "ours": ours, "ours_full_newton": ours_full,
+              "dolfiny": theirs, "dolfiny_lagged_jacobian": lagged,
+              "agreement_dolfiny_vs_ours": odeint.agreement(ours_rows, their_rows),
+              "agreement_dolfiny_lagged_vs_ours": odeint.agreement(ours_rows, lag_rows),
+              "ratio_ours_over_dolfiny": ours["wall_s"] / theirs["wall_s"],
+              "ratio_full_newton_ours_over_dolfiny": ours_full["wall_s"] / theirs["wall_s"],
+              "ratio_frozen_ours_over_dolfiny_lagged": ours["wall_s"] / lagged["wall_s"]}
+    cols = ("t", "rim_u_theta", "rim_u_R_inner", "pole_u_z", "total", "newton_its")
+    traces = [{"solver": "ours", **{k: r[k] for k in cols}} for r in ours_rows] + \
+             [{"solver": "dolfiny", **{k: r[k] for k in cols}} for r in their_rows]
+    return result, traces
+
+
+def _numbers(text: str, name: str) -> list[float]:
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ParameterError(name, text, "numbers separated by commas") from None
+    if not values or any(not (v > 0 and math.isfinite(v)) for v in values):
+        raise ParameterError(name, text, "positive numbers separated by commas")
+    return values
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m workflows.peer_benchmark", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--install-only", action="store_true", help="install dolfiny into the cache and stop")
+    parser.add_argument("--wheels", help="install dolfiny offline from the wheels in this directory")
+    parser.add_argument("--specimens", default=",".join(SPECIMENS), help="comma-separated (default: all three)")
+    parser.add_argument("--h", default="0.1,0.2,0.4,0.8,1.6,3.2",
+                        help="the peers' fixed steps, in the scaled arc length of ours, comma-separated")
+    parser.add_argument("--repeat", type=int, default=3, help="runs of every configuration (the fastest counts)")
+    parser.add_argument("--no-unfolding", action="store_true")
+    parser.add_argument("--quiet", action="store_true")
+    args = parser.parse_args(argv)
+    comm = MPI.COMM_WORLD
+    target = ensure_dolfiny(args.wheels, comm)
+    if args.install_only:
+        say(comm, f"dolfiny ready in {target}")
+        return
+    specimens = [s.strip() for s in args.specimens.split(",") if s.strip()]
+    for s in specimens:
+        check_specimen(s)
+    steps_h = _numbers(args.h, "h")
+    if args.repeat < 1:
+        raise ParameterError("repeat", args.repeat, "a positive integer")
+    t_start = time.perf_counter()
+    dolfiny = import_dolfiny(target)
+    log = (lambda m: None) if args.quiet else (lambda m: say(comm, m))
+    load0 = os.getloadavg()
+    domes, front, paths = {}, [], []
+    for case in specimens:
+        domes[case], rows, p = dome_front(case, dolfiny, steps_h, args.repeat, comm, log)
+        front += rows
+        paths += p
+    unfolding, traces = (None, []) if args.no_unfolding else unfolding_peer(dolfiny, comm, log)
+    wall = time.perf_counter() - t_start
+    out = results_dir("benchmarks", "peers", comm=comm)
+    env = {"machine": machine(comm), "versions": {**versions(), "dolfiny": metadata.version("dolfiny")},
+           "loadavg_start": load0, "loadavg_end": os.getloadavg(),
+           "timing": "warm, one process, OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "") +
+                     "; the domes' walls are the stepping only (no scene build), each the fastest of "
+                     f"{args.repeat} interleaved runs"}
+    summary = {"domes": domes, "unfolding": unfolding, "wall_s": wall, **env,
+               "notes": crisfield.NOTES + newtonal.NOTES + odeint.NOTES}
+    write_json(out / "summary.json", summary, comm)
+    write_csv(out / "front.csv", front, comm=comm)
+    write_csv(out / "paths.csv", paths, comm=comm)
+    if traces:
+        write_csv(out / "unfolding.csv", traces, comm=comm)
+    headline = {c: {p: d[p]["min_ratio"] for p in ("dolfiny Crisfield", "PETSc SNESNEWTONAL")} for c, d in domes.items()}
+    write_meta(out, {"specimens": {s: SPECIMENS[s] for s in specimens}, "h": steps_h, "repeat": args.repeat,
+                     "ours_front": OURS_FRONT, "reference": REFERENCE}, wall, comm, results=headline)
+    say(comm, f"peer benchmark: {wall:.1f} s → {out}; smallest peer/ours ratio per dome: {headline}")
+
+
+if __name__ == "__main__":
+    run_cli(main)
