@@ -149,7 +149,7 @@ class PathFollower:
     # --- z ↔ (w, λ) ------------------------------------------------------------------------
     def _bcast_load(self, z: PETSc.Vec) -> float:
         lam = z.getArray(readonly=True)[-1] if self.comm.rank == self.owner else None
-        return self.comm.bcast(lam, root=self.owner)
+        return lam if self.comm.size == 1 else self.comm.bcast(lam, root=self.owner)
 
     def _unpack(self, z: PETSc.Vec) -> float:
         self.sys.w.x.petsc_vec.getArray()[:] = z.getArray(readonly=True)[: self.n_local]
@@ -180,7 +180,8 @@ class PathFollower:
     def _residual(self, snes, z, fz):
         lam = self._unpack(z)
         assemble_residual(self.b, self.sys.R, self.sys.K, self.sys.bcs, self.sys.w.x.petsc_vec)
-        r = self.sys.r()
+        # SNES evaluates the residual at every iterate before its Jacobian: r is kept for that
+        self._r_at_residual = r = self.sys.r()
         arr = fz.getArray()
         arr[: self.n_local] = self.b.getArray(readonly=True)[: self.n_local]
         c = self.constraint.value(lam, r, self._delta_w() if self.cfg.psi else None)
@@ -191,7 +192,7 @@ class PathFollower:
         lam = self._unpack(z)
         self.tangent.factorize()
         self.tangent.assemble_borders()
-        self.constraint.set_gradient(self.tangent, lam, self.sys.r(), self._delta_w() if self.cfg.psi else None)
+        self.constraint.set_gradient(self.tangent, lam, self._r_at_residual, self._delta_w() if self.cfg.psi else None)
 
     # --- the pieces of a step -----------------------------------------------------------------
     def correct(self, constraint, w_pred: PETSc.Vec, lam_pred: float, tolerance: float | None = None) -> Correction:
