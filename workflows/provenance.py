@@ -16,15 +16,45 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 def git_revision() -> str:
-    """HEAD's hash, with '+dirty' when tracked files differ from it ('unknown' outside git)."""
+    """HEAD's hash, with '+dirty' when the code differs from it ('unknown' outside git).
+
+    "The code" is every tracked file outside results/ and every untracked, not ignored file (a
+    new module a run imports). results/ is left out on purpose: regenerating the report rewrites
+    it, so a figure drawn after `git commit` of the code and before the commit of the figures is
+    still reproducible from HEAD, and records HEAD clean. Each result folder's own meta.json records
+    the revision its data were computed at (figures copy those too: workflows.figures.style.save).
+    """
     try:
-        rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True,
-                             text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
+        rev = _git("rev-parse", "HEAD")
+        dirty = _git("status", "--porcelain", "--untracked-files=normal", "--", ".", ":(exclude)results")
         return rev + ("+dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+
+
+def _git(*args: str) -> str:
+    return subprocess.run(["git", "-C", str(REPO), *args], capture_output=True, text=True, check=True).stdout.strip()
+
+
+def relative(path) -> str:
+    """A path as written into provenance: relative to the repository when inside it (no checkout
+    path leaks into committed files), else as given."""
+    p = Path(path)
+    try:
+        return str(p.resolve().relative_to(REPO))
+    except (ValueError, OSError):
+        return str(path)
+
+
+def command_line(argv: list[str] | None = None) -> str:
+    """The command that is running, as a user would type it from the repository root:
+    `python3 -m workflows.x ARGS` for a module, repository paths relative."""
+    argv = list(sys.argv if argv is None else argv)
+    main = sys.modules.get("__main__")
+    spec = getattr(main, "__spec__", None)
+    head = [f"python3 -m {spec.name}"] if spec is not None and spec.name else ["python3", relative(argv[0])]
+    args = [relative(a) if (a.startswith("/") and Path(a).exists()) else a for a in argv[1:]]
+    return " ".join(head + args)
 
 
 def versions() -> dict:
@@ -66,7 +96,7 @@ def provenance(parameters: dict, wall_s: float, comm: MPI.Comm = MPI.COMM_WORLD,
         "git_revision": git_revision(),
         "versions": versions(),
         "machine": machine(comm),
-        "command": " ".join(sys.argv),
+        "command": command_line(),
         "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         **extra,
     }

@@ -4,8 +4,9 @@
     python -m workflows.snap_through --A 22 --B 18 --t 3.5 --theta 65 --control arclength \\
         --energy neo_hookean_incompressible --mu 48e3 [--ring] [--resume]
 
-writes results/snap_through/<case>/{path.csv, meridians.npz, summary.json, meta.json} and VTX
-output of every accepted state in <case>/fields/ (not committed). `--control pressure` and
+writes results/snap_through/<case>/{path.csv, meridians.npz, summary.json, meta.json} and the
+fields of every accepted state in <case>/fields/ (not committed; workflows.fields: displacement,
+J, largest stretch, von Mises stress, pressure; --field-format vtx|vtk|xdmf). `--control pressure` and
 `--control volume` stop where they must (the pressure maximum, the volume maximum); that is
 reported, and the traced part written. PETSc options: -snap_snes_monitor, -snap_k_ksp_view, …
 """
@@ -18,7 +19,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from dolfinx import io
 from mpi4py import MPI
 
 from geometry.dome import DomeMarker
@@ -28,7 +28,10 @@ from solvers.functionals import BoundaryValues
 from workflows.checkpoint import Checkpoint
 from workflows.cli import check_interrupt, run_cli, say
 from workflows.dome_scene import DomeParams, DomeScene, case_name, check_specimen
+from workflows.branch_checks import LEFT_BRANCH, SnapBranchCheck, checked_energy
+from workflows.fields import FIELD_FORMATS, FieldOutput, path_time
 from workflows.output import atomic_write, results_dir, write_csv, write_json
+from workflows.progress import Progress, teller
 from workflows.provenance import write_meta
 
 KPA, ML, MJ = 1e-3, 1e-3, 1e-6          # Pa → kPa, mm³ → ml, Pa·mm³ (nJ) → mJ
@@ -111,7 +114,7 @@ def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
 
 
 def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None, resume: bool = False,
-        quiet: bool = False, write_fields: bool = True, checkpoint: bool = True) -> dict:
+        quiet: bool = False, write_fields: bool = True, checkpoint: bool = True, field_format: str = "vtx") -> dict:
     """Trace one dome's path; write its result files into `out`; return the summary."""
     t_start = time.perf_counter()
     case = case_name(params)
@@ -121,12 +124,13 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     meridians = MeridianRecorder(scene)
     ckpt = Checkpoint(out / "checkpoints", scene.solid.space, comm) if (checkpoint or resume) else None
     rows: list[dict] = []
-    vtx = None
-    if write_fields:
-        u_out = scene.solid.displacement()   # the solid's own output field, refreshed by each call
-        # a resumed run writes its states to a file of its own (VTX cannot append to a closed file)
-        name = "path.bp" if not resume else "path_resumed.bp"
-        vtx = io.VTXWriter(comm, str(out / "fields" / name), [u_out], engine="BP4")
+    # fields of every accepted state (workflows.fields); a resumed run writes a file of its own
+    # (VTX and VTK cannot append to a closed file)
+    progress = Progress(1.0, case, quiet, comm)
+    tell = teller(quiet, comm)
+    fields = (FieldOutput(scene.solid, out / "fields" / ("path_resumed" if resume else "path"), field_format,
+                          stress_unit=("kPa", KPA), constants=("p_kPa", "dV_ml"), comm=comm)
+              if write_fields else None)
 
     def scene_row(record: dict) -> dict:
         uz, uz_in = scene.pole_displacement()
@@ -142,9 +146,8 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
         row = scene_row(record)
         rows.append(row)
         meridians.record()
-        if vtx is not None:
-            scene.solid.displacement()
-            vtx.write(float(record["step"]))
+        if fields is not None:
+            fields.write(path_time(params.control, row), p_kPa=row["p_kPa"], dV_ml=row["dV_ml"])
         if ckpt is not None:
             arrays = follower.checkpoint_arrays()
             extra = {}
@@ -155,10 +158,11 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
                       {"state": follower.state.scalars(), "history": follower.state.history, "rows": rows,
                        **{k: arrays[k] for k in ("f_ref", "w_ref", "r_ref", "start_pivots")}})
         check_interrupt()   # a requested stop happens here, with the checkpoint of this step written
-        if not quiet and comm.rank == 0:
-            print(f"  step {row['step']:3d}  p = {row['p_kPa']:7.4f} kPa  ΔV = {row['dV_ml']:7.4f} ml  "
-                  f"pole u_z = {row['pole_uz_mm']:8.3f} mm  its {row['newton_its']}  Δs {row['step_size']:.3f}"
-                  f"  neg.piv. +{row['extra_pivots']}", flush=True)
+        progress.update(path_progress(params, row),
+                        f"  step {row['step']:3d}  p = {row['p_kPa']:7.4f} kPa  ΔV = {row['dV_ml']:7.4f} ml  "
+                        f"pole u_z = {row['pole_uz_mm']:8.3f} mm  its {row['newton_its']}  Δs {row['step_size']:.3f}"
+                        f"  neg.piv. +{row['extra_pivots']}",
+                        step=row["step"], p=f"{row['p_kPa']:.3f} kPa", dV=f"{row['dV_ml']:.2f} ml")
 
     follower.on_accept = on_accept
     if resume:
@@ -168,23 +172,28 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
                         saved["start_pivots"])
         rows.extend(saved["rows"])
         meridians.restore(arrays)
-        say(comm, f"resumed {case} at step {state.step} (p = {state.load * KPA:.4f} kPa)")
+        tell(f"resumed {case} at step {state.step} (p = {state.load * KPA:.4f} kPa)")
     else:
         meridians.record()   # the reference state as frame 0
+        if fields is not None:
+            fields.write(0.0, p_kPa=0.0, dV_ml=0.0)
         follower.start()
+    branch = SnapBranchCheck(scene.geometry.height)   # stops where the path leaves the snap-through
+
     def stop(record: dict) -> str | None:
         if rows[-1]["pole_depth"] >= params.stop_depth:
             return "pole_below_base"
-        return None
+        return branch(rows)
 
-    say(comm, f"{case}: {params.control} control, {scene.num_dofs()} dofs, energy {params.energy}")
+    tell(f"{case}: {params.control} control, {scene.num_dofs()} dofs, energy {params.energy}")
     ended, failure = follower.run(stop)
-    if vtx is not None:
-        vtx.close()
+    progress.close()
+    if fields is not None:
+        fields.close()
     wall = time.perf_counter() - t_start
     crit = critical_points(follower.state.history, scene.V0)
-    energy, complete = energy_released(rows, crit)
-    status, diagnosis = _status(params, ended, failure)
+    energy, complete, energy_note = checked_energy(*energy_released(rows, crit))
+    status, diagnosis = _status(params, ended, failure, branch.diagnosis, energy_note)
     summary = {"case": case, "A_mm": params.A, "B_mm": params.B, "t_mm": params.t, "theta_deg": params.theta,
                **{k: crit[k] for k in ("p_cr_kPa", "dV_cr_ml", "snap_back", "dV_volume_max_ml",
                                        "p_min_after_snap_kPa")},
@@ -199,27 +208,46 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
                comm)
     write_meta(out, params.as_dict(), wall, comm, mesh=scene.domain.description, dofs=scene.num_dofs(),
                results=summary)
-    say(comm, f"{case}: {status}; P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = {_k(crit['dV_cr_ml'])} ml, "
-              f"snap-back: {crit['snap_back']}, {follower.state.step} steps, {wall:.1f} s → {out}")
+    tell(summary_line(summary, crit, wall, out))
     follower.destroy()
-    return {**summary, "diagnosis": diagnosis}
+    return {**summary, "diagnosis": diagnosis, "critical_points": crit}
 
 
 def _k(v):
     return "—" if v is None else f"{v:.4f}"
 
 
-def _status(params: DomeParams, ended: str, failure: ContinuationStopped | None) -> tuple[str, dict | None]:
-    """How the run ended, in words: a control failing where it must is an expected outcome."""
+def summary_line(summary: dict, crit: dict, wall: float, out: Path) -> str:
+    return (f"{summary['case']}: {summary['status']}; P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = "
+            f"{_k(crit['dV_cr_ml'])} ml, snap-back: {crit['snap_back']}, {summary['steps']} steps, {wall:.1f} s → {out}")
+
+
+def path_progress(params: DomeParams, row: dict) -> float:
+    """How far a path is, in [0, 1]: toward the pole depth that ends it (from −1, the unloaded
+    pole, to stop_depth) or through the step budget, whichever is further."""
+    depth = (row["pole_depth"] + 1.0) / (params.stop_depth + 1.0)
+    return min(1.0, max(depth, row["step"] / params.max_steps))
+
+
+def _status(params: DomeParams, ended: str, failure: ContinuationStopped | None, branch: dict | None = None,
+            energy_note: str | None = None) -> tuple[str, dict | None]:
+    """How the run ended, in words: a control failing where it must is an expected outcome; a
+    path leaving the snap-through branch is cut there (workflows.branch_checks)."""
+    notes = {"energy_note": energy_note} if energy_note else {}
     if failure is None:
-        return ("complete" if ended != "max_steps" else "max_steps"), None
-    diag = dict(failure.diagnosis)
+        if ended == LEFT_BRANCH:
+            return LEFT_BRANCH, {**branch, **notes}
+        return ("complete" if ended != "max_steps" else "max_steps"), (notes or None)
+    diag = {**failure.diagnosis, **notes}
     if params.control == "pressure":
         return "limit_point", {**diag, "meaning": "pressure control cannot pass the pressure maximum "
                                                   "(the dome snaps through): the path ends there, as it must"}
     if params.control == "volume":
         return "volume_limit", {**diag, "meaning": "volume control cannot pass a volume maximum (snap-back), "
                                                    "or failed elsewhere: see last_reason"}
+    if str(diag.get("last_reason", "")).startswith("inadmissible state"):
+        return "inverted_element", {**diag, "meaning": "every step from the last state inverts an element "
+                                                       "(det F ≤ 0): the traced part is written"}
     return "failed", {**diag, "meaning": "arc-length continuation failed; the traced part is written"}
 
 
@@ -245,7 +273,9 @@ def parse_args(argv=None):
     parser.add_argument("--ring", action="store_true", help="the thesis' ring under the rigid cap, not a clamped base")
     parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint")
     parser.add_argument("--out", help="output directory (default results/snap_through/<case>)")
-    parser.add_argument("--no-fields", action="store_true", help="skip the VTX output")
+    parser.add_argument("--no-fields", action="store_true", help="skip the field output")
+    parser.add_argument("--field-format", default="vtx", choices=FIELD_FORMATS,
+                        help="vtx (ADIOS2, ParaView; default), vtk (.pvd: ParaView and pyvista) or xdmf (ParaView)")
     parser.add_argument("--quiet", action="store_true")
     parser.add_argument("--accept-failure", action="store_true",
                         help="exit 0 even if the path fails after its first critical point (the results are "
@@ -294,8 +324,12 @@ def main(argv=None) -> None:
     args = parse_args(argv)
     params = params_from_args(args)
     out = Path(args.out) if args.out else None
-    summary = run(params, MPI.COMM_WORLD, out, resume=args.resume, quiet=args.quiet, write_fields=not args.no_fields)
-    if summary["status"] == "failed" and not (args.accept_failure and summary["p_cr_kPa"] is not None):
+    summary = run(params, MPI.COMM_WORLD, out, resume=args.resume, quiet=args.quiet, write_fields=not args.no_fields,
+                  field_format=args.field_format)
+    if args.quiet:   # run() printed nothing: the result in one line
+        say(MPI.COMM_WORLD, summary_line(summary, summary["critical_points"], summary["wall_s"], out or results_dir(
+            "snap_through", summary["case"])))
+    if summary["status"] in ("failed", "inverted_element") and not (args.accept_failure and summary["p_cr_kPa"] is not None):
         raise SystemExit(3)
 
 

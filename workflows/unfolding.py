@@ -4,7 +4,8 @@
         --dt 0.02 [--t-end 20] [--scheme generalized_alpha|newmark|backward_euler] [--frames 100] [--resume]
 
 writes results/unfolding/<case>/{timeseries.csv, forward.csv, modes.csv, summary.json, meta.json}
-and VTX output of the collapse in <case>/fields/ (not committed); with --frames N also
+and the fields of the collapse in <case>/fields/ (not committed; workflows.fields, time = t in γ,
+--field-format vtx|vtk|xdmf); with --frames N also
 <case>/frames.npz, the displacement of the outer and inner surfaces at up to N evenly spaced
 times (for animations). Times are in units of γ = sqrt(ρ0 R_I²/μ0). Measured: t*_polar (first
 zero crossing of the rim's mean meridional displacement), t*_radial (of the radial displacement
@@ -22,7 +23,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from dolfinx import io
 from mpi4py import MPI
 
 from geometry.opened_shell import ShellMarker
@@ -32,8 +32,10 @@ from solvers.generalized_alpha import SCHEMES, Scheme, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
 from workflows.checkpoint import Checkpoint
+from workflows.fields import FIELD_FORMATS, FieldOutput
 from workflows.cli import check_interrupt, interrupt_requested, run_cli, say
 from workflows.output import atomic_write, results_dir, write_csv, write_json
+from workflows.progress import Progress, teller
 from workflows.provenance import write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 
@@ -187,7 +189,7 @@ def loaded_shell(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[
 
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
         resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 50,
-        newton: dict | None = None) -> dict:
+        newton: dict | None = None, field_format: str = "vtx") -> dict:
     t_start = time.perf_counter()
     case = case_name(params, settings)
     out = out or results_dir("unfolding", case, comm=comm)
@@ -245,16 +247,18 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
         rows.extend(saved["rows"])
         if frames is not None:
             frames.restore(arrays)
-        say(comm, f"resumed {case} at t = {stepper.t:.4f} (step {stepper.step_count})")
+        teller(quiet, comm)(f"resumed {case} at t = {stepper.t:.4f} (step {stepper.step_count})")
     else:
         stepper.set_initial_state(u_forward, None, acceleration="solve")
         record(0)
-    vtx = None
-    if settings.fields_every:
-        u_out = s.displacement()
-        vtx = io.VTXWriter(comm, str(out / "fields" / ("collapse.bp" if not resume else "collapse_resumed.bp")),
-                           [u_out], engine="BP4")
-    say(comm, f"unfolding {case}: {scene.num_dofs()} dofs, {settings.scheme} ρ∞ = {settings.rho_inf:g}, "
+    # fields every fields_every-th step at the physical time (workflows.fields; stresses in units of μ0)
+    fields = (FieldOutput(s, out / "fields" / ("collapse_resumed" if resume else "collapse"), field_format,
+                          stress_unit=("mu0", 1.0), comm=comm) if settings.fields_every else None)
+    if fields is not None and not resume:
+        fields.write(stepper.t)   # the released forward state
+    progress = Progress(settings.t_end or settings.t_max, f"unfolding {case}", quiet, comm)
+    tell = teller(quiet, comm)
+    tell(f"unfolding {case}: {scene.num_dofs()} dofs, {settings.scheme} ρ∞ = {settings.rho_inf:g}, "
               f"Δt = {settings.dt:g}; forward rim u_Θ = {forward_row['rim_u_theta']:.4e}")
     # first zero crossings, found on each new segment (and on the restored series after a resume)
     crossing = {k: first_crossing(np.array([r["t"] for r in rows]), np.array([r[k] for r in rows]))
@@ -284,19 +288,21 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
             raise exc.with_context(step=stepper.step_count + 1, t=round(stepper.t + stepper.dt, 12),
                                    min_J=s.min_J(), saved_state=f"t = {stepper.t:g} in {ckpt.dir}") from None
         record(report.iterations)
-        if vtx is not None and stepper.step_count % settings.fields_every == 0:
-            s.displacement()
-            vtx.write(stepper.t)
+        if fields is not None and stepper.step_count % settings.fields_every == 0:
+            fields.write(stepper.t)
         stop_requested = interrupt_requested()
         if stepper.step_count % checkpoint_every == 0 or stop_requested:
             save_checkpoint()
         check_interrupt()
-        if not quiet and comm.rank == 0 and stepper.step_count % 100 == 0:
-            r = rows[-1]
-            print(f"  t = {r['t']:8.3f}  rim u_Θ = {r['rim_u_theta']: .4e}  rim u_R = {r['rim_u_R_inner']: .4e}  "
-                  f"E = {r['total']:.6e}  its {r['newton_its']}", flush=True)
-    if vtx is not None:
-        vtx.close()
+        r = rows[-1]
+        if t_found is not None:
+            progress.set_total(t_found)   # the ETA is an upper bound (t_max) until both crossings are found
+        progress.update(r["t"], None if stepper.step_count % 100 else
+                        f"  t = {r['t']:8.3f}  rim u_Θ = {r['rim_u_theta']: .4e}  rim u_R = {r['rim_u_R_inner']: .4e}  "
+                        f"E = {r['total']:.6e}  its {r['newton_its']}", t=f"{r['t']:.3f}")
+    progress.close()
+    if fields is not None:
+        fields.close()
     stepper.destroy()
     wall = time.perf_counter() - t_start
     summary = measures(rows, forward_row, mode_rows)
@@ -316,7 +322,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     write_json(out / "summary.json", summary, comm)
     write_meta(out, {"shell": params.as_dict(), "collapse": asdict(settings)}, wall, comm,
                mesh=scene.domain.description, dofs=scene.num_dofs(), results=summary)
-    say(comm, f"unfolding {case}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = {_f(summary['t_star_radial'])}, "
+    tell(f"unfolding {case}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = {_f(summary['t_star_radial'])}, "
               f"rim half time {_f(summary['relaxation_half_time'])}, T1 = {_f(summary.get('mode_periods', [None])[0])}, "
               f"{stepper.step_count} steps, {wall:.1f} s → {out}")
     return summary
@@ -360,7 +366,9 @@ def parse(argv=None):
     for name in ("rho_inf", "dt", "t_end", "t_max"):
         parser.add_argument(f"--{name.replace('_', '-')}", type=float, help=f"default {getattr(dc, name)}")
     parser.add_argument("--full-newton", action="store_true", help="re-assemble the tangent at every iteration")
-    parser.add_argument("--fields-every", type=int, help="VTX output every n steps (0: none)")
+    parser.add_argument("--fields-every", type=int, help="field output every n steps (0: none)")
+    parser.add_argument("--field-format", default="vtx", choices=FIELD_FORMATS,
+                        help="vtx (ADIOS2, ParaView; default), vtk (.pvd: ParaView and pyvista) or xdmf (ParaView)")
     parser.add_argument("--frames", type=int, help="record the outer and inner surfaces at up to N evenly "
                                                    "spaced times into frames.npz (default 0: none)")
     parser.add_argument("--resume", action="store_true")
@@ -387,7 +395,11 @@ def parse(argv=None):
 
 def main(argv=None) -> None:
     params, settings, args = parse(argv)
-    run(params, settings, MPI.COMM_WORLD, Path(args.out) if args.out else None, resume=args.resume, quiet=args.quiet)
+    summary = run(params, settings, MPI.COMM_WORLD, Path(args.out) if args.out else None, resume=args.resume,
+                  quiet=args.quiet, field_format=args.field_format)
+    if args.quiet:   # run() printed nothing: the result in one line
+        say(MPI.COMM_WORLD, f"unfolding {summary['case']}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = "
+                            f"{_f(summary['t_star_radial'])}, {summary['steps']} steps, {summary['wall_s']:.1f} s")
 
 
 if __name__ == "__main__":
