@@ -12,7 +12,6 @@ results/snap_through/snap_B22.gif. Also the GIF plumbing of workflows.figures.an
 
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 
@@ -20,7 +19,7 @@ import numpy as np
 
 from workflows.figures.snap_paths import COLORS, load
 from workflows.figures.snap_render import section_outline
-from workflows.figures.style import plt
+from workflows.figures.style import figure_cli, plt
 from workflows.output import RESULTS, atomic_write
 from workflows.provenance import git_revision
 
@@ -136,4 +135,4 @@ def main(case: str = "B22") -> None:
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    figure_cli(main, __doc__, cases=("case", "B22", "the dome case under results/snap_through/"))

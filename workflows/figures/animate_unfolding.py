@@ -18,7 +18,7 @@ import numpy as np
 
 from workflows.figures.animate_snap import DPI, canvas_frame, freeze_layout, save_gif
 from workflows.figures.snap_render import section_outline
-from workflows.figures.style import plt
+from workflows.figures.style import figure_cli, plt
 from workflows.figures.unfold_collapse import load
 from workflows.output import RESULTS
 
@@ -100,4 +100,4 @@ def main(case: str = "paper") -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__, cases=("case", "paper", "the unfolding case under results/unfolding/"))

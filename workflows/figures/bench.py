@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS
 
 
@@ -40,4 +40,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 
 from workflows.output import RESULTS, atomic_write, read_csv
+from workflows.figures.style import figure_cli
 
 GALLERY = [
     # (file, caption, what it reproduces)
@@ -115,4 +116,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__, several=True)

@@ -12,7 +12,7 @@ import json
 
 import numpy as np
 
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 COLORS = {"B18": "C2", "B22": "C0", "B26": "C1"}
@@ -157,4 +157,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -13,7 +13,7 @@ import numpy as np
 
 from geometry.dome import DomeGeometry, assembly_points
 from workflows.dome_scene import SPECIMENS
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS
 
 
@@ -56,4 +56,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

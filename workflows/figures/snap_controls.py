@@ -9,7 +9,7 @@ results/snap_through/controls_B26.png.
 from __future__ import annotations
 
 from workflows.figures.snap_paths import load
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS
 
 
@@ -49,4 +49,4 @@ def main(case: str = "B26") -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__, cases=("case", "B26", "the specimen whose three control runs are drawn"))

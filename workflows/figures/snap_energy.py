@@ -12,7 +12,7 @@ import numpy as np
 
 from workflows.dome_scene import SPECIMENS
 from workflows.figures.snap_paths import COLORS, load
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS
 
 
@@ -50,4 +50,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -13,7 +13,7 @@ import json
 
 import numpy as np
 
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 
@@ -74,4 +74,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 
 from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 COLORS = {"B18": "#9ecae1", "B22": "#3182bd", "B26": "#08306b"}
@@ -56,4 +56,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -7,13 +7,13 @@ results/snap_through/render_B22.png.
 
 from __future__ import annotations
 
-import sys
 
 import numpy as np
 
 from workflows.figures.snap_meridians import critical_frame
 from workflows.figures.snap_paths import load
 from workflows.output import RESULTS, atomic_write
+from workflows.figures.style import figure_cli
 
 
 def section_outline(outer: np.ndarray, inner: np.ndarray) -> np.ndarray:
@@ -59,4 +59,4 @@ def main(case: str = "B22") -> None:
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    figure_cli(main, __doc__, cases=("case", "B22", "the dome case under results/snap_through/"))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.snap_paths import load
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS
 
 VARIANTS = [("", "clamped base (default)", "k", "-"), ("_ring", "ring tied under the cap", "C1", "--"),
@@ -41,4 +41,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from workflows import closed_forms
-from workflows.figures.style import load_meta, plt, save
+from workflows.figures.style import figure_cli, load_meta, plt, save
 from workflows.output import RESULTS, read_csv
 
 
@@ -51,4 +51,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

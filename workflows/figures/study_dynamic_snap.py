@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 SRC = RESULTS / "studies" / "dynamic_snap"
@@ -66,4 +66,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 
@@ -32,4 +32,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -1,8 +1,18 @@
-"""Shared figure plumbing: a quiet matplotlib style and atomic saving with provenance."""
+"""Shared figure plumbing: a quiet matplotlib style sized for reading, atomic saving with
+provenance, and the command line every figure script shares.
+
+    python -m workflows.figures.<name> [--help] [-o PATH] [CASE]
+
+`-o PATH` writes the figure to PATH instead of results/ (its suffix picks the format: .png,
+.pdf, .svg); for a script that writes several files PATH is a directory. `--help` prints the
+script's description and exits without drawing; an unknown option exits 2.
+"""
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -10,14 +20,22 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from workflows.output import atomic_write  # noqa: E402
-from workflows.provenance import git_revision  # noqa: E402
+from workflows.output import RESULTS, atomic_write  # noqa: E402
+from workflows.provenance import git_revision, relative  # noqa: E402
 
+# Figures are drawn at their printed width (10–13 in for a row of panels, shown at ~page width):
+# 9 pt text and 8 pt legends stay readable there; nothing smaller than 7 pt is used.
 plt.rcParams.update({
-    "figure.dpi": 110, "savefig.dpi": 150, "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
-    "axes.spines.top": False, "axes.spines.right": False, "legend.frameon": False,
+    "figure.dpi": 110, "savefig.dpi": 150, "font.size": 9.5, "axes.titlesize": 9.5, "axes.labelsize": 9.5,
+    "legend.fontsize": 8, "xtick.labelsize": 8.5, "ytick.labelsize": 8.5,
+    "axes.grid": True, "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
+    "legend.frameon": True, "legend.framealpha": 0.85, "legend.edgecolor": "none",
     "figure.constrained_layout.use": True,
 })
+SMALL = 7.5   # the smallest font a figure uses (annotations beside points)
+IMAGE_SUFFIXES = (".png", ".pdf", ".svg")
+
+_output: dict = {"path": None, "several": False}
 
 
 def load_meta(directory: Path) -> dict:
@@ -25,11 +43,78 @@ def load_meta(directory: Path) -> dict:
         return json.load(fh)
 
 
-def save(fig, path: Path, sources: list[Path]) -> None:
-    """Save `fig` as PNG atomically; the PNG's metadata names its data files and git revision."""
-    path = Path(path)
-    meta = {"Software": "softshell " + git_revision(), "Source": ", ".join(str(s) for s in sources)}
+def output_path(default: Path) -> Path:
+    """Where a file the script would write to `default` (under results/) goes: there, or where
+    `-o` points (the file itself for a one-figure script, else inside the directory)."""
+    target = _output["path"]
+    if target is None:
+        return Path(default)
+    if target.suffix.lower() in IMAGE_SUFFIXES and not _output["several"]:
+        return target
+    return target / Path(default).name
+
+
+def data_revisions(sources: list[Path]) -> list[str]:
+    """The git revisions the figure's data were computed at (from the meta.json nearest to each
+    source file, inside results/)."""
+    revs = []
+    for s in sources:
+        d = Path(s).parent
+        while d != d.parent and RESULTS in (d, *d.parents):
+            meta = d / "meta.json"
+            if meta.exists():
+                try:
+                    revs.append(json.loads(meta.read_text()).get("git_revision", "unknown"))
+                except (OSError, ValueError):
+                    pass
+                break
+            d = d.parent
+    return sorted(set(revs))
+
+
+def provenance_text(sources: list[Path]) -> dict:
+    """What a figure file records about itself: the code's revision, its data files (relative
+    paths) and the revisions those were computed at."""
+    return {"Software": "softshell " + git_revision(), "Source": ", ".join(relative(s) for s in sources),
+            "Comment": "data computed at " + ", ".join(data_revisions(sources) or ["(no meta.json)"])}
+
+
+def save(fig, path: Path, sources: list[Path]) -> Path:
+    """Save `fig` atomically (format from the suffix); its metadata names its data files, the
+    code's git revision and the data's. Returns where it went."""
+    path = output_path(path)
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    meta = provenance_text(sources)
+    if fmt == "pdf":
+        meta = {"Creator": meta["Software"], "Subject": meta["Source"], "Keywords": meta["Comment"]}
+    elif fmt == "svg":
+        meta = {"Creator": meta["Software"], "Source": meta["Source"], "Description": meta["Comment"]}
     with atomic_write(path, "wb") as fh:
-        fig.savefig(fh, format="png", bbox_inches="tight", metadata=meta)
+        fig.savefig(fh, format=fmt, bbox_inches="tight", metadata=meta)
     plt.close(fig)
-    print(f"wrote {path}")
+    print(f"wrote {relative(path)}")
+    return path
+
+
+def figure_cli(main, doc: str | None, cases: tuple[str, str, str] | None = None, several: bool = False,
+               argv: list[str] | None = None) -> None:
+    """The command line of a figure script: parse (exit 0 on --help, 2 on anything unknown),
+    point the output where -o says, then draw. `cases`: (name, default, help) of an optional
+    positional argument passed to main; `several`: the script writes more than one file."""
+    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+    parser = argparse.ArgumentParser(prog=f"python -m {spec.name}" if spec else None, description=doc,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    if cases is not None:
+        name, default, text = cases
+        parser.add_argument(name, nargs="?", default=default, help=f"{text} (default {default})")
+    parser.add_argument("-o", "--output", metavar="PATH", type=Path,
+                        help="a directory for the files this script writes" if several else
+                             "the figure file (.png, .pdf or .svg) or a directory (default: under results/)")
+    args = parser.parse_args(argv)
+    if args.output is not None and several and args.output.suffix.lower() in IMAGE_SUFFIXES:
+        parser.error(f"--output {args.output}: this script writes several files; give a directory")
+    if args.output is not None and not several and args.output.suffix and \
+            args.output.suffix.lower() not in IMAGE_SUFFIXES:
+        parser.error(f"--output {args.output}: a .png, .pdf or .svg file, or a directory")
+    _output.update(path=args.output, several=several)
+    main(*([getattr(args, cases[0])] if cases is not None else []))

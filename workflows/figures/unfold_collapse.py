@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL
 
@@ -66,4 +66,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -7,7 +7,7 @@ Reads results/unfolding/convergence/study.csv; writes results/unfolding/converge
 
 from __future__ import annotations
 
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 MEASURES = [("t_star_radial", "t*_radial"), ("relaxation_half_time", "rim half time"), ("T1", "T$_1$ (modal)"),
@@ -41,4 +41,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)
