@@ -1,25 +1,22 @@
 # softshell — every target runs inside the dolfinx Debian container through container/run
 # (host dolfinx if it imports, else a cached Debian 13 rootfs, else docker/podman).
 #
-#   make figures   the whole report: every figure and table under results/ (the main job)
-#   make test      the physics test suite, serially and under mpirun -n 2
-#   make env       build or check the environment and print its versions
-#   make bench     speed benchmarks → results/benchmarks/ (with the dolfiny peer run: make peer)
-#   make check-3d  the 3D dome against the Fourier-harmonic prediction (~8 min, not in figures)
-#   make lint      pyflakes over the code
-#   make clean     remove caches and bulky regenerated fields (keeps committed results)
+# `make help` lists the targets and what each costs.
 
 SHELL := /bin/bash
 RUN := container/run
-PY := $(RUN) python3
+# every python step is counted by container/make-step ("[k/N] workflows.x …" under make figures)
+STEP := container/make-step
+PY := $(STEP) $(RUN) python3
 MPIRUN := mpirun -n 2
 export OMP_NUM_THREADS ?= 1
 
 CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py solvers/*.py) \
-        workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py
+        workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py workflows/fields.py
 FIGSTYLE := workflows/figures/style.py
 
-.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding studies bench peer check-3d lint clean help
+.PHONY: all env test test-serial test-mpi figures report verification snap-through unfolding studies bench peer check-3d \
+        examples lint clean help
 comma := ,
 space := $(empty) $(empty)
 .DELETE_ON_ERROR:
@@ -27,10 +24,29 @@ space := $(empty) $(empty)
 all: figures
 
 help:
-	@sed -n '2,13p' Makefile
+	@printf '%s\n' \
+	'softshell: soft axisymmetric shells in dolfinx 0.9. Every target runs in the project environment' \
+	'(container/run: host dolfinx, else a cached Debian 13 rootfs, else docker/podman).' \
+	'' \
+	'  make figures     the whole report: every figure and table under results/, and results/README.md;' \
+	'                   remakes only what is out of date, says [step/of] as it goes' \
+	'                   (from a clean results/: ~12 min on one core of this 2-core machine)' \
+	'  make test        the physics tests, serially and under mpirun -n 2 (~2 min)' \
+	'  make examples    run examples/*.py (a new energy in UFL on the B = 22 dome; ~15 s)' \
+	'  make bench       speed benchmarks and the dolfiny peer -> results/benchmarks/ (~2 min)' \
+	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
+	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
+	'  make lint        pyflakes over the code' \
+	'  make clean       remove caches and the bulky regenerated fields (keeps the committed results)' \
+	'' \
+	'  make snap-through | unfolding | studies | verification   one part of the report' \
+	'  make results/snap_through/B22/summary.json               one run (any result file is a target)' \
+	'' \
+	'One scene by hand: container/run python3 -m workflows.snap_through --help (README: "Run one scene").'
 
 env:
-	@$(PY) -c "import sys, dolfinx, basix, ufl, ffcx, petsc4py, gmsh, pyvista; \
+env:
+	@$(RUN) python3 -c "import sys, dolfinx, basix, ufl, ffcx, petsc4py, gmsh, pyvista; \
 	print('python  ', sys.version.split()[0]); print('dolfinx ', dolfinx.__version__); \
 	print('basix   ', basix.__version__); print('ufl     ', ufl.__version__); \
 	print('ffcx    ', ffcx.__version__); print('petsc4py', petsc4py.__version__); \
@@ -66,11 +82,14 @@ SNAP_FIG := $(addprefix $(SNAP)/,assembly.png pv_paths.png meridians.png render_
 RING_MESH := --n-thickness 4 --n-meridian 48 --max-steps 150 --accept-failure
 snap-through: $(SNAP_FIG)
 
-$(SNAP)/%/summary.json: $(SNAP_CODE)
+$(SNAP)/%/summary.json: $(SNAP_CODE) workflows/branch_checks.py
 	$(PY) -m workflows.snap_through $(SNAP_ARGS_$*) --quiet
-SNAP_ARGS_B18 := --specimen B18
-SNAP_ARGS_B22 := --specimen B22
-SNAP_ARGS_B26 := --specimen B26
+SNAP_ARGS_B18 := --specimen B18 --field-format vtk
+SNAP_ARGS_B22 := --specimen B22 --field-format vtk
+SNAP_ARGS_B26 := --specimen B26 --field-format vtk
+# the ring held above and below at twice the elements in each direction: its P_cr moves with the mesh
+SNAP_ARGS_B22_ring_sandwich_fine := --specimen B22 --ring --ring-support sandwich --n-thickness 8 --n-meridian 96 \
+    --max-steps 150 --accept-failure --no-fields --out $(SNAP)/B22_ring_sandwich_fine
 SNAP_ARGS_B26_pressure := --specimen B26 --control pressure --no-fields
 SNAP_ARGS_B26_volume := --specimen B26 --control volume --no-fields
 $(foreach s,$(SPECIMENS),$(eval SNAP_ARGS_$(s)_ring := --specimen $(s) --ring $(RING_MESH) --no-fields))
@@ -94,13 +113,13 @@ $(SNAP)/pv_paths.png: $(SNAP_PATHS) workflows/figures/snap_paths.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.snap_paths
 $(SNAP)/meridians.png: $(SNAP_PATHS) workflows/figures/snap_meridians.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.snap_meridians
-$(SNAP)/render_B22.png: $(SNAP)/B22/summary.json workflows/figures/snap_render.py
-	$(RUN) xvfb-run -a python3 -m workflows.figures.snap_render B22
+$(SNAP)/render_B22.png: $(SNAP)/B22/summary.json workflows/figures/snap_render.py workflows/figures/render.py $(FIGSTYLE)
+	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.snap_render B22
 $(SNAP)/snap_B22.gif: $(SNAP)/B22/summary.json workflows/figures/animate_snap.py workflows/figures/snap_render.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.animate_snap B22
 $(SNAP)/controls_B26.png: $(SNAP)/B26/summary.json $(SNAP)/B26_pressure/summary.json $(SNAP)/B26_volume/summary.json workflows/figures/snap_controls.py
 	$(PY) -m workflows.figures.snap_controls
-$(SNAP)/table_6_7_bars.png $(SNAP)/table_6_7_errors.png &: $(SNAP)/summary.csv $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/analytic/summary.json workflows/figures/snap_table.py
+$(SNAP)/table_6_7_bars.png $(SNAP)/table_6_7_errors.png &: $(SNAP)/summary.csv $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/analytic/summary.json $(SNAP)/B22_ring_sandwich_fine/summary.json workflows/figures/snap_table.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.snap_table
 $(SNAP)/equivalent_circle.png: $(SNAP)/analytic/summary.json $(SNAP)/summary.csv workflows/figures/snap_equivalent_circle.py
 	$(PY) -m workflows.figures.snap_equivalent_circle
@@ -108,7 +127,7 @@ $(SNAP)/mesh_study.png: $(SNAP)/mesh_study/study.csv workflows/figures/snap_mesh
 	$(PY) -m workflows.figures.snap_mesh
 $(SNAP)/energy_released.png: $(SNAP_PATHS) workflows/figures/snap_energy.py
 	$(PY) -m workflows.figures.snap_energy
-$(SNAP)/ring_vs_clamped.png: $(SNAP_PATHS) $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv workflows/figures/snap_ring.py
+$(SNAP)/ring_vs_clamped.png: $(SNAP_PATHS) $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/B22_ring_sandwich_fine/summary.json workflows/figures/snap_ring.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.snap_ring
 
 $(VERIF)/stepper/summary.json: $(CORE) workflows/stepper_verification.py workflows/shell_scene.py geometry/opened_shell.py
@@ -119,11 +138,11 @@ $(VERIF)/stepper.png: $(VERIF)/stepper/summary.json workflows/figures/stepper_ve
 # --- Scene U: unfolding of the opened shell ---------------------------------------------------
 UNF := results/unfolding
 UNF_CODE := $(CORE) workflows/shell_scene.py workflows/unfolding.py geometry/opened_shell.py
-UNF_FIG := $(addprefix $(UNF)/,collapse.png forward.png sweeps.png convergence.png model_only.png unfolding.gif)
+UNF_FIG := $(addprefix $(UNF)/,collapse.png forward.png sweeps.png convergence.png model_only.png unfolding.gif render.png)
 unfolding: $(UNF_FIG) $(UNF)/summary.json
 
 $(UNF)/paper/summary.json: $(UNF_CODE)
-	$(PY) -m workflows.unfolding --frames 100 --quiet
+	$(PY) -m workflows.unfolding --frames 100 --field-format vtk --quiet
 $(UNF)/clamped/summary.json: $(UNF_CODE)
 	$(PY) -m workflows.unfolding --support clamped --quiet
 $(UNF)/paper_model/summary.json: $(CORE) workflows/paper_model.py
@@ -147,6 +166,8 @@ $(UNF)/convergence.png: $(UNF)/convergence/study.csv workflows/figures/unfold_co
 	$(PY) -m workflows.figures.unfold_convergence
 $(UNF)/unfolding.gif: $(UNF)/paper/summary.json workflows/figures/animate_unfolding.py workflows/figures/animate_snap.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.animate_unfolding
+$(UNF)/render.png: $(UNF)/paper/summary.json workflows/figures/unfold_render.py workflows/figures/render.py $(FIGSTYLE)
+	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.unfold_render paper
 $(UNF)/model_only.png: $(UNF)/paper_model/summary.json workflows/figures/unfold_model_only.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.unfold_model_only
 
@@ -185,7 +206,15 @@ $(STUDY)/dome_3d_check/summary.json: $(SNAP_CODE) workflows/dome_3d_check.py $(S
 	$(PY) -m workflows.dome_3d_check --quiet
 
 # --- the report -----------------------------------------------------------------------------
-figures: verification snap-through unfolding studies results/README.md
+# `figures` counts the commands a dry run of `report` would run, then runs them, each announcing
+# itself as [k/N] (container/make-step)
+STEPS_FILE := .scratch/make-steps
+figures:
+	@mkdir -p .scratch && rm -f $(STEPS_FILE); \
+	total=$$($(MAKE) --no-print-directory -n report | grep -c '^container/make-step '); \
+	echo "make figures: $$total steps"; \
+	SOFTSHELL_STEPS_FILE=$(CURDIR)/$(STEPS_FILE) SOFTSHELL_STEPS_TOTAL=$$total $(MAKE) --no-print-directory report
+report: verification snap-through unfolding studies results/README.md
 
 results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(UNF)/summary.json workflows/figures/gallery.py
 	$(PY) -m workflows.figures.gallery
@@ -204,6 +233,10 @@ $(PEER)/peer_dolfiny.json: $(SNAP_CODE) $(UNF_CODE) workflows/peer_dolfiny.py
 	$(PY) -m workflows.peer_dolfiny --quiet
 $(PEER)/peer_dolfiny.png: $(PEER)/peer_dolfiny.json workflows/figures/peer_dolfiny.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.peer_dolfiny
+
+# the examples a user would start from, run as they are (each must finish without error)
+examples:
+	@for f in examples/*.py; do echo "== $$f"; $(RUN) python3 "$$f" || exit 1; done
 
 clean:
 	rm -rf .pytest_cache .hypothesis
