@@ -39,11 +39,11 @@ def paths_panel(ax, data, rows):
                 v, p = _curve(rows, "dolfiny", spec, r["h"])
                 ax.plot(v[-1], p[-1], "x", color="red", ms=8, mew=1.5)
                 ax.annotate(f"h = {r['h']:g} fails\n(step {r['failure']['step']})", (v[-1], p[-1]),
-                            textcoords="offset points", xytext=(-62, -14), fontsize=7, color="red")
+                            textcoords="offset points", xytext=(-62, -14), fontsize=7.5, color="red")
     ax.set_xlabel("ΔV (ml)")
     ax.set_ylabel("cavity pressure p (kPa)")
     ax.set_title("P–ΔV on the same mesh and forms (★ our P_cr)", fontsize=9)
-    ax.legend(fontsize=6.5, loc="lower right")
+    ax.legend(fontsize=7.5, loc="lower right")
 
 
 def dome_bars(ax, data):
@@ -74,8 +74,8 @@ def dome_bars(ax, data):
             b.set_facecolor("white")
             b.set_edgecolor("red")
     for i, (w, t) in enumerate(zip(walls, texts)):
-        ax.text(i, w, t, ha="center", va="bottom", fontsize=5.5)
-    ax.set_xticks(x, labels, fontsize=5.5)
+        ax.text(i, w, t, ha="center", va="bottom", fontsize=7.5)
+    ax.set_xticks(x, labels, fontsize=7.5)
     ax.set_ylabel("wall time, warm, 1 core (s)")
     ax.set_ylim(0, 1.25 * max(walls))
     ax.set_title("domes to 25 % below the base: ours (colour) vs dolfiny Crisfield at fixed h (grey)", fontsize=9)
@@ -88,8 +88,8 @@ def unfolding_bars(ax, u):
     walls = [r["wall_s"] for _, r, _ in runs]
     ax.bar(x, walls, color=[c for *_, c in runs])
     for i, (_, r, _) in enumerate(runs):
-        ax.text(i, r["wall_s"], f"{r['wall_s']:.1f} s\n{r['steps']} steps", ha="center", va="bottom", fontsize=7)
-    ax.set_xticks(x, [lab for lab, *_ in runs], fontsize=7)
+        ax.text(i, r["wall_s"], f"{r['wall_s']:.1f} s\n{r['steps']} steps", ha="center", va="bottom", fontsize=7.5)
+    ax.set_xticks(x, [lab for lab, *_ in runs], fontsize=7.5)
     ax.set_ylim(0, 1.2 * max(walls))
     ax.set_ylabel("wall time, warm, 1 core (s)")
     ax.set_title(f"unfolding: forward + collapse to {u['ours']['t_simulated']:.2f} γ (Δt = {u['dt']:g}, "
@@ -116,7 +116,7 @@ def trace_panels(ax, bx, cx, u, rows):
     ax.set_ylabel("displacement / its value at release")
     ax.set_title(f"collapse traces: t*_radial ours {o['t_star_radial']:.4f}, dolfiny {d['t_star_radial']:.4f} γ",
                  fontsize=9)
-    ax.legend(fontsize=6.5)
+    ax.legend(fontsize=7.5)
     bx.set_xlim(0, 0.4)
     bx.axhline(0.5, color="0.6", lw=0.6)
     bx.set_xlabel("t (γ)")
@@ -127,7 +127,7 @@ def trace_panels(ax, bx, cx, u, rows):
     a = u["agreement_dolfiny_vs_ours"]
     cx.set_title(f"difference of the two integrators (max {a['max_diff_rim_u_theta_rel']:.1e} rim u_Θ, "
                  f"{a['max_diff_rim_u_R_inner_rel']:.1e} u_R)", fontsize=9)
-    cx.legend(fontsize=7)
+    cx.legend(fontsize=7.5)
 
 
 def main() -> None:

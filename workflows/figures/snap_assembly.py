@@ -22,6 +22,11 @@ def ellipse_arc(a, b, y_from, y_to, n=200):
     return a * np.sqrt(np.clip(1 - (y / b) ** 2, 0, None)), y
 
 
+# P5, P6, P7 lie within a few mm of each other on the base plane: their labels go apart
+LABEL_OFFSETS = {"P1": (4, -10, "left"), "P3": (4, -10, "left"), "P5": (0, 7, "center"), "P6": (-5, 5, "right"),
+                 "P7": (5, 4, "left"), "P8": (6, -5, "left"), "P9": (-4, -10, "right")}
+
+
 def main() -> None:
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.6))
     for ax, (case, g) in zip(axes, SPECIMENS.items()):
@@ -45,11 +50,14 @@ def main() -> None:
         ax.fill(cx, cy, color="0.75", lw=0.6, ec="k")
         for name, (x, y) in P.items():
             ax.plot(x, y, "o", color="crimson", ms=3)
-            ax.annotate(name, (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7, color="crimson")
+            dx, dy, ha = LABEL_OFFSETS.get(name, (4, 3, "left"))
+            ax.annotate(name, (x, y), textcoords="offset points", xytext=(dx, dy), ha=ha, fontsize=8,
+                        color="crimson")
         ax.axhline(yb, color="k", ls=":", lw=0.6)
         ax.set_aspect("equal")
+        ax.set_xlim(right=asm["R_r"] + 4.0)   # room for the labels of P7, P8
         ax.set_title(f"{case.replace('B', 'B = ')} mm: R_o = {Ro:.2f}, Δ = {d:.2f}, R_r = {asm['R_r']:.2f} mm",
-                     fontsize=8)
+                     fontsize=9)
         ax.set_xlabel("x (mm)")
     axes[0].set_ylabel("y (mm)")
     save(fig, RESULTS / "snap_through" / "assembly.png", [])

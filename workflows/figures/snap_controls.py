@@ -14,7 +14,7 @@ from workflows.output import RESULTS
 
 
 def main(case: str = "B26") -> None:
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = plt.subplots(figsize=(7.6, 5.0))
     rows, s, d = load(case)
     sources = [d / "path.csv"]
     ax.plot([0] + [r["dV_ml"] for r in rows], [0] + [r["p_kPa"] for r in rows], "-", color="0.55", lw=2.5,
@@ -28,22 +28,23 @@ def main(case: str = "B26") -> None:
         ax.plot(V[-1], P[-1], "x", color=col, ms=10, mew=2, zorder=4)
         why = "pressure maximum" if control == "pressure" else "volume maximum"
         ax.annotate(f"{label} stops at the {why}\n(step below {s_c['diagnosis']['step_min']:g}: "
-                    f"{s_c['diagnosis']['last_reason']})", (V[-1], P[-1]), textcoords="offset points",
-                    xytext=(-215 if control == "pressure" else 10, -62 if control == "pressure" else -38), fontsize=7,
+                    f"{s_c['diagnosis']['last_reason']})", (V[-1], P[-1]), textcoords="axes fraction",
+                    # the right half of the plane below P_cr is empty: the texts go there
+                    xytext=(0.5, 0.8 if control == "pressure" else 0.64), fontsize=8,
                     color=col, arrowprops={"arrowstyle": "->", "color": col, "lw": 0.6})
     cp = s["critical_points"]
     # what the experiment does at the limit points: a dynamic jump
     ax.annotate("", xy=(6.6, cp["p_cr_kPa"]), xytext=(cp["dV_cr_ml"], cp["p_cr_kPa"]),
                 arrowprops={"arrowstyle": "->", "color": "C3", "ls": "--", "lw": 0.8})
-    ax.text(5.0, cp["p_cr_kPa"] + 0.25, "snap-through (pressure held)", color="C3", fontsize=7)
+    ax.text(5.0, cp["p_cr_kPa"] + 0.25, "snap-through (pressure held)", color="C3", fontsize=7.5)
     if cp["snap_back"]:
         ax.annotate("", xy=(cp["dV_volume_max_ml"], 2.3), xytext=(cp["dV_volume_max_ml"], cp["p_at_volume_max_kPa"]),
                     arrowprops={"arrowstyle": "->", "color": "C0", "ls": "--", "lw": 0.8})
-        ax.text(cp["dV_volume_max_ml"] + 0.1, 4.5, "snap-back\n(volume held)", color="C0", fontsize=7)
+        ax.text(cp["dV_volume_max_ml"] + 0.1, 4.5, "snap-back\n(volume held)", color="C0", fontsize=7.5)
     ax.set_xlabel("cavity volume change ΔV (ml)")
     ax.set_ylabel("pressure p (kPa)")
-    ax.set_title(f"{case.replace('B', 'B = ')} mm dome: three controls, the same equilibria", fontsize=9)
-    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(f"{case.replace('B', 'B = ')} mm dome: three controls, the same equilibria", )
+    ax.legend(loc="lower right")
     ax.set_xlim(left=0)
     save(fig, RESULTS / "snap_through" / f"controls_{case}.png", sources)
 

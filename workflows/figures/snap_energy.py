@@ -17,7 +17,7 @@ from workflows.output import RESULTS
 
 
 def main() -> None:
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.8), gridspec_kw={"width_ratios": [1.4, 1]})
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.3), gridspec_kw={"width_ratios": [1.4, 1]})
     sources = []
     energies = []
     for case in SPECIMENS:
@@ -32,20 +32,25 @@ def main() -> None:
         Pa = np.concatenate([[cp["p_cr_kPa"]], P[after]])
         upto = np.flatnonzero(Pa >= cp["p_cr_kPa"])
         stop = upto[1] + 1 if len(upto) > 1 else len(Va)
-        ax.fill_between(Va[:stop], Pa[:stop], cp["p_cr_kPa"], color=COLORS[case], alpha=0.25)
-        energies.append((case, s["energy_released_mJ"], s["energy_complete"]))
+        # the region between the path and the line p = P_cr, closed along that line: its signed area is
+        # ∫ (P_cr − p) dV (a snap-back loop, traversed back in ΔV, counts negative: it is not filled twice)
+        ax.fill(np.concatenate([Va[:stop], [Va[stop - 1]]]), np.concatenate([Pa[:stop], [cp["p_cr_kPa"]]]),
+                color=COLORS[case], alpha=0.25, lw=0)
+        ax.plot([cp["dV_cr_ml"], Va[stop - 1]], [cp["p_cr_kPa"]] * 2, ":", color=COLORS[case], lw=0.8)
+        if s["energy_released_mJ"] is not None:   # not reported when the path left the snap branch
+            energies.append((case, s["energy_released_mJ"], s["energy_complete"]))
     ax.set_xlabel("ΔV (ml)")
     ax.set_ylabel("p (kPa)")
-    ax.set_title("area between P$_{cr}$ and the path after the snap (1 kPa·ml = 1 mJ)", fontsize=8)
-    ax.legend(fontsize=7)
+    ax.set_title("area between P$_{cr}$ (dotted) and the path after the snap (1 kPa·ml = 1 mJ)")
+    ax.legend(loc="lower right")   # below the paths: the region above them is the area
     x = np.arange(len(energies))
     bx.bar(x, [e[1] for e in energies], color=[COLORS[e[0]] for e in energies],
            hatch=[None if e[2] else "//" for e in energies], edgecolor="k", lw=0.4)
     for i, e in enumerate(energies):
-        bx.text(i, e[1], f"{e[1]:.1f}{'' if e[2] else ' (≥)'}", ha="center", va="bottom", fontsize=7)
+        bx.text(i, e[1], f"{e[1]:.1f}{'' if e[2] else ' (≥)'}", ha="center", va="bottom", fontsize=7.5)
     bx.set_xticks(x, [e[0].replace("B", "B = ") for e in energies])
     bx.set_ylabel("energy released at a pressure-held snap (mJ)")
-    bx.set_title("hatched: path ends before regaining P$_{cr}$ (lower bound)", fontsize=8)
+    bx.set_title("hatched: the path ends before regaining P$_{cr}$ (lower bound)")
     save(fig, RESULTS / "snap_through" / "energy_released.png", sources)
 
 

@@ -23,8 +23,9 @@ def main() -> None:
     with open(base / "analytic" / "summary.json") as fh:
         s = json.load(fh)
     fe = {r["case"]: r for r in read_csv(base / "summary.csv")}
-    fig, axs = plt.subplots(1, 4, figsize=(15, 3.8), gridspec_kw={"width_ratios": [1, 1, 1, 1.4]})
-    for ax, r in zip(axs[:3], rows):
+    fig, axd = plt.subplot_mosaic([["B18", "B22", "B26"], ["bars", "bars", "bars"]], figsize=(12, 7.4),
+                                  height_ratios=[1, 1.5])
+    for ax, r in zip([axd["B18"], axd["B22"], axd["B26"]], rows):
         for angle, ls in (("parametric", "-"), ("polar", ":")):
             x, y = ellipse_segment(r["A_mm"], r["B_mm"], r["theta_deg"], angle)
             ax.plot(x, y, ls, color="C1", lw=2 if angle == "parametric" else 1,
@@ -32,13 +33,14 @@ def main() -> None:
         R, th = r["R_parametric_mm"], np.radians(r["theta_ic_parametric_deg"])
         d = r["delta_parametric_mm"]
         t = np.linspace(-th, th, 200)
-        ax.plot(R * np.sin(t), d + R * np.cos(t), "--", color="C0", label=f"circle R = {R:.2f} mm, θ$_{{ic}}$ = "
-                f"{r['theta_ic_parametric_deg']:.2f}°")
+        ax.plot(R * np.sin(t), d + R * np.cos(t), "--", color="C0", label="equivalent circle (fitted over ±θ parametric)")
         ax.set_aspect("equal")
-        ax.set_title(f"B = {r['B_mm']:g} mm (thesis: R = {r['R_thesis_mm']:.2f}, θ$_{{ic}}$ = "
-                     f"{r['theta_ic_thesis_deg']:.2f}°)", fontsize=7)
-        ax.legend(fontsize=5.5, loc="lower center")
-    ax = axs[3]
+        ax.set_title(f"B = {r['B_mm']:g} mm: R = {R:.2f} mm, θ$_{{ic}}$ = {r['theta_ic_parametric_deg']:.2f}°\n"
+                     f"(thesis Table 6.5: R = {r['R_thesis_mm']:.2f}, θ$_{{ic}}$ = {r['theta_ic_thesis_deg']:.2f}°)")
+        ax.set_xlabel("x (mm)")
+    axd["B18"].set_ylabel("y (mm)")
+    fig.legend(*axd["B18"].get_legend_handles_labels(), loc="outside upper center", ncol=3)   # off the arcs
+    ax = axd["bars"]
     x = np.arange(3)
     series = [("zoelly_E_stated_kPa", f"Zoelly, E = {s['E_stated_Pa'] / 1e6:.3f} MPa (as stated)"),
               ("zoelly_E_table_kPa", f"Zoelly, E = {s['E_reproducing_table_6_6_Pa'] / 1e6:.3f} MPa (reproduces 6.6)"),
@@ -50,8 +52,8 @@ def main() -> None:
     ax.plot(x - 0.1, [THESIS["analytical"][r["case"]] for r in rows], "k_", ms=14, mew=2, label="thesis Table 6.6")
     ax.set_xticks(x, [f"B = {r['B_mm']:g}" for r in rows])
     ax.set_ylabel("P$_{cr}$ (kPa)")
-    ax.set_title("analytical estimates against our FE", fontsize=8)
-    ax.legend(fontsize=5.5, loc="upper left")
+    ax.set_title("analytical estimates against our FE")
+    ax.legend(loc="upper left")
     save(fig, base / "equivalent_circle.png", [base / "analytic" / "equivalent_circle_zoelly.csv", base / "summary.csv"])
 
 

@@ -21,7 +21,7 @@ def critical_frame(rows, s_cr: float) -> int:
 
 
 def main() -> None:
-    fig, axes = plt.subplots(1, 3, figsize=(12, 4.2), sharey=False)
+    fig, axes = plt.subplots(1, 3, figsize=(12, 4.6), sharey=False)
     sources = []
     for ax, case in zip(axes, SPECIMENS):
         rows, s, d = load(case)
@@ -42,11 +42,12 @@ def main() -> None:
             ax.plot(-xy[:, 0], xy[:, 1], "-", color="crimson", lw=1.4)
         ax.axhline(m["reference_outer"][-1, 1], color="gray", lw=0.6, ls="--")
         ax.set_aspect("equal")
-        ax.set_title(f"{case.replace('B', 'B = ')} mm: {n - 1} steps, red = P$_{{cr}}$", fontsize=8)
+        ax.set_title(f"{case.replace('B', 'B = ')} mm: {n - 1} steps, red = P$_{{cr}}$, dashed: base plane")
         ax.set_xlabel("x (mm)")
     axes[0].set_ylabel("y (mm)")
     sm = plt.cm.ScalarMappable(cmap="viridis")
-    fig.colorbar(sm, ax=axes, shrink=0.7, label="position along the path (start → end)")
+    fig.colorbar(sm, ax=axes, shrink=0.5, location="bottom", aspect=40,
+                 label="fraction of the path's steps (0: unloaded, 1: the end, the pole past the base plane)")
     save(fig, RESULTS / "snap_through" / "meridians.png", sources)
 
 

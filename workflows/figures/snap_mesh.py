@@ -22,7 +22,7 @@ def main() -> None:
     rows = read_csv(base / "study.csv")
     with open(base / "orders.json") as fh:
         orders = json.load(fh)
-    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(13, 3.9))
+    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(13, 4.6))
     sources = [base / "study.csv"]
     curves = {}
     all_curves = read_csv(base / "thesis_rule_curves.csv")
@@ -36,8 +36,8 @@ def main() -> None:
                 label=f"{r['label']}: {r['n_thickness']} × {r['n_meridian']}, {r['dofs']} dofs")
     ax.set_xlabel("ΔV (ml)")
     ax.set_ylabel("p (kPa)")
-    ax.set_title("thesis' rule h = t$_o$/M on its B.1 specimen (t = 2.5 mm)", fontsize=8)
-    ax.legend(fontsize=7)
+    ax.set_title("thesis' rule h = t$_o$/M on its B.1 specimen (t = 2.5 mm)", )
+    ax.legend(title="the three curves coincide", title_fontsize=8)
     fine = curves["M8"]
     for label in ("M2", "M4"):
         c = curves[label]
@@ -55,8 +55,8 @@ def main() -> None:
     bx.set_yscale("log")
     bx.set_xlabel("ΔV (ml), up to P$_{cr}$")
     bx.set_ylabel("|Δp| / max p (%)")
-    bx.set_title("curve differences to the finest (thesis Fig B.2, right)", fontsize=8)
-    bx.legend(fontsize=7)
+    bx.set_title("curve differences to the finest (thesis Fig B.2, right)")
+    bx.legend(loc="lower right")
     for study, label, mk in (("structured_quads_taylor_hood", "structured Q2/Q1 (Taylor–Hood), uniform", "s--"),
                              ("graded_triangles_default", "default: P2+/P1$^{disc}$ triangles, graded", "o-")):
         fam = [r for r in rows if r["study"] == study][:-1]
@@ -65,11 +65,11 @@ def main() -> None:
                   label=f"{label} (order {q:.2f} in h)" if q else label)
     default = next(r for r in rows if r["label"] == "triDC_2")
     cx.plot(default["dofs"], default["rel_diff_to_finest"] * 100, "*", ms=12, color="crimson", label="the default mesh")
-    cx.axhline(0.5, color="r", ls=":", lw=0.8)
+    cx.axhline(0.5, color="r", ls=":", lw=0.8, label="0.5 %")
     cx.set_xlabel("dofs")
     cx.set_ylabel("|P$_{cr}$ − P$_{cr}$(finest)| / P$_{cr}$ (%)")
-    cx.set_title("our refinement, B = 22: the clamped corner limits the order", fontsize=8)
-    cx.legend(fontsize=6)
+    cx.set_title("our refinement, B = 22: the clamped corner limits the order")
+    cx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16))   # below the panel, off the points
     save(fig, RESULTS / "snap_through" / "mesh_study.png", sources)
 
 

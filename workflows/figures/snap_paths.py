@@ -23,7 +23,7 @@ def load(case: str):
 
 
 def main() -> None:
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
     sources = []
     for case in SPECIMENS:
         rows, s, d = load(case)
@@ -36,7 +36,7 @@ def main() -> None:
         cp = s["critical_points"]
         ax.plot(cp["dV_cr_ml"], cp["p_cr_kPa"], "o", color="crimson", ms=5, zorder=5)
         ax.annotate(f"{cp['p_cr_kPa']:.2f}", (cp["dV_cr_ml"], cp["p_cr_kPa"]), textcoords="offset points",
-                    xytext=(4, 4), fontsize=7, color="crimson")
+                    xytext=(4, 4), fontsize=7.5, color="crimson")
         if cp["snap_back"]:
             ax.plot(cp["dV_volume_max_ml"], cp["p_at_volume_max_kPa"], "s", mfc="none", color="darkorange", ms=6)
         ax.axhline(THESIS_P_CR_KPA[case], color=c, ls=":", lw=0.9)
@@ -47,11 +47,11 @@ def main() -> None:
     ax.plot([], [], ":", color="gray", label="thesis' simulated P$_{cr}$ (Table 6.2)")
     ax.set_xlabel("cavity volume change ΔV (ml)")
     ax.set_ylabel("pressure p (kPa)")
-    ax.set_title("arc-length paths (clamped base, neo-Hookean μ = 48 kPa)", fontsize=8)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.set_title("arc-length paths (clamped base, neo-Hookean μ = 48 kPa)")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=6)
     bx.set_xlabel("downward pole displacement −u$_z$ (mm)")
     bx.set_ylabel("pressure p (kPa)")
-    bx.set_title("pole displacement; paths end with the pole below the base plane", fontsize=8)
+    bx.set_title("pole displacement; paths end with the pole below the base plane")
     save(fig, RESULTS / "snap_through" / "pv_paths.png", sources)
 
 

@@ -1,8 +1,11 @@
 """Figure: the ring-included variants against the clamped base for all three specimens, with
 the thesis' simulated P_cr: the boundary condition at the base is what the scene needs most.
+Paths that leave the snap-through are cut there (✕, workflows.branch_checks): every path of the
+ring held above and below turns back toward the unloaded dome after its P_cr; its B = 22 run on a
+mesh twice as fine (thin dotted) shows that P_cr moves with the mesh.
 
-Reads results/snap_through/{case}, {case}_ring, {case}_ring_sandwich; writes
-results/snap_through/ring_vs_clamped.png.
+Reads results/snap_through/{case}, {case}_ring, {case}_ring_sandwich, B22_ring_sandwich_fine;
+writes results/snap_through/ring_vs_clamped.png.
 """
 
 from __future__ import annotations
@@ -12,30 +15,35 @@ from workflows.figures.snap_paths import load
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS
 
-VARIANTS = [("", "clamped base (default)", "k", "-"), ("_ring", "ring tied under the cap", "C1", "--"),
-            ("_ring_sandwich", "ring held above and below", "C2", "-.")]
+VARIANTS = [("", "clamped base (default)", "k", "-", 1.3), ("_ring", "ring tied under the cap", "C1", "--", 1.3),
+            ("_ring_sandwich", "ring held above and below", "C2", "-.", 1.3),
+            ("_ring_sandwich_fine", "ring held above and below, mesh 2× finer", "C2", ":", 1.0)]
 
 
 def main() -> None:
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.9))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.6))
     sources = []
     for ax, case in zip(axes, SPECIMENS):
-        for suffix, label, col, ls in VARIANTS:
+        for suffix, label, col, ls, lw in VARIANTS:
             try:
                 rows, s, d = load(case + suffix)
             except FileNotFoundError:
                 continue
             sources.append(d / "path.csv")
             cp = s["critical_points"]
-            ax.plot([0] + [r["dV_ml"] for r in rows], [0] + [r["p_kPa"] for r in rows], ls, color=col, lw=1.2,
+            V, P = [0] + [r["dV_ml"] for r in rows], [0] + [r["p_kPa"] for r in rows]
+            ax.plot(V, P, ls, color=col, lw=lw,
                     label=f"{label}: P$_{{cr}}$ = {cp['p_cr_kPa']:.2f} kPa" if cp["p_cr_kPa"] else label)
             if cp["p_cr_kPa"]:
                 ax.plot(cp["dV_cr_ml"], cp["p_cr_kPa"], "o", color=col, ms=4)
+            if s["status"] == "left_snap_branch":
+                ax.plot(V[-1], P[-1], "x", color=col, ms=8, mew=2)
         ax.axhline(THESIS_P_CR_KPA[case], color="crimson", ls=":", lw=1,
                    label=f"thesis' FE: {THESIS_P_CR_KPA[case]:.3f} kPa")
-        ax.set_title(case.replace("B", "B = ") + " mm", fontsize=9)
+        ax.plot([], [], "x", color="0.3", ms=8, mew=2, label="cut: the path left the snap-through")
+        ax.set_title(case.replace("B", "B = ") + " mm")
         ax.set_xlabel("ΔV (ml)")
-        ax.legend(fontsize=6, loc="lower right")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), fontsize=7.5)   # below: the paths fill the panel
     axes[0].set_ylabel("p (kPa)")
     save(fig, RESULTS / "snap_through" / "ring_vs_clamped.png", sources)
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import re
+import textwrap
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,6 +22,7 @@ import numpy as np
 from workflows.dome_scene import SPECIMENS
 from workflows.figures.style import SMALL, figure_cli, output_path, plt, save
 from workflows.output import RESULTS, atomic_write, read_csv, write_csv
+from workflows.provenance import relative
 from workflows.thesis_models import THESIS
 
 BASE = RESULTS / "snap_through"
@@ -78,10 +80,10 @@ def sandwich_note() -> tuple[str, str, list]:
     if f.get("p_cr_kPa") is None or c.get("p_cr_kPa") is None:
         return "", "", []
     change = 100 * (f["p_cr_kPa"] - c["p_cr_kPa"]) / c["p_cr_kPa"]
-    text = (f"† not mesh-converged: the limit point is a hinge at the inner edge of the held bottom face; with "
-            f"twice the elements in each direction B = 22's P_cr is {f['p_cr_kPa']:.3f} kPa ({change:+.0f} %), "
-            f"and every path of this variant retraces toward the unloaded dome after P_cr instead of snapping "
-            f"through (cut there, status {c['status']}).")
+    text = (f"† not mesh-converged: the limit point is a hinge at the inner edge of the held bottom face; with twice "
+            f"the elements in each direction B = 22's P_cr is {f['p_cr_kPa']:.3f} kPa ({change:+.0f} %). After P_cr "
+            f"every path of this variant retraces toward the unloaded dome instead of snapping through "
+            f"(cut there: status {c['status']}).")
     return " †", text, [fine, coarse]
 
 
@@ -177,18 +179,17 @@ def write_tables(tab: Table) -> None:
     path = output_path(BASE / "table_6_7.md")
     with atomic_write(path) as fh:
         fh.write("\n".join(md) + "\n")
-    print(f"wrote {path}")
+    print(f"wrote {relative(path)}")
 
 
 def main() -> None:
     tab = table()
     write_tables(tab)
-    save(draw_bars(tab), BASE / "table_6_7_bars.png", tab.sources)
-    fig = draw_errors(tab)
-    notes = [c.footnote for c in tab.columns if c.footnote]
-    if notes:
-        fig.text(0.01, -0.02, "\n".join(notes), fontsize=SMALL, va="top", wrap=True)
-    save(fig, BASE / "table_6_7_errors.png", tab.sources)
+    notes = "\n".join(textwrap.fill(c.footnote, 150) for c in tab.columns if c.footnote)
+    for fig, name in ((draw_bars(tab), "table_6_7_bars.png"), (draw_errors(tab), "table_6_7_errors.png")):
+        if notes:
+            fig.suptitle(notes, fontsize=SMALL + 0.5)   # above the panels: the legend holds the bottom
+        save(fig, BASE / name, tab.sources)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ def main() -> None:
     ratio, mu = params["ratio"], params["mu"]
     lam_max, p_max = closed_forms.sphere_pressure_maximum(ratio, mu)
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(8.6, 3.4), gridspec_kw={"width_ratios": [1.3, 1]})
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.9), gridspec_kw={"width_ratios": [1.3, 1]})
     lam = np.linspace(1.0, 2.6, 400)
     ax.plot(lam, closed_forms.sphere_pressure(lam, ratio, mu) / mu, "k-", lw=1, label="closed form")
     ax.plot([r["lambda_a_fe"] for r in rows], [r["p"] / mu for r in rows], "o", ms=4, mfc="none",
@@ -43,10 +43,10 @@ def main() -> None:
     bx.axhline(5e-3, color="r", lw=0.8, ls=":", label="0.5 % target")
     bx.set_xticks(h, [f"{a}×{r['n_meridian']}" for a, r in zip(n, refinement)])
     bx.minorticks_off()
-    bx.set_xlabel("mesh (elements through the wall × along the meridian)")
+    bx.set_xlabel("mesh: elements through the wall × along the meridian")
     bx.set_ylabel("relative error along the path")
     bx.set_title(f"mesh refinement: observed order {slope:.2f}")
-    bx.legend(fontsize=7, loc="lower right")
+    bx.legend(loc="lower right")
     save(fig, RESULTS / "verification" / "sphere_inflation.png", [data / "path.csv", data / "refinement.csv"])
 
 

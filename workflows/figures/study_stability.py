@@ -38,7 +38,7 @@ def main() -> None:
         axs[3].semilogy([r["t"] for r in s], np.maximum(np.abs([r["rim_u_theta"] for r in s]), 1e-16), lw=0.9, label=k)
     axs[3].set(xlabel="t", ylabel="|u|", title="explicit central differences around Δt$_{crit}$ = 2/ω")
     for a in axs:
-        a.legend(fontsize=6)
+        a.legend(fontsize=7.5)
     save(fig, RESULTS / "studies" / "stability.png", [d / "series.csv"])
 
 

@@ -57,7 +57,7 @@ def main() -> None:
     axs[1, 0].set_title("first 0.6 γ: the rim's elastic relaxation", fontsize=9)
     axs[1, 1].set_title("modal content of the forward state (mass-norm share)", fontsize=9)
     for ax in axs.flat:
-        ax.legend(fontsize=6)
+        ax.legend(fontsize=7.5)
     for ax in (axs[0, 0], axs[0, 1], axs[1, 0]):
         ax.set_xlabel("t (units of γ)")
     axs[1, 1].set_xlabel("natural period (units of γ)")

@@ -58,7 +58,7 @@ def main() -> None:
     a.set(xlabel="p̂", ylabel="m / m$_0$", title="Fig 9: mass")
     a.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
     for a in axs.flat:
-        a.legend(fontsize=6)
+        a.legend(fontsize=7.5)
     save(fig, RESULTS / "unfolding" / "forward.png", [fe / "meridian.csv", pm / "summary.json"])
 
 

@@ -27,7 +27,7 @@ def main() -> None:
     axs[1].plot([r["Y"] for r in f3], [r["radial_terms"] for r in f3])
     axs[1].axhline(2e-4, color="crimson", ls=":", label="the load p̂ = 2e−4")
     axs[1].set(xlabel="Y", ylabel="(4β+2)εf/Y + 2βε ∂f/∂Y", title="Fig 3: not small against p̂", yscale="log")
-    axs[1].legend(fontsize=6)
+    axs[1].legend(fontsize=7.5)
     for reading, ls in (("printed", "-"), ("linear", "--")):
         for n in sorted({r["n_theta"] for r in f10 if r["reading"] == reading}):
             sub = [r for r in f10 if r["reading"] == reading and r["n_theta"] == n]
@@ -35,19 +35,19 @@ def main() -> None:
                         label=f"{reading}, N = {n}")
     axs[2].axvline(0.0096, color="crimson", ls=":", label="paper t* = 0.0096")
     axs[2].set(xlabel="t̂", ylabel="ε h(Θ$_{op}$, t̂)", title="Fig 10: polar collapse under refinement", xscale="log")
-    axs[2].legend(fontsize=5, ncol=2)
+    axs[2].legend(fontsize=7.5, ncol=2)
     axs[3].plot([r["t_hat"] for r in f15], [r["eps_j_rim_inner"] for r in f15])
     axs[3].axvline(s["t_star_radial"], color="k", ls="--", label=f"model t* = {s['t_star_radial']:.4f}")
     axs[3].axvline(0.09, color="crimson", ls=":", label="paper t* ≈ 0.09")
     axs[3].set(xlabel="t̂", ylabel="ε j(Y$_I$, Θ$_{op}$, t̂)", title="Fig 15: radial collapse")
-    axs[3].legend(fontsize=6)
+    axs[3].legend(fontsize=7.5)
     for reading, ls in (("printed", "-"), ("linear", "--")):
         sub = [r for r in f14 if r["reading"] == reading]
         axs[4].plot([r["t_hat"] for r in sub], [r["m_over_m0_current_element"] for r in sub], ls,
                     label=f"paper's model ({reading} polar reading)")
     axs[4].axhline(1.0, color="C0", lw=1.4, label="FE: exactly 1 at all times (Lagrangian mesh)")
     axs[4].set(xlabel="t̂", ylabel="m / m$_0$", title="Fig 14: mass during the collapse")
-    axs[4].legend(fontsize=6)
+    axs[4].legend(fontsize=7.5)
     save(fig, RESULTS / "unfolding" / "model_only.png", [pm / "summary.json"])
 
 

@@ -30,7 +30,7 @@ def main() -> None:
         a.plot(mx, [r["t_star_polar_linear"] for r in m], "k-.", label="paper model, linear reading")
         a.plot(mx, [r["t_star_radial"] for r in m], "k:", label="paper model, radial")
         a.set(xlabel=label, ylabel="t* (units of γ)", yscale="log")
-        a.legend(fontsize=6)
+        a.legend(fontsize=7.5)
     axs[0].set_title("FE and the paper's collapse times: 2–3 orders apart", fontsize=9)
     save(fig, RESULTS / "unfolding" / "sweeps.png", [sw / "study.csv", pm / "summary.json"])
 
