@@ -15,8 +15,9 @@ from workflows.figures import snap_table
 from workflows.figures.snap_table import Column, Table, draw_errors, relative_errors
 
 REPO = Path(__file__).resolve().parent.parent
+# every module of workflows/figures that runs as a script (the others are shared plumbing)
 FIGURE_SCRIPTS = sorted(p.stem for p in (REPO / "workflows" / "figures").glob("*.py")
-                        if p.stem not in ("__init__", "style"))
+                        if 'if __name__ == "__main__":' in p.read_text())
 
 
 def synthetic_table() -> Table:
