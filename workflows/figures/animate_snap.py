@@ -19,9 +19,9 @@ import numpy as np
 
 from workflows.figures.snap_paths import COLORS, load
 from workflows.figures.snap_render import section_outline
-from workflows.figures.style import figure_cli, plt
+from workflows.figures.style import figure_cli, output_path, plt, provenance_text
 from workflows.output import RESULTS, atomic_write
-from workflows.provenance import git_revision
+from workflows.provenance import relative
 
 FRAMES = 110             # interpolated frames along the path (plus the state at P_cr)
 FRAME_MS = 60            # display time of a frame; the frame at P_cr and the last one are held longer
@@ -43,16 +43,18 @@ def freeze_layout(fig) -> None:
 
 
 def save_gif(frames: list[np.ndarray], path: Path, sources: list[Path], durations_ms) -> None:
-    """Write `frames` as a looping GIF atomically; its comment names the data files and the git
-    revision (like the PNG metadata of workflows.figures.style.save)."""
+    """Write `frames` as a looping GIF atomically (or where -o says); its comment names the data
+    files and the git revisions (like the PNG metadata of workflows.figures.style.save)."""
     import imageio.v3 as iio
 
-    comment = f"softshell {git_revision()}; source: {', '.join(str(s) for s in sources)}"
+    meta = provenance_text(sources)
+    comment = f"{meta['Software']}; source: {meta['Source']}; {meta['Comment']}"
     data = iio.imwrite("<bytes>", np.stack(frames), extension=".gif", duration=list(durations_ms), loop=0,
                        comment=comment)
+    path = output_path(path)
     with atomic_write(Path(path), "wb") as fh:
         fh.write(data)
-    print(f"wrote {path} ({len(frames)} frames, {len(data) / 1e6:.2f} MB)")
+    print(f"wrote {relative(path)} ({len(frames)} frames, {len(data) / 1e6:.2f} MB)")
 
 
 def interpolate(s_nodes: np.ndarray, values: np.ndarray, s: float) -> np.ndarray:
@@ -135,4 +137,4 @@ def main(case: str = "B22") -> None:
 
 
 if __name__ == "__main__":
-    figure_cli(main, __doc__, cases=("case", "B22", "the dome case under results/snap_through/"))
+    figure_cli(main, __doc__, cases=("case", "B22", "the dome case under results/snap_through/"), suffixes=(".gif",))

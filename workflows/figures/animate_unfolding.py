@@ -72,14 +72,14 @@ def main(case: str = "paper") -> None:
         if summary.get(tkey) is not None:
             bx.axvline(summary[tkey], color=col, ls=":", lw=0.9)
             bx.annotate(f"{tlab} = {summary[tkey]:.2f}", (summary[tkey], bx.get_ylim()[1]),
-                        textcoords="offset points", xytext=(-3, -10), ha="right", fontsize=7.5, color=col)
+                        textcoords="offset points", xytext=(-3, -10), ha="right", fontsize=8, color=col)
     bx.axhline(0.0, color="k", lw=0.5)
     cursor = bx.axvline(0.0, color="0.5", lw=0.6)
     bx.set_xlabel("t (units of γ)")
     bx.set_ylabel("displacement (10$^{-5}$ R$_I$)")
     bx.set_title(f"rim displacements ({case} support, generalized-α ρ$_∞$ = {summary['rho_inf']:g})",
                  fontsize=8)
-    bx.legend(fontsize=7.5, loc="upper right", bbox_to_anchor=(1.0, 0.9))
+    bx.legend(fontsize=8, loc="upper right", bbox_to_anchor=(1.0, 0.9))
     freeze_layout(fig)
 
     frames, durations = [], []
@@ -100,4 +100,4 @@ def main(case: str = "paper") -> None:
 
 
 if __name__ == "__main__":
-    figure_cli(main, __doc__, cases=("case", "paper", "the unfolding case under results/unfolding/"))
+    figure_cli(main, __doc__, cases=("case", "paper", "the unfolding case under results/unfolding/"), suffixes=(".gif",))

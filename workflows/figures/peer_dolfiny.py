@@ -39,11 +39,11 @@ def paths_panel(ax, data, rows):
                 v, p = _curve(rows, "dolfiny", spec, r["h"])
                 ax.plot(v[-1], p[-1], "x", color="red", ms=8, mew=1.5)
                 ax.annotate(f"h = {r['h']:g} fails\n(step {r['failure']['step']})", (v[-1], p[-1]),
-                            textcoords="offset points", xytext=(-62, -14), fontsize=7.5, color="red")
+                            textcoords="offset points", xytext=(-62, -14), fontsize=8, color="red")
     ax.set_xlabel("ΔV (ml)")
     ax.set_ylabel("cavity pressure p (kPa)")
-    ax.set_title("P–ΔV on the same mesh and forms (★ our P_cr)", fontsize=9)
-    ax.legend(fontsize=7.5, loc="lower right")
+    ax.set_title("P–ΔV on the same mesh and forms\n(★ our P$_{cr}$; ✕ where a fixed step fails)")
+    ax.legend(fontsize=8, loc="lower right")
 
 
 def dome_bars(ax, data):
@@ -56,7 +56,7 @@ def dome_bars(ax, data):
         hatches.append("")
         runs = sorted(d["dolfiny"], key=lambda r: (r["inner"] != "displacement", r["h"]))
         for r in runs:
-            tag = f"h={r['h']:g}" if r["inner"] == "displacement" else f"h={r['h']:g}\nψ=1, all dofs"
+            tag = f"h={r['h']:g}" if r["inner"] == "displacement" else f"h={r['h']:g}\nψ=1,\nall dofs"
             labels.append(f"{spec}\n{tag}")
             walls.append(r["wall_s"])
             colors.append("0.55")
@@ -74,11 +74,12 @@ def dome_bars(ax, data):
             b.set_facecolor("white")
             b.set_edgecolor("red")
     for i, (w, t) in enumerate(zip(walls, texts)):
-        ax.text(i, w, t, ha="center", va="bottom", fontsize=7.5)
-    ax.set_xticks(x, labels, fontsize=7.5)
+        ax.text(i, w, t, ha="center", va="bottom", fontsize=8)
+    ax.set_xticks(x, labels, fontsize=8)
     ax.set_ylabel("wall time, warm, 1 core (s)")
     ax.set_ylim(0, 1.25 * max(walls))
-    ax.set_title("domes to 25 % below the base: ours (colour) vs dolfiny Crisfield at fixed h (grey)", fontsize=9)
+    ax.set_title("domes to 25 % below the base: ours (colour) against dolfiny's Crisfield at fixed h (grey; "
+                 "red hatched: fails)")
 
 
 def unfolding_bars(ax, u):
@@ -88,12 +89,12 @@ def unfolding_bars(ax, u):
     walls = [r["wall_s"] for _, r, _ in runs]
     ax.bar(x, walls, color=[c for *_, c in runs])
     for i, (_, r, _) in enumerate(runs):
-        ax.text(i, r["wall_s"], f"{r['wall_s']:.1f} s\n{r['steps']} steps", ha="center", va="bottom", fontsize=7.5)
-    ax.set_xticks(x, [lab for lab, *_ in runs], fontsize=7.5)
+        ax.text(i, r["wall_s"], f"{r['wall_s']:.1f} s\n{r['steps']} steps", ha="center", va="bottom", fontsize=8)
+    ax.set_xticks(x, [lab for lab, *_ in runs], fontsize=8)
     ax.set_ylim(0, 1.2 * max(walls))
     ax.set_ylabel("wall time, warm, 1 core (s)")
-    ax.set_title(f"unfolding: forward + collapse to {u['ours']['t_simulated']:.2f} γ (Δt = {u['dt']:g}, "
-                 f"ρ∞ = {u['rho_inf']:g})", fontsize=9)
+    ax.set_title(f"unfolding: forward + collapse to {u['ours']['t_simulated']:.2f} γ\n(Δt = {u['dt']:g}, "
+                 f"ρ∞ = {u['rho_inf']:g})")
 
 
 def _series(rows, solver, key):
@@ -114,20 +115,20 @@ def trace_panels(ax, bx, cx, u, rows):
     ax.axvline(o["t_star_radial"], color="C3", ls=":", lw=0.8)
     ax.set_xlabel("t (γ)")
     ax.set_ylabel("displacement / its value at release")
-    ax.set_title(f"collapse traces: t*_radial ours {o['t_star_radial']:.4f}, dolfiny {d['t_star_radial']:.4f} γ",
-                 fontsize=9)
-    ax.legend(fontsize=7.5)
+    ax.set_title(f"collapse traces: t*$_{{radial}}$ ours {o['t_star_radial']:.4f}, dolfiny "
+                 f"{d['t_star_radial']:.4f} γ")
+    ax.legend(fontsize=8)
     bx.set_xlim(0, 0.4)
     bx.axhline(0.5, color="0.6", lw=0.6)
     bx.set_xlabel("t (γ)")
-    bx.set_title(f"the first 0.4 γ: rim half time ours {o['relaxation_half_time']:.6f}, dolfiny "
-                 f"{d['relaxation_half_time']:.6f} γ", fontsize=9)
+    bx.set_title(f"the first 0.4 γ: rim half time\nours {o['relaxation_half_time']:.6f}, dolfiny "
+                 f"{d['relaxation_half_time']:.6f} γ")
     cx.set_xlabel("t (γ)")
     cx.set_ylabel("|dolfiny − ours| / max |ours|")
     a = u["agreement_dolfiny_vs_ours"]
-    cx.set_title(f"difference of the two integrators (max {a['max_diff_rim_u_theta_rel']:.1e} rim u_Θ, "
-                 f"{a['max_diff_rim_u_R_inner_rel']:.1e} u_R)", fontsize=9)
-    cx.legend(fontsize=7.5)
+    cx.set_title(f"difference of the two integrators\n(max {a['max_diff_rim_u_theta_rel']:.1e} rim u$_Θ$, "
+                 f"{a['max_diff_rim_u_R_inner_rel']:.1e} u$_R$)")
+    cx.legend(fontsize=8)
 
 
 def main() -> None:
@@ -139,20 +140,22 @@ def main() -> None:
     for r in rows:
         r["h"] = "" if r["h"] == "" else float(r["h"])
     u = data.get("unfolding")
-    fig, axes = plt.subplots(2, 3, figsize=(15, 8))
-    paths_panel(axes[0, 0], data, rows)
-    dome_bars(axes[0, 1], data)
+    # the dome's bar chart has 12 bars with two-line labels: it gets a row of its own
+    fig, ax = plt.subplot_mosaic([["paths", "bars", "bars"], ["unf", "trace", "zoom"], ["diff", "diff", "diff"]],
+                                 figsize=(13.5, 12.5), height_ratios=[1.1, 1, 0.8])
+    paths_panel(ax["paths"], data, rows)
+    dome_bars(ax["bars"], data)
     if u:
-        unfolding_bars(axes[0, 2], u)
+        unfolding_bars(ax["unf"], u)
         traces = read_csv(d / "peer_dolfiny" / "unfolding.csv")
         sources.append(d / "peer_dolfiny" / "unfolding.csv")
-        trace_panels(axes[1, 0], axes[1, 1], axes[1, 2], u, traces)
+        trace_panels(ax["trace"], ax["zoom"], ax["diff"], u, traces)
     else:
-        for ax in (axes[0, 2], *axes[1]):
-            ax.set_visible(False)
+        for k in ("unf", "trace", "zoom", "diff"):
+            ax[k].set_visible(False)
     v = data["versions"]
     fig.suptitle(f"peer comparison: ours vs dolfiny {v['dolfiny']} (dolfinx {v['dolfinx']}), same scenes, one "
-                 f"process, one core", fontsize=10)
+                 f"process, one core", fontsize=11)
     save(fig, d / "peer_dolfiny.png", sources)
 
 

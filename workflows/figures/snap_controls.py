@@ -36,11 +36,11 @@ def main(case: str = "B26") -> None:
     # what the experiment does at the limit points: a dynamic jump
     ax.annotate("", xy=(6.6, cp["p_cr_kPa"]), xytext=(cp["dV_cr_ml"], cp["p_cr_kPa"]),
                 arrowprops={"arrowstyle": "->", "color": "C3", "ls": "--", "lw": 0.8})
-    ax.text(5.0, cp["p_cr_kPa"] + 0.25, "snap-through (pressure held)", color="C3", fontsize=7.5)
+    ax.text(5.0, cp["p_cr_kPa"] + 0.25, "snap-through (pressure held)", color="C3", fontsize=8)
     if cp["snap_back"]:
         ax.annotate("", xy=(cp["dV_volume_max_ml"], 2.3), xytext=(cp["dV_volume_max_ml"], cp["p_at_volume_max_kPa"]),
                     arrowprops={"arrowstyle": "->", "color": "C0", "ls": "--", "lw": 0.8})
-        ax.text(cp["dV_volume_max_ml"] + 0.1, 4.5, "snap-back\n(volume held)", color="C0", fontsize=7.5)
+        ax.text(cp["dV_volume_max_ml"] + 0.1, 4.5, "snap-back\n(volume held)", color="C0", fontsize=8)
     ax.set_xlabel("cavity volume change ΔV (ml)")
     ax.set_ylabel("pressure p (kPa)")
     ax.set_title(f"{case.replace('B', 'B = ')} mm dome: three controls, the same equilibria", )

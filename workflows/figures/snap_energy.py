@@ -47,7 +47,7 @@ def main() -> None:
     bx.bar(x, [e[1] for e in energies], color=[COLORS[e[0]] for e in energies],
            hatch=[None if e[2] else "//" for e in energies], edgecolor="k", lw=0.4)
     for i, e in enumerate(energies):
-        bx.text(i, e[1], f"{e[1]:.1f}{'' if e[2] else ' (≥)'}", ha="center", va="bottom", fontsize=7.5)
+        bx.text(i, e[1], f"{e[1]:.1f}{'' if e[2] else ' (≥)'}", ha="center", va="bottom", fontsize=8)
     bx.set_xticks(x, [e[0].replace("B", "B = ") for e in energies])
     bx.set_ylabel("energy released at a pressure-held snap (mJ)")
     bx.set_title("hatched: the path ends before regaining P$_{cr}$ (lower bound)")

@@ -36,7 +36,7 @@ def main() -> None:
         cp = s["critical_points"]
         ax.plot(cp["dV_cr_ml"], cp["p_cr_kPa"], "o", color="crimson", ms=5, zorder=5)
         ax.annotate(f"{cp['p_cr_kPa']:.2f}", (cp["dV_cr_ml"], cp["p_cr_kPa"]), textcoords="offset points",
-                    xytext=(4, 4), fontsize=7.5, color="crimson")
+                    xytext=(4, 4), fontsize=8, color="crimson")
         if cp["snap_back"]:
             ax.plot(cp["dV_volume_max_ml"], cp["p_at_volume_max_kPa"], "s", mfc="none", color="darkorange", ms=6)
         ax.axhline(THESIS_P_CR_KPA[case], color=c, ls=":", lw=0.9)

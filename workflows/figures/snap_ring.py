@@ -43,7 +43,7 @@ def main() -> None:
         ax.plot([], [], "x", color="0.3", ms=8, mew=2, label="cut: the path left the snap-through")
         ax.set_title(case.replace("B", "B = ") + " mm")
         ax.set_xlabel("ΔV (ml)")
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), fontsize=7.5)   # below: the paths fill the panel
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), fontsize=8)   # below: the paths fill the panel
     axes[0].set_ylabel("p (kPa)")
     save(fig, RESULTS / "snap_through" / "ring_vs_clamped.png", sources)
 

@@ -26,7 +26,7 @@ def main() -> None:
     qs = summary["quasi_static"]
     path_csv = RESULTS / "snap_through" / summary["specimen"] / "path.csv"
     path = read_csv(path_csv)
-    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(14, 4.2))
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(14, 4.9))
     for i, case in enumerate(summary["cases"]):
         rows = read_csv(SRC / case["name"] / "timeseries.csv")
         tr = _t_ref(case)
@@ -40,12 +40,12 @@ def main() -> None:
             t0, t1 = case["t_pass_limit_deflection_s"] / tr, case["t_pole_at_base_s"] / tr
             a1.axvspan(t0, t1, color=f"C{i}", alpha=0.12)
             a1.annotate(f"{case['snap_duration_s'] * 1e3:.1f} ms", (t1, qs["pole_uz_cr_mm"] * 1.5), color=f"C{i}",
-                        fontsize=7.5)
+                        fontsize=8)
     a1.axhline(qs["pole_uz_cr_mm"], color="k", ls=":", lw=0.8, label="quasi-static limit-point deflection")
     a1.axvline(1.0, color="0.6", lw=0.6)
     a1.set_xlabel("t / (time the quasi-static drive reaches the limit point)")
     a1.set_ylabel("outer pole u$_z$ (mm)")
-    a1.legend(fontsize=7.5)
+
     a1.set_title(f"snap (shaded: limit deflection → base plane); T0 = {summary['T0_s'] * 1e3:.1f} ms dry", fontsize=9)
     a2.axvline(1.0, color="0.6", lw=0.6)
     a2.set_xlabel("t / (time to the limit point, quasi-static)")
@@ -58,7 +58,12 @@ def main() -> None:
     a3.set_ylabel("p (kPa)")
     a3.set_xlim(0, max(r["dV_ml"] for r in path))
     a3.set_ylim(0, qs["p_cr_kPa"] * 1.3)
-    a3.legend(fontsize=7.5)
+    # one legend for all panels, below them (in the panels it would cover the ends of the snaps)
+    handles = {}
+    for ax in (a1, a3):
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, h)
+    fig.legend(handles.values(), handles.keys(), loc="outside lower center", ncol=4)
     a3.set_title("dynamic trajectories on the quasi-static path", fontsize=9)
     fig.suptitle(f"dynamic snap-through of {summary['specimen'].replace('B', 'B = ')} (generalized-α, "
                  f"ρ = {summary['density_g_mm3'] * 1e3:.1f} g/cm³, dome inertia only: no added water mass)", fontsize=10)

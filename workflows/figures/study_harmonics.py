@@ -27,7 +27,7 @@ def main() -> None:
     specimens = list(dict.fromkeys(r["specimen"] for r in rows))
     harmonics = sorted({int(r["n"]) for r in rows})
     cmap = plt.get_cmap("viridis")
-    fig, axes = plt.subplots(1, len(specimens) + 1, figsize=(4.2 * (len(specimens) + 1), 4.0))
+    fig, axes = plt.subplots(1, len(specimens) + 1, figsize=(4.2 * (len(specimens) + 1), 4.6))
     for ax, sp in zip(axes, specimens):
         s_cr = info[(sp, "default")]["s_cr"]
         for n in harmonics:
@@ -42,7 +42,7 @@ def main() -> None:
         ax.set_title(f"{sp.replace('B', 'B = ')}: P$_{{cr}}$ = {info[(sp, 'default')]['p_cr_kPa']:.2f} kPa (red)",
                      fontsize=9)
     axes[0].set_ylabel("λ$_n$ / λ$_n$(0)  (ω$_n^2$ of the dry dome)")
-    axes[0].legend(fontsize=7.5, ncol=2)
+    axes[0].legend(ncol=2, loc="center right", bbox_to_anchor=(1.0, 0.42))   # between the n = 1 curve and the others
     # the P–ΔV paths with the first bifurcation of every harmonic n ≥ 1
     ax = axes[-1]
     for i, sp in enumerate(specimens):
@@ -62,7 +62,7 @@ def main() -> None:
                 firsts = [d for d in cross if d["specimen"] == sp and d["model"] == c["model"]
                           and d["bifurcates"] is True and int(d["n"]) > 0]
                 if c["model"] == "default" or c is min(firsts, key=lambda d: d["dV_ml"]):
-                    ax.annotate(f"n={c['n']}", (c["dV_ml"], c["p_kPa"]), fontsize=7.5, xytext=(3, -8),
+                    ax.annotate(f"n={c['n']}", (c["dV_ml"], c["p_kPa"]), fontsize=8, xytext=(3, -8),
                                 textcoords="offset points")
     ax.plot([], [], "ko", ms=4, label="first bifurcation of harmonic n")
     ax.plot([], [], "kx", ms=4, label="same, mesh 2× finer")
@@ -72,7 +72,7 @@ def main() -> None:
     ax.set_ylabel("p (kPa)")
     ax.set_xlim(left=0)
     ax.set_ylim(0, np.nanmax([r["p_kPa"] for r in rows]) * 1.05)
-    ax.legend(fontsize=7.5)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)   # below: the paths fill the panel
     ax.set_title("axisymmetric paths, where symmetry breaks", fontsize=9)
     save(fig, RESULTS / "studies" / "harmonic_stability.png", [SRC / "modes.csv", SRC / "crossings.csv"])
 

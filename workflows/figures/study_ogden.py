@@ -27,7 +27,7 @@ def main() -> None:
     ax.set_xticks(x, [c.replace("B", "B = ") for c in SPECIMENS])
     ax.set_ylabel("P$_{cr}$ (kPa), clamped base")
     ax.set_title("second-order Ogden sets, μ0 = Σμ$_k$ = 48 kPa", fontsize=9)
-    ax.legend(fontsize=7.5)
+    ax.legend(fontsize=8)
     save(fig, RESULTS / "studies" / "ogden.png", [RESULTS / "studies" / "ogden" / "table.csv"])
 
 

@@ -66,11 +66,11 @@ def pareto(ax, rows: list[dict], case: str, seen: dict) -> None:
             ax.set_ylim(top=max(ax.get_ylim()[1], 3.0 * y))
         for r in fam:
             if r["rel_error"] == "" and r["rel_error_lower_bound"] == "":   # failed without a P_cr: listed only
-                ax.annotate(f"{r['label']}: {r['status']}", (0.02, 0.02), xycoords="axes fraction", fontsize=7.5)
+                ax.annotate(f"{r['label']}: {r['status']}", (0.02, 0.02), xycoords="axes fraction", fontsize=8)
                 continue
             y = 100 * (r["rel_error"] if r["rel_error"] != "" else r["rel_error_lower_bound"])
             if _short(r):
-                ax.annotate(_short(r), (r["wall_s"], max(y, FLOOR)), fontsize=7.5, textcoords="offset points",
+                ax.annotate(_short(r), (r["wall_s"], max(y, FLOOR)), fontsize=8, textcoords="offset points",
                             xytext=(4, 2), color=color)
     ref = sub[0]["p_ref_kPa"] if sub else float("nan")
     ax.axhline(0.5, color="r", ls=":", lw=0.8, label="0.5 %")
@@ -100,10 +100,10 @@ def kappa_panel(ax, rows: list[dict], case: str, seen: dict) -> None:
                 ax.loglog([r["kappa_over_mu"]], [y], marker, color=color, mfc="none", ms=7)
                 ax.annotate("", (r["kappa_over_mu"], 1.3 * y), (r["kappa_over_mu"], y),
                             arrowprops={"arrowstyle": "->", "color": color})
-                ax.annotate("no pressure max:\nhighest p traced", (r["kappa_over_mu"], y), fontsize=7.5, color=color,
+                ax.annotate("no pressure max:\nhighest p traced", (r["kappa_over_mu"], y), fontsize=8, color=color,
                             ha="right", textcoords="offset points", xytext=(-6, -2))
                 ax.set_ylim(top=max(ax.get_ylim()[1], 1.4 * y))
-            ax.annotate(f"{r['wall_s']:.2f} s", (r["kappa_over_mu"], value / r["p_ref_kPa"]), fontsize=7.5,
+            ax.annotate(f"{r['wall_s']:.2f} s", (r["kappa_over_mu"], value / r["p_ref_kPa"]), fontsize=8,
                         textcoords="offset points", xytext=(4, -8), color=color)
     for family, ls in (("mixed P2+/P1disc (default)", "-"), ("mixed Taylor–Hood P2/P1", "--")):
         r = next((r for r in sub if r["family"] == family and r["control"] == "arclength" and r["p_cr_kPa"] != ""),
@@ -118,7 +118,7 @@ def kappa_panel(ax, rows: list[dict], case: str, seen: dict) -> None:
     ax.set(xlabel="κ/μ of the penalty U(J) = κ/2 (ln J)²", ylabel="P$_{cr}$ / P$_{ref}$ (wall time beside)",
            title=f"dome {case}: penalty against mixed, default mesh")
     ax.title.set_fontsize(8.5)
-    ax.legend(fontsize=7.5, loc="upper left")
+    ax.legend(loc="center left", bbox_to_anchor=(0.0, 0.55))   # the left middle is empty; the upper right holds a note
 
 
 def main() -> None:
@@ -134,7 +134,7 @@ def main() -> None:
     for ax in axs[0][:len(cases)]:      # one legend for the Pareto panels, below them
         for h, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, h)
-    fig.legend(handles.values(), handles.keys(), loc="outside lower center", ncol=5, fontsize=7.5)
+    fig.legend(handles.values(), handles.keys(), loc="outside lower center", ncol=5)
     for ax, case in zip(axs[0][len(cases):], with_kappa):
         kappa_panel(ax, rows, case, seen)
     save(fig, RESULTS / "studies" / "pcr_methods.png", [CSV])

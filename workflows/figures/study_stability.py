@@ -20,7 +20,8 @@ def main() -> None:
     rows = read_csv(d / "series.csv")
     runs = list(dict.fromkeys(r["run"] for r in rows))
     series = {k: [r for r in rows if r["run"] == k] for k in runs}
-    fig, axs = plt.subplots(1, 4, figsize=(17, 3.9))
+    fig, grid = plt.subplots(2, 2, figsize=(13, 8.4))
+    axs = grid.flat
     family = [k for k in runs if ("→" not in k and "central" not in k)]
     for k in family:
         s = series[k]
@@ -36,9 +37,11 @@ def main() -> None:
     for k in [k for k in runs if "central" in k]:
         s = series[k]
         axs[3].semilogy([r["t"] for r in s], np.maximum(np.abs([r["rim_u_theta"] for r in s]), 1e-16), lw=0.9, label=k)
-    axs[3].set(xlabel="t", ylabel="|u|", title="explicit central differences around Δt$_{crit}$ = 2/ω")
-    for a in axs:
-        a.legend(fontsize=7.5)
+    axs[3].set(xlabel="t (SDOF oscillator)", ylabel="|u|", title="explicit central differences around Δt$_{crit}$ = 2/ω")
+    # the first two panels show the same runs: one legend for both, between them and the panels below
+    axs[0].legend(loc="upper right", title="both upper panels", title_fontsize=8)
+    axs[2].legend(loc="lower left")
+    axs[3].legend(loc="upper left")
     save(fig, RESULTS / "studies" / "stability.png", [d / "series.csv"])
 
 

@@ -23,17 +23,17 @@ import matplotlib.pyplot as plt  # noqa: E402
 from workflows.output import RESULTS, atomic_write  # noqa: E402
 from workflows.provenance import git_revision, relative  # noqa: E402
 
-# Figures are drawn at their printed width (10–13 in for a row of panels, shown at ~page width):
-# 9 pt text and 8 pt legends stay readable there; nothing smaller than 7 pt is used.
+# Figures are at most ~14 in wide (a row of three or four panels) and are read at about page width,
+# i.e. shrunk to half: 10 pt text, 8.5–9 pt legends and ticks, nothing below 8 pt (annotations).
 plt.rcParams.update({
-    "figure.dpi": 110, "savefig.dpi": 150, "font.size": 9.5, "axes.titlesize": 9.5, "axes.labelsize": 9.5,
-    "legend.fontsize": 8, "xtick.labelsize": 8.5, "ytick.labelsize": 8.5,
+    "figure.dpi": 110, "savefig.dpi": 150, "font.size": 10, "axes.titlesize": 10, "axes.labelsize": 10,
+    "legend.fontsize": 8.5, "xtick.labelsize": 9, "ytick.labelsize": 9,
     "axes.grid": True, "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
     "legend.frameon": True, "legend.framealpha": 0.85, "legend.edgecolor": "none",
     "figure.constrained_layout.use": True,
 })
-SMALL = 7.5   # the smallest font a figure uses (annotations beside points)
-IMAGE_SUFFIXES = (".png", ".pdf", ".svg")
+SMALL = 8   # the smallest font a figure uses (annotations beside points)
+IMAGE_SUFFIXES = (".png", ".pdf", ".svg", ".gif")   # a path with one of these is a file, else a directory
 
 _output: dict = {"path": None, "several": False}
 
@@ -97,10 +97,11 @@ def save(fig, path: Path, sources: list[Path]) -> Path:
 
 
 def figure_cli(main, doc: str | None, cases: tuple[str, str, str] | None = None, several: bool = False,
-               argv: list[str] | None = None) -> None:
+               argv: list[str] | None = None, suffixes: tuple[str, ...] = (".png", ".pdf", ".svg")) -> None:
     """The command line of a figure script: parse (exit 0 on --help, 2 on anything unknown),
     point the output where -o says, then draw. `cases`: (name, default, help) of an optional
-    positional argument passed to main; `several`: the script writes more than one file."""
+    positional argument passed to main; `several`: the script writes more than one file;
+    `suffixes`: the file formats it can write."""
     spec = getattr(sys.modules.get("__main__"), "__spec__", None)
     parser = argparse.ArgumentParser(prog=f"python -m {spec.name}" if spec else None, description=doc,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -109,12 +110,12 @@ def figure_cli(main, doc: str | None, cases: tuple[str, str, str] | None = None,
         parser.add_argument(name, nargs="?", default=default, help=f"{text} (default {default})")
     parser.add_argument("-o", "--output", metavar="PATH", type=Path,
                         help="a directory for the files this script writes" if several else
-                             "the figure file (.png, .pdf or .svg) or a directory (default: under results/)")
+                             f"the figure file ({', '.join(suffixes)}) or a directory (default: under results/)")
     args = parser.parse_args(argv)
     if args.output is not None and several and args.output.suffix.lower() in IMAGE_SUFFIXES:
         parser.error(f"--output {args.output}: this script writes several files; give a directory")
     if args.output is not None and not several and args.output.suffix and \
-            args.output.suffix.lower() not in IMAGE_SUFFIXES:
-        parser.error(f"--output {args.output}: a .png, .pdf or .svg file, or a directory")
+            args.output.suffix.lower() not in suffixes:
+        parser.error(f"--output {args.output}: a {', '.join(suffixes)} file, or a directory")
     _output.update(path=args.output, several=several)
     main(*([getattr(args, cases[0])] if cases is not None else []))

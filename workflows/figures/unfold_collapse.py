@@ -23,7 +23,7 @@ def load(case):
 
 
 def main() -> None:
-    fig, axs = plt.subplots(2, 2, figsize=(11, 7))
+    fig, axs = plt.subplots(2, 2, figsize=(12, 8))
     sources = []
     model = RESULTS / "unfolding" / "paper_model"
     for case, col in (("paper", "C0"), ("clamped", "C1")):
@@ -44,20 +44,25 @@ def main() -> None:
     if (model / "fig10_polar_collapse.csv").exists():
         rows = read_csv(model / "fig10_polar_collapse.csv")
         keys = [k for k in rows[0] if k != "t_hat"]
-        for ax in (axs[0, 0], axs[1, 0]):
-            y = [r[keys[0]] for r in rows]
-            scale = 1.0 if ax is axs[0, 0] else 1.0 / y[0]
-            ax.plot([r["t_hat"] for r in rows], [v * scale for v in y], "k--", lw=1, label="paper's model ε h(Θ$_{op}$, t)")
+        # the paper's model falls from +ε g to −ε g within t < 0.01: drawn at its own scale only in the
+        # zoom (normalised by its value at release); on the 15 γ axis it would be a vertical line
+        # ten times taller than the FE signal
+        y = [r[keys[0]] for r in rows]
+        axs[1, 0].plot([r["t_hat"] for r in rows], [v / y[0] for v in y], "k--", lw=1,
+                       label="paper's model ε h(Θ$_{op}$, t)")
         sources.append(model / "fig10_polar_collapse.csv")
     for ax in (axs[0, 0], axs[1, 0]):
         ax.axvline(PAPER_T_STAR_POLAR, color="crimson", ls=":", lw=1, label=f"paper t* = {PAPER_T_STAR_POLAR}")
     axs[0, 1].axvline(PAPER_T_STAR_RADIAL, color="crimson", ls=":", lw=1, label=f"paper radial t* ≈ {PAPER_T_STAR_RADIAL}")
-    axs[0, 0].set_title("rim meridional displacement", fontsize=9)
-    axs[0, 1].set_title("radial displacement at the inner rim corner", fontsize=9)
-    axs[1, 0].set_title("first 0.6 γ: the rim's elastic relaxation", fontsize=9)
-    axs[1, 1].set_title("modal content of the forward state (mass-norm share)", fontsize=9)
+    axs[0, 0].set_title("rim meridional displacement (the paper's t* at the left edge; its model: below)")
+    axs[0, 1].set_title("radial displacement at the inner rim corner")
+    axs[1, 0].set_title("first 0.6 γ: the rim's elastic relaxation against the paper's model")
+    axs[1, 1].set_title("modal content of the forward state (mass-norm share)")
+    axs[0, 0].set_ylabel("u$_Θ$ (units of R$_I$)")
+    axs[0, 1].set_ylabel("u$_R$ (units of R$_I$)")
+    axs[1, 1].set_ylabel("share of the forward state")
     for ax in axs.flat:
-        ax.legend(fontsize=7.5)
+        ax.legend(loc="lower right" if ax is axs[1, 1] else "upper right")   # where each panel is empty
     for ax in (axs[0, 0], axs[0, 1], axs[1, 0]):
         ax.set_xlabel("t (units of γ)")
     axs[1, 1].set_xlabel("natural period (units of γ)")

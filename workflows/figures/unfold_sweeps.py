@@ -17,7 +17,7 @@ def main() -> None:
     model = {"mu_r": read_csv(pm / "fig11_t_star_vs_mu.csv"), "nu": read_csv(pm / "fig12_t_star_vs_nu.csv"),
              "thickness": read_csv(pm / "fig13_t_star_vs_thickness.csv")}
     xkey = {"mu_r": "mu_r", "nu": "nu", "thickness": "thickness"}
-    fig, axs = plt.subplots(1, 3, figsize=(13, 4))
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4.6))
     for a, (par, label) in zip(axs, (("mu_r", "μ$_r$ = μ / 20 MPa (Fig 11)"), ("nu", "ν (Fig 12)"),
                                       ("thickness", "thickness Y$_O$ − Y$_I$ (Fig 13)"))):
         sub = [r for r in rows if r["parameter"] == par]
@@ -30,8 +30,9 @@ def main() -> None:
         a.plot(mx, [r["t_star_polar_linear"] for r in m], "k-.", label="paper model, linear reading")
         a.plot(mx, [r["t_star_radial"] for r in m], "k:", label="paper model, radial")
         a.set(xlabel=label, ylabel="t* (units of γ)", yscale="log")
-        a.legend(fontsize=7.5)
-    axs[0].set_title("FE and the paper's collapse times: 2–3 orders apart", fontsize=9)
+    # one legend for the three panels, below them (in a panel it would sit on the FE points)
+    fig.legend(*axs[0].get_legend_handles_labels(), loc="outside lower center", ncol=5)
+    fig.suptitle("FE and the paper's collapse times against the material and the thickness: 2–3 orders apart")
     save(fig, RESULTS / "unfolding" / "sweeps.png", [sw / "study.csv", pm / "summary.json"])
 
 
