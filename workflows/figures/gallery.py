@@ -9,62 +9,87 @@ from __future__ import annotations
 import json
 
 from workflows.output import RESULTS, atomic_write, read_csv
-from workflows.figures.style import figure_cli
+from workflows.provenance import relative
+from workflows.figures.style import figure_cli, output_path
 
 GALLERY = [
-    # (file, caption, what it reproduces)
+    # (file, what it shows and what to see in it, what it reproduces)
     ("verification/sphere_inflation.png", "thick incompressible neo-Hookean sphere (A/B = 0.9) inflated by follower "
-     "pressure to 95 % of P_max against the closed form; error against mesh size", "analytic check (no seed)"),
-    ("verification/stepper.png", "time steppers: SDOF error and observed orders, traces of three schemes, the "
-     "breathing mode of a closed thin sphere", "analytic checks (no seed)"),
+     "pressure against the closed form. See: the FE points on the closed-form curve up to 95 % of P_max, and the "
+     "error falling fast with the mesh (observed order in the title), far below the 0.5 % target", "analytic check (no seed)"),
+    ("verification/stepper.png", "time steppers on an oscillator and on the breathing of a closed thin sphere. See: "
+     "second order for every generalized-α and Newmark, less for backward Euler and its damping of the "
+     "trace, and the breathing period against thin- and thick-shell theory (title)", "analytic checks (no seed)"),
     ("snap_through/assembly.png", "the thesis' full assembly (dome, ring, rigid outer cap) with the points P1…P9 "
-     "of its Appendix A, for the three specimens", "thesis Fig 3.1, Fig A.1, eqs A.10–A.29"),
-    ("snap_through/pv_paths.png", "P–ΔV paths of the three specimens by arc length, P_cr and volume maxima marked, "
-     "the thesis' P_cr dotted", "thesis Fig 6.1, Fig 3.4, Table 6.2"),
-    ("snap_through/meridians.png", "deformed meridians along each path, the critical state in red", "thesis Fig 6.1 (shapes)"),
-    ("snap_through/render_B22.png", "pyvista render of the revolved B = 22 dome before, at and after the snap",
-     "thesis Fig 3.3 (deformed model)"),
+     "of its Appendix A. See: the ring under the cap at the dome's foot, which the default model replaces by a "
+     "clamped base", "thesis Fig 3.1, Fig A.1, eqs A.10–A.29"),
+    ("snap_through/pv_paths.png", "P–ΔV paths of the three specimens by arc length and their pole displacement. See: "
+     "B = 18 and 22 snap near the thesis' P_cr (dotted), B = 26 far above it, with a snap-back (square)",
+     "thesis Fig 6.1, Fig 3.4, Table 6.2"),
+    ("snap_through/meridians.png", "deformed meridians along each path, the critical state in red. See: at P_cr the "
+     "pole has barely moved; the inversion happens after it", "thesis Fig 6.1 (shapes)"),
+    ("snap_through/render_B22.png", "the revolved B = 22 dome on its way up, at P_cr and after the snap, coloured "
+     "by the von Mises stress (log scale, one colour bar). See: the stress growing along the path and, after the snap, "
+     "highest around the inverted pole", "thesis Fig 3.3 (deformed model)"),
     ("snap_through/snap_B22.gif", "animation: the B = 22 dome's meridional section along its arc-length path to "
      "past inversion, with the P–ΔV path, a moving marker and P_cr", "thesis Fig 3.3, Fig 6.1 (animated)"),
-    ("snap_through/controls_B26.png", "pressure control stops at the pressure maximum, volume control at the volume "
-     "maximum, arc length passes both (real runs)", "thesis Fig 2.4/2.5, made real"),
-    ("snap_through/table_6_7_bars.png", "critical pressures by method with our FE columns", "thesis Fig 6.4, Table 6.7"),
-    ("snap_through/table_6_7_errors.png", "relative differences against the thesis' FE and against ours",
-     "thesis Fig 6.5"),
-    ("snap_through/equivalent_circle.png", "equivalent circles and the analytical estimates (Zoelly with the stated "
-     "and the Table-6.6 E, the empirical law) beside our FE", "thesis Fig 5.2, Tables 6.5, 6.6, eq. 6.3–6.5"),
-    ("snap_through/mesh_study.png", "mesh independence: the thesis' M = 2, 4, 8 rule and our refinement of P_cr "
-     "with the observed order", "thesis Fig B.2"),
-    ("snap_through/energy_released.png", "energy a pressure-held snap releases, per specimen", "thesis §3.2.2"),
+    ("snap_through/controls_B26.png", "pressure control, volume control and arc length on B = 26 (real runs). See: "
+     "each control stops where it must (✕), on the same equilibria; only arc length passes both", "thesis Fig 2.4/2.5, made real"),
+    ("snap_through/table_6_7_bars.png", "critical pressures by method, the thesis' columns and ours (hatched). See: "
+     "Zoelly with the table's E three times too high; our clamped FE near the thesis' FE except for B = 26",
+     "thesis Fig 6.4, Table 6.7"),
+    ("snap_through/table_6_7_errors.png", "relative differences against the thesis' FE and against ours, each bar "
+     "drawn from its own column. See: which estimates lie near which FE; † marks the "
+     "mesh-dependent sandwich variant", "thesis Fig 6.5"),
+    ("snap_through/equivalent_circle.png", "equivalent circles and the analytical estimates beside our FE. See: the "
+     "circles match the thesis' Table 6.5; Table 6.6 only with E = 0.432 MPa (3× the stated)",
+     "thesis Fig 5.2, Tables 6.5, 6.6, eq. 6.3–6.5"),
+    ("snap_through/mesh_study.png", "mesh independence: the thesis' M = 2, 4, 8 rule and our refinement of P_cr. "
+     "See: its three curves coincide; our P_cr converges at order < 1 (the clamped corner), "
+     "the default mesh (star) close to the finest", "thesis Fig B.2"),
+    ("snap_through/energy_released.png", "energy a pressure-held snap releases: the area between P_cr and the path "
+     "after it. See: it grows with B; every bar is a lower bound (the paths end before regaining P_cr)",
+     "thesis §3.2.2"),
     ("snap_through/ring_vs_clamped.png", "the thesis' ring (tied under the cap, or held above and below) against the "
-     "clamped base", "model adequacy (thesis Appendix A assembly)"),
-    ("unfolding/collapse.png", "FE collapse of the opened shell, both supports: rim displacements, the first 0.6 γ, "
-     "the forward state's modal content", "paper Figs 10, 15"),
+     "clamped base. See: the support moves P_cr by up to a factor 3 (B = 26); the sandwich paths turn back after "
+     "P_cr (cut, ✕) and its P_cr moves with the mesh (dotted)", "model adequacy (thesis Appendix A assembly)"),
+    ("unfolding/collapse.png", "FE collapse of the opened shell, both supports. See: the rim relaxes within ~0.1 γ "
+     "(the paper's model falls through zero ten times faster, bottom left), then the shell swings in one slow "
+     "mode that holds nearly all of the forward state (bottom right), and u_R first crosses zero only after ~13 γ", "paper Figs 10, 15"),
+    ("unfolding/render.png", "the opened shell revolved, at release, after the rim's relaxation, half-way to "
+     "t*_radial and at it, displacement magnified, coloured by the von Mises stress. See: the stress at the rim "
+     "and the polar support at release, then bands of the membrane waves", "paper Fig 1 (shape), Figs 10, 15"),
     ("unfolding/unfolding.gif", "animation: the opened shell after the rim's release, displacement magnified (factor "
      "on the frame), with the rim displacements against time and t*_polar, t*_radial marked", "paper Figs 10, 15 (animated)"),
-    ("unfolding/forward.png", "forward picture, FE beside the paper's asymptotics", "paper Figs 4–9"),
-    ("unfolding/sweeps.png", "collapse times against μ_r, ν and thickness, FE and the paper's model",
-     "paper Figs 11–13"),
+    ("unfolding/forward.png", "forward picture, FE beside the paper's asymptotics. See: the paper's model moves the rim "
+     "hundreds of times as far and thins it where the FE barely changes it; its own mass loss is far below the "
+     "0.6 % its text states (numbers on the panels)", "paper Figs 4–9"),
+    ("unfolding/sweeps.png", "collapse times against μ_r, ν and thickness, FE and the paper's model. See: the same "
+     "trends, two to three orders of magnitude apart", "paper Figs 11–13"),
     ("unfolding/model_only.png", "the paper's model where no FE curve exists: det M(K), the rim's radial terms, "
-     "the polar collapse under grid refinement, the radial collapse", "paper Figs 2, 3, 10, 15"),
+     "the polar collapse under grid refinement, the radial collapse, its mass. See: the printed polar equation's "
+     "t̂* falls with the grid (ill-posed)", "paper Figs 2, 3, 10, 14, 15"),
     ("unfolding/convergence.png", "convergence of the FE collapse measures in Δt and mesh", "accuracy (no seed)"),
     ("studies/pareto.png", "speed against accuracy: P_cr over mesh families, the unfolding's collapse measures "
      "over model fidelity and Δt", "studies (no seed)"),
-    ("studies/stability.png", "integrators where they fail or differ: dissipation, a step change under Newmark, "
-     "explicit central differences around the critical step", "studies (no seed)"),
-    ("studies/pcr_methods.png", "speed against accuracy of P_cr by method: mixed P2+/P1ᵈⁱˢᶜ, Taylor–Hood P2/P1 and "
-     "P3/P2, penalty P2 and P1 (κ/μ = 10…10⁴: P1 locks), arc length, volume and pressure control", "studies (no seed)"),
+    ("studies/stability.png", "integrators where they fail or differ. See: Newmark keeps the noise a step change "
+     "excites, backward Euler loses most of the energy, central differences explode just above Δt_crit",
+     "studies (no seed)"),
+    ("studies/pcr_methods.png", "speed against accuracy of P_cr by method. See: P1 penalty locks as κ/μ grows, "
+     "P2 penalty is best at an intermediate κ/μ, the mixed elements are the most accurate for their cost", "studies (no seed)"),
     ("studies/harmonic_stability.png", "non-axisymmetric stability along the axisymmetric paths: the lowest "
-     "eigenvalue of each Fourier harmonic n against ΔV, and where each first bifurcates (B = 26: n = 2 long "
-     "before its axisymmetric limit point)", "model adequacy; thesis §6.2 (B = 26 snapped early)"),
-    ("studies/dynamic_snap.png", "dynamic snap-through of B = 22 by generalized-α under a pressure ramp (two rates) "
-     "and a pump flow: pole displacement, kinetic energy, p–ΔV on the quasi-static path", "thesis §7 future work"),
-    ("studies/ogden.png", "P_cr across second-order Ogden sets with μ0 = 48 kPa", "thesis §4.1.4 (lost fit)"),
+     "eigenvalue of each Fourier harmonic n. See: B = 18 and 22 stay stable for n ≥ 1; for B = 26 n = 2 crosses "
+     "zero long before its axisymmetric P_cr", "model adequacy; thesis §6.2 (B = 26 snapped early)"),
+    ("studies/dynamic_snap.png", "dynamic snap-through of B = 22 under a pressure ramp (two rates) and a pump flow. "
+     "See: the ramps snap (the pole falls to the base plane within about one dry period), the pump passes "
+     "the pressure maximum with ringing but no snap", "thesis §7 future work"),
+    ("studies/ogden.png", "P_cr across second-order Ogden sets with μ0 = 48 kPa. See: a few % at most: no material "
+     "explains B = 26", "thesis §4.1.4 (lost fit)"),
     ("benchmarks/bench.png", "wall times of the full runs (warm, one core) against their targets and against one "
      "assembly + LU solve of the same system", "speed (no seed)"),
-    ("benchmarks/peer_dolfiny.png", "peer comparison with dolfiny 0.9.0 on the same meshes and forms: P–ΔV of our "
-     "arc length and dolfiny's Crisfield (fixed steps; where they fail), wall times, the unfolding traces of both "
-     "generalized-α integrators and their difference", "speed and robustness against a peer (no seed)"),
+    ("benchmarks/peer_dolfiny.png", "peer comparison with dolfiny 0.9.0 on the same meshes and forms. See: the same "
+     "paths and collapse times (differences in the last panel); its fixed steps fail where ours adapt", "speed and robustness "
+     "against a peer (no seed)"),
 ]
 
 
@@ -107,12 +132,13 @@ def main() -> None:
         mark = "" if (RESULTS / path).exists() else " (missing)"
         out.append(f"| [{path}]({path}){mark} | {caption} | {seed} |")
     out.append("")
-    for path, caption, _ in GALLERY:
+    for path, caption, seed in GALLERY:
         if (RESULTS / path).exists():
-            out += [f"### {path}", "", caption + ".", "", f"![{path}]({path})", ""]
-    with atomic_write(RESULTS / "README.md") as fh:
+            out += [f"### {path}", "", caption + ".", f"Reproduces: {seed}.", "", f"![{path}]({path})", ""]
+    path = output_path(RESULTS / "README.md")
+    with atomic_write(path) as fh:
         fh.write("\n".join(out))
-    print(f"wrote {RESULTS / 'README.md'}")
+    print(f"wrote {relative(path)}")
 
 
 if __name__ == "__main__":
