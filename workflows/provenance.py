@@ -18,15 +18,17 @@ REPO = Path(__file__).resolve().parent.parent
 def git_revision() -> str:
     """HEAD's hash, with '+dirty' when the code differs from it ('unknown' outside git).
 
-    "The code" is every tracked file outside results/ and every untracked, not ignored file (a
-    new module a run imports). results/ is left out on purpose: regenerating the report rewrites
-    it, so a figure drawn after `git commit` of the code and before the commit of the figures is
-    still reproducible from HEAD, and records HEAD clean. Each result folder's own meta.json records
-    the revision its data were computed at (figures copy those too: workflows.figures.style.save).
+    "The code" is every tracked file and every untracked, not ignored file (a new module a run
+    imports), except results/ and the Markdown documentation. results/ is left out on purpose:
+    regenerating the report rewrites it, so a figure drawn after `git commit` of the code and before
+    the commit of the figures is still reproducible from HEAD, and records HEAD clean (the text of a
+    README cannot change a number). Each result folder's own meta.json records the revision its
+    data were computed at (figures copy those too: workflows.figures.style.save).
     """
     try:
         rev = _git("rev-parse", "HEAD")
-        dirty = _git("status", "--porcelain", "--untracked-files=normal", "--", ".", ":(exclude)results")
+        dirty = _git("status", "--porcelain", "--untracked-files=normal", "--", ".", ":(exclude)results",
+                     ":(exclude)*.md")
         return rev + ("+dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"

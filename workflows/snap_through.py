@@ -32,7 +32,7 @@ from workflows.branch_checks import LEFT_BRANCH, SnapBranchCheck, checked_energy
 from workflows.fields import FIELD_FORMATS, FieldOutput, path_time
 from workflows.output import atomic_write, results_dir, write_csv, write_json
 from workflows.progress import Progress, teller
-from workflows.provenance import write_meta
+from workflows.provenance import relative, write_meta
 
 KPA, ML, MJ = 1e-3, 1e-3, 1e-6          # Pa → kPa, mm³ → ml, Pa·mm³ (nJ) → mJ
 PATH_COLUMNS = ["step", "s", "dV_ml", "p_kPa", "pole_uz_mm", "inner_pole_uz_mm", "pole_depth",
@@ -219,7 +219,8 @@ def _k(v):
 
 def summary_line(summary: dict, crit: dict, wall: float, out: Path) -> str:
     return (f"{summary['case']}: {summary['status']}; P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = "
-            f"{_k(crit['dV_cr_ml'])} ml, snap-back: {crit['snap_back']}, {summary['steps']} steps, {wall:.1f} s → {out}")
+            f"{_k(crit['dV_cr_ml'])} ml, snap-back: {crit['snap_back']}, {summary['steps']} steps, {wall:.1f} s → "
+            f"{relative(out)}")
 
 
 def path_progress(params: DomeParams, row: dict) -> float:

@@ -1,7 +1,8 @@
 """pyvista plumbing of the renders: read a field time series the workflows wrote (VTK, see
 workflows.fields), revolve the deformed meridional section into a 3D solid with a cut, colour it
-by a field with one colour bar for every panel, and write the screenshot with provenance.
-Run under xvfb-run (Debian's VTK has no off-screen EGL/OSMesa)."""
+by a field, and compose the renders with matplotlib (titles, one colour bar, a scale bar) into a
+figure saved with provenance by workflows.figures.style.save. Run under xvfb-run (Debian's VTK
+has no off-screen EGL/OSMesa)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,6 @@ from pathlib import Path
 
 import numpy as np
 
-from workflows.figures.style import output_path, provenance_text
-from workflows.output import atomic_write
 from workflows.provenance import relative
 
 
