@@ -30,8 +30,8 @@ help:
 	'' \
 	'  make figures     the whole report: every figure and table under results/, and results/README.md;' \
 	'                   remakes only what is out of date, says [step/of] as it goes' \
-	'                   (from a clean results/: ~12 min on one core of this 2-core machine)' \
-	'  make test        the physics tests, serially and under mpirun -n 2 (~2 min)' \
+	'                   (from a clean results/: 58 steps, ~14 min of one core; 29 min wall on this shared machine)' \
+	'  make test        the physics tests, serially and under mpirun -n 2 (~4 min)' \
 	'  make examples    run examples/*.py (a new energy in UFL on the B = 22 dome; ~15 s)' \
 	'  make bench       speed benchmarks and the dolfiny peer -> results/benchmarks/ (~2 min)' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
