@@ -14,6 +14,7 @@ Only rank 0 prints. `tell(message)` is the same policy for one-off messages.
 
 from __future__ import annotations
 
+import shutil
 import sys
 
 from mpi4py import MPI
@@ -30,9 +31,11 @@ class Progress:
         if not self.quiet and _is_terminal(self.stream):
             from tqdm import tqdm
 
+            # a terminal that reports no width (e.g. under `script`) still gets a bar of 100 columns
+            width = shutil.get_terminal_size(fallback=(100, 24)).columns or 100
             self.bar = tqdm(total=total, desc=desc, unit=unit, delay=DELAY_S, file=self.stream, leave=True,
-                            dynamic_ncols=True,
-                            bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining} {postfix}")
+                            ncols=width,
+                            bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}{postfix}]")
         self.position = 0.0
 
     def update(self, position: float, line: str | None = None, **postfix) -> None:
