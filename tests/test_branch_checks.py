@@ -59,3 +59,20 @@ def test_a_negative_released_energy_is_not_reported():
     assert checked_energy(8.6, False) == (8.6, False, None)
     energy, complete, note = checked_energy(-440.5, False)
     assert energy is None and not complete and "< 0" in note
+
+
+def test_a_path_stopped_by_inverted_elements_says_so():
+    """DomeScene.admissible rejects det F ≤ 0; a path that cannot step without it ends with the
+    status inverted_element (a failure: exit 3), not a generic failure."""
+    from solvers.arclength import ContinuationStopped
+    from workflows.dome_scene import DomeParams
+    from workflows.snap_through import _status
+
+    params = DomeParams()
+    stop = ContinuationStopped("arclength control could not continue", {"last_reason": "inadmissible state: "
+                                                                                       "min det F = -1.2e-03"})
+    status, diagnosis = _status(params, "failed", stop)
+    assert status == "inverted_element" and "det F" in diagnosis["meaning"]
+    other = ContinuationStopped("stuck", {"last_reason": "SNES DIVERGED_MAX_IT"})
+    assert _status(params, "failed", other)[0] == "failed"
+    assert _status(params, LEFT_BRANCH, None, {"rule": "pole_retraced"})[0] == LEFT_BRANCH
