@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS
 
 DIR = RESULTS / "benchmarks"
@@ -35,22 +35,22 @@ def main() -> None:
     ax.set_ylabel("wall time, warm, one core (s)")
     ax.set_title(f"dome paths: {snap['three_paths_s']:.2f} s for all three (target {targets['three_paths_s']} s)",
                  fontsize=9)
-    ax.legend(fontsize=7.5, loc="upper left")
+    ax.legend(fontsize=8, loc="upper left")
     bx = axes[1]
     w = 0.27
     for k, (key, color, name) in enumerate((("steps", "0.6", "steps"), ("newton_its", "C0", "Newton iterations"),
                                             ("factorisations", "C2", "LDLᵀ factorisations"))):
         bx.bar([i + (k - 1) * w for i in range(len(rows))], [r[key] for r in rows], w, color=color, label=name)
     bx.axhline(targets["B22_newton_its"], color="C0", ls=":", lw=0.8)
-    bx.text(-0.45, targets["B22_newton_its"], f"B22 target {targets['B22_newton_its']} its", fontsize=7, va="bottom")
+    bx.text(-0.45, targets["B22_newton_its"], f"B22 target {targets['B22_newton_its']} its", fontsize=8, va="bottom")
     bx.set_xticks(range(len(rows)), labels)
     bx.set_title("work per path (extrema solved for included)", fontsize=9)
-    bx.legend(fontsize=7.5, loc="upper left")
+    bx.legend(fontsize=8, loc="upper left")
     cx = axes[2]
     ratios = [r["time_per_iteration_over_floor"] for r in rows]
     cx.bar(labels, ratios, color="0.5")
     for i, (r, row) in enumerate(zip(ratios, rows)):
-        cx.text(i, r, f"{r:.2f}×\n({1e3 * row['time_per_iteration_s']:.1f} ms)", ha="center", va="bottom", fontsize=7.5)
+        cx.text(i, r, f"{r:.2f}×\n({1e3 * row['time_per_iteration_s']:.1f} ms)", ha="center", va="bottom", fontsize=8)
     cx.set_ylim(0, 1.3 * max(ratios))
     cx.set_ylabel("time per Newton iteration / floor")
     cx.set_title("one iteration against one assembly + LU", fontsize=9)
@@ -58,7 +58,7 @@ def main() -> None:
     shares = prof["shares"]
     dx.barh(list(shares), [100 * v for v in shares.values()], color=["C0", "C2", "C4", "0.6"])
     for i, (g, v) in enumerate(shares.items()):
-        dx.text(100 * v, i, f" {100 * v:.0f} % ({prof['seconds'][g]:.3f} s)", va="center", fontsize=7.5)
+        dx.text(100 * v, i, f" {100 * v:.0f} % ({prof['seconds'][g]:.3f} s)", va="center", fontsize=8)
     dx.set_xlim(0, 100)
     dx.invert_yaxis()
     dx.set_xlabel("share of the profiled B22 path (%)")
@@ -67,4 +67,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import json
 
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 DIR = RESULTS / "benchmarks" / "peers"
@@ -38,7 +38,7 @@ def _paths(ax, paths: list[dict], case: str) -> None:
                     label=f"{label.split(' (')[0]}{'' if solver == 'ours' else f' h = {PATH_H}'}: {len(pts) - 1} steps")
     ax.set_xlabel("ΔV (ml)")
     ax.set_ylabel("p (kPa)")
-    ax.legend(fontsize=7.5, loc="lower right")
+    ax.legend(fontsize=8, loc="lower right")
 
 
 def _front(ax, rows: list[dict], case: str, key: str) -> None:
@@ -52,7 +52,7 @@ def _front(ax, rows: list[dict], case: str, key: str) -> None:
         for r in ok:
             note = r["config"].replace("h = ", "") if solver != "ours" else ""
             if note:
-                ax.annotate(note, (r["path_wall_s"], max(r[f"error_{key}"], FLOOR)), fontsize=6.5, color=color,
+                ax.annotate(note, (r["path_wall_s"], max(r[f"error_{key}"], FLOOR)), fontsize=8, color=color,
                             xytext=(3, 3), textcoords="offset points")
         bad = [r for r in sel if r["ended"] != "pole_below_base"]
         ax.plot([r["path_wall_s"] for r in bad], [FAILED_Y] * len(bad), "x", color=color, ms=7, mew=1.5)
@@ -74,11 +74,11 @@ def main() -> None:
         _paths(axes[0, j], paths, case)
         for i, key in enumerate(ERRORS, start=1):
             _front(axes[i, j], rows, case, key)
-    axes[1, 0].legend(fontsize=7.5, loc="lower left")
+    axes[1, 0].legend(fontsize=8, loc="lower left")
     axes[2, 0].text(0.02, 0.97, "× failed before the stop depth (drawn at the top)", transform=axes[2, 0].transAxes,
-                    fontsize=7.5, va="top")
+                    fontsize=8, va="top")
     save(fig, RESULTS / "benchmarks" / "peer_front.png", [DIR / "front.csv", DIR / "paths.csv", DIR / "summary.json"])
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

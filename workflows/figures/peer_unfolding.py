@@ -12,7 +12,7 @@ import json
 
 import numpy as np
 
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 DIR = RESULTS / "benchmarks" / "peers"
@@ -53,7 +53,7 @@ def trace_panels(ax, bx, cx, u, rows):
     ax.set_ylabel("displacement / its value at release")
     ax.set_title(f"collapse traces: t*_radial ours {o['t_star_radial']:.4f}, dolfiny {d['t_star_radial']:.4f} γ",
                  fontsize=9)
-    ax.legend(fontsize=7.5)
+    ax.legend(fontsize=8)
     bx.set_xlim(0, 0.4)
     bx.axhline(0.5, color="0.6", lw=0.6)
     bx.set_xlabel("t (γ)")
@@ -81,4 +81,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

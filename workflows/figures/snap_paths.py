@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 
 from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 COLORS = {"B18": "#9ecae1", "B22": "#3182bd", "B26": "#08306b"}
@@ -23,7 +23,7 @@ def load(case: str):
 
 
 def main() -> None:
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
     sources = []
     for case in SPECIMENS:
         rows, s, d = load(case)
@@ -36,7 +36,7 @@ def main() -> None:
         cp = s["critical_points"]
         ax.plot(cp["dV_cr_ml"], cp["p_cr_kPa"], "o", color="crimson", ms=5, zorder=5)
         ax.annotate(f"{cp['p_cr_kPa']:.2f}", (cp["dV_cr_ml"], cp["p_cr_kPa"]), textcoords="offset points",
-                    xytext=(4, 4), fontsize=7, color="crimson")
+                    xytext=(4, 4), fontsize=8, color="crimson")
         if cp["snap_back"]:
             ax.plot(cp["dV_volume_max_ml"], cp["p_at_volume_max_kPa"], "s", mfc="none", color="darkorange", ms=6)
         ax.axhline(THESIS_P_CR_KPA[case], color=c, ls=":", lw=0.9)
@@ -47,13 +47,13 @@ def main() -> None:
     ax.plot([], [], ":", color="gray", label="thesis' simulated P$_{cr}$ (Table 6.2)")
     ax.set_xlabel("cavity volume change ΔV (ml)")
     ax.set_ylabel("pressure p (kPa)")
-    ax.set_title("arc-length paths (clamped base, neo-Hookean μ = 48 kPa)", fontsize=8)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.set_title("arc-length paths (clamped base, neo-Hookean μ = 48 kPa)")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=6)
     bx.set_xlabel("downward pole displacement −u$_z$ (mm)")
     bx.set_ylabel("pressure p (kPa)")
-    bx.set_title("pole displacement; paths end with the pole below the base plane", fontsize=8)
+    bx.set_title("pole displacement; paths end with the pole below the base plane")
     save(fig, RESULTS / "snap_through" / "pv_paths.png", sources)
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)

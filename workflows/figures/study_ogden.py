@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
-from workflows.figures.style import plt, save
+from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 
 
@@ -27,9 +27,9 @@ def main() -> None:
     ax.set_xticks(x, [c.replace("B", "B = ") for c in SPECIMENS])
     ax.set_ylabel("P$_{cr}$ (kPa), clamped base")
     ax.set_title("second-order Ogden sets, μ0 = Σμ$_k$ = 48 kPa", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=8)
     save(fig, RESULTS / "studies" / "ogden.png", [RESULTS / "studies" / "ogden" / "table.csv"])
 
 
 if __name__ == "__main__":
-    main()
+    figure_cli(main, __doc__)
