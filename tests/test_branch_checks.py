@@ -64,7 +64,7 @@ def test_a_negative_released_energy_is_not_reported():
 def test_a_path_stopped_by_inverted_elements_says_so():
     """DomeScene.admissible rejects det F ≤ 0; a path that cannot step without it ends with the
     status inverted_element (a failure: exit 3), not a generic failure."""
-    from solvers.arclength import ContinuationStopped
+    from solvers.continuation import ContinuationStopped
     from workflows.dome_scene import DomeParams
     from workflows.snap_through import _status
 
