@@ -7,16 +7,37 @@ from dataclasses import dataclass
 from numbers import Integral, Real
 
 
+# What an error message echoes of a value or of an allowed-text: enough to recognise it, never a
+# 200 MB line (a huge parameter file, a binary blob pasted into an option).
+ECHO_LIMIT = 160
+
+
+def echo(value, limit: int = ECHO_LIMIT) -> str:
+    """repr(value) on one line, cut to `limit` characters (with the full length said)."""
+    try:
+        text = repr(value)
+    except Exception:  # noqa: BLE001  (a value whose repr fails is still reported)
+        text = f"<{type(value).__name__}>"
+    text = " ".join(text.split())
+    if len(text) > limit:
+        text = f"{text[:limit]}… ({len(text)} characters)"
+    return text
+
+
 class ParameterError(ValueError):
     """A parameter value outside its allowed range (or of the wrong kind).
 
-    The message always names the parameter, the offending value and what is allowed.
+    The message always names the parameter, the offending value and what is allowed, on one
+    line, with the value's echo capped (ECHO_LIMIT).
     """
 
     def __init__(self, name: str, value, allowed: str, owner: str | None = None):
         self.name, self.value, self.allowed, self.owner = name, value, allowed, owner
         where = f"{owner}: " if owner else ""
-        super().__init__(f"{where}parameter '{name}' = {value!r} is invalid; allowed: {allowed}")
+        allowed_text = " ".join(str(allowed).split())
+        if len(allowed_text) > 4 * ECHO_LIMIT:
+            allowed_text = allowed_text[: 4 * ECHO_LIMIT] + "…"
+        super().__init__(f"{where}parameter '{name}' = {echo(value)} is invalid; allowed: {allowed_text}")
 
 
 @dataclass(frozen=True)
@@ -70,7 +91,10 @@ def check(name: str, value, allowed: Range = Range(), owner: str | None = None) 
     """Return `value` as a float if it is a finite real number inside `allowed`, else raise."""
     if isinstance(value, bool) or not isinstance(value, Real):
         raise ParameterError(name, value, str(allowed), owner)
-    v = float(value)
+    try:
+        v = float(value)          # an int beyond the float range overflows here
+    except (OverflowError, ValueError):
+        raise ParameterError(name, value, str(allowed), owner) from None
     if not math.isfinite(v) or not allowed.contains(v):
         raise ParameterError(name, value, str(allowed), owner)
     return v
@@ -79,7 +103,8 @@ def check(name: str, value, allowed: Range = Range(), owner: str | None = None) 
 def check_positive_int(name: str, value, owner: str | None = None, minimum: int = 1) -> int:
     """Return `value` as an int if it is an integer >= minimum (mesh counts, step counts)."""
     ok = isinstance(value, Integral) and not isinstance(value, bool)
-    if not ok and isinstance(value, Real) and math.isfinite(value) and float(value).is_integer():
+    if not ok and isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value) \
+            and float(value).is_integer():
         ok = True
     if not ok or int(value) < minimum:
         raise ParameterError(name, value, f"an integer >= {minimum}", owner)
@@ -89,6 +114,10 @@ def check_positive_int(name: str, value, owner: str | None = None, minimum: int 
 def check_choice(name: str, value, choices, owner: str | None = None):
     """Return `value` if it is one of `choices`, else raise naming them."""
     choices = tuple(choices)
-    if value not in choices:
+    try:
+        known = value in choices
+    except TypeError:            # an unhashable or incomparable value (a list, a table)
+        known = False
+    if not known or type(value) is not type(next((c for c in choices if c == value), value)):
         raise ParameterError(name, value, "one of " + ", ".join(map(str, choices)), owner)
     return value

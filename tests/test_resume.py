@@ -11,10 +11,9 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-from workflows.output import read_csv
+from workflows.output import read_csv, staging_dir
 
 REPO = Path(__file__).resolve().parent.parent
 SNAP = ["-m", "workflows.snap_through", "--specimen", "B22", "--n-thickness", "1", "--n-meridian", "12",
@@ -23,16 +22,24 @@ UNFOLD = ["-m", "workflows.unfolding", "--n-thickness", "1", "--n-meridian", "32
           "--dt", "0.01", "--t-end", "6", "--fields-every", "0", "--quiet"]
 
 
+def _env(out: Path) -> dict:
+    """The CLIs' environment for a sandbox under /tmp: results redirected, and not marked as inside
+    container/run's rootfs (where an --out under /tmp is refused because it would vanish)."""
+    env = {**os.environ, "SOFTSHELL_RESULTS": str(out.parent)}
+    env.pop("SOFTSHELL_CONTAINER", None)
+    return env
+
+
 def _run(argv, out: Path, *extra):
     return subprocess.run([sys.executable, *argv, "--out", str(out), *extra], cwd=REPO, capture_output=True,
-                          text=True, env={**os.environ, "SOFTSHELL_RESULTS": str(out.parent)})
+                          text=True, env=_env(out))
 
 
 def _kill_after(argv, out: Path, progressed) -> subprocess.CompletedProcess:
     """Start a run, SIGTERM it once `progressed(latest)` holds for its checkpoint, wait for it."""
     proc = subprocess.Popen([sys.executable, *argv, "--out", str(out)], cwd=REPO, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env={**os.environ, "SOFTSHELL_RESULTS": str(out.parent)})
-    latest = out / "checkpoints" / "latest.json"
+                            stderr=subprocess.PIPE, text=True, env=_env(out))
+    latest = staging_dir(out) / "checkpoints" / "latest.json"     # the run in progress writes beside `out`
     start = time.time()
     deadline = start + 120
     while time.time() < deadline and proc.poll() is None:
@@ -64,7 +71,7 @@ def test_snap_through_killed_and_resumed_gives_the_same_path(tmp_path):
     assert killed.returncode == 130, killed.stderr
     assert "interrupted" in killed.stderr
     assert not (run / "path.csv").exists()           # nothing half-written
-    step_at_kill = json.loads((run / "checkpoints" / "latest.json").read_text())["state"]["step"]
+    step_at_kill = json.loads((staging_dir(run) / "checkpoints" / "latest.json").read_text())["state"]["step"]
     resumed = _run(SNAP, run, "--resume")
     assert resumed.returncode == 0, resumed.stderr
     rows = read_csv(run / "path.csv")
@@ -105,5 +112,5 @@ def test_a_checkpoint_for_another_mesh_is_refused(tmp_path):
     assert _run(SNAP, out).returncode == 0
     other = [a if a != "12" else "14" for a in SNAP]
     r = _run(other, out, "--resume")
-    assert r.returncode != 0 and "another mesh" in r.stderr
-    assert np.isfinite(1.0)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "dome.n_meridian = 12.0" in r.stderr and "n_meridian = 14.0" in r.stderr

@@ -11,7 +11,7 @@ from mpi4py import MPI
 from solvers.arclength import ContinuationSettings, PathFollower
 from solvers.snes import SolverError
 from workflows.dome_scene import DomeParams, DomeScene
-from workflows.output import write_csv, write_json
+from workflows.output import staging_dir, write_csv, write_json
 from workflows.shell_scene import ShellParams
 from workflows.unfolding import CollapseSettings, run as run_unfolding
 
@@ -55,7 +55,9 @@ def test_the_unfolding_stepper_failure_is_diagnosed(tmp_path):
                       quiet=True, modes=0, newton={"snes_max_it": 1, "snes_rtol": 1e-14, "snes_atol": 0.0})
     err = info.value
     assert err.context["step"] == 1 and "min_J" in err.context
-    assert (tmp_path / "checkpoints" / "latest.json").exists()
+    # the last converged state is kept in the staging folder of the case (for --resume), and said where
+    assert (staging_dir(tmp_path) / "checkpoints" / "latest.json").exists()
+    assert str(staging_dir(tmp_path)) in err.context["saved_state"]
     assert not (tmp_path / "timeseries.csv").exists()
 
 

@@ -21,7 +21,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from workflows.cli import run_cli, say
+from workflows.cli import Parser, check_interrupt, run_cli, say
 from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
 from workflows.output import results_dir, write_json
 from workflows.provenance import machine, versions, write_meta
@@ -61,6 +61,7 @@ def floor(form_R, w, bcs, repeats: int = 5) -> float:
 
 
 def main(argv=None) -> None:
+    Parser("python -m workflows.bench", __doc__).parse(argv)   # --help; no options
     comm = MPI.COMM_WORLD
     t_start = time.perf_counter()
     out = results_dir("benchmarks", comm=comm)
@@ -87,6 +88,7 @@ def main(argv=None) -> None:
                               "floor_assemble_plus_lu_s": f, "ratio_to_floor": wall / f,
                               "floor_per_step": wall / f / max(s["steps"], 1)})
             say(comm, f"  {case}: {wall:.2f} s ({s['steps']} steps, {s['dofs']} dofs), floor {1e3 * f:.1f} ms")
+            check_interrupt(comm)
         shell = ShellParams()
         st = CollapseSettings(fields_every=0)
         run_shell(shell, st, comm, tmp / "warm_shell", quiet=True, modes=8)

@@ -1,31 +1,51 @@
-"""Checkpoints of a run that can be killed at any moment and resumed exactly.
+"""Checkpoints of a run that can be killed at any moment and resumed exactly — or refused.
 
 Why our own small format and not adios4dolfinx: a resumed path must continue bit-for-bit from the
 state it stopped at, and adios4dolfinx 0.9 reads a function back correctly only onto the mesh it
 re-reads from its own file, not onto the scene's freshly gmsh-built mesh (checked here: the
 values come back permuted); re-interpolating would change the state. So each rank stores its
 owned dof values as .npz (a few kB, well under a millisecond) with a fingerprint of its dof
-coordinates; resume checks the fingerprint, so a checkpoint is never read into a different mesh,
-degree or partition — it says so instead.
+coordinates.
 
 Two slots are written alternately and a small `latest.json` (rank 0, atomic, after every rank
-has written) names the complete one: a kill during a write leaves the previous checkpoint usable.
+has written) names the complete one, with the sha256 of every rank's slot file and a sequence
+number that is also inside the slot: a kill during a write leaves the previous checkpoint usable,
+and a truncated or altered slot, a latest.json pointing at the other (older) slot, or a latest.json
+that is not JSON are all recognised. `identity.json` holds what the state was computed from: the
+run's identity (workflows.run_identity: every parameter that can change a number) and the code
+(every repository module the run imported, the library versions).
+
+`load` refuses — `CheckpointRefused`, a ParameterError, so exit 2 with one line — a checkpoint
+written for other parameters (naming the first that differs), by other code (naming the module),
+by another number of ranks, for another mesh or partition, or one that is damaged.
 """
 
 from __future__ import annotations
 
 import hashlib
+import io
 import json
+import zipfile
 from pathlib import Path
 
 import numpy as np
 from mpi4py import MPI
 
+from parameters import ParameterError
 from workflows.output import atomic_write, write_json
+from workflows.run_identity import RunIdentity, code_difference, code_identity
 
 
-class CheckpointMismatch(RuntimeError):
-    """The checkpoint was written for another mesh, space or number of ranks."""
+class CheckpointRefused(ParameterError):
+    """A checkpoint that must not be continued from: another run's, other code's, or damaged."""
+
+    def __init__(self, directory: Path, why: str):
+        super().__init__("resume", str(directory), f"a checkpoint of this very run, intact ({why}); "
+                         "rerun without --resume, or resume with the checkpoint's parameters")
+
+
+# the old name (a mismatch of mesh or partition is one of the refusals)
+CheckpointMismatch = CheckpointRefused
 
 
 def layout_fingerprint(function_space, comm: MPI.Comm) -> str:
@@ -39,49 +59,132 @@ def layout_fingerprint(function_space, comm: MPI.Comm) -> str:
 
 
 class Checkpoint:
-    """Alternating two-slot checkpoint in `directory` for arrays of one function space layout."""
+    """Alternating two-slot checkpoint in `directory` for arrays of one function space layout,
+    belonging to the run `identity` (a RunIdentity; None: not checked, for scripts and tests)."""
 
-    def __init__(self, directory: Path, function_space, comm: MPI.Comm = MPI.COMM_WORLD):
+    def __init__(self, directory: Path, function_space, comm: MPI.Comm = MPI.COMM_WORLD,
+                 identity: RunIdentity | None = None):
         self.dir = Path(directory)
         self.comm = comm
+        self.identity = identity
         self.fingerprint = layout_fingerprint(function_space, comm)
         if comm.rank == 0:
             self.dir.mkdir(parents=True, exist_ok=True)
         comm.barrier()
+        self._identity_written = False
 
-    def _slot_file(self, slot: str) -> Path:
-        return self.dir / f"slot{slot}_rank{self.comm.rank}.npz"
+    def _slot_file(self, slot: str, rank: int | None = None) -> Path:
+        return self.dir / f"slot{slot}_rank{self.comm.rank if rank is None else rank}.npz"
 
     def latest(self) -> dict | None:
+        """latest.json, or None if there is none; raises CheckpointRefused if it is not readable."""
         path = self.dir / "latest.json"
         if not path.exists():
             return None
-        with open(path) as fh:
-            return json.load(fh)
+        try:
+            data = json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            raise CheckpointRefused(self.dir, f"latest.json is damaged: {exc}") from None
+        if not isinstance(data, dict) or data.get("slot") not in ("A", "B"):
+            raise CheckpointRefused(self.dir, "latest.json does not name a slot")
+        return data
+
+    def _write_identity(self) -> None:
+        if self._identity_written:
+            return
+        write_json(self.dir / "identity.json",
+                   {"run": self.identity.as_dict() if self.identity is not None else None, "code": code_identity()},
+                   self.comm)
+        self._identity_written = True
 
     def save(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
         """Write this rank's arrays into the free slot, then (rank 0) point latest.json at it."""
-        latest = self.comm.bcast(self.latest() if self.comm.rank == 0 else None, root=0)
+        self._write_identity()
+        latest = None
+        if self.comm.rank == 0:
+            try:
+                latest = self.latest()
+            except CheckpointRefused:
+                latest = None     # a damaged pointer is replaced by this save
+        latest = self.comm.bcast(latest, root=0)
         slot = "B" if latest and latest.get("slot") == "A" else "A"
+        sequence = int(latest.get("sequence", 0)) + 1 if latest else 1
+        buf = io.BytesIO()
+        np.savez(buf, fingerprint=np.array(self.fingerprint), sequence=np.array(sequence), **arrays)
+        data = buf.getvalue()
         with atomic_write(self._slot_file(slot), "wb") as fh:
-            np.savez(fh, fingerprint=np.array(self.fingerprint), **arrays)
+            fh.write(data)
+        checksums = self.comm.gather(hashlib.sha256(data).hexdigest(), root=0)
+        write_json(self.dir / "latest.json", {"slot": slot, "ranks": self.comm.size, "sequence": sequence,
+                                              "checksums": checksums, **scalars}, self.comm)
         self.comm.barrier()
-        write_json(self.dir / "latest.json", {"slot": slot, "ranks": self.comm.size, **scalars}, self.comm)
-        self.comm.barrier()
+
+    def _refuse_unless(self, ok: bool, why: str) -> None:
+        if not self.comm.allreduce(bool(ok), op=MPI.LAND):
+            raise CheckpointRefused(self.dir, why)
+
+    def _check_identity(self) -> None:
+        why = None
+        if self.comm.rank == 0:
+            path = self.dir / "identity.json"
+            try:
+                saved = json.loads(path.read_text())
+            except (OSError, ValueError):
+                saved = None
+            if not isinstance(saved, dict):
+                why = "its identity.json is missing or damaged"
+            else:
+                if self.identity is not None:
+                    run = saved.get("run") or {}
+                    diff = self.identity.difference(run)
+                    if diff is not None:
+                        name, mine, theirs = diff
+                        why = f"it was written with {name} = {theirs!r}, this run has {name} = {mine!r}"
+                if why is None:
+                    changed = code_difference(saved.get("code") or {})
+                    if changed is not None:
+                        why = f"the code changed since it was written: {changed}"
+        why = self.comm.bcast(why, root=0)
+        if why is not None:
+            raise CheckpointRefused(self.dir, why)
 
     def load(self) -> tuple[dict[str, np.ndarray], dict]:
         """(this rank's arrays, the scalars) of the latest complete checkpoint."""
-        latest = self.comm.bcast(self.latest() if self.comm.rank == 0 else None, root=0)
+        latest, problem = None, None
+        if self.comm.rank == 0:
+            try:
+                latest = self.latest()
+            except CheckpointRefused as exc:
+                problem = exc
+        latest, problem = self.comm.bcast((latest, problem), root=0)
+        if problem is not None:
+            raise problem
         if latest is None:
-            raise FileNotFoundError(f"no checkpoint in {self.dir}")
+            raise CheckpointRefused(self.dir, f"there is no checkpoint in {self.dir}")
+        self._check_identity()
         if latest.get("ranks") != self.comm.size:
-            raise CheckpointMismatch(f"checkpoint in {self.dir} was written by {latest.get('ranks')} ranks, "
-                                     f"this run has {self.comm.size}")
-        with np.load(self._slot_file(latest["slot"])) as data:
-            arrays = {k: data[k] for k in data.files if k != "fingerprint"}
-            fingerprint = str(data["fingerprint"])
-        ok = self.comm.allreduce(fingerprint == self.fingerprint, op=MPI.LAND)
-        if not ok:
-            raise CheckpointMismatch(f"checkpoint in {self.dir} belongs to another mesh or partition "
-                                     f"(dof layout fingerprint differs); rerun without --resume")
+            raise CheckpointRefused(self.dir, f"it was written by {latest.get('ranks')} ranks, this run has "
+                                    f"{self.comm.size}")
+        checksums = latest.get("checksums")
+        if not isinstance(checksums, list) or len(checksums) != self.comm.size:
+            raise CheckpointRefused(self.dir, "latest.json has no checksum for every rank")
+        try:
+            data = self._slot_file(latest["slot"]).read_bytes()
+        except OSError:
+            data = b""
+        self._refuse_unless(hashlib.sha256(data).hexdigest() == checksums[self.comm.rank],
+                            f"slot {latest['slot']} does not match its checksum (truncated, altered, or "
+                            "latest.json names the wrong slot)")
+        arrays, fingerprint, sequence, unreadable = {}, "", -1, None
+        try:
+            with np.load(io.BytesIO(data)) as npz:
+                arrays = {k: npz[k] for k in npz.files if k not in ("fingerprint", "sequence")}
+                fingerprint = str(npz["fingerprint"])
+                sequence = int(npz["sequence"])
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+            unreadable = str(exc)
+        self._refuse_unless(unreadable is None, f"slot {latest['slot']} cannot be read ({unreadable})")
+        self._refuse_unless(sequence == latest.get("sequence"), "latest.json names another save than its slot holds")
+        self._refuse_unless(fingerprint == self.fingerprint, "it belongs to another mesh or partition (dof "
+                            "layout fingerprint differs)")
         return arrays, latest

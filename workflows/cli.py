@@ -1,21 +1,41 @@
-"""Command-line plumbing shared by the workflows: clear errors and exit codes.
+"""Command-line plumbing shared by the workflows: strict parsing, PETSc options, clear errors and
+exit codes.
 
-    exit 0  success
-    exit 2  bad input (ParameterError, or argparse's own usage errors): nothing is written
-    exit 3  a solver failed (SolverError): the diagnosis is printed, the last converged state kept
-    exit 130 interrupted (SIGINT/SIGTERM): result files are only ever replaced atomically
+    exit 0   success
+    exit 2   bad input: one line `error: … parameter 'NAME' = VALUE is invalid; allowed: …`, and
+             nothing written (a ParameterError, a usage error of the parser, a refused checkpoint)
+    exit 3   a solver failed: the diagnosis on stderr (step, load or time, SNES reason, residual
+             history, min det F, where the last converged state is kept)
+    exit 130 interrupted (SIGINT/SIGTERM): the run stops at the end of the step in progress, on
+             every rank at the same step; the previous results stay as they were (result sets are
+             swapped in whole, see workflows.output) and the checkpoint of that step is kept
+
+The parser (`Parser`) refuses unknown or mistyped options (no abbreviations, no silently swallowed
+leftovers), turns every usage error into the same one line, and takes PETSc options (one dash,
+`-snap_snes_monitor`, `-snap_snes_max_it 1`) out of the command line: they must start with one of
+the prefixes the workflow documents in its --help, and `apply_petsc_options` writes them into
+PETSc's options database before any solver is made (petsc4py never reads sys.argv itself).
 """
 
 from __future__ import annotations
 
+import argparse
+import difflib
+import math
+import os
+import re
 import signal
 import sys
+import tempfile
 import traceback
+from pathlib import Path
 
 from mpi4py import MPI
 
 from parameters import ParameterError
 from solvers.snes import SolverError
+
+EXIT_BAD_INPUT, EXIT_SOLVER, EXIT_INTERRUPTED = 2, 3, 130
 
 
 def say(comm: MPI.Comm, message: str) -> None:
@@ -24,6 +44,288 @@ def say(comm: MPI.Comm, message: str) -> None:
         print(message, flush=True)
 
 
+class UsageError(ParameterError):
+    """A command line the parser cannot take (unknown option, missing or malformed value)."""
+
+
+class RunFailed(RuntimeError):
+    """A run that ended without its result (a solver that could not continue): exit 3. The
+    message is the diagnosis printed on stderr."""
+
+
+# --- budgets ----------------------------------------------------------------------------------
+# Work a run may do without being asked twice. The defaults of every scene are 1–10 % of these;
+# a mistyped thickness or time step (--t 0.01 builds 233 k dofs) is refused before any meshing.
+BUDGET = {"dofs": 150_000, "dofs_3d": 250_000, "time_steps": 100_000, "path_steps": 5_000}
+ALLOW_LARGE = "--allow-large"
+
+
+def check_budget(name: str, value: float, limit_key: str, allow_large: bool, what: str) -> None:
+    """Refuse `value` of `what` above BUDGET[limit_key] unless --allow-large was given."""
+    limit = BUDGET[limit_key]
+    if not allow_large and value > limit:
+        raise ParameterError(name, _short(value), f"at most {limit:,} {what} (this run would need about "
+                             f"{value:,.0f}); pass {ALLOW_LARGE} to run it anyway")
+
+
+def _short(value):
+    return int(value) if isinstance(value, float) and value.is_integer() and abs(value) < 1e15 else value
+
+
+# --- output folders ---------------------------------------------------------------------------
+_SPECIAL = ("proc", "sys", "dev")
+
+
+def persistent_roots() -> list[Path] | None:
+    """Inside container/run's rootfs or docker, the folders that outlive the command (the
+    repository and the shared folder, bind-mounted); None on a plain host (everything persists)."""
+    if not os.environ.get("SOFTSHELL_CONTAINER"):
+        return None
+    roots = [Path(p) for p in os.environ.get("SOFTSHELL_PERSISTENT", "").split(":") if p]
+    return roots or [Path(__file__).resolve().parent.parent]
+
+
+def validate_out(text: str | None, name: str = "out") -> Path | None:
+    """An output folder the run can create and that survives the command, else ParameterError."""
+    if text is None:
+        return None
+    if not text or "\x00" in text:
+        raise ParameterError(name, text, "a folder path")
+    path = Path(os.path.abspath(os.path.expanduser(text)))
+    if any(len(part.encode()) > 255 for part in path.parts) or len(str(path).encode()) > 4000:
+        raise ParameterError(name, text, "a path with names of at most 255 bytes")
+    if len(path.parts) > 1 and path.parts[1] in _SPECIAL:
+        raise ParameterError(name, text, "a folder on an ordinary file system (not under /proc, /sys or /dev)")
+    roots = persistent_roots()
+    if roots is not None and not any(path == r or r in path.parents for r in roots):
+        where = ", ".join(str(r) for r in roots)
+        raise ParameterError(name, text, f"a folder under {where}: inside the container everything else "
+                             "(/tmp, ~ = /root) vanishes when the command ends or lands in the environment's "
+                             "cache")
+    if path.exists() and not path.is_dir():
+        raise ParameterError(name, text, "a folder (this is a file)")
+    existing = path
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ParameterError(name, text, f"a folder whose parents are folders ({existing} is a file)")
+    try:        # can this run create its folder there? (a probe, removed at once)
+        os.rmdir(tempfile.mkdtemp(prefix=".softshell-probe-", dir=existing))
+    except OSError as exc:
+        raise ParameterError(name, text, f"a folder this run can write ({existing}: {exc.strerror})") from None
+    return path
+
+
+# --- numbers on the command line ---------------------------------------------------------------
+def real(text: str) -> float:
+    """A real number (finite or not: the parameter's own range check names it)."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+real.__name__ = "number"
+
+
+def integer(text: str) -> int:
+    """An integer, also written 1e3; 1.5 is not one."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not math.isfinite(value) or not value.is_integer() or abs(value) > 1e15:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer")
+    return int(value)
+
+
+integer.__name__ = "integer"
+
+
+def integer_list(text: str, name: str, minimum: int = 1) -> list[int]:
+    """'1,2,4' → [1, 2, 4]; ParameterError unless every item is an integer >= minimum."""
+    items = [t.strip() for t in str(text).split(",")]
+    if not items or any(not t for t in items):
+        raise ParameterError(name, text, f"integers >= {minimum} separated by commas")
+    out = []
+    for t in items:
+        try:
+            out.append(integer(t))
+        except argparse.ArgumentTypeError:
+            raise ParameterError(name, text, f"integers >= {minimum} separated by commas") from None
+        if out[-1] < minimum:
+            raise ParameterError(name, text, f"integers >= {minimum} separated by commas")
+    return out
+
+
+def energy_params_from(texts: list[str]) -> dict:
+    """--energy-param NAME=VALUE[,VALUE…] (repeatable) → {name: number, tuple of numbers, or text}."""
+    out = {}
+    for text in texts:
+        name, sep, value = text.partition("=")
+        if not sep or not name:
+            raise ParameterError("energy-param", text, "NAME=VALUE or NAME=V1,V2,…")
+        if name in out:
+            raise ParameterError(f"energy-param {name}", text, "each energy parameter once")
+        if not value:
+            raise ParameterError(f"energy-param {name}", value, "a number, numbers separated by commas, or a name")
+        try:
+            numbers = [float(v) for v in value.split(",")]
+        except ValueError:
+            out[name] = value        # a choice (e.g. volumetric=log); the energy checks it
+            continue
+        if any(not math.isfinite(x) for x in numbers):
+            raise ParameterError(f"energy-param {name}", value, "finite numbers")
+        out[name] = tuple(numbers) if "," in value else numbers[0]
+    return out
+
+
+def with_unit(text: str, unit: str, default=None) -> str:
+    """An option's help with its unit ('1': dimensionless) and default."""
+    d = "" if default is None else f" (default {default})"
+    return f"{text} [{unit}]{d}"
+
+
+# --- PETSc options ----------------------------------------------------------------------------
+_PETSC_NAME = re.compile(r"^-[A-Za-z_][A-Za-z0-9_]*$")
+# PETSc options that only report (they cannot change a number of the run): not part of its identity
+_DIAGNOSTIC = re.compile(r"(monitor|view|converged_reason|log_|options_left|info|malloc_dump|test)")
+GLOBAL_PETSC = ("log_view", "options_left", "options_view", "info", "malloc_dump")
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def split_petsc(argv: list[str]) -> tuple[list[str], dict[str, str]]:
+    """(our arguments, {PETSc option name without its dash: value}) of a command line."""
+    ours, petsc = [], {}
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if _PETSC_NAME.match(tok) and not _is_number(tok):
+            value = ""
+            if i + 1 < len(argv) and (not argv[i + 1].startswith("-") or _is_number(argv[i + 1])):
+                value = argv[i + 1]
+                i += 1
+            petsc[tok[1:]] = value
+        else:
+            ours.append(tok)
+        i += 1
+    return ours, petsc
+
+
+def check_petsc_prefixes(petsc: dict[str, str], prefixes: tuple[str, ...]) -> None:
+    for name in petsc:
+        if name in GLOBAL_PETSC or any(name.startswith(p) and len(name) > len(p) for p in prefixes):
+            continue
+        allowed = ", ".join(f"-{p}…" for p in prefixes) or "none for this workflow"
+        raise ParameterError(f"-{name}", petsc[name] or "(flag)",
+                             f"a PETSc option under one of the prefixes {allowed} (see --help), or "
+                             + ", ".join(f"-{g}" for g in GLOBAL_PETSC))
+
+
+def petsc_identity(petsc: dict[str, str]) -> dict[str, str]:
+    """The PETSc options (command line and PETSC_OPTIONS) that can change a number."""
+    env = os.environ.get("PETSC_OPTIONS", "").split()
+    _, from_env = split_petsc(env)
+    merged = {**from_env, **petsc}
+    return {k: v for k, v in sorted(merged.items()) if not _DIAGNOSTIC.search(k)}
+
+
+def apply_petsc_options(petsc: dict[str, str]) -> None:
+    """Write command-line PETSc options into PETSc's database (before any solver is created;
+    solvers.snes.set_options never overwrites an option set here)."""
+    if not petsc:
+        return
+    from petsc4py import PETSc
+
+    db = PETSc.Options()
+    for name, value in petsc.items():
+        db.setValue(name, value)
+
+
+# --- the parser -------------------------------------------------------------------------------
+class Parser(argparse.ArgumentParser):
+    """argparse, strict: no abbreviations, no leftovers, every error one ParameterError line;
+    PETSc options under the documented prefixes are split off into `args.petsc`."""
+
+    def __init__(self, prog: str, description: str, petsc_prefixes: tuple[str, ...] = (),
+                 epilog: str | None = None, budget: bool = False):
+        self.petsc_prefixes = tuple(petsc_prefixes)
+        parts = []
+        if self.petsc_prefixes:
+            parts.append("PETSc options (one dash, after or between the others) reach PETSc under the prefixes "
+                         + ", ".join(f"-{p}" for p in self.petsc_prefixes)
+                         + ", e.g. -" + self.petsc_prefixes[0] + "snes_monitor, -" + self.petsc_prefixes[0]
+                         + "snes_max_it 5; also " + ", ".join(f"-{g}" for g in GLOBAL_PETSC)
+                         + ". Options that can change a number (tolerances, …) make the run another case.")
+        if budget:
+            parts.append(f"Budget: a run needing more than {BUDGET['dofs']:,} dofs ({BUDGET['dofs_3d']:,} in 3D), "
+                         f"{BUDGET['time_steps']:,} time steps or {BUDGET['path_steps']:,} path steps is refused "
+                         f"before it starts unless {ALLOW_LARGE} is given.")
+        parts.append("Exit codes: 0 done, 2 bad input (one line, nothing written), 3 a solver failed "
+                     "(diagnosis on stderr), 130 interrupted (SIGINT/SIGTERM).")
+        if epilog:
+            parts.insert(0, epilog)
+        super().__init__(prog=prog, description=description, epilog="\n\n".join(parts), allow_abbrev=False,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+        if budget:
+            self.add_argument(ALLOW_LARGE, action="store_true", help="run even above the budget (below)")
+
+    def add_argument(self, *args, **kwargs):
+        if isinstance(kwargs.get("help"), str):   # help texts are plain text here (argparse would %-format them)
+            kwargs["help"] = kwargs["help"].replace("%", "%%")
+        return super().add_argument(*args, **kwargs)
+
+    def error(self, message: str):
+        raise _usage_error(self, message)
+
+    def exit(self, status=0, message=None):
+        if message:
+            sys.stderr.write(message)
+        raise SystemExit(status)
+
+    def parse(self, argv=None) -> argparse.Namespace:
+        argv = list(sys.argv[1:] if argv is None else argv)
+        ours, petsc = split_petsc(argv)
+        if any(a in ("-h", "--help") for a in ours):
+            self.print_help()
+            raise SystemExit(0)
+        check_petsc_prefixes(petsc, self.petsc_prefixes)
+        args = self.parse_args(ours)
+        args.petsc = petsc
+        return args
+
+
+def _option_names(parser: argparse.ArgumentParser) -> list[str]:
+    return [s for a in parser._actions for s in a.option_strings]
+
+
+def _usage_error(parser: Parser, message: str) -> UsageError:
+    """argparse's message as a ParameterError naming the option."""
+    m = re.match(r"unrecognized arguments: (.*)", message)
+    if m:
+        token = m.group(1).split()[0]
+        name = token.split("=", 1)[0]
+        close = difflib.get_close_matches(name, _option_names(parser), n=1)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        return UsageError(name.lstrip("-") or name, m.group(1), f"an option listed by --help{hint}")
+    m = re.match(r"argument ([^:]+): (.*)", message)
+    if m:
+        name = m.group(1).split("/")[-1].strip().lstrip("-")
+        return UsageError(name.replace("-", "_"), m.group(2), "see --help")
+    m = re.match(r"the following arguments are required: (.*)", message)
+    if m:
+        return UsageError(m.group(1).split(",")[0].strip().lstrip("-"), None, "a value (required; see --help)")
+    return UsageError("arguments", message, "see --help")
+
+
+# --- signals ----------------------------------------------------------------------------------
 _interrupt = {"signal": None}
 
 
@@ -36,14 +338,23 @@ def _request_stop(signum, frame):
     _interrupt["signal"] = signum
 
 
-def interrupt_requested() -> bool:
-    return _interrupt["signal"] is not None
+def interrupt_requested(comm: MPI.Comm = MPI.COMM_WORLD) -> bool:
+    """Has any rank been asked to stop? Collective: every rank calls it at the same point and
+    gets the same answer, so all of them stop at the same step."""
+    local = _interrupt["signal"] is not None
+    return bool(comm.allreduce(local, op=MPI.LOR)) if comm.size > 1 else local
 
 
-def check_interrupt() -> None:
-    """Raise KeyboardInterrupt at a safe point if a stop was requested (call between steps)."""
-    if _interrupt["signal"] is not None:
-        raise KeyboardInterrupt(f"signal {_interrupt['signal']}")
+def check_interrupt(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    """Raise KeyboardInterrupt at a safe point if a stop was requested (collective: call it
+    between steps on every rank)."""
+    if interrupt_requested(comm):
+        raise KeyboardInterrupt(f"signal {_interrupt['signal'] or 'on another rank'}")
+
+
+def _one_line(text: str, limit: int = 2000) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[:limit] + "…"
 
 
 def run_cli(main, argv=None) -> None:
@@ -56,19 +367,19 @@ def run_cli(main, argv=None) -> None:
         main(argv)
     except ParameterError as exc:
         if rank == 0:
-            print(f"error: {exc}", file=sys.stderr, flush=True)
-        sys.exit(2)
-    except SolverError as exc:
+            print(f"error: {_one_line(exc)}", file=sys.stderr, flush=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except (SolverError, RunFailed) as exc:
         if rank == 0:
             print(f"solver failure: {exc}", file=sys.stderr, flush=True)
-        sys.exit(3)
+        sys.exit(EXIT_SOLVER)
     except SystemExit:
         raise
     except KeyboardInterrupt as exc:
         if rank == 0:
-            print(f"interrupted ({exc or 'SIGINT'}); completed results and checkpoints are intact",
-                  file=sys.stderr, flush=True)
-        sys.exit(130)
+            print(f"interrupted ({exc or 'SIGINT'}); the previous results are intact, the checkpoint of the last "
+                  "completed step is kept", file=sys.stderr, flush=True)
+        sys.exit(EXIT_INTERRUPTED)
     except BaseException:
         # An unexpected error on one rank would leave the others waiting in a collective call:
         # print it and take the whole MPI job down.

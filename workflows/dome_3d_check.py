@@ -12,7 +12,6 @@ About 8 minutes on one core at the default h = t/2 (52k dofs); it is not part of
 
 from __future__ import annotations
 
-import argparse
 import time
 
 from dolfinx import fem
@@ -23,10 +22,14 @@ from forms.loads import enclosed_volume
 from geometry.dome import DomeMarker, dome_3d
 from solvers.arclength import LoadedSystem, PathFollower
 from solvers.solid import Solid
-from workflows.cli import run_cli, say
+from parameters import Range, check
+from workflows.cases import folder_for
+from workflows.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer, petsc_identity, real,
+                           run_cli, say, validate_out, with_unit)
 from workflows.dome_scene import DomeParams, check_specimen
-from workflows.output import RESULTS, read_csv, results_dir, write_csv, write_json
+from workflows.output import ResultSet, read_csv, result_path, write_csv, write_json
 from workflows.provenance import write_meta
+from workflows.run_identity import RunIdentity
 from workflows.snap_through import KPA, ML
 
 COLUMNS = ["step", "p_kPa", "dV_ml", "extra_pivots", "newton_its", "min_J", "wall_s"]
@@ -44,24 +47,48 @@ def brackets(rows: list[dict]) -> list[dict]:
 
 def fourier_prediction(specimen: str) -> list[dict]:
     """The 2D analysis' first crossings of the specimen's default model, ordered by pressure."""
-    path = RESULTS / "studies" / "harmonic_stability" / "crossings.csv"
+    path = result_path("studies", "harmonic_stability", "crossings.csv")
     rows = [r for r in read_csv(path) if r["specimen"] == specimen and r["model"] == "default"
             and r["bifurcates"] is True and int(r["n"]) > 0]
     return sorted(({"n": int(r["n"]), "p_kPa": r["p_kPa"]} for r in rows), key=lambda r: r["p_kPa"])
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.dome_3d_check", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--specimen", default="B26")
-    parser.add_argument("--h", type=float, default=None, help="element size (mm), default t/2")
-    parser.add_argument("--max-steps", type=int, default=24)
+PETSC_PREFIXES = ("dome3d_",)
+DOFS_AT_HALF_T = 51_845      # the B = 26 dome at h = t/2 (its committed run); dofs scale as h⁻³
+
+
+def build_parser() -> Parser:
+    parser = Parser("python -m workflows.dome_3d_check", __doc__, PETSC_PREFIXES, budget=True)
+    parser.add_argument("--specimen", default="B26", help="B18, B22 or B26 (default B26)")
+    parser.add_argument("--h", type=real, default=None, help=with_unit("element size", "mm", "t/2"))
+    parser.add_argument("--max-steps", type=integer, default=24, help=with_unit("path steps at most", "1", 24))
+    parser.add_argument("--out", help="output folder (default results/studies/dome_3d_check)")
     parser.add_argument("--quiet", action="store_true")
-    args, _ = parser.parse_known_args(argv)
+    return parser
+
+
+def _parse(argv):
+    args = build_parser().parse(argv)
     geometry = check_specimen(args.specimen)
     params = DomeParams(**geometry, pressure_element="continuous", max_steps=args.max_steps)
     h = args.h if args.h is not None else params.t / 2
+    h = check("h", h, Range(params.t / 8, params.t * 4, True, True), "dome_3d")
+    identity = RunIdentity("dome_3d_check", {"dome": params.as_dict(), "h": h, "petsc": petsc_identity(args.petsc)})
+    return args, params, h, identity
+
+
+def identity_for(argv) -> RunIdentity:
+    return _parse(argv)[3]
+
+
+def main(argv=None) -> None:
+    args, params, h, identity = _parse(argv)
+    check_budget("h", DOFS_AT_HALF_T * (params.t / 2 / h) ** 3, "dofs_3d", args.allow_large, "unknowns")
+    check_budget("max_steps", params.max_steps, "path_steps", args.allow_large, "path steps")
+    folder = folder_for("dome_3d_check", identity, validate_out(args.out))
+    apply_petsc_options(args.petsc)
     comm = MPI.COMM_WORLD
+    result_set = ResultSet(folder.path, identity, comm)
     t0 = time.perf_counter()
     domain = dome_3d(params.A, params.B, params.t, params.theta, h=h, comm=comm)
     solid = Solid(domain, params.make_energy(), axisymmetric=False, degree=2, pressure="continuous")
@@ -83,6 +110,7 @@ def main(argv=None) -> None:
         rows.append({"step": record["step"], "p_kPa": record["load"] * KPA, "dV_ml": (record["response"] - V0) * ML,
                      "extra_pivots": record["extra_pivots"], "newton_its": record["newton_its"],
                      "min_J": solid.min_J(), "wall_s": time.perf_counter() - t0})
+        check_interrupt(comm)
         if not args.quiet:
             r = rows[-1]
             say(comm, f"  step {r['step']:3d}  p = {r['p_kPa']:.4f} kPa  extra negative pivots {r['extra_pivots']}  "
@@ -101,11 +129,12 @@ def main(argv=None) -> None:
     summary = {"specimen": args.specimen, "h_mm": h, "dofs": solid.num_dofs(), "steps": follower.state.step,
                "ended": ended, "failure": None if failure is None else str(failure), "brackets": found,
                "fourier_prediction": prediction, "wall_s": round(wall, 1)}
-    out = results_dir("studies", "dome_3d_check", comm=comm)
+    out = result_set.path
     write_csv(out / "path.csv", rows, COLUMNS, comm)
     write_json(out / "summary.json", summary, comm)
     write_meta(out, {**params.as_dict(), "h": h, "element": "Taylor–Hood P2/P1 tetrahedra"}, wall, comm,
                mesh=domain.description, dofs=solid.num_dofs(), results=summary)
+    out = result_set.commit()
     for b in found:
         said = ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in b["predicted"]) or "none"
         say(comm, f"negative pivots {b['from']} → {b['to']} between {b['p_before_kPa']:.3f} and "

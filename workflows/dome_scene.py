@@ -12,6 +12,7 @@ tied under the rigid outer cap.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -22,10 +23,11 @@ from petsc4py import PETSc
 from forms.energies import make_energy
 from forms.loads import enclosed_volume
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
-from parameters import ParameterError, Range, check, check_choice, check_positive_int
+from geometry.meshing import CELL_KINDS
+from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
 from solvers.arclength import ContinuationSettings, LoadedSystem, PathFollower
 from solvers.functionals import PointEvaluator, ScalarFunctional
-from solvers.solid import Solid
+from solvers.solid import PRESSURE_ELEMENTS, Solid
 
 RING_SUPPORTS = ("cap", "sandwich")
 
@@ -77,22 +79,85 @@ class DomeParams:
 
     def __post_init__(self):
         owner = "snap_through"
+        check_field_types(self, owner)                        # a string for a length, "yes" for a flag …
         DomeGeometry(self.A, self.B, self.t, self.theta)      # validates the geometry
         if self.ring:
             assembly_points(self.A, self.B, self.t, self.theta)  # and the thesis' constraints (A.27)
-        check("mu", self.mu, Range.positive(), owner)
+        check("mu", self.mu, Range(1e-6, 1e12, True, True), owner)
         check_positive_int("n_thickness", self.n_thickness, owner)
         check_positive_int("n_meridian", self.n_meridian, owner)
         check("stop_depth", self.stop_depth, Range(-1.0, 2.0, False, True), owner)
         check_choice("ring_support", self.ring_support, RING_SUPPORTS, owner)
+        check_choice("cell", self.cell, CELL_KINDS, owner)
+        check_choice("pressure_element", self.pressure_element, PRESSURE_ELEMENTS, owner)
+        check("grading", self.grading, Range(0.5, 2.0, True, True), owner)
+        check("corner_refinement", self.corner_refinement, Range(1.0, 100.0, True, True), owner)
+        energy = self.make_energy()
+        self._check_degree(energy, owner)
+        self._check_combinations(energy, owner)
         self.continuation()                                   # validates the path settings
-        self.make_energy()
+
+    def _check_degree(self, energy, owner: str) -> None:
+        mixed = energy.incompressible
+        lo = 2 if mixed else 1
+        if mixed and self.pressure_element == "discontinuous" and self.cell == "triangle":
+            allowed, ok = "2 (the P2+bubble/P1-discontinuous element on triangles)", self.degree == 2
+        else:
+            allowed, ok = f"an integer in [{lo}, 4]", isinstance(self.degree, int) and lo <= self.degree <= 4
+        if not ok:
+            raise ParameterError("degree", self.degree, allowed, owner)
+
+    def _check_combinations(self, energy, owner: str) -> None:
+        """Options that would be silently ignored in this combination are refused instead."""
+        if self.ring_support != "cap" and not self.ring:
+            raise ParameterError("ring_support", self.ring_support, "'cap' (the default) unless ring = true "
+                                 "(--ring): without the ring there is nothing to support", owner)
+        if self.grading != 1.0 and not (self.cell == "quadrilateral" and self.corner_refinement == 1.0 and not self.ring):
+            raise ParameterError("grading", self.grading, "1 unless the mesh is structured (--cell quadrilateral "
+                                 "--corner-refinement 1, no ring): other meshes ignore it", owner)
+        if self.pressure_element != "discontinuous" and not energy.incompressible:
+            raise ParameterError("pressure_element", self.pressure_element, f"the default unless the energy is "
+                                 f"incompressible (mixed u-p): '{self.energy}' has no pressure field", owner)
+        if self.psi != 0.0 and self.control != "arclength":
+            raise ParameterError("psi", self.psi, "0 unless control = arclength (it weights the displacement in "
+                                 "the arc length)", owner)
+
+    def estimated_dofs(self) -> float:
+        """About how many unknowns the mesh will have (before meshing; within a factor 1.5 on the
+        meshes tried, tests/test_bad_input.py), for the work budget: the section's area over the
+        element area (more cells near refined corners), times the unknowns per cell."""
+        g = self.geometry
+        length = g.meridian_length()
+        k = self.degree
+        mixed = energy_is_mixed(self)
+        if self.cell == "quadrilateral" and self.corner_refinement == 1.0 and not self.ring:
+            cells = float(self.n_thickness * self.n_meridian)
+            per_cell = 2 * k**2 + ((k - 1) ** 2 if mixed and self.pressure_element == "continuous"
+                                   else (k * (k + 1) / 2 if mixed else 0))
+            return cells * per_cell
+        h = min(self.t / self.n_thickness, length / self.n_meridian)
+        cells = CELLS_PER_AREA * length * self.t / h**2
+        if not self.ring:      # the ring's mesh is uniform; the dome's is refined at its base corners
+            cells *= 1.0 + 0.45 * math.log(self.corner_refinement)
+        else:
+            cells *= 1.1
+        if not mixed:
+            per_cell = k**2
+        elif self.pressure_element == "continuous":
+            per_cell = k**2 + (k - 1) ** 2 / 2
+        else:
+            per_cell = k**2 + 2 + k * (k + 1) / 2     # P2 + bubble, P1 discontinuous
+        return cells * per_cell
+
 
     @property
     def geometry(self) -> DomeGeometry:
         return DomeGeometry(self.A, self.B, self.t, self.theta)
 
     def make_energy(self):
+        if not isinstance(self.energy_params, dict):
+            raise ParameterError("energy_params", self.energy_params, "a table of the energy's parameters",
+                                 "snap_through")
         return make_energy(self.energy, shear_modulus=self.mu, **self.energy_params)
 
     def continuation(self) -> ContinuationSettings:
@@ -101,6 +166,9 @@ class DomeParams:
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+
+CELLS_PER_AREA = 2.6     # gmsh's triangles per h² of area at Mesh.MeshSizeMax = h (calibrated)
 
 
 class DomeScene:
@@ -163,6 +231,12 @@ class DomeScene:
 
     def num_dofs(self) -> int:
         return self.solid.num_dofs()
+
+
+def energy_is_mixed(params: DomeParams) -> bool:
+    from forms.energies import REGISTRY
+
+    return REGISTRY[params.energy].incompressible
 
 
 def clamped_markers(params: DomeParams) -> list[DomeMarker]:

@@ -17,7 +17,6 @@ cavity pressure over P_cr), peak kinetic energy, and the energy drift.
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from dataclasses import asdict, dataclass
@@ -35,8 +34,11 @@ from solvers.modes import natural_modes
 from solvers.snes import SolverError, assemble_load_vector
 from workflows.cli import check_interrupt, run_cli, say
 from workflows.dome_scene import DomeParams, DomeScene, check_specimen
-from workflows.output import results_dir, write_csv, write_json
+from workflows.cases import folder_for
+from workflows.cli import Parser, apply_petsc_options, petsc_identity, real, validate_out, with_unit
+from workflows.output import ResultSet, write_csv, write_json
 from workflows.provenance import write_meta
+from workflows.run_identity import RunIdentity
 from workflows.snap_through import KPA, ML, critical_points
 from workflows.unfolding import first_crossing
 
@@ -240,20 +242,45 @@ def measures(rows: list[dict], limit: dict, case: DynamicCase, T0: float) -> dic
     return out
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.dynamic_snap", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--specimen", default="B22")
+PETSC_PREFIXES = ("dynsnap_",)   # the quasi-static path (dynsnap_qs_), modes, each case's steps (dynsnap_<case>_)
+
+
+def build_parser() -> Parser:
+    parser = Parser("python -m workflows.dynamic_snap", __doc__, PETSC_PREFIXES)
+    parser.add_argument("--specimen", default="B22", help="B18, B22 or B26 (default B22)")
     parser.add_argument("--cases", default=",".join(CASES), help="of " + ", ".join(CASES))
-    parser.add_argument("--density", type=float, default=DENSITY, help=f"g/mm³ (default {DENSITY})")
+    parser.add_argument("--density", type=real, default=DENSITY, help=with_unit("density of the dome", "g/mm³",
+                                                                                DENSITY))
+    parser.add_argument("--out", help="output folder (default results/studies/dynamic_snap)")
     parser.add_argument("--quiet", action="store_true")
-    args, _ = parser.parse_known_args(argv)
+    return parser
+
+
+def _parse(argv):
+    args = build_parser().parse(argv)
     geometry = check_specimen(args.specimen)
     names = args.cases.split(",")
     for n in names:
         if n not in CASES:
             raise ParameterError("cases", n, "one of " + ", ".join(CASES))
+    if len(set(names)) < len(names):
+        raise ParameterError("cases", args.cases, "each case once")
+    check("density", args.density, Range(1e-9, 1.0, True, True), "dynamic_snap")
+    identity = RunIdentity("dynamic_snap", {"specimen": args.specimen, "cases": names, "density": args.density,
+                                            "petsc": petsc_identity(args.petsc)})
+    return args, geometry, names, identity
+
+
+def identity_for(argv) -> RunIdentity:
+    return _parse(argv)[3]
+
+
+def main(argv=None) -> None:
+    args, geometry, names, identity = _parse(argv)
+    folder = folder_for("dynamic_snap", identity, validate_out(args.out))
+    apply_petsc_options(args.petsc)
     comm = MPI.COMM_WORLD
+    result_set = ResultSet(folder.path, identity, comm)
     t_start = time.perf_counter()
     params = DomeParams(**geometry)
     scene = DomeScene(params, comm)
@@ -262,7 +289,7 @@ def main(argv=None) -> None:
     limit = quasi_static_limit(scene)
     say(comm, f"{args.specimen}: T0 = {T0 * 1e3:.2f} ms (dry), P_cr = {limit['p_cr_kPa']:.4f} kPa, "
               f"pole deflection there {limit['pole_uz_cr_mm']:.3f} mm")
-    out = results_dir("studies", "dynamic_snap", comm=comm)
+    out = result_set.path
     summaries = []
     for name in names:
         rows, summ = run_case(scene, dyn, CASES[name], limit, T0, comm)
@@ -279,6 +306,7 @@ def main(argv=None) -> None:
                                       "quasi_static": limit, "cases": summaries}, comm)
     write_meta(out, {"specimen": args.specimen, "density_g_mm3": args.density, "dome": params.as_dict(),
                      "cases": {n: asdict(CASES[n]) for n in names}}, wall, comm, dofs=scene.num_dofs())
+    result_set.commit()
 
 
 def _fmt(v, scale=1.0):

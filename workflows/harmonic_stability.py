@@ -14,7 +14,6 @@ summary.json, meta.json}.
 
 from __future__ import annotations
 
-import argparse
 import time
 
 from mpi4py import MPI
@@ -22,10 +21,12 @@ from mpi4py import MPI
 from geometry.dome import DomeMarker
 from parameters import ParameterError, check_choice
 from solvers.harmonic_stability import HarmonicStability, first_instability
-from workflows.cli import run_cli, say
+from workflows.cases import folder_for
+from workflows.cli import Parser, apply_petsc_options, check_interrupt, petsc_identity, run_cli, say, validate_out
 from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene, check_specimen
-from workflows.output import results_dir, write_csv, write_json
+from workflows.output import ResultSet, write_csv, write_json
 from workflows.provenance import write_meta
+from workflows.run_identity import RunIdentity
 from workflows.snap_through import KPA, ML, critical_points
 
 MODE_COLUMNS = ["specimen", "model", "step", "s", "p_kPa", "dV_ml", "pole_depth", "n", "unstable", "lambda",
@@ -75,6 +76,7 @@ def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, variant: str = "d
                          "lambda": lam, "lambda_ratio": lam / reference[n], "lambda_2": r["eigenvalues"][1],
                          "path_extra_pivots": record["extra_pivots"]})
         timing["analysis_s"] += time.perf_counter() - t0
+        check_interrupt(comm)     # a requested stop happens here, between two accepted steps
         if not quiet:
             say(comm, f"  {specimen} step {record['step']:3d} p = {record['load'] * KPA:.3f} kPa  unstable: "
                       + " ".join(f"n{row['n']}:{row['unstable']}" for row in rows[-len(harmonics):]))
@@ -165,22 +167,45 @@ def parse_harmonics(text: str) -> list[int]:
     return values
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.harmonic_stability", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--specimens", default="B18,B22,B26")
+PETSC_PREFIXES = ("hpath_", "hstab_")   # the path's SNES and K, the harmonic Hessians' factorisation
+
+
+def build_parser() -> Parser:
+    parser = Parser("python -m workflows.harmonic_stability", __doc__, PETSC_PREFIXES)
+    parser.add_argument("--specimens", default="B18,B22,B26", help="comma-separated, of B18, B22, B26")
     parser.add_argument("--harmonics", default="0-8", help="wave numbers, e.g. 0-8 or 0,2,4 (default 0-8)")
     parser.add_argument("--checks", default=DEFAULT_CHECKS,
                         help="SPECIMEN:HARMONICS:VARIANT[;…] further runs: 'refined' (a mesh twice as fine, up to "
                              "where all harmonics have turned unstable) or 'ring'/'ring_sandwich' (the thesis' "
                              f"ring, up to just past its pressure maximum); default {DEFAULT_CHECKS!r}; 'none' to skip")
+    parser.add_argument("--out", help="output folder (default results/studies/harmonic_stability)")
     parser.add_argument("--quiet", action="store_true")
-    args, _ = parser.parse_known_args(argv)
+    return parser
+
+
+def _parse(argv):
+    args = build_parser().parse(argv)
     specimens = [check_specimen(s) and s for s in args.specimens.split(",")]
     harmonics = parse_harmonics(args.harmonics)
+    checks = parse_checks(args.checks)
+    identity = RunIdentity("harmonic_stability", {"specimens": specimens, "harmonics": harmonics,
+                                                  "checks": [list(c) for c in checks],
+                                                  "petsc": petsc_identity(args.petsc)})
+    return args, specimens, harmonics, checks, identity
+
+
+def identity_for(argv) -> RunIdentity:
+    return _parse(argv)[4]
+
+
+def main(argv=None) -> None:
+    args, specimens, harmonics, checks, identity = _parse(argv)
+    folder = folder_for("harmonic_stability", identity, validate_out(args.out))
+    apply_petsc_options(args.petsc)
     comm = MPI.COMM_WORLD
+    result_set = ResultSet(folder.path, identity, comm)
     t0 = time.perf_counter()
-    runs = [(sp, harmonics, "default", "path") for sp in specimens] + parse_checks(args.checks)
+    runs = [(sp, harmonics, "default", "path") for sp in specimens] + checks
     all_rows, all_cross, infos = [], [], []
     for sp, harm, variant, stop_at in runs:
         rows, info = trace(sp, harm, comm, variant=variant, stop_at=stop_at, quiet=args.quiet)
@@ -198,13 +223,14 @@ def main(argv=None) -> None:
                      f"({'before' if first['before_limit_point'] else 'after'} the limit point)")
                   + f"; n = 0 vs path inertia mismatches: {info['n0_count_mismatches']}; path {info['ended']}"
                   + (f" ({info['failure']})" if info["failure"] else "") + f"; {info['wall_s']} s")
-    out = results_dir("studies", "harmonic_stability", comm=comm)
+    out = result_set.path
     write_csv(out / "modes.csv", all_rows, MODE_COLUMNS, comm)
     write_csv(out / "crossings.csv", all_cross, list(all_cross[0]), comm)
     write_json(out / "summary.json", {"specimens": infos, "harmonics": harmonics, "crossings": all_cross}, comm)
     wall = time.perf_counter() - t0
     write_meta(out, {"specimens": specimens, "harmonics": harmonics, "checks": args.checks, "variants": VARIANTS, "dome": DomeParams().as_dict(),
                      "specimen_geometry": {s: SPECIMENS[s] for s in specimens}}, wall, comm)
+    result_set.commit()
 
 
 if __name__ == "__main__":

@@ -22,7 +22,6 @@ reading converges (to t̂* ≈ 0.53 for the default shell).
 
 from __future__ import annotations
 
-import argparse
 import functools
 import math
 import time
@@ -33,10 +32,13 @@ from mpi4py import MPI
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from parameters import ParameterError, Range, check, check_choice, check_positive_int
-from workflows.cli import run_cli, say
-from workflows.output import results_dir, write_csv, write_json
+from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
+from workflows.cases import folder_for
+from workflows.cli import (Parser, check_interrupt, integer, integer_list, real, run_cli, say,
+                           validate_out, with_unit)
+from workflows.output import ResultSet, write_csv, write_json
 from workflows.provenance import write_meta
+from workflows.run_identity import RunIdentity
 
 OWNER = "paper_model"
 
@@ -77,8 +79,9 @@ class PaperShell:
     theta_s: float = math.pi / 45         # matching boundary of the purely radial polar cap
 
     def __post_init__(self):
+        check_field_types(self, OWNER)
         check("Y_I", self.Y_I, Range.positive(), OWNER)
-        check("Y_O", self.Y_O, Range(lower=self.Y_I), OWNER)
+        check("Y_O", self.Y_O, Range(self.Y_I, 2.0 * self.Y_I), OWNER)
         check("nu", self.nu, Range.open(0.0, 0.5), OWNER)
         check("mu_r", self.mu_r, Range.positive(), OWNER)
         # The linearisation needs ε ≪ 1; beyond 1e-3 the rim displacement (≈ 200 ε) is no longer small.
@@ -545,6 +548,8 @@ def integrate_polar(shell: PaperShell, n_theta: int = 200, reading: str = "print
     a = polar_acceleration(u, grid, reading, c_sq)
     rim, snap_t, snaps, t_star = [u[-1] / s[-1]], [], [], None
     for k in range(n_steps + 1):
+        if k % 2000 == 0:
+            check_interrupt()
         if k in record:
             snap_t.append(k * dt)
             snaps.append(np.concatenate([[0.0], u / s]))
@@ -727,18 +732,47 @@ def dimensional_check(n_theta: int, y_choice: str, cfl: float) -> dict:
 # --------------------------------------------------------------------------- command line
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser() -> Parser:
     d = PaperShell()
-    p = argparse.ArgumentParser(prog="python -m workflows.paper_model", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    for name in ("Y_O", "nu", "mu_r", "p_hat"):
-        p.add_argument(f"--{name.replace('_', '-')}", type=float, default=getattr(d, name),
-                       help=f"default {getattr(d, name)}")
-    p.add_argument("--n-theta", type=int, default=200, help="polar grid intervals for the sweeps (200)")
-    p.add_argument("--grids", default="25,50,100,200,400,800,1600", help="grid study (doubling)")
-    p.add_argument("--cfl", type=float, default=0.05, help="fraction of the leapfrog stability limit")
+    p = Parser("python -m workflows.paper_model", __doc__, budget=True)
+    units = {"Y_O": ("R_I", "outer radius"), "nu": ("1", "Poisson's ratio"), "mu_r": ("μ0", "shear modulus"),
+             "p_hat": ("1", "rim load p/μ")}
+    for name, (unit, text) in units.items():
+        p.add_argument(f"--{name.replace('_', '-')}", type=real, default=getattr(d, name),
+                       help=with_unit(text, unit, getattr(d, name)))
+    p.add_argument("--n-theta", type=integer, default=200, help=with_unit("polar grid intervals for the sweeps", "1",
+                                                                          200))
+    p.add_argument("--grids", default="25,50,100,200,400,800,1600", help="grid study (doubling) [1]")
+    p.add_argument("--cfl", type=real, default=0.05, help=with_unit("fraction of the leapfrog stability limit", "1",
+                                                                    0.05))
     p.add_argument("--y-choice", default="mid", help="Y in Y² h_tt: inner, mid (default) or outer")
+    p.add_argument("--out", help="output folder (default results/unfolding/paper_model)")
     return p
+
+
+MAX_GRID = 6400    # intervals: the explicit polar integration costs ∝ N² (budget; --allow-large)
+
+
+def _parse(argv):
+    args = _parser().parse(argv)
+    shell = PaperShell(Y_O=args.Y_O, nu=args.nu, mu_r=args.mu_r, p_hat=args.p_hat)
+    n = check_positive_int("n_theta", args.n_theta, OWNER, 4)
+    ych = check_choice("y_choice", args.y_choice, Y_CHOICES, OWNER)
+    cfl = check("cfl", args.cfl, Range(1e-3, 1.0, True, True), OWNER)
+    grids = integer_list(args.grids, "grids", minimum=4)
+    if len(grids) < 3:
+        raise ParameterError("grids", args.grids, "at least three grids", OWNER)
+    for name, value in (("n_theta", n), ("grids", max(grids))):
+        if value > MAX_GRID and not args.allow_large:
+            raise ParameterError(name, value, f"at most {MAX_GRID} intervals (the cost grows as N²); pass "
+                                 "--allow-large to run it anyway", OWNER)
+    identity = RunIdentity("paper_model", {"shell": asdict(shell), "n_theta": n, "grids": grids, "cfl": cfl,
+                                           "y_choice": ych})
+    return args, shell, n, ych, cfl, grids, identity
+
+
+def identity_for(argv) -> RunIdentity:
+    return _parse(argv)[-1]
 
 
 def forward_outputs(shell: PaperShell, out) -> tuple[ForwardState, dict]:
@@ -847,15 +881,10 @@ def radial_outputs(shell: PaperShell, state: ForwardState, out) -> dict:
 def main(argv=None) -> None:
     t0 = time.perf_counter()
     comm = MPI.COMM_WORLD
-    args = _parser().parse_args(argv)
-    shell = PaperShell(Y_O=args.Y_O, nu=args.nu, mu_r=args.mu_r, p_hat=args.p_hat)
-    n = check_positive_int("n_theta", args.n_theta, OWNER, 4)
-    ych = check_choice("y_choice", args.y_choice, Y_CHOICES, OWNER)
-    cfl = check("cfl", args.cfl, Range(0.0, 1.0, False, True), OWNER)
-    grids = [check_positive_int("grids", int(g), OWNER, 4) for g in args.grids.split(",")]
-    if len(grids) < 3:
-        raise ParameterError("grids", args.grids, "at least three grids", OWNER)
-    out = results_dir("unfolding", "paper_model")
+    args, shell, n, ych, cfl, grids, identity = _parse(argv)
+    folder = folder_for("paper_model", identity, validate_out(args.out))
+    result_set = ResultSet(folder.path, identity, comm)
+    out = result_set.path
 
     state, forward = forward_outputs(shell, out)
     say(comm, f"forward: c2 = {state.c2:.6e}, ε c2 b(Θ_op) = {forward['eps_c2_b_rim']:.5f}, "
@@ -873,7 +902,8 @@ def main(argv=None) -> None:
     write_json(out / "summary.json", summary)
     write_meta(out, {"shell": asdict(shell), "n_theta": n, "grids": grids, "cfl": cfl, "y_choice": ych,
                      "experiment": EXPERIMENT}, time.perf_counter() - t0, results=summary)
-    say(comm, f"→ {out}")
+    result_set.commit()
+    say(comm, f"→ {folder.path}")
 
 
 def _grid_list(values: dict, fmt: str = ".5f") -> str:

@@ -36,7 +36,6 @@ meta.json}; per-run folders under runs/ (not committed).
 
 from __future__ import annotations
 
-import argparse
 import re
 import time
 from dataclasses import dataclass
@@ -44,10 +43,12 @@ from dataclasses import dataclass
 from mpi4py import MPI
 
 from parameters import ParameterError, check_positive_int
-from workflows.cli import run_cli, say
+from workflows.cases import folder_for
+from workflows.cli import Parser, integer, run_cli, say, validate_out, with_unit
 from workflows.dome_scene import SPECIMENS, DomeParams
-from workflows.output import RESULTS, read_csv, results_dir, write_csv, write_json
+from workflows.output import ResultSet, read_csv, result_path, write_csv, write_json
 from workflows.provenance import write_meta
+from workflows.run_identity import RunIdentity
 from workflows.snap_through import run
 
 PENALTY = "neo_hookean_nearly_incompressible"
@@ -106,7 +107,7 @@ def _form_key(fields: dict) -> tuple:
 
 def reference(case: str, out, comm) -> tuple[float, str]:
     """P_ref of a specimen: the finest default-family run of the mesh study, else our own run."""
-    path = RESULTS / "snap_through" / "mesh_study" / "study.csv"
+    path = result_path("snap_through", "mesh_study", "study.csv")
     study = "graded_triangles_default" + ("" if case == "B22" else f"_{case}")
     if path.exists():
         fam = [r for r in read_csv(path) if r["study"] == study and isinstance(r["p_cr_kPa"], float)]
@@ -200,9 +201,16 @@ def warm_up(method_lists, out, comm) -> dict:
     return times
 
 
-def study(cases: tuple[str, ...], repeats: int = 2, comm: MPI.Comm = MPI.COMM_WORLD) -> list[dict]:
+def study_identity(cases: tuple[str, ...], repeats: int) -> RunIdentity:
+    return RunIdentity("pcr_methods", {"specimens": list(cases), "repeats": repeats})
+
+
+def study(cases: tuple[str, ...], repeats: int = 2, comm: MPI.Comm = MPI.COMM_WORLD, folder=None) -> list[dict]:
     t_start = time.perf_counter()
-    out = results_dir("studies", "pcr_methods", comm=comm)
+    identity = study_identity(cases, repeats)
+    folder = folder or folder_for("pcr_methods", identity).path
+    result_set = ResultSet(folder, identity, comm)
+    out = result_set.path
     plan = {case: methods(case) for case in cases}
     say(comm, f"pcr_methods: warming up {len({_form_key(m.fields) for ms in plan.values() for m in ms})} form sets")
     warm = warm_up(plan.values(), out, comm)
@@ -238,7 +246,8 @@ def study(cases: tuple[str, ...], repeats: int = 2, comm: MPI.Comm = MPI.COMM_WO
                               for c, ms in plan.items() for m in ms}},
                wall, comm, results=results)
     write_json(out / "summary.json", {**results, "total_s": wall}, comm)
-    _print_summary(rows, refs, wall, timed, sum(warm.values()), comm)
+    result_set.commit()
+    _print_summary(rows, refs, wall, timed, sum(warm.values()), comm, folder)
     return rows
 
 
@@ -246,7 +255,7 @@ def _num(v, fmt="{:.4f}"):
     return "—" if v in (None, "") else fmt.format(v)
 
 
-def _print_summary(rows, refs, wall, timed, warm, comm) -> None:
+def _print_summary(rows, refs, wall, timed, warm, comm, folder) -> None:
     lines = ["", "| specimen | method | dofs | P_cr (kPa) | error | wall (s) | CPU (s) | status |",
              "|---|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -264,25 +273,41 @@ def _print_summary(rows, refs, wall, timed, warm, comm) -> None:
     lines.append("")
     lines += [f"P_ref {c} = {v[0]:.5f} kPa ({v[1]})" for c, v in refs.items()]
     lines.append(f"total {wall:.1f} s (timed runs {timed:.1f} s, warm-ups {warm:.1f} s) → "
-                 f"{RESULTS / 'studies' / 'pcr_methods'}")
+                 f"{folder}")
     say(comm, "\n".join(lines))
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.pcr_methods", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+def build_parser() -> Parser:
+    parser = Parser("python -m workflows.pcr_methods", __doc__)
     parser.add_argument("--specimens", default="B22,B26", help="comma-separated: B18, B22, B26 (default B22,B26)")
-    parser.add_argument("--repeats", type=int, default=2,
-                        help="timed runs per point, the fastest kept (default 2: the cores are shared)")
-    args = parser.parse_args(argv)
+    parser.add_argument("--repeats", type=integer, default=2,
+                        help=with_unit("timed runs per point, the fastest kept (the cores are shared)", "1", 2))
+    parser.add_argument("--out", help="output folder (default results/studies/pcr_methods)")
+    return parser
+
+
+def _parse(argv):
+    args = build_parser().parse(argv)
     check_positive_int("repeats", args.repeats, "pcr_methods")
+    if args.repeats > 20:
+        raise ParameterError("repeats", args.repeats, "at most 20", "pcr_methods")
     cases = tuple(c for c in args.specimens.split(",") if c)
     for c in cases:
         if c not in SPECIMENS:
             raise ParameterError("specimens", c, "one of " + ", ".join(SPECIMENS))
-    if not cases:
-        raise ParameterError("specimens", args.specimens, "at least one of " + ", ".join(SPECIMENS))
-    study(cases, args.repeats)
+    if not cases or len(set(cases)) < len(cases):
+        raise ParameterError("specimens", args.specimens, "some of " + ", ".join(SPECIMENS) + ", each once")
+    return args, cases, study_identity(cases, args.repeats)
+
+
+def identity_for(argv) -> RunIdentity:
+    return _parse(argv)[2]
+
+
+def main(argv=None) -> None:
+    args, cases, identity = _parse(argv)
+    folder = folder_for("pcr_methods", identity, validate_out(args.out))
+    study(cases, args.repeats, folder=folder.path)
 
 
 if __name__ == "__main__":

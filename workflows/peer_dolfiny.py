@@ -39,7 +39,6 @@ unfolding.csv, meta.json}. Our runs' own result files go to results/benchmarks/p
 
 from __future__ import annotations
 
-import argparse
 import importlib.util
 import math
 import os
@@ -61,9 +60,11 @@ from petsc4py import PETSc
 from parameters import ParameterError
 from solvers.functionals import ScalarFunctional
 from solvers.snes import DEFAULT_OPTIONS, set_options, unique_prefix
-from workflows.cli import run_cli, say
+from workflows.cases import folder_for
+from workflows.cli import Parser, apply_petsc_options, check_interrupt, integer, run_cli, say, validate_out, with_unit
 from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene, check_specimen
-from workflows.output import RESULTS, read_csv, results_dir, write_csv, write_json
+from workflows.output import RESULTS, ResultSet, read_csv, write_csv, write_json
+from workflows.run_identity import RunIdentity
 from workflows.provenance import machine, versions, write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 from workflows.snap_through import run as run_dome
@@ -433,35 +434,57 @@ def _rel(a, b):
 
 
 # --- the run ---------------------------------------------------------------------------------
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.peer_dolfiny", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+def build_parser() -> Parser:
+    parser = Parser("python -m workflows.peer_dolfiny", __doc__, ("peer_",))
     parser.add_argument("--install-only", action="store_true", help="install dolfiny into the cache and stop")
     parser.add_argument("--wheels", help="install offline from the wheels in this directory")
-    parser.add_argument("--specimens", default="B22,B26")
-    parser.add_argument("--h", default="0.2,0.4,0.8,1.6", help="fixed Crisfield steps (scaled), comma-separated")
-    parser.add_argument("--repeat", type=int, default=2, help="runs of each dome headline pair (the fastest counts)")
+    parser.add_argument("--specimens", default="B22,B26", help="comma-separated, of B18, B22, B26 (default B22,B26)")
+    parser.add_argument("--h", default="0.2,0.4,0.8,1.6", help="fixed Crisfield steps, comma-separated [1: scaled "
+                                                               "arc length] (default 0.2,0.4,0.8,1.6)")
+    parser.add_argument("--repeat", type=integer, default=2,
+                        help=with_unit("runs of each dome headline pair (the fastest counts)", "1", 2))
     parser.add_argument("--no-unfolding", action="store_true")
+    parser.add_argument("--out", help="output folder (default results/benchmarks/peer_dolfiny)")
     parser.add_argument("--quiet", action="store_true")
-    args, _petsc = parser.parse_known_args(argv)
+    return parser
+
+
+def _parse(argv):
+    args = build_parser().parse(argv)
+    specimens = [s.strip() for s in args.specimens.split(",") if s.strip()]
+    for s in specimens:
+        check_specimen(s)
+    if not specimens:
+        raise ParameterError("specimens", args.specimens, "some of " + ", ".join(SPECIMENS))
+    try:
+        steps_h = [float(x) for x in args.h.split(",")]
+    except ValueError:
+        raise ParameterError("h", args.h, "numbers separated by commas") from None
+    if not steps_h or any(not (0.01 <= x <= 10.0 and math.isfinite(x)) for x in steps_h):
+        raise ParameterError("h", args.h, "numbers in [0.01, 10]")
+    if not 1 <= args.repeat <= 20:
+        raise ParameterError("repeat", args.repeat, "an integer in [1, 20]")
+    identity = RunIdentity("peer_dolfiny", {"specimens": specimens, "h": steps_h, "repeat": args.repeat,
+                                            "unfolding": not args.no_unfolding})
+    return args, specimens, steps_h, identity
+
+
+def identity_for(argv) -> RunIdentity:
+    return _parse(argv)[3]
+
+
+def main(argv=None) -> None:
+    args, specimens, steps_h, identity = _parse(argv)
+    folder = folder_for("peer_dolfiny", identity, validate_out(args.out))
+    apply_petsc_options(args.petsc)
     comm = MPI.COMM_WORLD
     target = ensure_dolfiny(args.wheels, comm)
     if args.install_only:
         say(comm, f"dolfiny {DOLFINY_PIN.split('==')[1]} ready in {target}")
         return
-    specimens = [s.strip() for s in args.specimens.split(",") if s.strip()]
-    for s in specimens:
-        check_specimen(s)
-    try:
-        steps_h = [float(x) for x in args.h.split(",")]
-    except ValueError:
-        raise ParameterError("h", args.h, "numbers separated by commas") from None
-    if not steps_h or any(not (x > 0 and math.isfinite(x)) for x in steps_h):
-        raise ParameterError("h", args.h, "positive numbers")
-    if args.repeat < 1:
-        raise ParameterError("repeat", args.repeat, "a positive integer")
     if HEADLINE_H not in steps_h:
         steps_h.append(HEADLINE_H)
+    result_set = ResultSet(folder.path, identity, comm)
     t_start = time.perf_counter()
     dolfiny = import_dolfiny(target)
     log = (lambda m: None) if args.quiet else (lambda m: say(comm, m))
@@ -497,6 +520,7 @@ def main(argv=None) -> None:
                     rec, rows = head_run
                 else:
                     rec, rows = dolfiny_dome(dolfiny, s, h, inner_kind, comm)
+                check_interrupt(comm)
                 rec["p_cr_rel_to_ours"] = _rel(rec["p_cr_kPa"], ours["p_cr_kPa"])
                 rec["dV_volume_max_rel_to_ours"] = _rel(rec["dV_volume_max_ml"], ours["dV_volume_max_ml"])
                 runs.append(rec)
@@ -542,8 +566,9 @@ def main(argv=None) -> None:
                  [{"solver": "dolfiny", **{k: r[k] for k in cols}} for r in their_rows]
 
     wall = time.perf_counter() - t_start
-    out = results_dir("benchmarks", comm=comm)
-    sub = results_dir("benchmarks", "peer_dolfiny", comm=comm)
+    sub = result_set.path
+    # the headline file sits beside the canonical set (results/benchmarks/peer_dolfiny.json), inside any other
+    out = folder.path.parent
     env = {"machine": machine(comm), "versions": {**versions(), "dolfiny": metadata.version("dolfiny"),
                                                   "numba": metadata.version("numba")},
            "dolfiny_install": {"dir": str(target), "pins": (target / ".softshell-installed").read_text().split()},
@@ -552,7 +577,6 @@ def main(argv=None) -> None:
               "timing": "warm (every form compiled or loaded by an untimed short run first), one process, "
                         "OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "") + "; both walls include the "
                         "scene (mesh) build; ours also writes its small result files"}
-    write_json(out / "peer_dolfiny.json", result, comm)
     write_csv(sub / "paths.csv", paths, ["solver", "specimen", "h", "step", "dV_ml", "p_kPa", "pole_depth", "newton_its"],
               comm)
     if traces:
@@ -565,6 +589,10 @@ def main(argv=None) -> None:
                      "dome_newton_tolerance": DOME_NEWTON_TOL, "shell": shell.as_dict(),
                      "collapse": {"dt": CollapseSettings().dt, "rho_inf": CollapseSettings().rho_inf}},
                wall, comm, results=headline, dolfiny=env["dolfiny_install"])
+    result_set.commit()
+    if not folder.canonical:
+        out = folder.path
+    write_json(out / "peer_dolfiny.json", result, comm)
     say(comm, f"peer comparison: {wall:.1f} s → {out / 'peer_dolfiny.json'}")
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from workflows.output import write_json
+from workflows.output import open_set_identity, write_json
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -74,4 +74,9 @@ def provenance(parameters: dict, wall_s: float, comm: MPI.Comm = MPI.COMM_WORLD,
 
 def write_meta(directory: Path, parameters: dict, wall_s: float, comm: MPI.Comm = MPI.COMM_WORLD,
                **extra) -> None:
+    """meta.json in `directory`; inside a result set being written (workflows.output.ResultSet)
+    it also records the run's identity: its fingerprint and the parameters it was computed from."""
+    identity = open_set_identity(directory)
+    if identity is not None and "identity" not in extra:
+        extra["identity"] = identity.as_dict()
     write_json(Path(directory) / "meta.json", provenance(parameters, wall_s, comm, **extra), comm)

@@ -14,8 +14,9 @@ p̂ μ e_Θ (tension) in the forward picture.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import ufl
@@ -23,12 +24,12 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from forms.energies import make_energy
+from forms.energies import REGISTRY, make_energy
 from forms.inertia import inertial_work, kinetic_energy
 from forms.kinematics import axisymmetric_weight
 from forms.loads import dead_traction_work
 from geometry.opened_shell import ShellMarker, closed_shell, opened_shell
-from parameters import Range, check, check_choice, check_positive_int
+from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.solid import Solid
 
@@ -56,11 +57,16 @@ class ShellParams:
     n_support: int = 12         # elements along the polar support region (0: the uniform element size)
     grading: float = 1.0
     bump: float = 1.0           # < 1: elements refined toward the support edge and the rim
+    # the material: any registered compressible energy at the shear modulus mu_r; the scene's nu
+    # is its Poisson's ratio when it has one (the paper's neo-Hookean: its default)
+    energy: str = "neo_hookean"
+    energy_params: dict = field(default_factory=dict)
 
     def __post_init__(self):
         owner = "unfolding"
+        check_field_types(self, owner)
         check("R_I", self.R_I, Range.positive(), owner)
-        check("thickness", self.thickness, Range.positive(), owner)
+        check("thickness", self.thickness, Range(0.0, self.R_I, False, True), owner)
         check("nu", self.nu, Range.open(0.0, 0.5), owner)
         check("mu_r", self.mu_r, Range.positive(), owner)
         check("rho", self.rho, Range.positive(), owner)
@@ -70,6 +76,32 @@ class ShellParams:
         check_positive_int("n_meridian", self.n_meridian, owner)
         check("theta_op", self.theta_op, Range(0.0, math.pi, False, False), owner)
         check("theta_s", self.theta_s, Range.open(0.0, self.theta_op), owner)
+        check("grading", self.grading, Range(0.5, 2.0, True, True), owner)
+        check("bump", self.bump, Range(0.01, 1.0, True, True), owner)
+        if self.bump != 1.0 and self.grading != 1.0:
+            raise ParameterError("bump", self.bump, "1 when grading is used (one distribution along the meridian)",
+                                 owner)
+        check_positive_int("n_support", self.n_support, owner, minimum=0)
+        self.make_energy()
+
+    def make_energy(self):
+        """The shell's energy at shear modulus mu_r (with the scene's nu as its Poisson's ratio)."""
+        owner = "unfolding"
+        cls = REGISTRY.get(self.energy) if isinstance(self.energy, str) else None
+        compressible = sorted(n for n, c in REGISTRY.items() if not c.incompressible)
+        if cls is None or cls.incompressible:
+            raise ParameterError("energy", self.energy, "a registered compressible energy (the shell is a "
+                                 "displacement formulation): " + ", ".join(compressible), owner)
+        params = dict(self.energy_params)
+        if "nu" in {f.name for f in dataclasses.fields(cls)}:
+            if "nu" in params:
+                raise ParameterError("energy_params.nu", params["nu"], "not given: the scene's nu (--nu) is the "
+                                     "energy's Poisson's ratio", owner)
+            params["nu"] = self.nu
+        elif self.nu != ShellParams.nu:
+            raise ParameterError("nu", self.nu, f"the default ({ShellParams.nu:g}) with '{self.energy}', which has "
+                                 "no Poisson's ratio (its compressibility is set by its own parameters)", owner)
+        return make_energy(self.energy, shear_modulus=self.mu_r, **params)
 
     @property
     def R_O(self) -> float:
@@ -91,7 +123,7 @@ class ShellScene:
         else:
             self.domain = opened_shell(p.R_I, p.R_O, p.theta_s, p.theta_op, p.n_thickness, p.n_meridian,
                                        n_support=p.n_support or None, grading=p.grading, bump=p.bump, comm=comm)
-        energy = make_energy("neo_hookean", mu=p.mu_r, nu=p.nu)
+        energy = p.make_energy()
         self.solid = s = Solid(self.domain, energy, axisymmetric=True, degree=2, basis="spherical")
         # u_r = 0 on the axis ⇔ u_Θ = 0 there (e_r ∥ e_Θ at Θ = 0, π)
         self.bcs = [s.fix_component(ShellMarker.AXIS, 1)]

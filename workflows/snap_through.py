@@ -12,9 +12,8 @@ reported, and the traced part written. PETSc options: -snap_snes_monitor, -snap_
 
 from __future__ import annotations
 
-import argparse
-import math
 import time
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -22,14 +21,18 @@ from dolfinx import io
 from mpi4py import MPI
 
 from geometry.dome import DomeMarker
-from parameters import ParameterError, load_parameter_file
+from forms.energies.base import energy_help
+from parameters import check_tables, load_parameter_file
 from solvers.arclength import ContinuationState, ContinuationStopped, locate_extrema
 from solvers.functionals import BoundaryValues
+from workflows.cases import Folder, folder_for
 from workflows.checkpoint import Checkpoint
-from workflows.cli import check_interrupt, run_cli, say
+from workflows.cli import (Parser, RunFailed, apply_petsc_options, check_budget, check_interrupt, energy_params_from,
+                           integer, petsc_identity, real, run_cli, say, validate_out, with_unit)
 from workflows.dome_scene import DomeParams, DomeScene, case_name, check_specimen
-from workflows.output import atomic_write, results_dir, write_csv, write_json
+from workflows.output import ResultSet, atomic_write, write_csv, write_json
 from workflows.provenance import write_meta
+from workflows.run_identity import RunIdentity
 
 KPA, ML, MJ = 1e-3, 1e-3, 1e-6          # Pa → kPa, mm³ → ml, Pa·mm³ (nJ) → mJ
 PATH_COLUMNS = ["step", "s", "dV_ml", "p_kPa", "pole_uz_mm", "inner_pole_uz_mm", "pole_depth",
@@ -110,16 +113,27 @@ def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
     return total, complete      # kPa · ml = 1e3 Pa · 1e-6 m³ = 1 mJ
 
 
+def dome_identity(params: DomeParams, write_fields: bool = True, petsc: dict | None = None) -> RunIdentity:
+    """What a dome run's numbers and files depend on (workflows.run_identity)."""
+    return RunIdentity("snap_through", {"dome": asdict(params), "outputs": {"fields": bool(write_fields)},
+                                        "petsc": petsc_identity(petsc or {})})
+
+
 def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None, resume: bool = False,
-        quiet: bool = False, write_fields: bool = True, checkpoint: bool = True) -> dict:
-    """Trace one dome's path; write its result files into `out`; return the summary."""
+        quiet: bool = False, write_fields: bool = True, checkpoint: bool = True,
+        identity: RunIdentity | None = None) -> dict:
+    """Trace one dome's path; write its result files into `out` (default: the case's folder,
+    workflows.cases) as one result set; return the summary."""
     t_start = time.perf_counter()
-    case = case_name(params)
-    out = out or results_dir("snap_through", case, comm=comm)
+    identity = identity or dome_identity(params, write_fields)
+    folder = Path(out) if out is not None else folder_for("snap_through", identity).path
+    case = case_name(params) if out is not None else folder.name
+    result_set = ResultSet(folder, identity, comm, resume=resume)
+    out = result_set.path                  # everything is written into the staging folder, then swapped in
     scene = DomeScene(params, comm)
     follower = scene.path_follower("snap_")
     meridians = MeridianRecorder(scene)
-    ckpt = Checkpoint(out / "checkpoints", scene.solid.space, comm) if (checkpoint or resume) else None
+    ckpt = Checkpoint(out / "checkpoints", scene.solid.space, comm, identity) if (checkpoint or resume) else None
     rows: list[dict] = []
     vtx = None
     if write_fields:
@@ -199,10 +213,11 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
                comm)
     write_meta(out, params.as_dict(), wall, comm, mesh=scene.domain.description, dofs=scene.num_dofs(),
                results=summary)
+    result_set.commit()
     say(comm, f"{case}: {status}; P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = {_k(crit['dV_cr_ml'])} ml, "
-              f"snap-back: {crit['snap_back']}, {follower.state.step} steps, {wall:.1f} s → {out}")
+              f"snap-back: {crit['snap_back']}, {follower.state.step} steps, {wall:.1f} s → {folder}")
     follower.destroy()
-    return {**summary, "diagnosis": diagnosis}
+    return {**summary, "diagnosis": diagnosis, "folder": str(folder), "last_row": rows[-1] if rows else None}
 
 
 def _k(v):
@@ -223,80 +238,132 @@ def _status(params: DomeParams, ended: str, failure: ContinuationStopped | None)
     return "failed", {**diag, "meaning": "arc-length continuation failed; the traced part is written"}
 
 
-def parse_args(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m workflows.snap_through", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+PETSC_PREFIXES = ("snap_",)   # the path's SNES (snap_snes_…) and its factorisation of K (snap_k_…)
+GEOMETRY = ("A", "B", "t", "theta")
+NUMBERS = {  # option: (unit, help)
+    "A": ("mm", "semi-axis of the mid-surface ellipse, radial"), "B": ("mm", "semi-axis, axial"),
+    "t": ("mm", "wall thickness"), "theta": ("°", "opening angle at the ellipse centre, from the axis"),
+    "mu": ("Pa", "small-strain shear modulus of the energy"),
+    "step": ("1", "first path step (scaled arc length or scaled load/volume increment)"),
+    "step_max": ("1", "largest path step"), "psi": ("1", "weight of the displacement in the arc length"),
+    "stop_depth": ("1", "stop when the pole is this fraction of the dome height below the base plane"),
+    "grading": ("1", "structured quadrilaterals only: element growth toward the base"),
+    "corner_refinement": ("1", "h / h_corner at the base corners (1: uniform)"),
+}
+COUNTS = {"n_thickness": "elements through the wall", "n_meridian": "elements along the meridian",
+          "degree": "displacement degree", "max_steps": "path steps at most"}
+
+
+def build_parser() -> Parser:
     d = DomeParams()
-    parser.add_argument("--specimen", help="B18, B22 or B26 (thesis Table 6.1); overrides --A --B --t --theta")
-    parser.add_argument("--params", help="a .json/.toml file of DomeParams fields")
-    for name in ("A", "B", "t", "theta", "mu", "step", "step_max", "psi", "stop_depth", "grading"):
-        parser.add_argument(f"--{name.replace('_', '-')}", type=float, default=None,
-                            help=f"default {getattr(d, name)}")
-    for name in ("n_thickness", "n_meridian", "degree", "max_steps"):
-        parser.add_argument(f"--{name.replace('_', '-')}", type=int, default=None, help=f"default {getattr(d, name)}")
+    parser = Parser("python -m workflows.snap_through", __doc__, PETSC_PREFIXES, budget=True,
+                    epilog=energy_help("Pa"))
+    parser.add_argument("--specimen", help="B18, B22 or B26 (thesis Table 6.1): sets A, B, t, theta "
+                                           "(an explicit --A, --B, --t or --theta then overrides that value)")
+    parser.add_argument("--params", help="a .json/.toml file of DomeParams fields (flat; energy_params a table)")
+    for name, (unit, text) in NUMBERS.items():
+        parser.add_argument(f"--{name.replace('_', '-')}", type=real, default=None,
+                            help=with_unit(text, unit, getattr(d, name)))
+    for name, text in COUNTS.items():
+        parser.add_argument(f"--{name.replace('_', '-')}", type=integer, default=None,
+                            help=with_unit(text, "1", getattr(d, name)))
     parser.add_argument("--control", default=None, help="pressure, volume or arclength (default arclength)")
-    parser.add_argument("--energy", default=None, help=f"a registered strain energy (default {d.energy})")
+    parser.add_argument("--energy", default=None, help=f"a registered strain energy (below; default {d.energy})")
     parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
-                        help="a further parameter of the energy, e.g. alpha=1.3,5.0 (repeatable)")
-    parser.add_argument("--cell", default=None, help="quadrilateral or triangle")
+                        help="a further parameter of the energy, e.g. alpha=1.3,5.0 (repeatable; units below)")
+    parser.add_argument("--cell", default=None, help="quadrilateral or triangle (default triangle)")
     parser.add_argument("--pressure-element", default=None, help="discontinuous (default) or continuous (Taylor–Hood)")
     parser.add_argument("--ring-support", default=None, help="with --ring: cap (default) or sandwich")
-    parser.add_argument("--corner-refinement", type=float, default=None, help=f"default {d.corner_refinement}")
     parser.add_argument("--ring", action="store_true", help="the thesis' ring under the rigid cap, not a clamped base")
-    parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint")
-    parser.add_argument("--out", help="output directory (default results/snap_through/<case>)")
+    parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint (refused "
+                                                              "unless it is this run's, intact)")
+    parser.add_argument("--out", help="output folder (default results/snap_through/<case>: the canonical case's "
+                                      "folder for its own parameters, else <case>_<differences>_<hash>)")
     parser.add_argument("--no-fields", action="store_true", help="skip the VTX output")
     parser.add_argument("--quiet", action="store_true")
     parser.add_argument("--accept-failure", action="store_true",
                         help="exit 0 even if the path fails after its first critical point (the results are "
                              "written and marked status=failed); for sensitivity runs")
-    args, _petsc = parser.parse_known_args(argv)
-    return args
+    return parser
+
+
+def parse_args(argv=None):
+    return build_parser().parse(argv)
 
 
 def params_from_args(args) -> DomeParams:
     values: dict = {}
     if args.params:
-        values.update(load_parameter_file(args.params))
+        data = load_parameter_file(args.params)
+        check_tables({"dome": data}, {"dome": tuple(DomeParams.__dataclass_fields__)})
+        values.update(data)
     if args.specimen:
         values.update(check_specimen(args.specimen))
-    for key in ("A", "B", "t", "theta", "mu", "step", "step_max", "psi", "stop_depth", "grading", "n_thickness",
-                "n_meridian", "degree", "max_steps", "control", "energy", "cell", "pressure_element", "ring_support",
-                "corner_refinement"):
+    for key in (*NUMBERS, *COUNTS, "control", "energy", "cell", "pressure_element", "ring_support"):
         v = getattr(args, key)
         if v is not None:
             values[key] = v
     if args.ring:
         values["ring"] = True
     if args.energy_param:
-        values["energy_params"] = dict(_parse_energy_param(e) for e in args.energy_param)
-    unknown = sorted(set(values) - set(DomeParams.__dataclass_fields__))
-    if unknown:
-        raise ParameterError(unknown[0], values[unknown[0]], "a field of DomeParams: "
-                             + ", ".join(DomeParams.__dataclass_fields__))
+        values["energy_params"] = {**values.get("energy_params", {}), **energy_params_from(args.energy_param)}
     return DomeParams(**values)
 
 
-def _parse_energy_param(text: str):
-    name, sep, value = text.partition("=")
-    if not sep or not name:
-        raise ParameterError("energy-param", text, "NAME=VALUE or NAME=V1,V2,…")
-    try:
-        numbers = [float(v) for v in value.split(",")]
-    except ValueError:
-        raise ParameterError(f"energy-param {name}", value, "numbers separated by commas") from None
-    if any(not math.isfinite(x) for x in numbers):
-        raise ParameterError(f"energy-param {name}", value, "finite numbers")
-    return name, tuple(numbers) if "," in value else numbers[0]
+@dataclass(frozen=True)
+class Plan:
+    """A validated command line: what to run and where (nothing has been written)."""
+
+    args: object
+    params: DomeParams
+    identity: RunIdentity
+    folder: Folder
+
+
+def _parse(argv):
+    args = parse_args(argv)
+    params = params_from_args(args)
+    return args, params, dome_identity(params, not args.no_fields, args.petsc)
+
+
+def identity_for(argv) -> RunIdentity:
+    """The identity of the run a command line asks for (workflows.cases: the canonical cases)."""
+    return _parse(argv)[2]
+
+
+def plan(argv=None) -> Plan:
+    """Parse and validate a command line completely, without meshing, solving or writing."""
+    args, params, identity = _parse(argv)
+    check_budget("dofs", params.estimated_dofs(), "dofs", args.allow_large, "unknowns")
+    check_budget("max_steps", params.max_steps, "path_steps", args.allow_large, "path steps")
+    folder = folder_for("snap_through", identity, validate_out(args.out))
+    return Plan(args, params, identity, folder)
+
+
+def failure_message(summary: dict) -> str:
+    """The diagnosis of a failed path, for stderr (step, load, SNES reason, residuals, min det F,
+    where the traced part and the last converged state are)."""
+    d = summary.get("diagnosis") or {}
+    last = summary.get("last_row") or {"step": 0, "p_kPa": 0.0, "dV_ml": 0.0}
+    hist = ", ".join(f"{r:.3e}" for r in d.get("residual_history", [])) or "none"
+    min_j = d.get("min_J")
+    return (f"{summary.get('control')} control could not continue beyond step {last['step']} "
+            f"(p = {last['p_kPa']:.6g} kPa, ΔV = {last['dV_ml']:.6g} ml; step size {d.get('step_size', 0.0):.3g} "
+            f"halved below its floor {d.get('step_min', 0.0):.3g} after {d.get('attempts')} attempts): "
+            f"{d.get('last_reason')}; residual history [{hist}]; min det F = "
+            f"{'—' if min_j is None else f'{min_j:.4g}'}; negative pivots {d.get('negative_pivots')}. The traced part "
+            f"is written to {summary.get('folder')} (status failed); the last converged state (step {last['step']}) "
+            f"is kept in its checkpoints/ for --resume")
 
 
 def main(argv=None) -> None:
-    args = parse_args(argv)
-    params = params_from_args(args)
-    out = Path(args.out) if args.out else None
-    summary = run(params, MPI.COMM_WORLD, out, resume=args.resume, quiet=args.quiet, write_fields=not args.no_fields)
+    p = plan(argv)
+    apply_petsc_options(p.args.petsc)
+    args = p.args
+    summary = run(p.params, MPI.COMM_WORLD, p.folder.path if args.out else None, resume=args.resume, quiet=args.quiet,
+                  write_fields=not args.no_fields, identity=p.identity)
     if summary["status"] == "failed" and not (args.accept_failure and summary["p_cr_kPa"] is not None):
-        raise SystemExit(3)
+        raise RunFailed(failure_message(summary))
 
 
 if __name__ == "__main__":

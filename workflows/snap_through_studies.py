@@ -13,17 +13,15 @@ triangles graded toward the base corners; the observed order of P_cr from succes
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
 
 import numpy as np
 from mpi4py import MPI
 
 from parameters import ParameterError
-from workflows.cli import run_cli, say
+from workflows.cli import Parser, run_cli, say
 from workflows.dome_scene import MESH_STUDY_SPECIMEN, SPECIMENS, DomeParams
-from workflows.output import RESULTS, atomic_write, read_csv, results_dir, write_csv, write_json
+from workflows.output import atomic_write, begin_set, read_csv, read_json, result_path, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.snap_through import run
 
@@ -36,13 +34,12 @@ def summary(cases=tuple(SPECIMENS), name: str = "summary.csv") -> list[dict]:
     """Collect results/snap_through/<case>/summary.json into one CSV (one row per case)."""
     rows = []
     for case in cases:
-        path = RESULTS / "snap_through" / case / "summary.json"
+        path = result_path("snap_through", case, "summary.json")
         if not path.exists():
             raise ParameterError("case", case, f"a case with results ({path} is missing: run it first)")
-        with open(path) as fh:
-            s = json.load(fh)
+        s = read_json(path)
         rows.append({k: ("" if s.get(k) is None else s.get(k)) for k in SUMMARY_COLUMNS})
-    write_csv(RESULTS / "snap_through" / name, rows, SUMMARY_COLUMNS)
+    write_csv(result_path("snap_through", name), rows, SUMMARY_COLUMNS)
     return rows
 
 
@@ -64,7 +61,8 @@ def _curve_difference(fine: list[dict], coarse: list[dict]) -> float:
 
 def mesh_study(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
-    out = results_dir("snap_through", "mesh_study", comm=comm)
+    result_set = begin_set("snap_through", "mesh_study", comm=comm)
+    out = result_set.path
     rows = []
 
     def one(study, label, params):
@@ -134,6 +132,7 @@ def mesh_study(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     write_json(out / "orders.json", orders, comm)
     write_meta(out, {"thesis_rule_specimen": g, "refinement_specimen": b22}, time.perf_counter() - t0, comm,
                results={"orders": orders})
+    out = result_set.commit()
     say(comm, f"mesh study: observed orders {orders} → {out}")
 
 
@@ -151,12 +150,11 @@ def _observed_order(h: np.ndarray, p: np.ndarray) -> float | None:
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.snap_through_studies", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = Parser("python -m workflows.snap_through_studies", __doc__)
     parser.add_argument("study", choices=["summary", "mesh"])
     parser.add_argument("--cases", default=",".join(SPECIMENS), help="for summary: cases to collect")
     parser.add_argument("--name", default="summary.csv", help="for summary: output file name")
-    args = parser.parse_args(argv)
+    args = parser.parse(argv)
     if args.study == "summary":
         rows = summary(tuple(c for c in args.cases.split(",") if c), args.name)
         say(MPI.COMM_WORLD, "\n".join(f"{r['case']}: P_cr = {r['p_cr_kPa']} kPa" for r in rows))

@@ -14,7 +14,6 @@ and the pole (their difference measures how spherical the FE solution stays).
 
 from __future__ import annotations
 
-import argparse
 import time
 from dataclasses import asdict, dataclass, replace
 
@@ -27,15 +26,19 @@ from petsc4py import PETSc
 from forms.energies import make_energy
 from forms.loads import enclosed_volume
 from geometry.sphere import SphereMarker, thick_sphere_quarter
-from parameters import Range, check, check_positive_int
+from forms.energies import REGISTRY
+from parameters import Range, check, check_choice, check_field_types, check_positive_int
 from solvers.arclength import ContinuationSettings, LoadedSystem, PathFollower, locate_extrema
 from solvers.functionals import PointEvaluator, ScalarFunctional
-from solvers.snes import NonlinearProblem
+from solvers.snes import NonlinearProblem, SolverError
 from solvers.solid import Solid
 from workflows import closed_forms
-from workflows.cli import run_cli
-from workflows.output import results_dir, write_csv
+from workflows.cases import folder_for
+from workflows.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer, integer_list,
+                           petsc_identity, run_cli, validate_out, with_unit)
+from workflows.output import ResultSet, write_csv
 from workflows.provenance import write_meta
+from workflows.run_identity import RunIdentity
 
 
 @dataclass(frozen=True)
@@ -55,6 +58,13 @@ class InflationParams:
 
     def __post_init__(self):
         owner = "sphere_inflation"
+        check_field_types(self, owner)
+        incompressible = sorted(n for n, c in REGISTRY.items() if c.incompressible)
+        check_choice("energy", self.energy, incompressible, owner)   # the closed form is for J = 1
+        check_positive_int("n_thickness", self.n_thickness, owner)
+        check_positive_int("n_meridian", self.n_meridian, owner)
+        check_choice("degree", self.degree, (2, 3, 4), owner)
+        check_choice("cell", self.cell, ("quadrilateral", "triangle"), owner)
         check("A", self.A, Range.positive(), owner)
         check("ratio", self.ratio, Range.open(0.0, 1.0), owner)
         check("mu", self.mu, Range.positive(), owner)
@@ -107,7 +117,12 @@ def run_pressure_control(params: InflationParams, comm: MPI.Comm = MPI.COMM_WORL
     loads = np.linspace(0.0, params.load_fraction * p_max, params.steps + 1)[1:]
     for step, p in enumerate(loads, start=1):
         sphere.pressure.value = p
-        report = problem.solve()
+        try:
+            report = problem.solve()
+        except SolverError as exc:
+            raise exc.with_context(step=step, p=f"{p:.6g} ({p / p_max:.4f} P_max)", min_J=f"{sphere.solid.min_J():.6g}",
+                                   last_good_state=f"step {step - 1} (p = {loads[step - 2] if step > 1 else 0.0:.6g}), "
+                                                   "not saved: the verification reruns in seconds") from None
         lam_fe = sphere.inner_stretch_from_volume()
         lam_eq, lam_pole = sphere.inner_stretch_at_equator_and_pole()
         lam_exact = closed_forms.sphere_stretch_at_pressure(p, params.ratio, params.mu)
@@ -123,6 +138,7 @@ def run_pressure_control(params: InflationParams, comm: MPI.Comm = MPI.COMM_WORL
         if progress and comm.rank == 0:
             print(f"  step {step:2d}  p/Pmax = {p / p_max:.3f}  λa = {lam_fe:.6f} (exact {lam_exact:.6f})"
                   f"  error p {rows[-1]['pressure_error']:.2e}  its {report.iterations}", flush=True)
+        check_interrupt(comm)
     problem.destroy()
     return {"rows": rows, "dofs": sphere.solid.num_dofs(), "lambda_max": lam_max, "p_max": p_max,
             "wall_s": time.perf_counter() - t0}
@@ -169,23 +185,61 @@ def max_error(rows, key: str) -> float:
     return float(max(r[key] for r in rows))
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.sphere_inflation", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    defaults = InflationParams()
-    parser.add_argument("--n-thickness", type=int, default=defaults.n_thickness)
-    parser.add_argument("--n-meridian", type=int, default=defaults.n_meridian)
-    parser.add_argument("--energy", default=defaults.energy)
-    parser.add_argument("--steps", type=int, default=defaults.steps)
+PETSC_PREFIXES = ("sphere_",)
+
+
+def build_parser() -> Parser:
+    d = InflationParams()
+    parser = Parser("python -m workflows.sphere_inflation", __doc__, PETSC_PREFIXES, budget=True)
+    parser.add_argument("--n-thickness", type=integer, help=with_unit("elements through the wall", "1", d.n_thickness))
+    parser.add_argument("--n-meridian", type=integer, help=with_unit("elements along the quarter meridian", "1",
+                                                                     d.n_meridian))
+    parser.add_argument("--energy", help=f"an incompressible registered energy (default {d.energy})")
+    parser.add_argument("--steps", type=integer, help=with_unit("equal pressure steps", "1", d.steps))
     parser.add_argument("--refine", default="1,2,4,8",
-                        help="mesh factors of the refinement study (n_thickness = 1·f, n_meridian = 4·f)")
-    args = parser.parse_args(argv)
+                        help="mesh factors f of the refinement study (n_thickness = f, n_meridian = 4 f) [1] "
+                             "(default 1,2,4,8)")
+    parser.add_argument("--out", help="output folder (default results/verification/sphere_inflation)")
+    return parser
+
+
+def _parse(argv):
+    args = build_parser().parse(argv)
+    given = {k: getattr(args, k) for k in ("n_thickness", "n_meridian", "energy", "steps") if getattr(args, k) is not None}
+    params = InflationParams(**given)
+    factors = integer_list(args.refine, "refine")
+    identity = RunIdentity("sphere_inflation", {"sphere": asdict(params), "refine": factors,
+                                                "petsc": petsc_identity(args.petsc)})
+    return args, params, factors, identity
+
+
+def identity_for(argv) -> RunIdentity:
+    return _parse(argv)[3]
+
+
+def _dofs(n_thickness: int, n_meridian: int, degree: int = 2) -> float:
+    return 2.0 * (degree * n_thickness + 1) * (degree * n_meridian + 1) + (n_thickness + 1) * (n_meridian + 1)
+
+
+def plan(argv=None):
+    """(args, params, refinement factors, identity, folder): validated, nothing written."""
+    args, params, factors, identity = _parse(argv)
+    largest = max([_dofs(params.n_thickness, params.n_meridian, params.degree)]
+                  + [_dofs(f, 4 * f, params.degree) for f in factors])
+    check_budget("refine" if factors and largest > _dofs(params.n_thickness, params.n_meridian) else "n_meridian",
+                 largest, "dofs", args.allow_large, "unknowns")
+    check_budget("steps", params.steps, "path_steps", args.allow_large, "load steps")
+    folder = folder_for("sphere_inflation", identity, validate_out(args.out))
+    return args, params, factors, identity, folder
+
+
+def main(argv=None) -> None:
+    args, params, factors, identity, folder = plan(argv)
+    apply_petsc_options(args.petsc)
     comm = MPI.COMM_WORLD
     t0 = time.perf_counter()
-    params = InflationParams(n_thickness=args.n_thickness, n_meridian=args.n_meridian, energy=args.energy,
-                             steps=args.steps)
-    factors = [check_positive_int("refine", int(f), "sphere_inflation") for f in args.refine.split(",") if f]
-    out = results_dir("verification", "sphere_inflation")
+    result_set = ResultSet(folder.path, identity, comm)
+    out = result_set.path
     if comm.rank == 0:
         print(f"sphere inflation, default mesh {params.n_thickness}×{params.n_meridian}:", flush=True)
     result = run_pressure_control(params, comm)
@@ -211,9 +265,10 @@ def main(argv=None) -> None:
                "solve_wall_s": result["wall_s"]}
     write_meta(out, {"sphere_inflation": asdict(params), "refine_factors": factors},
                time.perf_counter() - t0, comm, results={"sphere_inflation": summary})
+    result_set.commit()
     if comm.rank == 0:
         print(f"max pressure error {summary['max_pressure_error']:.3e}, max stretch error "
-              f"{summary['max_stretch_error']:.3e} ({result['dofs']} dofs) → {out}")
+              f"{summary['max_stretch_error']:.3e} ({result['dofs']} dofs) → {folder.path}")
 
 
 if __name__ == "__main__":

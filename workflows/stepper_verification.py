@@ -24,9 +24,10 @@ from mpi4py import MPI
 from scipy import optimize, special
 
 from solvers.generalized_alpha import Scheme, TimeStepper
-from workflows.cli import run_cli, say
-from workflows.output import results_dir, write_csv, write_json
+from workflows.cli import Parser, check_interrupt, run_cli, say
+from workflows.output import ResultSet, result_path, write_csv, write_json
 from workflows.provenance import write_meta
+from workflows.run_identity import RunIdentity
 from workflows.shell_scene import ShellParams, ShellScene
 
 SDOF = {"m": 1.0, "k": 4.0, "u0": 1.0}
@@ -71,6 +72,7 @@ def sdof_run(scheme: Scheme, dt: float, t_end: float, comm: MPI.Comm = MPI.COMM_
     t, u, E = [0.0], [SDOF["u0"]], [stepper.energies()["total"]]
     n = int(round(t_end / dt))
     for _ in range(n):
+        check_interrupt()
         stepper.step()
         t.append(stepper.t)
         u.append(float(w.x.array[0]))
@@ -136,6 +138,7 @@ def breathing_run(params: ShellParams, periods: float = 3.0, steps_per_period: i
     stepper.set_initial_state(None, v0.x.array, acceleration="zero")
     t, ur = [0.0], [scene.mean_radial()]
     while stepper.t < periods * T0:
+        check_interrupt(comm)
         stepper.step()
         t.append(stepper.t)
         ur.append(scene.mean_radial())
@@ -150,9 +153,11 @@ def breathing_run(params: ShellParams, periods: float = 3.0, steps_per_period: i
 
 
 def main(argv=None) -> None:
+    Parser("python -m workflows.stepper_verification", __doc__).parse(argv)   # --help; no options
     t0 = time.perf_counter()
     comm = MPI.COMM_WORLD
-    out = results_dir("verification", "stepper", comm=comm)
+    result_set = ResultSet(result_path("verification", "stepper"), RunIdentity("stepper_verification", {}), comm)
+    out = result_set.path
     rows = []
     schemes = {"generalized_alpha_rho1": Scheme.generalized_alpha(1.0),
                "generalized_alpha_rho0.8": Scheme.generalized_alpha(0.8),
@@ -192,6 +197,7 @@ def main(argv=None) -> None:
                "breathing": breathing}
     write_json(out / "summary.json", summary, comm)
     write_meta(out, {"sdof": SDOF, "shell": shell.as_dict()}, time.perf_counter() - t0, comm, results=summary)
+    out = result_set.commit()
     say(comm, f"breathing period FE {b['period']:.5f} vs thin shell {2 * math.pi / w_thin:.5f} "
               f"({100 * breathing['rel_error_vs_thin_shell']:.3f} %) vs exact {2 * math.pi / w_exact:.5f} "
               f"({100 * breathing['rel_error_vs_exact']:.3f} %) → {out}")

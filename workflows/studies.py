@@ -10,7 +10,6 @@ Each writes results/studies/<name>/ with its meta.json.
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 
@@ -21,9 +20,9 @@ from mpi4py import MPI
 
 from solvers.generalized_alpha import CentralDifference, Scheme, TimeStepper
 from solvers.modes import modal_participation, natural_modes
-from workflows.cli import run_cli, say
+from workflows.cli import Parser, check_interrupt, run_cli, say
 from workflows.dome_scene import SPECIMENS, DomeParams
-from workflows.output import results_dir, write_csv, write_json
+from workflows.output import begin_set, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 from workflows.snap_through import run as run_dome
@@ -59,6 +58,7 @@ def collapse_series(scene: ShellScene, residual, u0, scheme: Scheme, dt: float, 
             st.set_dt(dt_change[1])
             if reuse:  # the effective tangent depends on Δt
                 st.problem.assemble_jacobian_at_current_state()
+        check_interrupt()
         st.step()
         rows.append((st.t, *sig(), st.energies()["total"]))
     st.destroy()
@@ -83,7 +83,8 @@ def linearised(scene: ShellScene):
 
 def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
-    out = results_dir("studies", "fidelity", comm=comm)
+    result_set = begin_set("studies", "fidelity", comm=comm)
+    out = result_set.path
     params = ShellParams()
     scene, u0, _ = loaded_shell(params, comm)
     scene.load_scale.value = 0.0   # released
@@ -133,11 +134,13 @@ def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
             r[f"{k}_error"] = abs(r[k] / ref[k] - 1) if r[k] is not None and ref[k] else None
     write_csv(out / "study.csv", [{k: ("" if v is None else v) for k, v in r.items()} for r in rows], comm=comm)
     write_meta(out, {"shell": params.as_dict(), "t_end": t_end}, time.perf_counter() - t0, comm)
+    out = result_set.commit()
 
 
 def stability(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
-    out = results_dir("studies", "stability", comm=comm)
+    result_set = begin_set("studies", "stability", comm=comm)
+    out = result_set.path
     params = ShellParams()
     scene, u0, _ = loaded_shell(params, comm)
     scene.load_scale.value = 0.0   # released
@@ -172,11 +175,13 @@ def stability(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
             cd.step()
     write_csv(out / "series.csv", rows, comm=comm)
     write_meta(out, {"shell": params.as_dict(), "dt": 0.02, "sdof": SDOF}, time.perf_counter() - t0, comm)
+    out = result_set.commit()
 
 
 def ogden(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
-    out = results_dir("studies", "ogden", comm=comm)
+    result_set = begin_set("studies", "ogden", comm=comm)
+    out = result_set.path
     rows = []
     for label, params in OGDEN_SETS.items():
         for case, g in SPECIMENS.items():
@@ -189,13 +194,13 @@ def ogden(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     write_csv(out / "table.csv", rows, comm=comm)
     write_json(out / "sets.json", OGDEN_SETS, comm)
     write_meta(out, {"sets": OGDEN_SETS, "mu0_Pa": 48e3}, time.perf_counter() - t0, comm)
+    out = result_set.commit()
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.studies", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = Parser("python -m workflows.studies", __doc__)
     parser.add_argument("study", choices=["fidelity", "stability", "ogden"])
-    args = parser.parse_args(argv)
+    args = parser.parse(argv)
     {"fidelity": fidelity, "stability": stability, "ogden": ogden}[args.study]()
 
 

@@ -22,9 +22,9 @@ import numpy as np
 from mpi4py import MPI
 from scipy.optimize import curve_fit
 
-from workflows.cli import run_cli, say
+from workflows.cli import Parser, run_cli, say
 from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
-from workflows.output import results_dir, write_csv, write_json
+from workflows.output import begin_set, write_csv, write_json
 from workflows.provenance import write_meta
 
 # Reported by the thesis (kPa unless stated): Tables 6.2–6.7, 6.5 and eq. 6.4–6.5.
@@ -88,8 +88,10 @@ def empirical_x(t: float, R: float, theta_ic_deg: float) -> float:
 
 
 def main(argv=None) -> None:
+    Parser("python -m workflows.thesis_models", __doc__).parse(argv)   # --help; no options
     t0 = time.perf_counter()
-    out = results_dir("snap_through", "analytic")
+    result_set = begin_set("snap_through", "analytic")
+    out = result_set.path
     rows = []
     for name, g in SPECIMENS.items():
         par = equivalent_circle(g["A"], g["B"], g["theta"], "parametric")
@@ -123,6 +125,7 @@ def main(argv=None) -> None:
     write_json(out / "summary.json", summary)
     write_meta(out, {"specimens": SPECIMENS, "mu0_Pa": MU0, "nu": NU, "thesis": THESIS}, time.perf_counter() - t0,
                results=summary)
+    out = result_set.commit()
     say(MPI.COMM_WORLD,
         f"equivalent circles (parametric angle) R = {[round(r['R_parametric_mm'], 2) for r in rows]} mm, "
         f"θ_ic = {[round(r['theta_ic_parametric_deg'], 2) for r in rows]}°; E for Table 6.6 = {E_table / 1e6:.4f} MPa "

@@ -15,7 +15,6 @@ the natural modes, with the forward state's modal content). PETSc options: -fwd_
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from dataclasses import asdict, dataclass
@@ -26,15 +25,19 @@ from dolfinx import io
 from mpi4py import MPI
 
 from geometry.opened_shell import ShellMarker
-from parameters import Range, check, check_choice, load_parameter_file
+from forms.energies.base import energy_help
+from parameters import Range, check, check_choice, check_field_types, check_tables, load_parameter_file
 from solvers.functionals import BoundaryValues, ScalarFunctional
 from solvers.generalized_alpha import SCHEMES, Scheme, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
+from workflows.cases import Folder, folder_for
 from workflows.checkpoint import Checkpoint
-from workflows.cli import check_interrupt, interrupt_requested, run_cli, say
-from workflows.output import atomic_write, results_dir, write_csv, write_json
+from workflows.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, energy_params_from, integer,
+                           interrupt_requested, petsc_identity, real, run_cli, say, validate_out, with_unit)
+from workflows.output import ResultSet, atomic_write, write_csv, write_json
 from workflows.provenance import write_meta
+from workflows.run_identity import RunIdentity
 from workflows.shell_scene import ShellParams, ShellScene
 
 TIMESERIES_COLUMNS = ["t", "rim_u_theta", "rim_u_theta_elastic", "rim_u_R_inner", "rim_u_R_outer", "pole_u_z",
@@ -57,10 +60,12 @@ class CollapseSettings:
 
     def __post_init__(self):
         owner = "unfolding"
+        check_field_types(self, owner)
         check_choice("scheme", self.scheme, SCHEMES, owner)
         check("rho_inf", self.rho_inf, Range.closed(0.0, 1.0), owner)
-        check("dt", self.dt, Range.positive(), owner)
         check("t_max", self.t_max, Range.positive(), owner)
+        check("dt", self.dt, Range(0.0, self.t_max, False, True), owner)
+        check("fields_every", self.fields_every, Range(0, 1e9, True, True), owner)
         if self.frames:
             check("frames", self.frames, Range.closed(2, 10_000), owner)
         if self.t_end is not None:
@@ -171,8 +176,15 @@ class SurfaceRecorder:
 def forward(scene: ShellScene) -> dict:
     """The static forward picture under the rim traction (scaled by scene.load_scale)."""
     problem = NonlinearProblem(scene.residual, scene.solid.w, scene.bcs, prefix="fwd_", options=NEWTON)
-    report = problem.solve()
-    problem.destroy()
+    try:
+        report = problem.solve()
+    except SolverError as exc:
+        scale = float(scene.load_scale.value)
+        raise exc.with_context(stage="forward (static) solve", load=f"p_hat = {scene.params.p_hat * scale:g}",
+                               min_J=f"{scene.solid.min_J():.6g}",
+                               last_good_state="the unloaded shell (nothing was written)") from None
+    finally:
+        problem.destroy()
     return report.as_dict()
 
 
@@ -185,12 +197,22 @@ def loaded_shell(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[
     return scene, scene.solid.w.x.array.copy(), report
 
 
+def shell_identity(params: ShellParams, settings: CollapseSettings, modes: int = 8, newton: dict | None = None,
+                   petsc: dict | None = None) -> RunIdentity:
+    """What an unfolding run's numbers and files depend on (workflows.run_identity)."""
+    return RunIdentity("unfolding", {"shell": asdict(params), "collapse": asdict(settings), "modes": modes,
+                                     "newton": newton or {}, "petsc": petsc_identity(petsc or {})})
+
+
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
         resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 50,
-        newton: dict | None = None) -> dict:
+        newton: dict | None = None, identity: RunIdentity | None = None) -> dict:
     t_start = time.perf_counter()
-    case = case_name(params, settings)
-    out = out or results_dir("unfolding", case, comm=comm)
+    identity = identity or shell_identity(params, settings, modes, newton)
+    folder = Path(out) if out is not None else folder_for("unfolding", identity).path
+    case = case_name(params, settings) if out is not None else folder.name
+    result_set = ResultSet(folder, identity, comm, resume=resume)
+    out = result_set.path                  # everything is written into the staging folder, then swapped in
     scene, u_forward, fwd = loaded_shell(params, comm)
     s = scene.solid
     forward_row = {"rim_u_theta": scene.rim_meridional(), "rim_u_R_mean": scene.rim_radial_mean(),
@@ -234,7 +256,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
                    **(frames.arrays() if frames is not None else {})},
                   {"t": stepper.t, "step": stepper.step_count, "rows": rows})
 
-    ckpt = Checkpoint(out / "checkpoints", s.space, comm)
+    ckpt = Checkpoint(out / "checkpoints", s.space, comm, identity)
     if resume:
         arrays, saved = ckpt.load()
         if settings.reuse_tangent:  # the kept tangent of the original run: at its first predictor
@@ -316,9 +338,10 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     write_json(out / "summary.json", summary, comm)
     write_meta(out, {"shell": params.as_dict(), "collapse": asdict(settings)}, wall, comm,
                mesh=scene.domain.description, dofs=scene.num_dofs(), results=summary)
+    result_set.commit()
     say(comm, f"unfolding {case}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = {_f(summary['t_star_radial'])}, "
               f"rim half time {_f(summary['relaxation_half_time'])}, T1 = {_f(summary.get('mode_periods', [None])[0])}, "
-              f"{stepper.step_count} steps, {wall:.1f} s → {out}")
+              f"{stepper.step_count} steps, {wall:.1f} s → {folder}")
     return summary
 
 
@@ -346,48 +369,113 @@ def measures(rows: list[dict], forward_row: dict, mode_rows: list[dict]) -> dict
     return out
 
 
-def parse(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m workflows.unfolding", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+PETSC_PREFIXES = ("fwd_", "collapse_", "modes_")   # forward solve, time steps, natural modes
+SHELL_NUMBERS = {"nu": ("1", "Poisson's ratio (of an energy that has one)"), "thickness": ("R_I", "shell thickness"),
+                 "mu_r": ("μ0", "shear modulus"), "p_hat": ("1", "rim traction / μ"),
+                 "grading": ("1", "element growth toward the rim"), "bump": ("1", "< 1: refined toward the support "
+                                                                               "edge and the rim"),
+                 "theta_s": ("rad", "edge of the polar support"), "theta_op": ("rad", "the rim (opening angle)"),
+                 "rho": ("ρ0", "density")}
+SHELL_COUNTS = {"n_thickness": "elements through the wall", "n_meridian": "elements along the meridian",
+                "n_support": "elements on the polar support (0: the uniform size)"}
+COLLAPSE_NUMBERS = {"rho_inf": ("1", "spectral radius at infinite frequency"), "dt": ("γ", "time step"),
+                    "t_end": ("γ", "end time (default: both collapse times found, plus 10 %)"),
+                    "t_max": ("γ", "latest end time")}
+
+
+def build_parser() -> Parser:
     dp, dc = ShellParams(), CollapseSettings()
-    parser.add_argument("--params", help="a .json/.toml file with 'shell' and/or 'collapse' tables")
-    for name in ("nu", "thickness", "mu_r", "p_hat", "grading", "bump", "theta_s", "theta_op", "rho"):
-        parser.add_argument(f"--{name.replace('_', '-')}", type=float, help=f"default {getattr(dp, name):g}")
-    for name in ("n_thickness", "n_meridian", "n_support"):
-        parser.add_argument(f"--{name.replace('_', '-')}", type=int, help=f"default {getattr(dp, name)}")
+    parser = Parser("python -m workflows.unfolding", __doc__, PETSC_PREFIXES, budget=True,
+                    epilog=energy_help("μ0 (the scene's unit of stress)").replace(
+                        "strain energies (", "strain energies (compressible ones only; "))
+    parser.add_argument("--params", help="a .json/.toml file with [shell] and/or [collapse] tables (nothing else)")
+    for name, (unit, text) in SHELL_NUMBERS.items():
+        parser.add_argument(f"--{name.replace('_', '-')}", type=real, help=with_unit(text, unit, f"{getattr(dp, name):g}"))
+    for name, text in SHELL_COUNTS.items():
+        parser.add_argument(f"--{name.replace('_', '-')}", type=integer, help=with_unit(text, "1", getattr(dp, name)))
     parser.add_argument("--support", help="paper (u_Θ = 0 on the polar region, default) or clamped")
+    parser.add_argument("--energy", help=f"a registered compressible strain energy (below; default {dp.energy})")
+    parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
+                        help="a further parameter of the energy (repeatable; units below)")
     parser.add_argument("--scheme", help=f"one of {', '.join(SCHEMES)} (default {dc.scheme})")
-    for name in ("rho_inf", "dt", "t_end", "t_max"):
-        parser.add_argument(f"--{name.replace('_', '-')}", type=float, help=f"default {getattr(dc, name)}")
+    for name, (unit, text) in COLLAPSE_NUMBERS.items():
+        parser.add_argument(f"--{name.replace('_', '-')}", type=real, help=with_unit(text, unit, getattr(dc, name)))
     parser.add_argument("--full-newton", action="store_true", help="re-assemble the tangent at every iteration")
-    parser.add_argument("--fields-every", type=int, help="VTX output every n steps (0: none)")
-    parser.add_argument("--frames", type=int, help="record the outer and inner surfaces at up to N evenly "
-                                                   "spaced times into frames.npz (default 0: none)")
-    parser.add_argument("--resume", action="store_true")
-    parser.add_argument("--out")
+    parser.add_argument("--fields-every", type=integer, help=with_unit("VTX output every n steps (0: none)", "1",
+                                                                       dc.fields_every))
+    parser.add_argument("--frames", type=integer, help=with_unit("record the outer and inner surfaces at up to N evenly "
+                                                                 "spaced times into frames.npz (0: none)", "1", dc.frames))
+    parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint (refused "
+                                                              "unless it is this run's, intact)")
+    parser.add_argument("--out", help="output folder (default results/unfolding/<case>)")
     parser.add_argument("--quiet", action="store_true")
-    args, _petsc = parser.parse_known_args(argv)
+    return parser
+
+
+def _parse(argv):
+    args = build_parser().parse(argv)
     shell, collapse = {}, {}
     if args.params:
         data = load_parameter_file(args.params)
+        check_tables(data, {"shell": tuple(ShellParams.__dataclass_fields__),
+                            "collapse": tuple(CollapseSettings.__dataclass_fields__)})
         shell.update(data.get("shell", {}))
         collapse.update(data.get("collapse", {}))
-    for k in ShellParams.__dataclass_fields__:
+    for k in (*SHELL_NUMBERS, *SHELL_COUNTS, "support", "energy"):
         v = getattr(args, k, None)
         if v is not None:
             shell[k] = v
-    for k in ("scheme", "rho_inf", "dt", "t_end", "t_max", "fields_every", "frames"):
+    if args.energy_param:
+        shell["energy_params"] = {**shell.get("energy_params", {}), **energy_params_from(args.energy_param)}
+    for k in ("scheme", *COLLAPSE_NUMBERS, "fields_every", "frames"):
         v = getattr(args, k, None)
         if v is not None:
             collapse[k] = v
     if args.full_newton:
         collapse["reuse_tangent"] = False
-    return ShellParams(**shell), CollapseSettings(**collapse), args
+    params, settings = ShellParams(**shell), CollapseSettings(**collapse)
+    return args, params, settings, shell_identity(params, settings, petsc=args.petsc)
+
+
+def parse(argv=None):
+    """(ShellParams, CollapseSettings, args) of a command line."""
+    args, params, settings, _ = _parse(argv)
+    return params, settings, args
+
+
+def identity_for(argv) -> RunIdentity:
+    """The identity of the run a command line asks for (workflows.cases: the canonical cases)."""
+    return _parse(argv)[3]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A validated command line: what to run and where (nothing has been written)."""
+
+    args: object
+    params: ShellParams
+    settings: CollapseSettings
+    identity: RunIdentity
+    folder: Folder
+
+
+def plan(argv=None) -> Plan:
+    """Parse and validate a command line completely, without meshing, solving or writing."""
+    args, params, settings, identity = _parse(argv)
+    n_support = params.n_support or round(params.n_meridian * params.theta_s / (params.theta_op - params.theta_s))
+    dofs = 2.0 * (2 * params.n_thickness + 1) * (2 * (params.n_meridian + n_support) + 1)
+    check_budget("dofs", dofs, "dofs", args.allow_large, "unknowns")
+    check_budget("dt", (settings.t_end or settings.t_max) / settings.dt, "time_steps", args.allow_large,
+                 "time steps (t_end or t_max over dt)")
+    folder = folder_for("unfolding", identity, validate_out(args.out))
+    return Plan(args, params, settings, identity, folder)
 
 
 def main(argv=None) -> None:
-    params, settings, args = parse(argv)
-    run(params, settings, MPI.COMM_WORLD, Path(args.out) if args.out else None, resume=args.resume, quiet=args.quiet)
+    p = plan(argv)
+    apply_petsc_options(p.args.petsc)
+    run(p.params, p.settings, MPI.COMM_WORLD, p.folder.path if p.args.out else None, resume=p.args.resume,
+        quiet=p.args.quiet, identity=p.identity)
 
 
 if __name__ == "__main__":

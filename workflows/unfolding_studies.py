@@ -10,8 +10,6 @@ Each writes results/unfolding/<study>/ with its meta.json.
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import time
 
@@ -22,8 +20,8 @@ from mpi4py import MPI
 from forms.kinematics import Kinematics
 from geometry.opened_shell import ShellMarker
 from solvers.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
-from workflows.cli import run_cli, say
-from workflows.output import RESULTS, results_dir, write_csv, write_json
+from workflows.cli import Parser, check_interrupt, run_cli, say
+from workflows.output import begin_set, read_json, result_path, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL, ShellParams
 from workflows.unfolding import CollapseSettings, forward, loaded_shell, run
@@ -54,7 +52,8 @@ def _clean(rows):
 
 def convergence(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
-    out = results_dir("unfolding", "convergence", comm=comm)
+    result_set = begin_set("unfolding", "convergence", comm=comm)
+    out = result_set.path
     rows = []
     for support in ("paper", "clamped"):
         base = ShellParams(support=support)
@@ -73,6 +72,7 @@ def convergence(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     write_csv(out / "study.csv", _clean(rows), comm=comm)
     write_json(out / "extrapolated.json", extrapolate(rows), comm)
     write_meta(out, {"base": ShellParams().as_dict()}, time.perf_counter() - t0, comm)
+    out = result_set.commit()
 
 
 def extrapolate(rows: list[dict]) -> dict:
@@ -101,7 +101,8 @@ def extrapolate(rows: list[dict]) -> dict:
 
 def sweeps(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
-    out = results_dir("unfolding", "sweeps", comm=comm)
+    result_set = begin_set("unfolding", "sweeps", comm=comm)
+    out = result_set.path
     rows = []
     st = CollapseSettings(fields_every=0)
     variations = [("mu_r", v) for v in (1.0, 2.0, 3.0, 4.0, 5.0)] + \
@@ -114,12 +115,14 @@ def sweeps(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         say(comm, f"  {name} = {value:g}: t*_radial = {s['t_star_radial']}, half time {s['relaxation_half_time']}")
     write_csv(out / "study.csv", _clean(rows), comm=comm)
     write_meta(out, {"variations": variations, "collapse": st.__dict__}, time.perf_counter() - t0, comm)
+    out = result_set.commit()
 
 
 def forward_picture(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     """FE fields of the forward picture along the lines the paper plots, and the load sweep."""
     t0 = time.perf_counter()
-    out = results_dir("unfolding", "forward", comm=comm)
+    result_set = begin_set("unfolding", "forward", comm=comm)
+    out = result_set.path
     p = ShellParams()
     scene, _, _ = loaded_shell(p, comm)
     s = scene.solid
@@ -154,6 +157,7 @@ def forward_picture(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
                                                           [p.R_O * math.sin(p.theta_op), p.R_O * math.cos(p.theta_op)]]))
     sweep = []
     for frac in np.linspace(0.0, 1.0, 11):
+        check_interrupt(comm)
         scene.load_scale.value = frac
         if frac > 0:
             forward(scene)
@@ -170,6 +174,7 @@ def forward_picture(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     write_meta(out, p.as_dict(), time.perf_counter() - t0, comm,
                note="mass_ratio_lagrangian_fe is exactly 1 (a Lagrangian FE moves its mass with the mesh); "
                     "mass_ratio_paper_measure_fe evaluates the paper's linearised-J measure on the FE field")
+    out = result_set.commit()
     say(comm, f"forward picture: rim εg(Θ_op) FE = {meridian[-1]['eps_g_fe']:.4e}; J-based mass measure "
               f"{sweep[-1]['mass_ratio_paper_measure_fe']:.10f} → {out}")
 
@@ -177,14 +182,11 @@ def forward_picture(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
 def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """results/unfolding/summary.json: both supports, the paper's model, the dimensional check."""
     def load(name):
-        path = RESULTS / "unfolding" / name / "summary.json"
-        with open(path) as fh:
-            return json.load(fh)
+        return read_json(result_path("unfolding", name, "summary.json"))
 
     default, clamped = load("paper"), load("clamped")
     try:
-        with open(RESULTS / "unfolding" / "convergence" / "extrapolated.json") as fh:
-            converged = json.load(fh)
+        converged = read_json(result_path("unfolding", "convergence", "extrapolated.json"))
     except FileNotFoundError:
         converged = None
     try:
@@ -212,7 +214,7 @@ def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
                            **({"fe_s": {k: v * gamma if v is not None else None
                                         for k, v in fit["extrapolated"].items()},
                                "fe_extrapolation": fit} if fit else {"fe_s": None})}}
-    write_json(RESULTS / "unfolding" / "summary.json", out, comm)
+    write_json(result_path("unfolding", "summary.json"), out, comm)
     return out
 
 
@@ -221,7 +223,7 @@ def _thickness_fit() -> dict | None:
     h/R = 3.2e−4 (clearly an extrapolation: 60× thinner than the thinnest run)."""
     from workflows.output import read_csv
 
-    path = RESULTS / "unfolding" / "sweeps" / "study.csv"
+    path = result_path("unfolding", "sweeps", "study.csv")
     if not path.exists():
         return None
     rows = [r for r in read_csv(path) if r["parameter"] == "thickness"]
@@ -240,10 +242,9 @@ def _thickness_fit() -> dict | None:
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.unfolding_studies", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = Parser("python -m workflows.unfolding_studies", __doc__)
     parser.add_argument("study", choices=["forward", "convergence", "sweeps", "summary"])
-    args = parser.parse_args(argv)
+    args = parser.parse(argv)
     {"forward": forward_picture, "convergence": convergence, "sweeps": sweeps, "summary": summary}[args.study]()
 
 

@@ -8,13 +8,21 @@ energy is written by hand: stresses and tangents come from UFL differentiation.
 The small-strain moduli (`shear_modulus`, `bulk_modulus`) are declared by each energy as a
 function of its parameters; the generic tests check the UFL energy against them, so a wrong
 declaration (or a wrong energy) fails a test.
+
+Each parameter declares its unit: `unit="stress"` for moduli (they carry the scene's stress unit,
+Pa for the domes, μ0 for the shell), "1" (the default) for dimensionless ones. That is all a
+scene needs to build any energy at its own shear modulus (`from_shear_modulus`): W is a sum of
+moduli times functions of the deformation, so scaling every stress-like parameter by one factor
+scales the stiffness and nothing else.
 """
 
 from __future__ import annotations
 
 import abc
 import dataclasses
+import math
 from dataclasses import dataclass, field
+from numbers import Real
 from typing import ClassVar
 
 import ufl
@@ -32,13 +40,18 @@ def register(cls):
     return cls
 
 
-def parameter(default, description: str, allowed: Range = Range(), per_term: bool = False):
-    """Declare a material parameter (a dataclass field carrying its description and range).
+UNITS = ("stress", "1")
+
+
+def parameter(default, description: str, allowed: Range = Range(), per_term: bool = False, unit: str = "1"):
+    """Declare a material parameter (a dataclass field carrying its description, range and unit).
 
     `per_term=True` marks a tuple-valued parameter (one value per term, e.g. Ogden's μ_k), each
-    entry checked against `allowed`.
+    entry checked against `allowed`. `unit`: "stress" for a modulus, "1" for a dimensionless number.
     """
-    meta = {"description": description, "allowed": allowed, "per_term": per_term}
+    if unit not in UNITS:
+        raise ValueError(f"parameter unit {unit!r}: one of {UNITS}")
+    meta = {"description": description, "allowed": allowed, "per_term": per_term, "unit": unit}
     return field(default=default, metadata=meta)
 
 
@@ -67,7 +80,7 @@ class StrainEnergy(abc.ABC):
                 continue
             value = getattr(self, f.name)
             if f.metadata.get("per_term"):
-                if isinstance(value, (int, float)) and not isinstance(value, bool):
+                if isinstance(value, Real) and not isinstance(value, bool):
                     value = (value,)   # one term
                 if not isinstance(value, (tuple, list)) or len(value) == 0:
                     raise ParameterError(f.name, value, "a non-empty list of numbers", self.name)
@@ -96,11 +109,43 @@ class StrainEnergy(abc.ABC):
         """Constraints between parameters (override when there are any); raise ParameterError."""
 
     @classmethod
-    def from_shear_modulus(cls, shear_modulus: float, **params) -> "StrainEnergy":
-        """This energy with small-strain shear modulus `mu` (other parameters as given).
+    def stress_parameters(cls) -> list[str]:
+        """The names of the parameters declared with unit "stress" (the moduli)."""
+        return [f.name for f in dataclasses.fields(cls) if f.metadata.get("unit") == "stress"]
 
-        The default sets the parameter `mu`; energies parametrised otherwise override it."""
-        return cls(mu=shear_modulus, **params)
+    @classmethod
+    def from_shear_modulus(cls, shear_modulus: float, **params) -> "StrainEnergy":
+        """This energy with small-strain shear modulus `shear_modulus`, the way every scene builds it.
+
+        The other parameters are as given; the moduli (unit "stress") are weights — given all
+        together or not at all (then their defaults) — and are scaled by one factor so that
+        `shear_modulus()` equals `shear_modulus`. A law with a single scalar modulus (e.g. μ of
+        neo-Hookean) takes it from the scene only: giving it too is a conflict.
+        """
+        stress = cls.stress_parameters()
+        given = [n for n in stress if n in params]
+        scalar_moduli = [n for n in stress if not _field(cls, n).metadata.get("per_term")]
+        if given and len(stress) == 1 and scalar_moduli:
+            raise ParameterError(given[0], params[given[0]], f"not given: the scene's shear modulus sets it "
+                                 f"({given[0]} = {shear_modulus:g} from the scene's mu)", cls.name)
+        if given and len(given) < len(stress):
+            missing = [n for n in stress if n not in given]
+            raise ParameterError(given[0], params[given[0]], "given together with " + ", ".join(missing)
+                                 + ", or none of them: the moduli " + ", ".join(stress) + " are weights, scaled "
+                                 "together to the scene's shear modulus", cls.name)
+        shape = cls(**_expand_terms(cls, params))
+        mu0 = shape.shear_modulus()
+        if not (math.isfinite(mu0) and mu0 > 0):
+            raise ParameterError(stress[0] if stress else "shear_modulus", getattr(shape, stress[0]) if stress else mu0,
+                                 "moduli whose small-strain shear modulus is positive", cls.name)
+        scaled = {}
+        for name in stress:
+            value = getattr(shape, name)
+            if isinstance(value, tuple):
+                scaled[name] = tuple(shear_modulus * v / mu0 for v in value)
+            else:
+                scaled[name] = shear_modulus * value / mu0
+        return dataclasses.replace(shape, **scaled)
 
     # --- generic ----------------------------------------------------------------------------
     def parameters(self) -> dict:
@@ -111,15 +156,58 @@ class StrainEnergy(abc.ABC):
         return {"energy": self.name, "description": self.description, **self.parameters()}
 
     @classmethod
-    def parameter_table(cls) -> list[tuple[str, str, str]]:
-        """(name, description, allowed range) of each declared parameter, for --help texts."""
+    def parameter_table(cls) -> list[tuple[str, str, str, str]]:
+        """(name, description, allowed range, unit) of each declared parameter, for --help texts;
+        the unit is "stress", "1" or "choice"."""
         rows = []
         for f in dataclasses.fields(cls):
             if "choices" in f.metadata:
-                rows.append((f.name, f.metadata["description"], "one of " + ", ".join(f.metadata["choices"])))
+                rows.append((f.name, f.metadata["description"], "one of " + ", ".join(f.metadata["choices"]), "choice"))
             elif "allowed" in f.metadata:
-                rows.append((f.name, f.metadata["description"], str(f.metadata["allowed"])))
+                allowed = str(f.metadata["allowed"]) + (" each (one per term)" if f.metadata.get("per_term") else "")
+                rows.append((f.name, f.metadata["description"], allowed, f.metadata.get("unit", "1")))
         return rows
+
+
+def _field(cls, name: str):
+    return next(f for f in dataclasses.fields(cls) if f.name == name)
+
+
+def _expand_terms(cls, params: dict) -> dict:
+    """Per-term parameters given as one number become one term; a per-term parameter left at a
+    one-term default is repeated to the number of terms of the ones given (Ogden: α = (1.3, 5)
+    alone gets the weights μ_k = (1, 1))."""
+    out = dict(params)
+    terms = None
+    for f in dataclasses.fields(cls):
+        if f.metadata.get("per_term") and f.name in out:
+            value = out[f.name]
+            if isinstance(value, Real) and not isinstance(value, bool):
+                out[f.name] = value = (value,)
+            if isinstance(value, (tuple, list)):
+                terms = max(terms or 0, len(value))
+    if terms:
+        for f in dataclasses.fields(cls):
+            if f.metadata.get("per_term") and f.name not in out:
+                default = f.default
+                if isinstance(default, tuple) and len(default) == 1:
+                    out[f.name] = default * terms
+    return out
+
+
+def energy_help(stress_unit: str) -> str:
+    """The registered energies, their parameters, ranges and units, for a workflow's --help."""
+    lines = [f"strain energies (--energy NAME; --energy-param NAME=VALUE or NAME=V1,V2 for one value per term). "
+             f"Units: stress = {stress_unit}; the moduli are weights scaled together so that the small-strain shear "
+             f"modulus is the scene's (a law with one modulus takes it from the scene only):"]
+    for name in sorted(REGISTRY):
+        cls = REGISTRY[name]
+        kind = "incompressible (mixed u-p)" if cls.incompressible else "compressible (displacement)"
+        lines.append(f"  {name}: {cls.description}; {kind}")
+        for pname, text, allowed, unit in cls.parameter_table():
+            shown = {"stress": stress_unit, "1": "1", "choice": "-"}[unit]
+            lines.append(f"      {pname:<15} [{shown}] {text}; {allowed}")
+    return "\n".join(lines)
 
 
 def reference_stress(energy: StrainEnergy, axisymmetric: bool = False):
@@ -142,15 +230,17 @@ def make_energy(name: str, shear_modulus: float | None = None, **params) -> Stra
 
     With `shear_modulus`, the energy's own parametrisation is scaled to that small-strain shear
     modulus (e.g. c1 = μ/2 for Mooney–Rivlin with c2 = 0, μ_1 = μ for a one-term Ogden)."""
-    cls = REGISTRY.get(name)
+    cls = REGISTRY.get(name) if isinstance(name, str) else None
     if cls is None:
         raise ParameterError("energy", name, "one of " + ", ".join(sorted(REGISTRY)))
+    if not isinstance(params, dict) or not all(isinstance(k, str) for k in params):
+        raise ParameterError("energy_params", params, f"a table of parameters of '{name}'")
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(params) - known)
     if unknown:
         raise ParameterError(unknown[0], params[unknown[0]],
                              f"a parameter of '{name}': " + ", ".join(sorted(known)))
     if shear_modulus is None:
-        return cls(**params)
+        return cls(**_expand_terms(cls, params))
     check("mu", shear_modulus, Range.positive(), name)
     return cls.from_shear_modulus(float(shear_modulus), **params)

@@ -18,7 +18,7 @@ class Gent(StrainEnergy):
     description = "incompressible Gent, W = -mu Jm/2 ln(1 - (I1 - 3)/Jm)"
     incompressible = True
 
-    mu: float = parameter(1.0, "shear modulus", Range.positive())
+    mu: float = parameter(1.0, "shear modulus", Range.positive(), unit="stress")
     Jm: float = parameter(97.2, "limiting value of I1 - 3", Range.positive())
 
     def W(self, k):

@@ -16,19 +16,13 @@ class MooneyRivlin(StrainEnergy):
     description = "incompressible Mooney-Rivlin, W = c1 (I1 - 3) + c2 (I2 - 3); mu = 2 (c1 + c2)"
     incompressible = True
 
-    c1: float = parameter(0.5, "coefficient of I1 - 3", Range.non_negative())
-    c2: float = parameter(0.0, "coefficient of I2 - 3", Range())
+    c1: float = parameter(0.5, "coefficient of I1 - 3", Range.non_negative(), unit="stress")
+    c2: float = parameter(0.0, "coefficient of I2 - 3", Range(), unit="stress")
 
     def validate(self) -> None:
         if self.c1 + self.c2 <= 0.0:
             raise ParameterError("c2", self.c2, f"c1 + c2 > 0 (shear modulus 2 (c1 + c2) > 0; c1 = {self.c1:g})",
                                  self.name)
-
-    @classmethod
-    def from_shear_modulus(cls, shear_modulus: float, **params):
-        """c1 = μ/2 − c2 (c2 as given, default 0)."""
-        c2 = params.pop("c2", 0.0)
-        return cls(c1=shear_modulus / 2.0 - c2, c2=c2, **params)
 
     def W(self, k):
         return self.c1 * (k.I1 - 3.0) + self.c2 * (k.I2 - 3.0)

@@ -23,7 +23,7 @@ class NeoHookean(StrainEnergy):
     name = "neo_hookean"
     description = "compressible neo-Hookean, W = mu/2 (I1-3) + mu/(2 beta) (J^(-2 beta) - 1)"
 
-    mu: float = parameter(1.0, "shear modulus", Range.positive())
+    mu: float = parameter(1.0, "shear modulus", Range.positive(), unit="stress")
     # ν → 0 makes β → 0 (the volumetric term degenerates to −μ ln J); ν → 0.5 is incompressible.
     nu: float = parameter(0.49, "Poisson's ratio", Range.open(0.0, 0.5))
 
@@ -52,7 +52,7 @@ class NeoHookeanIncompressible(StrainEnergy):
     description = "incompressible neo-Hookean, W = mu/2 (I1 - 3), J = 1"
     incompressible = True
 
-    mu: float = parameter(1.0, "shear modulus", Range.positive())
+    mu: float = parameter(1.0, "shear modulus", Range.positive(), unit="stress")
 
     def W(self, k):
         return self.mu / 2.0 * (k.I1 - 3.0)

@@ -19,7 +19,8 @@ class Ogden(StrainEnergy):
     description = "incompressible Ogden, W = sum 2 mu_k/alpha_k^2 (l1^a_k + l2^a_k + l3^a_k - 3)"
     incompressible = True
 
-    mu: tuple = parameter((1.0,), "moduli mu_k (initial shear modulus mu0 = sum mu_k)", Range(), per_term=True)
+    mu: tuple = parameter((1.0,), "moduli mu_k (initial shear modulus mu0 = sum mu_k)", Range(), per_term=True,
+                           unit="stress")
     alpha: tuple = parameter((2.0,), "exponents alpha_k (nonzero)", Range(), per_term=True)
 
     def validate(self) -> None:
@@ -30,17 +31,6 @@ class Ogden(StrainEnergy):
                 raise ParameterError(f"alpha[{i}]", a, "a nonzero number", self.name)
         if sum(self.mu) <= 0.0:
             raise ParameterError("mu", self.mu, "moduli with mu0 = sum mu_k > 0", self.name)
-
-    @classmethod
-    def from_shear_modulus(cls, shear_modulus: float, **params):
-        """One term with α = 2 by default; given moduli μ_k are rescaled so that Σ μ_k = μ."""
-        alpha = tuple(params.pop("alpha", (2.0,)))
-        weights = params.pop("mu", (1.0,) * len(alpha))
-        weights = tuple(weights) if isinstance(weights, (tuple, list)) else (weights,)
-        total = sum(weights)
-        if total <= 0:
-            raise ParameterError("mu", weights, "moduli with a positive sum", cls.name)
-        return cls(mu=tuple(shear_modulus * w / total for w in weights), alpha=alpha, **params)
 
     def W(self, k):
         stretches = k.principal_stretches

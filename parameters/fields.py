@@ -1,0 +1,58 @@
+"""The declared kind of every field of a parameter dataclass, checked before its ranges.
+
+A parameter set read from a file or built in code can carry any Python value; `check_field_types`
+refuses a value whose kind does not match the field's annotation (a string for a length, a list
+for a count, "yes" for a flag, a number for a table) with the same one-line `ParameterError` as a
+value out of range — so the range checks after it only ever see values of the right kind.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from numbers import Integral, Real
+
+from parameters.ranges import ParameterError
+
+# annotation text (the dataclasses use `from __future__ import annotations`) → (test, allowed)
+_KINDS = {
+    "float": (lambda v: isinstance(v, Real) and not isinstance(v, bool), "a finite number"),
+    "int": (lambda v: (isinstance(v, Integral) and not isinstance(v, bool))
+            or (isinstance(v, float) and math.isfinite(v) and v.is_integer()), "an integer"),
+    "str": (lambda v: isinstance(v, str), "a name (text)"),
+    "bool": (lambda v: isinstance(v, bool), "true or false"),
+    "dict": (lambda v: isinstance(v, dict) and all(isinstance(k, str) for k in v), "a table of named values"),
+    "tuple": (lambda v: isinstance(v, (tuple, list)), "a list"),
+}
+
+
+def _kind(annotation) -> tuple[str, bool]:
+    """(base kind, None allowed) of an annotation such as 'float', 'float | None', 'dict'."""
+    text = annotation if isinstance(annotation, str) else getattr(annotation, "__name__", str(annotation))
+    parts = [p.strip() for p in text.split("|")]
+    optional = "None" in parts
+    base = next((p for p in parts if p != "None"), "None")
+    return base, optional
+
+
+def check_field_types(obj, owner: str | None = None) -> None:
+    """Raise ParameterError for the first field of dataclass `obj` whose value has the wrong kind;
+    numbers are stored as the field's kind (2.0 for a count becomes 2, 22 for a length 22.0), also
+    in a frozen dataclass (call it first in __post_init__)."""
+    for f in dataclasses.fields(obj):
+        base, optional = _kind(f.type)
+        if base not in _KINDS:
+            continue
+        value = getattr(obj, f.name)
+        if value is None and optional:
+            continue
+        test, allowed = _KINDS[base]
+        if not test(value):
+            raise ParameterError(f.name, value, allowed + (" or none" if optional else ""), owner)
+        if base in ("int", "float"):
+            try:
+                coerced = int(value) if base == "int" else float(value)
+            except OverflowError:
+                raise ParameterError(f.name, value, "a finite number", owner) from None
+            if coerced != value or type(coerced) is not type(value):
+                object.__setattr__(obj, f.name, coerced)

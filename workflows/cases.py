@@ -1,0 +1,101 @@
+"""The canonical cases: the named runs whose folders the report (Makefile, figures) reads, and
+the rule that only a run with a case's own parameters may write its folder.
+
+Each case is the command line the Makefile runs; its identity is computed by the workflow's own
+parser (`identity_for(argv)`), so "canonical" means "the same fingerprint as the Makefile's run",
+whatever the spelling of the options. Any other run goes to a folder of its own beside them,
+`<nearest case>_<differing parameters>_<short hash>`, unless `--out` names one — and `--out` may
+name a canonical folder only for that case's parameters.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from pathlib import Path
+
+from parameters import ParameterError
+from workflows import output
+from workflows.run_identity import RunIdentity, readable_name
+
+# the ring runs' mesh and budget (Makefile RING_MESH, without --accept-failure: an exit policy)
+RING_MESH = ["--n-thickness", "4", "--n-meridian", "48", "--max-steps", "150"]
+
+# workflow module → (folder under results/, {case: argv})
+CANONICAL: dict[str, tuple[tuple[str, ...], dict[str, list[str]]]] = {
+    "snap_through": (("snap_through",), {
+        "B18": ["--specimen", "B18"],
+        "B22": ["--specimen", "B22"],
+        "B26": ["--specimen", "B26"],
+        "B26_pressure": ["--specimen", "B26", "--control", "pressure", "--no-fields"],
+        "B26_volume": ["--specimen", "B26", "--control", "volume", "--no-fields"],
+        **{f"{s}_ring": ["--specimen", s, "--ring", *RING_MESH, "--no-fields"] for s in ("B18", "B22", "B26")},
+        **{f"{s}_ring_sandwich": ["--specimen", s, "--ring", "--ring-support", "sandwich", *RING_MESH, "--no-fields"]
+           for s in ("B18", "B22", "B26")},
+    }),
+    "unfolding": (("unfolding",), {"paper": ["--frames", "100"], "clamped": ["--support", "clamped"]}),
+    "sphere_inflation": (("verification",), {"sphere_inflation": []}),
+    "harmonic_stability": (("studies",), {"harmonic_stability": []}),
+    "dynamic_snap": (("studies",), {"dynamic_snap": []}),
+    "dome_3d_check": (("studies",), {"dome_3d_check": []}),
+    "pcr_methods": (("studies",), {"pcr_methods": []}),
+    "paper_model": (("unfolding",), {"paper_model": []}),
+    "peer_dolfiny": (("benchmarks",), {"peer_dolfiny": []}),
+}
+
+_IDENTITIES: dict[str, dict[str, RunIdentity]] = {}
+
+
+def canonical_identities(workflow: str) -> dict[str, RunIdentity]:
+    """{case: identity} of a workflow's canonical cases (parsed once by the workflow itself)."""
+    if workflow not in _IDENTITIES:
+        module = importlib.import_module(f"workflows.{workflow}")
+        _IDENTITIES[workflow] = {case: module.identity_for(argv) for case, argv in CANONICAL[workflow][1].items()}
+    return _IDENTITIES[workflow]
+
+
+@dataclass(frozen=True)
+class Folder:
+    """Where a run writes: the path, its case name, and whether it is a canonical case."""
+
+    path: Path
+    name: str
+    canonical: bool
+
+
+def canonical_owner(path: Path) -> tuple[str, str] | None:
+    """(workflow, case) if `path` is the canonical folder of a case, else None."""
+    try:
+        resolved = Path(path).resolve()
+    except OSError:
+        return None
+    for workflow, (base, cases) in CANONICAL.items():
+        for case in cases:
+            if output.RESULTS.joinpath(*base, case).resolve() == resolved:
+                return workflow, case
+    return None
+
+
+def folder_for(workflow: str, identity: RunIdentity, out: Path | None = None) -> Folder:
+    """The folder a run of `workflow` with `identity` writes: `out` if given (a canonical
+    folder only for its own case), else its canonical folder, else one of its own."""
+    if out is not None:
+        owner = canonical_owner(out)
+        if owner is not None:
+            wf, case = owner
+            expected = canonical_identities(wf)[case]
+            diff = expected.difference(identity)
+            if diff is not None:
+                name, theirs, mine = diff
+                raise ParameterError("out", str(out), f"a folder other than the canonical folder of case {case}, "
+                                     f"which only its canonical parameters write (this run differs in {name}: "
+                                     f"{theirs!r} there, {mine!r} here)")
+            return Folder(Path(out), case, True)
+        return Folder(Path(out), Path(out).name, False)
+    base, _ = CANONICAL[workflow]
+    cases = canonical_identities(workflow)
+    for case, ident in cases.items():
+        if ident == identity:
+            return Folder(output.RESULTS.joinpath(*base, case), case, True)
+    name = readable_name(identity, cases)
+    return Folder(output.RESULTS.joinpath(*base, name), name, False)
