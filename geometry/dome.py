@@ -51,6 +51,8 @@ class DomeGeometry:
         check("B", self.B, Range.positive(), owner)
         check("t", self.t, Range.positive(), owner)
         check("theta", self.theta, Range.open(0.0, 180.0), owner)
+        # an ellipse flatter than 1:50 leaves a practically empty range of opening angles
+        check("A", self.A, Range(self.B / 50.0, 50.0 * self.B, True, True), owner)
         if not 1e-4 * min(self.A, self.B) <= self.t < 2.0 * min(self.A, self.B):
             # (below 1e-4·min(A, B) a solid model of the wall is not meaningful: use a shell model)
             raise ParameterError("t", self.t, f"a thickness in [1e-4·min(A, B), 2·min(A, B)) = "
@@ -59,7 +61,7 @@ class DomeGeometry:
             lo, hi = self.theta_range()
             raise ParameterError("theta", self.theta,
                                  f"an opening angle whose base plane cuts the inner surface: "
-                                 f"{lo:.2f}° < theta < {hi:.2f}° for A = {self.A:g}, B = {self.B:g}, t = {self.t:g}",
+                                 f"{lo:.4g}° < theta < {hi:.4g}° for A = {self.A:g}, B = {self.B:g}, t = {self.t:g}",
                                  owner)
 
     @property

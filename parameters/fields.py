@@ -17,8 +17,9 @@ from parameters.ranges import ParameterError
 # annotation text (the dataclasses use `from __future__ import annotations`) → (test, allowed)
 _KINDS = {
     "float": (lambda v: isinstance(v, Real) and not isinstance(v, bool), "a finite number"),
-    "int": (lambda v: (isinstance(v, Integral) and not isinstance(v, bool))
-            or (isinstance(v, float) and math.isfinite(v) and v.is_integer()), "an integer"),
+    "int": (lambda v: ((isinstance(v, Integral) and not isinstance(v, bool))
+                       or (isinstance(v, float) and math.isfinite(v) and v.is_integer())) and abs(v) <= 2**53,
+            "an integer of at most 2**53"),
     "str": (lambda v: isinstance(v, str), "a name (text)"),
     "bool": (lambda v: isinstance(v, bool), "true or false"),
     "dict": (lambda v: isinstance(v, dict) and all(isinstance(k, str) for k in v), "a table of named values"),

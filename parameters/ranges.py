@@ -37,7 +37,18 @@ class ParameterError(ValueError):
         allowed_text = " ".join(str(allowed).split())
         if len(allowed_text) > 4 * ECHO_LIMIT:
             allowed_text = allowed_text[: 4 * ECHO_LIMIT] + "…"
-        super().__init__(f"{where}parameter '{name}' = {echo(value)} is invalid; allowed: {allowed_text}")
+        shown = " ".join(str(name).split()).replace("'", "’")[:80] or "(empty name)"
+        super().__init__(f"{where}parameter '{shown}' = {echo(value)} is invalid; allowed: {allowed_text}")
+
+    def __reduce__(self):     # picklable (it is broadcast from rank 0 to the others)
+        return (type(self)._rebuild, (self.name, self.value, self.allowed, self.owner, str(self)))
+
+    @classmethod
+    def _rebuild(cls, name, value, allowed, owner, message):
+        err = ParameterError.__new__(cls)
+        ValueError.__init__(err, message)
+        err.name, err.value, err.allowed, err.owner = name, value, allowed, owner
+        return err
 
 
 @dataclass(frozen=True)

@@ -56,6 +56,12 @@ def unique_prefix(name: str) -> str:
     return f"{base}_" if n == 1 else f"{base}{n}_"
 
 
+def user_option(name: str) -> str | None:
+    """The value of a PETSc option the user set (command line or PETSC_OPTIONS), else None."""
+    db = PETSc.Options()
+    return db.getString(name) if db.hasName(name) else None
+
+
 def set_options(prefix: str, options: dict) -> None:
     """Write `options` under `prefix` into PETSc's database, keeping options the user set."""
     db = PETSc.Options()

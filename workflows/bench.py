@@ -60,8 +60,13 @@ def floor(form_R, w, bcs, repeats: int = 5) -> float:
     return best
 
 
+def plan(argv=None):
+    """The command line: --help only (no options)."""
+    return Parser("python -m workflows.bench", __doc__).parse(argv)
+
+
 def main(argv=None) -> None:
-    Parser("python -m workflows.bench", __doc__).parse(argv)   # --help; no options
+    plan(argv)
     comm = MPI.COMM_WORLD
     t_start = time.perf_counter()
     out = results_dir("benchmarks", comm=comm)

@@ -58,6 +58,37 @@ def layout_fingerprint(function_space, comm: MPI.Comm) -> str:
     return h.hexdigest()[:24]
 
 
+def staging_or_final_checkpoints(folder: Path) -> Path:
+    """Where a resumed run of the case in `folder` finds its checkpoint: the staging folder of
+    the interrupted run, else (a finished set) the case's own checkpoints/."""
+    from workflows.output import MANIFEST, staging_dir
+
+    staged = staging_dir(folder) / "checkpoints"
+    if staged.is_dir() and not (staging_dir(folder) / MANIFEST).exists():
+        return staged
+    return Path(folder) / "checkpoints"
+
+
+def check_resumable(directory: Path, identity: RunIdentity | None, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    """Refuse (CheckpointRefused) at once — before the scene is built or anything solved — a
+    checkpoint in `directory` that is missing, damaged, another run's or other code's; the
+    slot checksums and the mesh layout are checked by `Checkpoint.load`."""
+    probe = Checkpoint.__new__(Checkpoint)
+    probe.dir, probe.comm, probe.identity = Path(directory), comm, identity
+    latest, problem = None, None
+    if comm.rank == 0:
+        try:
+            latest = probe.latest()
+        except CheckpointRefused as exc:
+            problem = exc
+    latest, problem = comm.bcast((latest, problem), root=0)
+    if problem is not None:
+        raise problem
+    if latest is None:
+        raise CheckpointRefused(directory, f"there is no checkpoint in {directory}")
+    probe._check_identity()
+
+
 class Checkpoint:
     """Alternating two-slot checkpoint in `directory` for arrays of one function space layout,
     belonging to the run `identity` (a RunIdentity; None: not checked, for scripts and tests)."""

@@ -60,16 +60,14 @@ BUDGET = {"dofs": 150_000, "dofs_3d": 250_000, "time_steps": 100_000, "path_step
 ALLOW_LARGE = "--allow-large"
 
 
-def check_budget(name: str, value: float, limit_key: str, allow_large: bool, what: str) -> None:
-    """Refuse `value` of `what` above BUDGET[limit_key] unless --allow-large was given."""
+def check_budget(name: str, value, need: float, limit_key: str, allow_large: bool, what: str) -> None:
+    """Refuse a run whose parameter `name` = `value` makes it need `need` `what` (unknowns, time
+    steps …), above BUDGET[limit_key], unless --allow-large was given."""
     limit = BUDGET[limit_key]
-    if not allow_large and value > limit:
-        raise ParameterError(name, _short(value), f"at most {limit:,} {what} (this run would need about "
-                             f"{value:,.0f}); pass {ALLOW_LARGE} to run it anyway")
-
-
-def _short(value):
-    return int(value) if isinstance(value, float) and value.is_integer() and abs(value) < 1e15 else value
+    if not allow_large and need > limit:
+        shown = f"{need:,.0f}" if need < 1e15 else f"{need:.3g}"
+        raise ParameterError(name, value, f"a value for which the run needs at most {limit:,} {what} (this one "
+                             f"needs about {shown}); pass {ALLOW_LARGE} to run it anyway")
 
 
 # --- output folders ---------------------------------------------------------------------------
@@ -310,15 +308,21 @@ def _usage_error(parser: Parser, message: str) -> UsageError:
     """argparse's message as a ParameterError naming the option."""
     m = re.match(r"unrecognized arguments: (.*)", message)
     if m:
-        token = m.group(1).split()[0]
+        token = (m.group(1).split() or ["(empty)"])[0]
         name = token.split("=", 1)[0]
         close = difflib.get_close_matches(name, _option_names(parser), n=1)
         hint = f" (did you mean {close[0]}?)" if close else ""
-        return UsageError(name.lstrip("-") or name, m.group(1), f"an option listed by --help{hint}")
+        return UsageError(name.lstrip("-") or "arguments", m.group(1), f"an option listed by --help{hint}")
     m = re.match(r"argument ([^:]+): (.*)", message)
     if m:
-        name = m.group(1).split("/")[-1].strip().lstrip("-")
-        return UsageError(name.replace("-", "_"), m.group(2), "see --help")
+        name = m.group(1).split("/")[-1].strip().lstrip("-").replace("-", "_")
+        value = re.match(r"'(.*)' is not (an integer|a number)$", m.group(2))
+        if value:
+            return UsageError(name, value.group(1), value.group(2))
+        choice = re.match(r"invalid choice: '(.*)' \(choose from (.*)\)$", m.group(2))
+        if choice:
+            return UsageError(name, choice.group(1), "one of " + choice.group(2).replace("'", ""))
+        return UsageError(name, None, f"{m.group(2)} (see --help)")
     m = re.match(r"the following arguments are required: (.*)", message)
     if m:
         return UsageError(m.group(1).split(",")[0].strip().lstrip("-"), None, "a value (required; see --help)")

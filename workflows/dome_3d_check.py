@@ -81,11 +81,16 @@ def identity_for(argv) -> RunIdentity:
     return _parse(argv)[3]
 
 
-def main(argv=None) -> None:
+def plan(argv=None):
+    """The validated command line, within the budget, and its folder (nothing written)."""
     args, params, h, identity = _parse(argv)
-    check_budget("h", DOFS_AT_HALF_T * (params.t / 2 / h) ** 3, "dofs_3d", args.allow_large, "unknowns")
-    check_budget("max_steps", params.max_steps, "path_steps", args.allow_large, "path steps")
-    folder = folder_for("dome_3d_check", identity, validate_out(args.out))
+    check_budget("h", h, DOFS_AT_HALF_T * (params.t / 2 / h) ** 3, "dofs_3d", args.allow_large, "unknowns")
+    check_budget("max_steps", params.max_steps, params.max_steps, "path_steps", args.allow_large, "path steps")
+    return args, params, h, identity, folder_for("dome_3d_check", identity, validate_out(args.out))
+
+
+def main(argv=None) -> None:
+    args, params, h, identity, folder = plan(argv)
     apply_petsc_options(args.petsc)
     comm = MPI.COMM_WORLD
     result_set = ResultSet(folder.path, identity, comm)

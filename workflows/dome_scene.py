@@ -13,7 +13,7 @@ tied under the rigid outer cap.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from dolfinx import fem
@@ -27,6 +27,7 @@ from geometry.meshing import CELL_KINDS
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
 from solvers.arclength import ContinuationSettings, LoadedSystem, PathFollower
 from solvers.functionals import PointEvaluator, ScalarFunctional
+from solvers.snes import user_option
 from solvers.solid import PRESSURE_ELEMENTS, Solid
 
 RING_SUPPORTS = ("cap", "sandwich")
@@ -199,9 +200,17 @@ class DomeScene:
                             admissible=self.admissible, diagnostics=lambda: {"min_J": self.solid.min_J()})
 
     def path_follower(self, prefix: str) -> PathFollower:
-        """The scene's path with its own settings (params.continuation()) and pressure scale."""
-        return PathFollower(self.loaded_system(), self.params.continuation(), load_scale=self.pressure_scale,
-                            prefix=prefix)
+        """The scene's path with its own settings (params.continuation()) and pressure scale. The
+        follower sets SNES's iteration limit itself at every step, so a user's -<prefix>snes_max_it
+        is passed on as its Newton budget per step."""
+        settings = self.params.continuation()
+        user_max_it = user_option(f"{prefix}snes_max_it")
+        if user_max_it is not None:
+            try:
+                settings = replace(settings, max_iterations=int(user_max_it))
+            except ValueError:
+                raise ParameterError(f"-{prefix}snes_max_it", user_max_it, "an integer >= 1") from None
+        return PathFollower(self.loaded_system(), settings, load_scale=self.pressure_scale, prefix=prefix)
 
     def reset(self) -> None:
         """Back to the unloaded reference state (for another run on the same scene)."""

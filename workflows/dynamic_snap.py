@@ -275,9 +275,14 @@ def identity_for(argv) -> RunIdentity:
     return _parse(argv)[3]
 
 
-def main(argv=None) -> None:
+def plan(argv=None):
+    """The validated command line and its folder (nothing written)."""
     args, geometry, names, identity = _parse(argv)
-    folder = folder_for("dynamic_snap", identity, validate_out(args.out))
+    return args, geometry, names, identity, folder_for("dynamic_snap", identity, validate_out(args.out))
+
+
+def main(argv=None) -> None:
+    args, geometry, names, identity, folder = plan(argv)
     apply_petsc_options(args.petsc)
     comm = MPI.COMM_WORLD
     result_set = ResultSet(folder.path, identity, comm)

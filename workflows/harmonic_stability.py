@@ -198,9 +198,15 @@ def identity_for(argv) -> RunIdentity:
     return _parse(argv)[4]
 
 
-def main(argv=None) -> None:
+def plan(argv=None):
+    """The validated command line and its folder (nothing written)."""
     args, specimens, harmonics, checks, identity = _parse(argv)
-    folder = folder_for("harmonic_stability", identity, validate_out(args.out))
+    return args, specimens, harmonics, checks, identity, folder_for("harmonic_stability", identity,
+                                                                    validate_out(args.out))
+
+
+def main(argv=None) -> None:
+    args, specimens, harmonics, checks, identity, folder = plan(argv)
     apply_petsc_options(args.petsc)
     comm = MPI.COMM_WORLD
     result_set = ResultSet(folder.path, identity, comm)

@@ -775,6 +775,12 @@ def identity_for(argv) -> RunIdentity:
     return _parse(argv)[-1]
 
 
+def plan(argv=None):
+    """The validated command line and its folder (nothing written)."""
+    parsed = _parse(argv)
+    return (*parsed, folder_for("paper_model", parsed[-1], validate_out(parsed[0].out)))
+
+
 def forward_outputs(shell: PaperShell, out) -> tuple[ForwardState, dict]:
     """Figs 2–9 and the forward numbers of the summary."""
     quad = forward_quadrature(shell)
@@ -881,8 +887,7 @@ def radial_outputs(shell: PaperShell, state: ForwardState, out) -> dict:
 def main(argv=None) -> None:
     t0 = time.perf_counter()
     comm = MPI.COMM_WORLD
-    args, shell, n, ych, cfl, grids, identity = _parse(argv)
-    folder = folder_for("paper_model", identity, validate_out(args.out))
+    args, shell, n, ych, cfl, grids, identity, folder = plan(argv)
     result_set = ResultSet(folder.path, identity, comm)
     out = result_set.path
 

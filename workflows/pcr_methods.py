@@ -304,9 +304,14 @@ def identity_for(argv) -> RunIdentity:
     return _parse(argv)[2]
 
 
-def main(argv=None) -> None:
+def plan(argv=None):
+    """The validated command line and its folder (nothing written)."""
     args, cases, identity = _parse(argv)
-    folder = folder_for("pcr_methods", identity, validate_out(args.out))
+    return args, cases, identity, folder_for("pcr_methods", identity, validate_out(args.out))
+
+
+def main(argv=None) -> None:
+    args, cases, identity, folder = plan(argv)
     study(cases, args.repeats, folder=folder.path)
 
 

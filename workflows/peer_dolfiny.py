@@ -473,9 +473,14 @@ def identity_for(argv) -> RunIdentity:
     return _parse(argv)[3]
 
 
-def main(argv=None) -> None:
+def plan(argv=None):
+    """The validated command line and its folder (nothing written, nothing installed)."""
     args, specimens, steps_h, identity = _parse(argv)
-    folder = folder_for("peer_dolfiny", identity, validate_out(args.out))
+    return args, specimens, steps_h, identity, folder_for("peer_dolfiny", identity, validate_out(args.out))
+
+
+def main(argv=None) -> None:
+    args, specimens, steps_h, identity, folder = plan(argv)
     apply_petsc_options(args.petsc)
     comm = MPI.COMM_WORLD
     target = ensure_dolfiny(args.wheels, comm)

@@ -25,6 +25,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from forms.energies import REGISTRY, make_energy
+from forms.energy_evaluation import small_strain_safe_density
 from forms.inertia import inertial_work, kinetic_energy
 from forms.kinematics import axisymmetric_weight
 from forms.loads import dead_traction_work
@@ -155,6 +156,7 @@ class ShellScene:
         volume = ScalarFunctional(1.0 * self.weight * s.dx, comm)()
         self.mean_radial = ScalarFunctional(s.u_components[0] / volume * self.weight * s.dx, comm)
         self.mass_measure = ScalarFunctional(self.weight * s.dx, comm)   # reference volume
+        self._reported_energy = None
 
     # --- dynamics -------------------------------------------------------------------------
     def inertia(self, a, dw):
@@ -165,7 +167,14 @@ class ShellScene:
         return ufl.replace(self.residual, {self.solid.w: w_alpha})
 
     def stored_energy(self, w):
-        return ufl.replace(self.solid.stored_energy, {self.solid.w: w})
+        """The strain energy reported (a 0-form in w): evaluated without the round-off of the plain
+        formula at the shell's ~1e−5 strains (forms.energy_evaluation), so that it is the same number
+        on any number of ranks; the residual keeps the plain W (its derivative has no such error)."""
+        s = self.solid
+        if self._reported_energy is None:
+            density = small_strain_safe_density(s.energy, s.F, axisymmetric=True)
+            self._reported_energy = density * self.weight * s.dx
+        return ufl.replace(self._reported_energy, {s.w: w})
 
     def kinetic(self, v):
         return kinetic_energy(self.params.rho, v, 2, self.weight, self.solid.dx)

@@ -26,7 +26,7 @@ from parameters import check_tables, load_parameter_file
 from solvers.arclength import ContinuationState, ContinuationStopped, locate_extrema
 from solvers.functionals import BoundaryValues
 from workflows.cases import Folder, folder_for
-from workflows.checkpoint import Checkpoint
+from workflows.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.cli import (Parser, RunFailed, apply_petsc_options, check_budget, check_interrupt, energy_params_from,
                            integer, petsc_identity, real, run_cli, say, validate_out, with_unit)
 from workflows.dome_scene import DomeParams, DomeScene, case_name, check_specimen
@@ -130,6 +130,8 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     case = case_name(params) if out is not None else folder.name
     result_set = ResultSet(folder, identity, comm, resume=resume)
     out = result_set.path                  # everything is written into the staging folder, then swapped in
+    if resume:
+        check_resumable(out / "checkpoints", identity, comm)   # before any work: this run's, intact
     scene = DomeScene(params, comm)
     follower = scene.path_follower("snap_")
     meridians = MeridianRecorder(scene)
@@ -282,8 +284,8 @@ def build_parser() -> Parser:
     parser.add_argument("--no-fields", action="store_true", help="skip the VTX output")
     parser.add_argument("--quiet", action="store_true")
     parser.add_argument("--accept-failure", action="store_true",
-                        help="exit 0 even if the path fails after its first critical point (the results are "
-                             "written and marked status=failed); for sensitivity runs")
+                        help="exit 0 even if the path fails or spends its max_steps after its first critical point "
+                             "(the results are written and marked status=failed or max_steps); for sensitivity runs")
     return parser
 
 
@@ -334,26 +336,39 @@ def identity_for(argv) -> RunIdentity:
 def plan(argv=None) -> Plan:
     """Parse and validate a command line completely, without meshing, solving or writing."""
     args, params, identity = _parse(argv)
-    check_budget("dofs", params.estimated_dofs(), "dofs", args.allow_large, "unknowns")
-    check_budget("max_steps", params.max_steps, "path_steps", args.allow_large, "path steps")
+    mesh = f"t = {params.t:g} mm, n_thickness = {params.n_thickness}, n_meridian = {params.n_meridian}, " \
+           f"degree {params.degree}"
+    check_budget("mesh", mesh, params.estimated_dofs(), "dofs", args.allow_large, "unknowns")
+    check_budget("max_steps", params.max_steps, params.max_steps, "path_steps", args.allow_large, "path steps")
     folder = folder_for("snap_through", identity, validate_out(args.out))
+    if args.resume:
+        check_resumable(staging_or_final_checkpoints(folder.path), identity)
     return Plan(args, params, identity, folder)
 
 
 def failure_message(summary: dict) -> str:
-    """The diagnosis of a failed path, for stderr (step, load, SNES reason, residuals, min det F,
-    where the traced part and the last converged state are)."""
+    """The diagnosis of a path that did not reach its end, for stderr: where it stopped (step,
+    pressure, volume), why (SNES reason and residual history, or the step budget), min det F, and
+    where the traced part and the last converged state are."""
     d = summary.get("diagnosis") or {}
-    last = summary.get("last_row") or {"step": 0, "p_kPa": 0.0, "dV_ml": 0.0}
+    last = summary.get("last_row") or {"step": 0, "p_kPa": 0.0, "dV_ml": 0.0, "min_J": None, "step_size": 0.0,
+                                       "newton_its": 0, "rejected_attempts": 0}
+    where = (f"step {last['step']} (p = {last['p_kPa']:.6g} kPa, ΔV = {last['dV_ml']:.6g} ml)")
+    kept = (f"The traced part is written to {summary.get('folder')} (status {summary.get('status')}); " +
+            (f"the last converged state ({where}) is kept in its checkpoints/." if last["step"] else
+             "it failed at the first step, from the unloaded state: there is nothing to resume."))
+    if summary.get("status") == "max_steps":
+        return (f"{summary.get('control')} control used its whole budget of {summary.get('steps')} path steps "
+                f"(max_steps) before its end (the pole below the base plane): last {where}, step size "
+                f"{last.get('step_size', 0.0):.3g}, {last.get('newton_its')} Newton iterations, "
+                f"{last.get('rejected_attempts')} rejected attempts; min det F = {last.get('min_J', 0.0):.4g}; "
+                f"P_cr {'not reached' if summary.get('p_cr_kPa') is None else 'reached'}. {kept}")
     hist = ", ".join(f"{r:.3e}" for r in d.get("residual_history", [])) or "none"
     min_j = d.get("min_J")
-    return (f"{summary.get('control')} control could not continue beyond step {last['step']} "
-            f"(p = {last['p_kPa']:.6g} kPa, ΔV = {last['dV_ml']:.6g} ml; step size {d.get('step_size', 0.0):.3g} "
-            f"halved below its floor {d.get('step_min', 0.0):.3g} after {d.get('attempts')} attempts): "
+    return (f"{summary.get('control')} control could not continue beyond {where}: the step was halved below its "
+            f"floor {d.get('step_min', 0.0):.3g} after {d.get('attempts')} attempts; last attempt: "
             f"{d.get('last_reason')}; residual history [{hist}]; min det F = "
-            f"{'—' if min_j is None else f'{min_j:.4g}'}; negative pivots {d.get('negative_pivots')}. The traced part "
-            f"is written to {summary.get('folder')} (status failed); the last converged state (step {last['step']}) "
-            f"is kept in its checkpoints/ for --resume")
+            f"{'—' if min_j is None else f'{min_j:.4g}'}; negative pivots {d.get('negative_pivots')}. {kept}")
 
 
 def main(argv=None) -> None:
@@ -362,7 +377,8 @@ def main(argv=None) -> None:
     args = p.args
     summary = run(p.params, MPI.COMM_WORLD, p.folder.path if args.out else None, resume=args.resume, quiet=args.quiet,
                   write_fields=not args.no_fields, identity=p.identity)
-    if summary["status"] == "failed" and not (args.accept_failure and summary["p_cr_kPa"] is not None):
+    incomplete = summary["status"] in ("failed", "max_steps")
+    if incomplete and not (args.accept_failure and summary["p_cr_kPa"] is not None):
         raise RunFailed(failure_message(summary))
 
 

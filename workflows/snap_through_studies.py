@@ -13,6 +13,7 @@ triangles graded toward the base corners; the observed order of P_cr from succes
 
 from __future__ import annotations
 
+import re
 import time
 
 import numpy as np
@@ -149,12 +150,24 @@ def _observed_order(h: np.ndarray, p: np.ndarray) -> float | None:
     return 0.5 * (lo + hi)
 
 
-def main(argv=None) -> None:
+def plan(argv=None):
+    """The validated command line (nothing written)."""
     parser = Parser("python -m workflows.snap_through_studies", __doc__)
     parser.add_argument("study", choices=["summary", "mesh"])
     parser.add_argument("--cases", default=",".join(SPECIMENS), help="for summary: cases to collect")
     parser.add_argument("--name", default="summary.csv", help="for summary: output file name")
     args = parser.parse(argv)
+    if not re.fullmatch(r"[A-Za-z0-9_.+-]+\.csv", args.name) or args.name.startswith("."):
+        raise ParameterError("name", args.name, "a file name ending in .csv (letters, digits, _ . + -)")
+    cases = [c for c in args.cases.split(",") if c]
+    bad = next((c for c in cases if not re.fullmatch(r"[A-Za-z0-9_.+-]+", c) or c.startswith(".")), None)
+    if not cases or bad is not None:
+        raise ParameterError("cases", bad or args.cases, "case folder names separated by commas")
+    return args
+
+
+def main(argv=None) -> None:
+    args = plan(argv)
     if args.study == "summary":
         rows = summary(tuple(c for c in args.cases.split(",") if c), args.name)
         say(MPI.COMM_WORLD, "\n".join(f"{r['case']}: P_cr = {r['p_cr_kPa']} kPa" for r in rows))

@@ -227,8 +227,9 @@ def plan(argv=None):
     largest = max([_dofs(params.n_thickness, params.n_meridian, params.degree)]
                   + [_dofs(f, 4 * f, params.degree) for f in factors])
     check_budget("refine" if factors and largest > _dofs(params.n_thickness, params.n_meridian) else "n_meridian",
+                 args.refine if largest > _dofs(params.n_thickness, params.n_meridian) else params.n_meridian,
                  largest, "dofs", args.allow_large, "unknowns")
-    check_budget("steps", params.steps, "path_steps", args.allow_large, "load steps")
+    check_budget("steps", params.steps, params.steps, "path_steps", args.allow_large, "load steps")
     folder = folder_for("sphere_inflation", identity, validate_out(args.out))
     return args, params, factors, identity, folder
 

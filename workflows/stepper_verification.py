@@ -152,8 +152,13 @@ def breathing_run(params: ShellParams, periods: float = 3.0, steps_per_period: i
     return {"t": t, "mean_u_R": ur, "period": period, "dt": dt, "dofs": scene.num_dofs(), "crossings": crossings}
 
 
+def plan(argv=None):
+    """The command line: --help only (no options)."""
+    return Parser("python -m workflows.stepper_verification", __doc__).parse(argv)
+
+
 def main(argv=None) -> None:
-    Parser("python -m workflows.stepper_verification", __doc__).parse(argv)   # --help; no options
+    plan(argv)
     t0 = time.perf_counter()
     comm = MPI.COMM_WORLD
     result_set = ResultSet(result_path("verification", "stepper"), RunIdentity("stepper_verification", {}), comm)

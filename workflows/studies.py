@@ -197,10 +197,15 @@ def ogden(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     out = result_set.commit()
 
 
-def main(argv=None) -> None:
+def plan(argv=None):
+    """The validated command line (nothing written)."""
     parser = Parser("python -m workflows.studies", __doc__)
     parser.add_argument("study", choices=["fidelity", "stability", "ogden"])
-    args = parser.parse(argv)
+    return parser.parse(argv)
+
+
+def main(argv=None) -> None:
+    args = plan(argv)
     {"fidelity": fidelity, "stability": stability, "ogden": ogden}[args.study]()
 
 

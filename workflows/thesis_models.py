@@ -87,8 +87,13 @@ def empirical_x(t: float, R: float, theta_ic_deg: float) -> float:
     return (t / R) ** 2 * math.sin(math.radians(theta_ic_deg)) ** 2
 
 
+def plan(argv=None):
+    """The command line: --help only (no options)."""
+    return Parser("python -m workflows.thesis_models", __doc__).parse(argv)
+
+
 def main(argv=None) -> None:
-    Parser("python -m workflows.thesis_models", __doc__).parse(argv)   # --help; no options
+    plan(argv)
     t0 = time.perf_counter()
     result_set = begin_set("snap_through", "analytic")
     out = result_set.path

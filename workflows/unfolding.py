@@ -32,7 +32,7 @@ from solvers.generalized_alpha import SCHEMES, Scheme, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
 from workflows.cases import Folder, folder_for
-from workflows.checkpoint import Checkpoint
+from workflows.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, energy_params_from, integer,
                            interrupt_requested, petsc_identity, real, run_cli, say, validate_out, with_unit)
 from workflows.output import ResultSet, atomic_write, write_csv, write_json
@@ -213,6 +213,8 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     case = case_name(params, settings) if out is not None else folder.name
     result_set = ResultSet(folder, identity, comm, resume=resume)
     out = result_set.path                  # everything is written into the staging folder, then swapped in
+    if resume:
+        check_resumable(out / "checkpoints", identity, comm)   # before any work: this run's, intact
     scene, u_forward, fwd = loaded_shell(params, comm)
     s = scene.solid
     forward_row = {"rim_u_theta": scene.rim_meridional(), "rim_u_R_mean": scene.rim_radial_mean(),
@@ -464,10 +466,13 @@ def plan(argv=None) -> Plan:
     args, params, settings, identity = _parse(argv)
     n_support = params.n_support or round(params.n_meridian * params.theta_s / (params.theta_op - params.theta_s))
     dofs = 2.0 * (2 * params.n_thickness + 1) * (2 * (params.n_meridian + n_support) + 1)
-    check_budget("dofs", dofs, "dofs", args.allow_large, "unknowns")
-    check_budget("dt", (settings.t_end or settings.t_max) / settings.dt, "time_steps", args.allow_large,
-                 "time steps (t_end or t_max over dt)")
+    mesh = f"n_thickness = {params.n_thickness}, n_meridian = {params.n_meridian}, n_support = {n_support}"
+    check_budget("mesh", mesh, dofs, "dofs", args.allow_large, "unknowns")
+    check_budget("dt", settings.dt, (settings.t_end or settings.t_max) / settings.dt, "time_steps", args.allow_large,
+                 "time steps (t_end, else t_max, over dt)")
     folder = folder_for("unfolding", identity, validate_out(args.out))
+    if args.resume:
+        check_resumable(staging_or_final_checkpoints(folder.path), identity)
     return Plan(args, params, settings, identity, folder)
 
 

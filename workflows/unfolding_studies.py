@@ -241,10 +241,15 @@ def _thickness_fit() -> dict | None:
     return {"fits": fits, "extrapolated": extrapolated, "h_over_R": ratio, "extrapolation": True}
 
 
-def main(argv=None) -> None:
+def plan(argv=None):
+    """The validated command line (nothing written)."""
     parser = Parser("python -m workflows.unfolding_studies", __doc__)
     parser.add_argument("study", choices=["forward", "convergence", "sweeps", "summary"])
-    args = parser.parse(argv)
+    return parser.parse(argv)
+
+
+def main(argv=None) -> None:
+    args = plan(argv)
     {"forward": forward_picture, "convergence": convergence, "sweeps": sweeps, "summary": summary}[args.study]()
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from workflows.figures.snap_paths import COLORS, load
 from workflows.figures.snap_render import section_outline
 from workflows.figures.style import plt
-from workflows.output import RESULTS, atomic_write
+from workflows.output import RESULTS, atomic_write, read_npz
 from workflows.provenance import git_revision
 
 FRAMES = 110             # interpolated frames along the path (plus the state at P_cr)
@@ -66,7 +66,7 @@ def interpolate(s_nodes: np.ndarray, values: np.ndarray, s: float) -> np.ndarray
 def main(case: str = "B22") -> None:
     t0 = time.perf_counter()
     rows, summary, d = load(case)
-    m = np.load(d / "meridians.npz")
+    m = read_npz(d / "meridians.npz")
     outer, inner = m["outer"].astype(float), m["inner"].astype(float)
     # frame k of meridians.npz is accepted step k (0: the reference state)
     s_nodes = np.array([0.0] + [r["s"] for r in rows])

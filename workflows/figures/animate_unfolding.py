@@ -20,7 +20,7 @@ from workflows.figures.animate_snap import DPI, canvas_frame, freeze_layout, sav
 from workflows.figures.snap_render import section_outline
 from workflows.figures.style import plt
 from workflows.figures.unfold_collapse import load
-from workflows.output import RESULTS
+from workflows.output import RESULTS, read_npz
 
 FRAME_MS = 80
 HOLD_MS = 1200
@@ -37,7 +37,7 @@ def magnification(u_max: float, R: float) -> float:
 def main(case: str = "paper") -> None:
     t0 = time.perf_counter()
     ts, summary, _modes, d = load(case)
-    m = np.load(d / "frames.npz")
+    m = read_npz(d / "frames.npz")
     X_out, X_in = m["reference_outer"], m["reference_inner"]
     U_out, U_in, t_frames = m["u_outer"].astype(float), m["u_inner"].astype(float), m["t"]
     R_I = float(np.linalg.norm(X_in, axis=1).mean())

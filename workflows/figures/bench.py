@@ -6,18 +6,14 @@ Reads results/benchmarks/{snap_through,unfolding}.json; writes results/benchmark
 
 from __future__ import annotations
 
-import json
-
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS
+from workflows.output import RESULTS, read_json
 
 
 def main() -> None:
     d = RESULTS / "benchmarks"
-    with open(d / "snap_through.json") as fh:
-        snap = json.load(fh)
-    with open(d / "unfolding.json") as fh:
-        unf = json.load(fh)
+    snap = read_json(d / "snap_through.json")
+    unf = read_json(d / "unfolding.json")
     labels = [r["case"] for r in snap["specimens"]] + ["unfolding"]
     walls = [r["wall_s"] for r in snap["specimens"]] + [unf["wall_s"]]
     floors = [r["floor_assemble_plus_lu_s"] for r in snap["specimens"]] + [unf["floor_assemble_plus_lu_s"]]

@@ -6,9 +6,7 @@ table it reproduces, and the headline numbers read from the result files (never 
 
 from __future__ import annotations
 
-import json
-
-from workflows.output import RESULTS, atomic_write, read_csv
+from workflows.output import RESULTS, atomic_write, read_csv, read_json
 
 GALLERY = [
     # (file, caption, what it reproduces)
@@ -68,8 +66,7 @@ GALLERY = [
 
 
 def _load(path):
-    with open(RESULTS / path) as fh:
-        return json.load(fh)
+    return read_json(RESULTS / path)
 
 
 def headline() -> list[str]:

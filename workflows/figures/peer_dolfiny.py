@@ -8,12 +8,10 @@ results/benchmarks/peer_dolfiny.png.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 
 COLORS = {"B18": "C2", "B22": "C0", "B26": "C1"}
 
@@ -132,8 +130,7 @@ def trace_panels(ax, bx, cx, u, rows):
 
 def main() -> None:
     d = RESULTS / "benchmarks"
-    with open(d / "peer_dolfiny.json") as fh:
-        data = json.load(fh)
+    data = read_json(d / "peer_dolfiny.json")
     sources = [d / "peer_dolfiny.json", d / "peer_dolfiny" / "paths.csv"]
     rows = read_csv(d / "peer_dolfiny" / "paths.csv")
     for r in rows:

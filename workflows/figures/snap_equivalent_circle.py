@@ -8,20 +8,17 @@ results/snap_through/summary.csv; writes results/snap_through/equivalent_circle.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 from workflows.thesis_models import THESIS, ellipse_segment
 
 
 def main() -> None:
     base = RESULTS / "snap_through"
     rows = read_csv(base / "analytic" / "equivalent_circle_zoelly.csv")
-    with open(base / "analytic" / "summary.json") as fh:
-        s = json.load(fh)
+    s = read_json(base / "analytic" / "summary.json")
     fe = {r["case"]: r for r in read_csv(base / "summary.csv")}
     fig, axs = plt.subplots(1, 4, figsize=(15, 3.8), gridspec_kw={"width_ratios": [1, 1, 1, 1.4]})
     for ax, r in zip(axs[:3], rows):

@@ -12,7 +12,7 @@ import numpy as np
 from workflows.dome_scene import SPECIMENS
 from workflows.figures.snap_paths import load
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS
+from workflows.output import RESULTS, read_npz
 
 
 def critical_frame(rows, s_cr: float) -> int:
@@ -25,7 +25,7 @@ def main() -> None:
     sources = []
     for ax, case in zip(axes, SPECIMENS):
         rows, s, d = load(case)
-        m = np.load(d / "meridians.npz")
+        m = read_npz(d / "meridians.npz")
         sources.append(d / "meridians.npz")
         n = len(m["outer"])
         cmap = plt.get_cmap("viridis")

@@ -9,19 +9,16 @@ results/snap_through/mesh_study.png.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 
 
 def main() -> None:
     base = RESULTS / "snap_through" / "mesh_study"
     rows = read_csv(base / "study.csv")
-    with open(base / "orders.json") as fh:
-        orders = json.load(fh)
+    orders = read_json(base / "orders.json")
     fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(13, 3.9))
     sources = [base / "study.csv"]
     curves = {}

@@ -7,19 +7,16 @@ results/snap_through/pv_paths.png.
 
 from __future__ import annotations
 
-import json
-
 from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 
 COLORS = {"B18": "#9ecae1", "B22": "#3182bd", "B26": "#08306b"}
 
 
 def load(case: str):
     d = RESULTS / "snap_through" / case
-    with open(d / "summary.json") as fh:
-        return read_csv(d / "path.csv"), json.load(fh), d
+    return read_csv(d / "path.csv"), read_json(d / "summary.json"), d
 
 
 def main() -> None:

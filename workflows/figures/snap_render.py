@@ -13,7 +13,7 @@ import numpy as np
 
 from workflows.figures.snap_meridians import critical_frame
 from workflows.figures.snap_paths import load
-from workflows.output import RESULTS, atomic_write
+from workflows.output import RESULTS, atomic_write, read_npz
 
 
 def section_outline(outer: np.ndarray, inner: np.ndarray) -> np.ndarray:
@@ -36,7 +36,7 @@ def main(case: str = "B22") -> None:
 
     pv.OFF_SCREEN = True
     rows, s, d = load(case)
-    m = np.load(d / "meridians.npz")
+    m = read_npz(d / "meridians.npz")
     frames = {"before": 0, "at P$_{cr}$": critical_frame(rows, s["critical_points"]["s_cr"]),
               "after the snap": len(m["outer"]) - 1}
     plotter = pv.Plotter(shape=(1, 3), window_size=(1500, 520), off_screen=True)

@@ -6,13 +6,12 @@ Reads results/verification/stepper/; writes results/verification/stepper.png.
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
 
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 from workflows.stepper_verification import SDOF
 
 
@@ -21,8 +20,7 @@ def main() -> None:
     rows = read_csv(d / "sdof_convergence.csv")
     traces = read_csv(d / "sdof_traces.csv")
     breathing = read_csv(d / "breathing.csv")
-    with open(d / "summary.json") as fh:
-        s = json.load(fh)
+    s = read_json(d / "summary.json")
     fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(13, 3.8))
     omega = math.sqrt(SDOF["k"] / SDOF["m"])
     T = 2 * math.pi / omega

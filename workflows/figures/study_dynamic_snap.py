@@ -8,10 +8,8 @@ results/snap_through/<specimen>/path.csv; writes results/studies/dynamic_snap.pn
 
 from __future__ import annotations
 
-import json
-
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 
 SRC = RESULTS / "studies" / "dynamic_snap"
 
@@ -22,7 +20,7 @@ def _t_ref(case: dict) -> float:
 
 
 def main() -> None:
-    summary = json.loads((SRC / "summary.json").read_text())
+    summary = read_json(SRC / "summary.json")
     qs = summary["quasi_static"]
     path_csv = RESULTS / "snap_through" / summary["specimen"] / "path.csv"
     path = read_csv(path_csv)

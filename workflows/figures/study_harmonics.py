@@ -8,13 +8,11 @@ results/studies/harmonic_stability.png.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from workflows.dome_scene import THESIS_P_CR_KPA
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 
 SRC = RESULTS / "studies" / "harmonic_stability"
 
@@ -23,7 +21,7 @@ def main() -> None:
     all_rows = read_csv(SRC / "modes.csv")
     rows = [r for r in all_rows if r["model"] == "default"]
     cross = read_csv(SRC / "crossings.csv")
-    info = {(s["specimen"], s["model"]): s for s in json.loads((SRC / "summary.json").read_text())["specimens"]}
+    info = {(s["specimen"], s["model"]): s for s in read_json(SRC / "summary.json")["specimens"]}
     specimens = list(dict.fromkeys(r["specimen"] for r in rows))
     harmonics = sorted({int(r["n"]) for r in rows})
     cmap = plt.get_cmap("viridis")

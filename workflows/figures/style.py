@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib
@@ -10,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from workflows.output import atomic_write  # noqa: E402
+from workflows.output import atomic_write, read_json  # noqa: E402
 from workflows.provenance import git_revision  # noqa: E402
 
 plt.rcParams.update({
@@ -21,8 +20,7 @@ plt.rcParams.update({
 
 
 def load_meta(directory: Path) -> dict:
-    with open(Path(directory) / "meta.json") as fh:
-        return json.load(fh)
+    return read_json(Path(directory) / "meta.json")
 
 
 def save(fig, path: Path, sources: list[Path]) -> None:

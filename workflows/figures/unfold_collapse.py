@@ -9,17 +9,14 @@ results/unfolding/collapse.png.
 
 from __future__ import annotations
 
-import json
-
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL
 
 
 def load(case):
     d = RESULTS / "unfolding" / case
-    with open(d / "summary.json") as fh:
-        return read_csv(d / "timeseries.csv"), json.load(fh), read_csv(d / "modes.csv"), d
+    return read_csv(d / "timeseries.csv"), read_json(d / "summary.json"), read_csv(d / "modes.csv"), d
 
 
 def main() -> None:

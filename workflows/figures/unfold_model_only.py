@@ -8,16 +8,13 @@ Reads results/unfolding/paper_model/; writes results/unfolding/model_only.png.
 
 from __future__ import annotations
 
-import json
-
 from workflows.figures.style import plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 
 
 def main() -> None:
     pm = RESULTS / "unfolding" / "paper_model"
-    with open(pm / "summary.json") as fh:
-        s = json.load(fh)
+    s = read_json(pm / "summary.json")
     f2, f3 = read_csv(pm / "fig02_detM.csv"), read_csv(pm / "fig03_radial_terms.csv")
     f10, f15 = read_csv(pm / "fig10_polar_collapse_readings.csv"), read_csv(pm / "fig15_radial_collapse.csv")
     f14 = read_csv(pm / "fig14_mass_collapse.csv")

@@ -1,0 +1,60 @@
+"""The same run on 1, 2 and 3 ranks writes the same tables: every column of every row of the
+result CSVs equal to 1e-8 relative (to the column's scale). Small meshes, short runs; the runs
+are launched with mpirun from the serial test session.
+
+Until the reported strain energy was evaluated without cancellation (forms/energy_evaluation.py),
+the unfolding's `strain` and `total` columns differed by 5e-7 between rank counts while every
+displacement agreed to 3e-11."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from workflows.output import read_csv
+
+REPO = Path(__file__).resolve().parent.parent
+RUNS = {
+    "snap_through": (["--specimen", "B22", "--n-thickness", "1", "--n-meridian", "12", "--corner-refinement", "4",
+                      "--no-fields", "--quiet", "--stop-depth", "-0.95"], "path.csv"),
+    "unfolding": (["--n-thickness", "1", "--n-meridian", "16", "--n-support", "2", "--t-end", "0.6", "--fields-every",
+                   "0", "--quiet"], "timeseries.csv"),
+}
+RTOL = 1e-8
+
+pytestmark = pytest.mark.skipif(shutil.which("mpirun") is None, reason="needs mpirun")
+
+
+def _run(workflow: str, ranks: int, out: Path) -> list[dict]:
+    argv, table = RUNS[workflow]
+    env = {**os.environ, "SOFTSHELL_RESULTS": str(out.parent), "OMP_NUM_THREADS": "1",
+           "OMPI_MCA_mpi_yield_when_idle": "1"}   # ranks on shared cores: do not spin
+    env.pop("SOFTSHELL_CONTAINER", None)
+    cmd = [sys.executable, "-m", f"workflows.{workflow}", *argv, "--out", str(out)]
+    if ranks > 1:
+        cmd = ["mpirun", "-n", str(ranks), *cmd]
+    proc = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return read_csv(out / table)
+
+
+@pytest.mark.parametrize("workflow", sorted(RUNS))
+def test_every_column_of_every_row_is_the_same_on_1_2_and_3_ranks(workflow, tmp_path):
+    serial = _run(workflow, 1, tmp_path / "n1")
+    assert len(serial) > 3
+    columns = list(serial[0])
+    scale = {c: max(abs(r[c]) for r in serial) or 1.0 for c in columns if isinstance(serial[0][c], (int, float))}
+    for ranks in (2, 3):
+        rows = _run(workflow, ranks, tmp_path / f"n{ranks}")
+        assert len(rows) == len(serial) and list(rows[0]) == columns
+        for a, b in zip(serial, rows):
+            for c in columns:
+                if c in scale:
+                    assert abs(b[c] - a[c]) <= RTOL * scale[c], (ranks, c, a[c], b[c])
+                else:
+                    assert b[c] == a[c], (ranks, c)

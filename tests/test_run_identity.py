@@ -1,0 +1,145 @@
+"""Run identity: every parameter that can change a number enters the fingerprint; the canonical
+folder of a case is written only by its canonical parameters (the Makefile's runs keep their
+paths); any other run gets a folder of its own. Nothing here meshes or solves."""
+
+from __future__ import annotations
+
+import importlib
+import re
+import shlex
+from dataclasses import fields
+from pathlib import Path
+
+import pytest
+
+from parameters import ParameterError
+from workflows import output
+from workflows.cases import CANONICAL, canonical_identities, folder_for
+from workflows.dome_scene import DomeParams
+from workflows.run_identity import RunIdentity, first_difference, readable_name
+from workflows.shell_scene import ShellParams
+from workflows.snap_through import plan as snap_plan
+from workflows.unfolding import CollapseSettings, plan as unfold_plan
+
+REPO = Path(__file__).resolve().parent.parent
+SNAP = output.RESULTS / "snap_through"
+
+
+@pytest.fixture(autouse=True)
+def _results_in_repo(monkeypatch):
+    """Resolve folders against the repository's results/ (planning writes nothing)."""
+    monkeypatch.setattr(output, "RESULTS", REPO / "results")
+
+
+def _makefile_runs() -> list[tuple[str, list[str], Path]]:
+    """(workflow, argv, folder) of every Makefile rule that runs a workflow into a folder."""
+    text = (REPO / "Makefile").read_text().replace("\\\n", " ")
+    var = dict(re.findall(r"^(\w+) :?= (.*)$", text, re.M))
+    ring = var["RING_MESH"]
+
+    def expand(s: str) -> str:
+        for _ in range(5):
+            s = re.sub(r"\$\((\w+)\)", lambda m: var.get(m.group(1), m.group(0)), s)
+        return s
+
+    runs = []
+    snap_args = {k[len("SNAP_ARGS_"):]: v for k, v in var.items() if k.startswith("SNAP_ARGS_")}
+    for s in ("B18", "B22", "B26"):       # the two $(foreach …) lines
+        snap_args[f"{s}_ring"] = f"--specimen {s} --ring {ring} --no-fields"
+        snap_args[f"{s}_ring_sandwich"] = f"--specimen {s} --ring --ring-support sandwich {ring} --no-fields"
+    for case, args in snap_args.items():
+        runs.append(("snap_through", shlex.split(expand(args)), REPO / "results" / "snap_through" / case))
+    for target, module, args in re.findall(r"^(\$\(\w+\)/[\w/.]+): [^\n]*\n\t\$\(PY\) -m workflows\.(\w+)([^\n]*)$",
+                                           text, re.M):
+        if module not in CANONICAL:
+            continue
+        path = REPO / expand(target)
+        folder = path.parent if path.suffix != ".json" or path.parent.name != "benchmarks" else path.with_suffix("")
+        runs.append((module, shlex.split(expand(args).split("$(")[0]), folder))    # (no $(if …) knobs)
+    return runs
+
+
+def test_the_makefile_runs_are_the_canonical_cases_and_keep_their_paths():
+    runs = _makefile_runs()
+    assert {wf for wf, _, _ in runs} == set(CANONICAL)       # every registered workflow is run by make
+    assert len([r for r in runs if r[0] == "snap_through"]) == 11
+    for workflow, argv, folder in runs:
+        module = importlib.import_module(f"workflows.{workflow}")
+        found = folder_for(workflow, module.identity_for(argv))
+        assert found.canonical, (workflow, argv)
+        assert found.path == folder, (workflow, argv, found.path)
+
+
+@pytest.mark.parametrize("argv, differs", [
+    (["--specimen", "B22", "--mu", "30e3", "--n-thickness", "1"], "mu30000"),
+    (["--specimen", "B22", "--energy", "ogden", "--energy-param", "alpha=1.3,5"], "alpha1.3-5"),
+    (["--specimen", "B22", "--degree", "3", "--pressure-element", "continuous"], "degree3"),
+    (["--specimen", "B22", "--step-max", "0.2"], "step_max0.2"),
+    (["--specimen", "B22", "--stop-depth", "0.1"], "stop_depth0.1"),
+    (["--specimen", "B22", "--cell", "quadrilateral", "--corner-refinement", "1"], "cell"),
+    (["--specimen", "B22", "-snap_snes_rtol", "1e-6"], "snap_snes_rtol"),
+])
+def test_a_variant_never_writes_the_canonical_folder(argv, differs):
+    p = snap_plan(argv)
+    assert not p.folder.canonical and p.folder.path.parent == SNAP.resolve().parent / "snap_through"
+    assert p.folder.name.startswith("B22_") and differs in p.folder.name
+    assert p.folder.name.endswith(p.identity.short)
+
+
+def test_two_yeoh_or_ogden_runs_with_other_parameters_get_two_folders():
+    a = snap_plan(["--specimen", "B22", "--energy", "ogden", "--energy-param", "alpha=1.3,5"]).folder
+    b = snap_plan(["--specimen", "B22", "--energy", "ogden", "--energy-param", "alpha=1.3,6"]).folder
+    assert a.path != b.path
+
+
+def test_monitors_and_spelling_do_not_make_another_case():
+    base = snap_plan(["--specimen", "B22"]).identity
+    for argv in (["--specimen", "B22", "-snap_snes_monitor"], ["--A", "22", "--B", "22.0", "--t", "3.5", "--theta", "65"],
+                 ["--specimen", "B22", "--n-thickness", "2", "--mu", "4.8e4", "--quiet"]):
+        assert snap_plan(argv).identity == base, argv
+
+
+def test_numbers_are_compared_exactly_not_rounded():
+    a = unfold_plan(["--frames", "100", "--nu", "0.4999999"]).folder
+    assert not a.canonical and "nu0.4999999" in a.name      # `:g` used to turn it into "0.5"
+    assert unfold_plan(["--frames", "100", "--nu", "0.49"]).folder.canonical
+
+
+def test_every_field_of_the_parameter_sets_enters_the_fingerprint():
+    """Changing any one field of DomeParams, ShellParams or CollapseSettings changes the identity."""
+    from workflows.snap_through import dome_identity
+    from workflows.unfolding import shell_identity
+
+    base_d = dome_identity(DomeParams())
+    for f in fields(DomeParams):
+        assert f.name in base_d.parameters["dome"]
+    base_u = shell_identity(ShellParams(), CollapseSettings())
+    for f in fields(ShellParams):
+        assert f.name in base_u.parameters["shell"]
+    for f in fields(CollapseSettings):
+        assert f.name in base_u.parameters["collapse"]
+    assert dome_identity(DomeParams(mu=30e3)) != base_d
+    assert shell_identity(ShellParams(rho=2.0), CollapseSettings()) != base_u
+    assert shell_identity(ShellParams(theta_s=0.1), CollapseSettings()) != base_u
+    assert shell_identity(ShellParams(), CollapseSettings(scheme="newmark")) != base_u
+
+
+def test_out_may_name_a_canonical_folder_only_for_its_own_parameters():
+    with pytest.raises(ParameterError) as info:
+        snap_plan(["--specimen", "B22", "--mu", "30e3", "--out", str(REPO / "results" / "snap_through" / "B22")])
+    assert info.value.name == "out" and "dome.mu" in str(info.value) and "B22" in str(info.value)
+    assert snap_plan(["--specimen", "B22", "--out", str(REPO / "results" / "snap_through" / "B22")]).folder.canonical
+
+
+def test_first_difference_names_the_parameter():
+    assert first_difference({"dome": {"mu": 1.0, "A": 2}}, {"dome": {"mu": 1.0, "A": 3.0}}) == ("dome.A", 2.0, 3.0)
+    assert first_difference({"a": [1, 2]}, {"a": [1.0, 2.0]}) is None
+
+
+def test_readable_names_are_short_and_safe():
+    cases = canonical_identities("snap_through")
+    ident = RunIdentity("snap_through", {**cases["B22"].parameters,
+                                         "dome": {**cases["B22"].parameters["dome"], "mu": 1e-3, "A": 9.5,
+                                                  "energy": "a/b c", "theta": 40.0, "t": 1.0}})
+    name = readable_name(ident, cases)
+    assert re.fullmatch(r"[A-Za-z0-9._+-]+", name) and len(name) < 120 and name.endswith(ident.short)
