@@ -16,7 +16,8 @@ MPIRUN := mpirun -n 2
 export OMP_NUM_THREADS ?= 1
 
 CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py solvers/*.py) \
-        workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py
+        workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py \
+        workflows/run_identity.py workflows/cases.py workflows/checkpoint.py
 FIGSTYLE := workflows/figures/style.py
 
 .PHONY: all env test test-serial test-mpi figures verification snap-through unfolding studies bench peer check-3d lint clean help

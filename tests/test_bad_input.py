@@ -4,7 +4,6 @@ parameter, its value and what is allowed, and nothing written under results/."""
 from __future__ import annotations
 
 import importlib
-import json
 import os
 import subprocess
 import sys
@@ -37,15 +36,99 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("unfolding", ["--rho-inf", "1.5"], "rho_inf"),
     ("unfolding", ["--params", "{bad_toml}"], "params"),
     ("sphere_inflation", ["--refine", "0"], "refine"),
+    # numbers that overflow or underflow what the scene can represent
+    ("snap_through", ["--specimen", "B22", "--mu", "1e-300"], "mu"),
+    ("snap_through", ["--specimen", "B22", "--mu", "1e300"], "mu"),
+    ("unfolding", ["--dt", "1e300"], "dt"),
+    ("unfolding", ["--dt", "1e-300"], "dt"),                                          # 6e301 steps: the budget
+    ("snap_through", ["--params", "{bigint}"], "n_thickness"),                       # 10**400 elements
+    # scalars for lists and lists for scalars, conflicting names, wrong nested types
+    ("snap_through", ["--specimen", "B22", "--energy", "mooney_rivlin", "--energy-param", "c1=20000"], "c1"),
+    ("snap_through", ["--specimen", "B22", "--energy-param", "mu=3"], "mu"),
+    ("snap_through", ["--params", "{list_for_scalar}"], "mu"),
+    ("snap_through", ["--params", "{energy_params_number}"], "energy_params"),
+    ("snap_through", ["--params", "{ring_text}"], "ring"),
+    ("snap_through", ["--params", "{table_for_number}"], "A"),
+    ("snap_through", ["--params", "{unknown_key}"], "specimn"),
+    ("snap_through", ["--specimen", "B22", "--energy", "ogden", "--energy-param", "alpha=2,x"], "alpha"),
+    ("snap_through", ["--specimen", "B22", "--energy-param", "alpha=1", "--energy-param", "alpha=2"],
+     "energy-param alpha"),
+    ("unfolding", ["--params", "{flat_unfolding}"], "params: nu"),                   # no [shell] table: refused
+    ("unfolding", ["--params", "{shell_number}"], "params: shell"),
+    ("unfolding", ["--params", "{unknown_shell_key}"], "shell.nue"),
+    ("unfolding", ["--energy", "neo_hookean_incompressible"], "energy"),
+    ("unfolding", ["--energy-param", "nu=0.3"], "energy_params.nu"),
+    ("sphere_inflation", ["--refine", "1.5"], "refine"),
+    ("snap_through", ["--specimen", "B22", "--n-thickness", "1.5"], "n_thickness"),
+    # files that are not parameter files
+    ("snap_through", ["--params", "{binary}"], "params"),
+    ("snap_through", ["--params", "{huge}"], "params"),
+    ("snap_through", ["--params", "{deep}"], "params"),
+    ("snap_through", ["--params", "{missing}"], "params"),
+    # outputs that cannot be written
+    ("snap_through", ["--specimen", "B22", "--out", "{a_file}"], "out"),
+    ("snap_through", ["--specimen", "B22", "--out", "/proc/softshell"], "out"),
+    ("snap_through", ["--specimen", "B22", "--out", ""], "out"),
+    ("snap_through", ["--specimen", "B22", "--out", "{a_file}/below"], "out"),
+    ("snap_through", ["--specimen", "B22", "--resume", "--out", "{empty_dir}"], "resume"),
+    # combinations that conflict, empty ranges, work over the budget
+    ("snap_through", ["--specimen", "B22", "--ring-support", "sandwich"], "ring_support"),
+    ("snap_through", ["--specimen", "B22", "--psi", "1", "--control", "pressure"], "psi"),
+    ("snap_through", ["--specimen", "B22", "--grading", "1.5"], "grading"),
+    ("snap_through", ["--specimen", "B22", "--energy", "neo_hookean_nearly_incompressible",
+                      "--pressure-element", "continuous"], "pressure_element"),
+    ("snap_through", ["--specimen", "B22", "--degree", "3"], "degree"),
+    ("snap_through", ["--A", "1e9", "--B", "22", "--t", "3.5", "--theta", "65"], "A"),
+    ("snap_through", ["--specimen", "B22", "--t", "0.01"], "mesh"),                   # 450 k dofs
+    ("snap_through", ["--specimen", "B22", "--max-steps", "1e6"], "max_steps"),
+    ("unfolding", ["--n-meridian", "100000"], "mesh"),
+    ("unfolding", ["--bump", "0.5", "--grading", "1.5"], "bump"),
+    ("dome_3d_check", ["--h", "0.6"], "h"),
+    ("paper_model", ["--n-theta", "100000"], "n_theta"),
+    # mistyped options and PETSc options under no documented prefix
+    ("snap_through", ["--specimn", "B18"], "specimn"),
+    ("unfolding", ["--t_end", "3"], "t_end"),
+    ("snap_through", ["--specimen", "B22", "-snp_snes_monitor"], "-snp_snes_monitor"),
+    ("snap_through_studies", ["summary", "--name", "../x.csv"], "name"),
+    ("harmonic_stability", ["--harmonics", "0-99"], "harmonics"),
+    ("pcr_methods", ["--specimens", "B22,B22"], "specimens"),
+    ("peer_dolfiny", ["--h", "0"], "h"),
 ]
+
+
+FILES = {  # name: (file name, content)
+    "bad_json": ("bad.json", '{"A": 22, "B": }'),
+    "bad_toml": ("bad.toml", "[shell\nnu = 0.3"),
+    "bigint": ("bigint.json", '{"n_thickness": ' + "9" * 400 + "}"),
+    "list_for_scalar": ("list.json", '{"specimen_ignored": 0}'.replace('"specimen_ignored": 0', '"mu": [48000, 1]')),
+    "energy_params_number": ("ep.json", '{"energy_params": 3}'),
+    "ring_text": ("ring.json", '{"ring": "yes"}'),
+    "table_for_number": ("table.toml", "[A]\nx = 1"),
+    "unknown_key": ("unknown.json", '{"specimn": "B18"}'),
+    "flat_unfolding": ("flat.json", '{"nu": 0.3}'),
+    "shell_number": ("shell.json", '{"shell": 3}'),
+    "unknown_shell_key": ("shellkey.toml", "[shell]\nnue = 0.3"),
+    "binary": ("binary.json", b"\xff\xfe\x00\x01{}"),
+    "huge": ("huge.json", '{"A": "' + "x" * 1_200_000 + '"}'),
+    "deep": ("deep.json", "[" * 100_000 + "]" * 100_000),
+    "missing": ("missing.json", None),
+    "a_file": ("a_file", "not a folder"),
+    "empty_dir": ("empty_dir", "<dir>"),
+}
 
 
 @pytest.fixture
 def sandbox(tmp_path, monkeypatch):
     results = tmp_path / "results"
     monkeypatch.setenv("SOFTSHELL_RESULTS", str(results))
-    (tmp_path / "bad.json").write_text('{"A": 22, "B": }')
-    (tmp_path / "bad.toml").write_text("[shell\nnu = 0.3")
+    monkeypatch.delenv("SOFTSHELL_CONTAINER", raising=False)
+    for name, content in FILES.values():
+        if content == "<dir>":
+            (tmp_path / name).mkdir()
+        elif isinstance(content, bytes):
+            (tmp_path / name).write_bytes(content)
+        elif content is not None:
+            (tmp_path / name).write_text(content)
     import workflows.output as output
 
     monkeypatch.setattr(output, "RESULTS", results)
@@ -53,7 +136,7 @@ def sandbox(tmp_path, monkeypatch):
 
 
 def _argv(argv, tmp):
-    return [a.format(bad_json=tmp / "bad.json", bad_toml=tmp / "bad.toml") for a in argv]
+    return [a.format(**{key: tmp / name for key, (name, _) in FILES.items()}) for a in argv]
 
 
 @pytest.mark.parametrize("workflow, argv, name", CASES, ids=[f"{c[0]}:{' '.join(c[1])}" for c in CASES])
@@ -66,8 +149,8 @@ def test_bad_input_exits_2_names_the_parameter_and_writes_nothing(workflow, argv
         run_cli(module.main, _argv(argv, tmp))
     assert info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: ")
-    assert f"'{name}'" in err[0] and "allowed" in err[0]
+    assert len(err) == 1 and err[0].startswith("error: ") and len(err[0]) < 2000
+    assert f"parameter '{name}'" in err[0] and "allowed" in err[0]
     assert not results.exists() or not any(results.rglob("*"))
 
 
@@ -81,6 +164,22 @@ def test_the_process_exit_code_is_2(argv, tmp_path):
     assert "allowed" in proc.stderr and not (tmp_path / "results").exists()
 
 
+def test_an_output_that_would_vanish_with_the_container_is_refused(tmp_path, monkeypatch, capsys):
+    """Inside container/run's rootfs /tmp is a private tmpfs and ~ is /root in the cached rootfs:
+    an --out there would be gone (or buried in the cache) when the command ends."""
+    from workflows import snap_through
+    from workflows.cli import run_cli
+
+    monkeypatch.setenv("SOFTSHELL_CONTAINER", "rootfs")
+    monkeypatch.setenv("SOFTSHELL_PERSISTENT", str(tmp_path / "repo"))
+    for out in (str(tmp_path / "elsewhere"), "/tmp/x", "~/x"):
+        with pytest.raises(SystemExit) as info:
+            run_cli(snap_through.main, ["--specimen", "B22", "--out", out])
+        assert info.value.code == 2
+        err = capsys.readouterr().err
+        assert "parameter 'out'" in err and "vanishes" in err
+
+
 def test_the_catalogue_is_long_enough():
-    assert len(CASES) >= 15
-    json.dumps(CASES)
+    assert len(CASES) >= 70
+    assert len({(c[0], tuple(c[1])) for c in CASES}) == len(CASES)

@@ -162,3 +162,118 @@ def test_bad_parameters_are_rejected_with_their_name(name, params, bad):
         make_energy(name, **params)
     assert info.value.name == bad
     assert "allowed" in str(info.value)
+
+
+# --- the way the scenes build an energy ----------------------------------------------------
+def scene_parameters(name: str) -> dict:
+    """SAMPLE_PARAMETERS as a scene passes them: a law with one scalar modulus gets it from the
+    scene only (the modulus is dropped); several moduli are passed as weights."""
+    cls = REGISTRY[name]
+    stress = cls.stress_parameters()
+    params = dict(SAMPLE_PARAMETERS[name])
+    if len(stress) == 1 and not isinstance(params.get(stress[0]), tuple):
+        params.pop(stress[0], None)
+    return params
+
+
+@pytest.mark.parametrize("name", sorted(REGISTRY))
+def test_every_energy_is_built_the_way_the_scenes_build_it(name):
+    """make_energy(name, shear_modulus=μ, **parameters), as DomeParams and ShellParams do: the law
+    has shear modulus μ, and its W is the shape's W scaled by one factor (W is linear in the
+    parameters declared unit="stress"); the scenes' own validation builds it too."""
+    from workflows.dome_scene import DomeParams
+    from workflows.shell_scene import ShellParams
+
+    params = scene_parameters(name)
+    mu = 48e3
+    scene = make_energy(name, shear_modulus=mu, **params)
+    assert scene.shear_modulus() == pytest.approx(mu, rel=1e-12)
+    shape = make_energy(name, **params)
+    F = random_F(np.random.default_rng(7), size=0.15)
+    ratio = mu / shape.shear_modulus()
+    assert EnergyProbe(scene).W(F) == pytest.approx(ratio * EnergyProbe(shape).W(F), rel=1e-10)
+    DomeParams(energy=name, energy_params=params)
+    if not REGISTRY[name].incompressible:
+        nu = params.pop("nu", ShellParams.nu)
+        shell = ShellParams(energy=name, energy_params=params, nu=nu)
+        assert shell.make_energy().shear_modulus() == pytest.approx(shell.mu_r)
+
+
+def test_a_law_without_declared_moduli_cannot_be_used_by_a_scene():
+    from dataclasses import dataclass
+
+    from forms.energies.base import StrainEnergy, parameter
+    from parameters import Range
+
+    @dataclass(frozen=True)
+    class Undeclared(StrainEnergy):
+        name = "undeclared_test_law"
+        mu: float = parameter(1.0, "shear modulus", Range.positive())     # unit="stress" forgotten
+
+        def W(self, k):
+            return self.mu / 2 * (k.I1 - 3)
+
+        def shear_modulus(self):
+            return self.mu
+
+        def bulk_modulus(self):
+            return math.inf
+
+    with pytest.raises(ParameterError, match="unit=\"stress\""):
+        Undeclared.from_shear_modulus(48e3)
+
+
+@pytest.mark.parametrize("name, params, bad", [
+    ("mooney_rivlin", {"c1": 20000.0}, "c1"),               # one of two moduli: ambiguous
+    ("neo_hookean_incompressible", {"mu": 3.0}, "mu"),       # the scene's μ sets it
+    ("neo_hookean", {"mu": [1.0, 2.0]}, "mu"),               # a list for a scalar
+    ("ogden", {"alpha": [1.0, "x"]}, "alpha[1]"),
+    ("ogden", {"alpha": {"a": 1}}, "alpha"),                 # a table for a list
+])
+def test_conflicting_or_ill_typed_scene_parameters_are_named(name, params, bad):
+    with pytest.raises(ParameterError) as info:
+        make_energy(name, shear_modulus=48e3, **params)
+    assert info.value.name == bad
+
+
+def test_a_scalar_is_one_term_of_a_per_term_parameter():
+    e = make_energy("ogden", shear_modulus=48e3, alpha=2)
+    assert e.alpha == (2.0,) and e.mu == (48e3,)
+    e = make_energy("ogden", shear_modulus=48e3, alpha=(1.3, 5.0))
+    assert e.mu == (24e3, 24e3)
+
+
+def _readme_recipe() -> str:
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    section = text[text.index("## Adding a strain energy"):]
+    return section[section.index("```python") + len("```python"):section.index("```", section.index("```python") + 9)]
+
+
+def test_the_readme_recipe_makes_a_law_every_scene_can_use():
+    """The README's energy, exactly as written, is built by the scenes and passes the generic
+    checks at the scene's shear modulus."""
+    from dataclasses import dataclass
+
+    from forms.energies import base
+    from forms.energies.base import StrainEnergy, parameter, register
+    from parameters import Range
+    from workflows.dome_scene import DomeParams
+
+    namespace = {"math": math, "dataclass": dataclass, "register": register, "StrainEnergy": StrainEnergy,
+                 "parameter": parameter, "Range": Range}
+    exec(_readme_recipe(), namespace)
+    try:
+        law = make_energy("my_law", shear_modulus=48e3)
+        assert law.shear_modulus() == pytest.approx(48e3)
+        two = make_energy("my_law", shear_modulus=48e3, mu=1.0, c=0.2)
+        assert two.c == pytest.approx(0.2 * 48e3)
+        p = EnergyProbe(two)
+        g = 1e-5
+        F = np.eye(3)
+        F[0, 1] = g
+        assert p.P(F)[0, 1] / g == pytest.approx(48e3, rel=1e-6)
+        DomeParams(energy="my_law", energy_params={"mu": 1.0, "c": 0.2})
+    finally:
+        base.REGISTRY.pop("my_law", None)

@@ -25,7 +25,7 @@ finite = dict(allow_nan=False, allow_infinity=False)
        B=st.floats(-5, 60, **finite).filter(lambda v: abs(v) > 1e-3),
        t=st.floats(-1, 80, **finite).filter(lambda v: abs(v) > 1e-6), theta=st.floats(-20, 200, **finite))
 def test_dome_geometry_is_valid_exactly_when_its_constraints_hold(A, B, t, theta):
-    valid = A > 0 and B > 0 and 1e-4 * min(A, B) <= t < 2 * min(A, B) and 0 < theta < 180
+    valid = A > 0 and B > 0 and 1e-4 * min(A, B) <= t < 2 * min(A, B) and 0 < theta < 180 and B / 50 <= A <= 50 * B
     try:
         g = DomeGeometry(A, B, t, theta)
     except ParameterError as exc:

@@ -30,7 +30,8 @@ from pathlib import Path
 from workflows.output import ResultSet, write_json, write_csv
 folder = Path(sys.argv[1]); start = int(sys.argv[2])
 g = start
-while True:
+stop = time.time() + 60          # never outlives a test that lost track of it
+while time.time() < stop:
     rs = ResultSet(folder)
     for name in {files!r}:
         write_json(rs.path / name, {{"generation": g, "pad": "x" * 20000}})
@@ -61,17 +62,19 @@ def test_a_reader_sees_the_old_set_or_the_new_one_whatever_moment_the_writer_is_
     last = None
     for round_ in range(5):
         writer = _start_writer(folder, 1000 * (round_ + 1))
-        deadline = time.time() + rng.uniform(0.6, 1.6)
-        seen, swapped = set(), 0
-        while time.time() < deadline:           # read while the writer swaps sets in and out
-            if (folder / "manifest.json").exists():
-                try:
-                    seen.add(_read_set(folder))
-                except ParameterError as exc:   # a set replaced between two of our reads: said, not mixed
-                    assert "replaced" in str(exc)
-                    swapped += 1
-        os.kill(writer.pid, signal.SIGKILL)
-        writer.wait()
+        try:
+            deadline = time.time() + rng.uniform(0.6, 1.6)
+            seen, swapped = set(), 0
+            while time.time() < deadline:           # read while the writer swaps sets in and out
+                if (folder / "manifest.json").exists():
+                    try:
+                        seen.add(_read_set(folder))
+                    except ParameterError as exc:   # a set replaced between two of our reads: said, not mixed
+                        assert "replaced" in str(exc)
+                        swapped += 1
+        finally:
+            os.kill(writer.pid, signal.SIGKILL)
+            writer.wait()
         gen = _read_set(folder)                  # after the kill: one complete set
         assert last is None or gen >= last
         last = gen
@@ -90,9 +93,11 @@ def test_a_killed_run_leaves_the_previous_set_whole(tmp_path):
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     for delay in (0.8, 1.6, 2.4):
         proc = subprocess.Popen(argv, cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(delay)
-        proc.kill()
-        proc.wait()
+        try:
+            time.sleep(delay)
+        finally:
+            proc.kill()
+            proc.wait()
         now = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
         if now != before:         # the run finished its set in time: then it is whole and new
             output.forget_sets()
@@ -164,3 +169,20 @@ def test_results_are_written_0644_and_folders_0755(tmp_path):
         mode = stat.S_IMODE(p.stat().st_mode)
         assert mode == (0o755 if p.is_dir() else 0o644), (p.name, oct(mode))
     assert stat.S_IMODE((tmp_path / "case").stat().st_mode) == 0o755
+
+
+def test_docker_runs_as_the_calling_user_with_a_home_of_theirs(tmp_path):
+    """container/run with docker: files in results/ are owned by whoever ran it (--user uid:gid),
+    and the container is told which folders outlive it."""
+    fake = tmp_path / "bin"
+    fake.mkdir()
+    (fake / "docker").write_text('#!/bin/sh\nif [ "$1" = image ]; then exit 0; fi\nprintf "%s\\n" "$@"\n')
+    (fake / "docker").chmod(0o755)
+    env = {**os.environ, "PATH": f"{fake}:{os.environ['PATH']}", "CONTAINER": "docker",
+           "SOFTSHELL_CACHE": str(tmp_path / "cache")}
+    r = subprocess.run([str(REPO / "container" / "run"), "true"], cwd=REPO, env=env, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    args = r.stdout.split("\n")
+    assert args[args.index("--user") + 1] == f"{os.getuid()}:{os.getgid()}"
+    assert f"HOME={tmp_path / 'cache' / 'docker-home'}" in args
+    assert "SOFTSHELL_CONTAINER=docker" in args and f"SOFTSHELL_PERSISTENT={REPO}" in args

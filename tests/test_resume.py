@@ -109,8 +109,9 @@ def test_previous_results_survive_an_interrupted_rerun(tmp_path):
 
 def test_a_checkpoint_for_another_mesh_is_refused(tmp_path):
     out = tmp_path / "case"
-    assert _run(SNAP, out).returncode == 0
-    other = [a if a != "12" else "14" for a in SNAP]
+    short = SNAP + ["--stop-depth", "-0.9"]          # a few steps: a checkpoint is all this needs
+    assert _run(short, out).returncode == 0
+    other = [a if a != "12" else "14" for a in short]
     r = _run(other, out, "--resume")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert "dome.n_meridian = 12.0" in r.stderr and "n_meridian = 14.0" in r.stderr

@@ -103,3 +103,30 @@ def test_slow_mode_period_of_the_default_shell():
         scene.load_scale.value = 0.0
         (omega, _), = natural_modes(scene.residual, scene.solid.w, scene.inertia, scene.bcs, n=1)
         assert 2 * math.pi / omega == pytest.approx(period, rel=1e-4)
+
+
+def test_the_default_energy_is_the_papers_neo_hookean_exactly():
+    from forms.energies.neo_hookean import NeoHookean
+
+    assert ShellParams().make_energy() == NeoHookean(mu=1.0, nu=0.49)
+    assert ShellParams(mu_r=2.5, nu=0.45).make_energy() == NeoHookean(mu=2.5, nu=0.45)
+
+
+def test_the_shell_accepts_another_compressible_energy(tmp_path):
+    """A penalty neo-Hookean with the same small-strain moduli as the paper's law (κ/μ from ν)
+    gives the same linear response: the rim's half time agrees to the strain level (~1e-4)."""
+    nu = ShellParams.nu
+    kappa_over_mu = 2 * (1 + nu) / (3 * (1 - 2 * nu))
+    st = CollapseSettings(t_end=0.3, fields_every=0)
+    runs = {}
+    for name, params in (("neo_hookean", {}), ("neo_hookean_nearly_incompressible", {"kappa_over_mu": kappa_over_mu})):
+        p = ShellParams(energy=name, energy_params=params, n_thickness=1, n_meridian=16, n_support=2)
+        runs[name] = run(p, st, MPI.COMM_WORLD, tmp_path / name, quiet=True, modes=0)
+    a, b = (runs[n]["relaxation_half_time"] for n in runs)
+    assert a is not None and b == pytest.approx(a, rel=2e-3)
+
+
+def test_an_incompressible_energy_is_refused_by_the_shell():
+    with pytest.raises(ParameterError) as info:
+        ShellParams(energy="neo_hookean_incompressible")
+    assert info.value.name == "energy" and "compressible" in str(info.value)

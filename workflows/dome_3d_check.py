@@ -22,7 +22,7 @@ from forms.loads import enclosed_volume
 from geometry.dome import DomeMarker, dome_3d
 from solvers.arclength import LoadedSystem, PathFollower
 from solvers.solid import Solid
-from parameters import Range, check
+from parameters import ParameterError, Range, check
 from workflows.cases import folder_for
 from workflows.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer, petsc_identity, real,
                            run_cli, say, validate_out, with_unit)
@@ -48,6 +48,9 @@ def brackets(rows: list[dict]) -> list[dict]:
 def fourier_prediction(specimen: str) -> list[dict]:
     """The 2D analysis' first crossings of the specimen's default model, ordered by pressure."""
     path = result_path("studies", "harmonic_stability", "crossings.csv")
+    if not path.exists():
+        raise ParameterError("harmonic_stability", str(path), "the crossings of the Fourier-harmonic study "
+                             "(run `python -m workflows.harmonic_stability` first, or make check-3d)")
     rows = [r for r in read_csv(path) if r["specimen"] == specimen and r["model"] == "default"
             and r["bifurcates"] is True and int(r["n"]) > 0]
     return sorted(({"n": int(r["n"]), "p_kPa": r["p_kPa"]} for r in rows), key=lambda r: r["p_kPa"])
@@ -86,6 +89,7 @@ def plan(argv=None):
     args, params, h, identity = _parse(argv)
     check_budget("h", h, DOFS_AT_HALF_T * (params.t / 2 / h) ** 3, "dofs_3d", args.allow_large, "unknowns")
     check_budget("max_steps", params.max_steps, params.max_steps, "path_steps", args.allow_large, "path steps")
+    fourier_prediction(args.specimen)       # the 2D study it checks must be there (before any meshing)
     return args, params, h, identity, folder_for("dome_3d_check", identity, validate_out(args.out))
 
 

@@ -32,10 +32,10 @@ from solvers.cavity_dynamics import CavityTimeStepper
 from solvers.generalized_alpha import Scheme
 from solvers.modes import natural_modes
 from solvers.snes import SolverError, assemble_load_vector
-from workflows.cli import check_interrupt, run_cli, say
 from workflows.dome_scene import DomeParams, DomeScene, check_specimen
 from workflows.cases import folder_for
-from workflows.cli import Parser, apply_petsc_options, petsc_identity, real, validate_out, with_unit
+from workflows.cli import (Parser, apply_petsc_options, check_interrupt, petsc_identity, real, run_cli, say,
+                           validate_out, with_unit)
 from workflows.output import ResultSet, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.run_identity import RunIdentity
@@ -142,6 +142,7 @@ def quasi_static_limit(scene: DomeScene) -> dict:
 
     def on_accept(record):
         rows.append({"s": record["s"], "uz": scene.pole_displacement()[0], "p": record["load"]})
+        check_interrupt(scene.comm)
 
     follower.on_accept = on_accept
     follower.start()

@@ -72,8 +72,6 @@ def leaves(value, prefix: str = "") -> dict:
         out = {}
         for k, v in value.items():
             out.update(leaves(v, f"{prefix}{k}."))
-        if not value and prefix:
-            out[prefix[:-1]] = {}
         return out
     return {prefix[:-1]: value}
 
@@ -108,7 +106,10 @@ class RunIdentity:
         params = other.parameters if isinstance(other, RunIdentity) else other.get("parameters", {})
         if scene != self.scene:
             return "scene", self.scene, scene
-        return first_difference(self.parameters, params)
+        diff = first_difference(self.parameters, params)
+        if diff is None and digest({"scene": scene, "parameters": params}) != self.fingerprint:
+            return "parameters", "(their layout)", "(another layout)"     # e.g. an empty table added
+        return diff
 
     def __eq__(self, other) -> bool:
         return isinstance(other, RunIdentity) and other.fingerprint == self.fingerprint
@@ -178,7 +179,7 @@ def _fragment(name: str, value) -> str:
         text = "-".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in value) if isinstance(value, list) \
             else "set"
     else:
-        text = str(value)
+        text = f"-{value}"
     return re.sub(r"[^A-Za-z0-9._+-]+", "-", f"{key}{text}").strip("-")
 
 

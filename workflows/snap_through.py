@@ -22,7 +22,7 @@ from mpi4py import MPI
 
 from geometry.dome import DomeMarker
 from forms.energies.base import energy_help
-from parameters import check_tables, load_parameter_file
+from parameters import ParameterError, load_parameter_file
 from solvers.arclength import ContinuationState, ContinuationStopped, locate_extrema
 from solvers.functionals import BoundaryValues
 from workflows.cases import Folder, folder_for
@@ -297,7 +297,10 @@ def params_from_args(args) -> DomeParams:
     values: dict = {}
     if args.params:
         data = load_parameter_file(args.params)
-        check_tables({"dome": data}, {"dome": tuple(DomeParams.__dataclass_fields__)})
+        unknown = [k for k in data if k not in DomeParams.__dataclass_fields__]
+        if unknown:       # a flat file of DomeParams fields: anything else is refused, never ignored
+            raise ParameterError(unknown[0], data[unknown[0]], "a field of DomeParams (the file is flat): "
+                                 + ", ".join(DomeParams.__dataclass_fields__))
         values.update(data)
     if args.specimen:
         values.update(check_specimen(args.specimen))

@@ -80,6 +80,8 @@ def case_name(p: ShellParams, c: CollapseSettings) -> str:
     parts = [f"{k}{getattr(p, k):g}" for k in ("nu", "thickness", "mu_r", "p_hat", "n_thickness", "n_meridian",
                                               "n_support", "grading", "bump") if getattr(p, k) != getattr(d, k)]
     parts += [f"{k}{getattr(c, k):g}" for k in ("rho_inf", "dt") if getattr(c, k) != getattr(dc, k)]
+    if p.energy != d.energy or p.energy_params:
+        parts.append(p.energy)
     if c.scheme != dc.scheme:
         parts.append(c.scheme)
     if not c.reuse_tangent:

@@ -123,6 +123,9 @@ class StrainEnergy(abc.ABC):
         neo-Hookean) takes it from the scene only: giving it too is a conflict.
         """
         stress = cls.stress_parameters()
+        if not stress:
+            raise ParameterError("energy", cls.name, "an energy that declares its moduli (parameter(…, unit=\"stress\")): "
+                                 "without one the scene cannot give it its shear modulus")
         given = [n for n in stress if n in params]
         scalar_moduli = [n for n in stress if not _field(cls, n).metadata.get("per_term")]
         if given and len(stress) == 1 and scalar_moduli:

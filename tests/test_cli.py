@@ -1,0 +1,167 @@
+"""Strict command lines: unknown or mistyped options exit 2 (one line); PETSc options given on
+the command line reach PETSc under the documented prefixes; every non-figure CLI honours --help
+without starting work, and --help lists the energies (parameters, ranges, units) and the unit of
+every numeric option. Failures of every scene exit 3 with their diagnosis on stderr."""
+
+from __future__ import annotations
+
+import importlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from workflows import cli, output
+from workflows.cli import run_cli
+from workflows.output import read_csv
+
+REPO = Path(__file__).resolve().parent.parent
+CLIS = ["snap_through", "unfolding", "sphere_inflation", "harmonic_stability", "dynamic_snap", "dome_3d_check",
+        "pcr_methods", "paper_model", "peer_dolfiny", "studies", "unfolding_studies", "snap_through_studies",
+        "stepper_verification", "thesis_models", "bench"]
+SMALL_DOME = ["--specimen", "B22", "--n-thickness", "1", "--n-meridian", "12", "--corner-refinement", "4",
+              "--no-fields", "--quiet"]
+SMALL_SHELL = ["--n-thickness", "1", "--n-meridian", "16", "--n-support", "2", "--t-end", "0.5",
+               "--fields-every", "0", "--quiet"]
+
+
+def _code(main, argv) -> int:
+    try:
+        run_cli(main, argv)
+    except SystemExit as exc:
+        return exc.code
+    return 0
+
+
+def test_every_workflow_with_a_main_is_covered():
+    found = sorted(p.stem for p in (REPO / "workflows").glob("*.py") if "def main(" in p.read_text())
+    assert found == sorted(CLIS)
+
+
+@pytest.fixture
+def no_work(monkeypatch, tmp_path):
+    """Any attempt to start work (a result set, a results folder, a scene) fails the test."""
+    def refuse(*args, **kwargs):
+        raise AssertionError("work was started")
+
+    monkeypatch.setattr(output, "RESULTS", tmp_path / "results")
+    monkeypatch.setattr(output.ResultSet, "__init__", refuse)
+    monkeypatch.setattr(output, "results_dir", refuse)
+    for module, cls in (("workflows.dome_scene", "DomeScene"), ("workflows.shell_scene", "ShellScene")):
+        monkeypatch.setattr(importlib.import_module(module), cls, refuse)
+
+
+@pytest.mark.parametrize("name", CLIS)
+def test_help_is_printed_without_starting_work(name, no_work, capsys):
+    module = importlib.import_module(f"workflows.{name}")
+    assert _code(module.main, ["--help"]) == 0
+    out = capsys.readouterr().out
+    assert f"workflows.{name}" in out and "Exit codes" in out
+
+
+@pytest.mark.parametrize("name", CLIS)
+def test_every_numeric_option_says_its_unit(name):
+    module = importlib.import_module(f"workflows.{name}")
+    parser = module.build_parser() if hasattr(module, "build_parser") else module._parser() \
+        if hasattr(module, "_parser") else None
+    if parser is None:
+        return
+    for action in parser._actions:
+        if action.type in (cli.real, cli.integer) or (action.dest in ("refine", "grids", "h") and action.option_strings):
+            assert "[" in (action.help or "") and "]" in action.help, (name, action.dest)
+
+
+def test_help_lists_the_energies_with_parameters_ranges_and_units(capsys):
+    from forms.energies import REGISTRY
+    from workflows import snap_through, unfolding
+
+    assert _code(snap_through.main, ["--help"]) == 0
+    text = capsys.readouterr().out
+    for name in REGISTRY:
+        assert f"  {name}: " in text
+    assert "mu              [Pa] shear modulus; a finite number > 0" in text
+    assert "Jm              [1] limiting value of I1 - 3; a finite number > 0" in text
+    assert _code(unfolding.main, ["--help"]) == 0
+    assert "[μ0 (the scene's unit of stress)] shear modulus" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("workflow, argv, name", [
+    ("snap_through", ["--specimn", "B18"], "specimn"),
+    ("snap_through", ["--step_max", "0.5"], "step_max"),
+    ("unfolding", ["--t_end", "3"], "t_end"),
+    ("snap_through", ["--spec", "B18"], "spec"),             # no abbreviations
+    ("snap_through", ["--specimen", "B22", "stray"], "stray"),
+    ("snap_through", ["--specimen", "B22", "-snp_snes_monitor"], "-snp_snes_monitor"),   # unknown PETSc prefix
+    ("unfolding", ["-snap_snes_monitor"], "-snap_snes_monitor"),                         # another workflow's
+    ("studies", [], "study"),
+])
+def test_unknown_or_mistyped_options_exit_2_in_one_line(workflow, argv, name, capsys, tmp_path, monkeypatch):
+    monkeypatch.setattr(output, "RESULTS", tmp_path / "results")
+    module = importlib.import_module(f"workflows.{workflow}")
+    assert _code(module.main, argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"parameter '{name}'" in err[0], err
+    assert not (tmp_path / "results").exists()
+
+
+def test_a_near_miss_is_suggested(capsys):
+    from workflows import snap_through
+
+    assert _code(snap_through.main, ["--specimn", "B18"]) == 2
+    assert "did you mean --specimen?" in capsys.readouterr().err
+
+
+def test_petsc_options_are_split_from_ours_and_classified():
+    ours, petsc = cli.split_petsc(["--A", "-inf", "-snap_snes_monitor", "--mu=-3", "-snap_snes_rtol", "1e-6",
+                                   "-snap_ksp_view", "-snap_snes_max_it", "-2"])
+    assert ours == ["--A", "-inf", "--mu=-3"]
+    assert petsc == {"snap_snes_monitor": "", "snap_snes_rtol": "1e-6", "snap_ksp_view": "", "snap_snes_max_it": "-2"}
+    assert cli.petsc_identity(petsc) == {"snap_snes_max_it": "-2", "snap_snes_rtol": "1e-6"}
+
+
+def _subprocess(argv, tmp_path):
+    env = {**os.environ, "SOFTSHELL_RESULTS": str(tmp_path / "results")}
+    env.pop("SOFTSHELL_CONTAINER", None)
+    env.pop("PETSC_OPTIONS", None)
+    return subprocess.run([sys.executable, "-m", *argv], cwd=REPO, env=env, capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_a_petsc_monitor_on_the_command_line_reaches_petsc(tmp_path):
+    r = _subprocess(["workflows.snap_through", *SMALL_DOME, "--stop-depth", "-0.95", "-snap_snes_monitor",
+                     "--out", str(tmp_path / "run")], tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "SNES Function norm" in r.stdout
+
+
+def test_a_petsc_iteration_limit_takes_the_failure_path(tmp_path):
+    """-snap_snes_max_it 1: every attempt gets one Newton iteration, steps are rejected and
+    shrink, and the path spends its step budget before its end: exit 3 with the diagnosis."""
+    out = tmp_path / "run"
+    r = _subprocess(["workflows.snap_through", *SMALL_DOME, "--max-steps", "12", "-snap_snes_max_it", "1",
+                     "--out", str(out)], tmp_path)
+    assert r.returncode == 3, r.stderr
+    err = r.stderr.strip()
+    assert err.startswith("solver failure:") and "max_steps" in err and "min det F" in err and str(out) in err
+    rows = read_csv(out / "path.csv")
+    assert {row["newton_its"] for row in rows} == {1} and sum(row["rejected_attempts"] for row in rows) > 0
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["workflows.snap_through", *SMALL_DOME, "-snap_snes_max_funcs", "1"],
+     ["could not continue beyond step 0", "DIVERGED_FUNCTION_COUNT", "residual history", "min det F"]),
+    (["workflows.unfolding", *SMALL_SHELL, "-fwd_snes_max_it", "1"],
+     ["forward (static) solve", "p_hat = 0.0002", "min_J=", "residual history", "last_good_state"]),
+    (["workflows.unfolding", *SMALL_SHELL, "-collapse_snes_max_it", "1", "-collapse_snes_rtol", "1e-14"],
+     ["step=1", "t=", "min_J=", "residual history", "saved_state"]),
+    (["workflows.sphere_inflation", "--refine", "1", "-sphere_snes_max_it", "1"],
+     ["step=1", "p=", "P_max", "min_J=", "residual history", "last_good_state"]),
+])
+def test_every_scene_failure_exits_3_with_its_diagnosis_on_stderr(argv, says, tmp_path):
+    r = _subprocess([*argv, "--out", str(tmp_path / "run")], tmp_path)
+    assert r.returncode == 3, r.stderr
+    assert r.stderr.startswith("solver failure:")
+    for word in says:
+        assert word in r.stderr, (word, r.stderr)
