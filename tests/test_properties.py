@@ -45,7 +45,7 @@ def test_dome_geometry_is_valid_exactly_when_its_constraints_hold(A, B, t, theta
 @given(thickness=st.floats(-0.1, 0.5, **finite), theta_s=st.floats(-0.5, 3.5, **finite),
        theta_op=st.floats(-0.5, 3.5, **finite), nu=st.floats(-0.2, 0.7, **finite))
 def test_shell_parameters_are_valid_exactly_when_their_constraints_hold(thickness, theta_s, theta_op, nu):
-    valid = thickness > 0 and 0 < theta_op < math.pi and 0 < theta_s < theta_op and 0 < nu < 0.5
+    valid = 1e-3 <= thickness <= 1.0 and 0 < theta_op < math.pi and 1e-3 <= theta_s < theta_op and 0 < nu < 0.5
     try:
         ShellParams(thickness=thickness, theta_s=theta_s, theta_op=theta_op, nu=nu)
     except ParameterError as exc:

@@ -84,7 +84,9 @@ class DomeParams:
         DomeGeometry(self.A, self.B, self.t, self.theta)      # validates the geometry
         if self.ring:
             assembly_points(self.A, self.B, self.t, self.theta)  # and the thesis' constraints (A.27)
-        check("mu", self.mu, Range(1e-6, 1e12, True, True), owner)
+        # Pa. Below ~0.1 Pa the path cannot start: the mixed formulation's constraint rows (J − 1) do not
+        # scale with μ while the path's tolerance does (μ = 0.01 Pa fails at its first step)
+        check("mu", self.mu, Range(1.0, 1e10, True, True), owner)
         check_positive_int("n_thickness", self.n_thickness, owner)
         check_positive_int("n_meridian", self.n_meridian, owner)
         check("stop_depth", self.stop_depth, Range(-1.0, 2.0, False, True), owner)

@@ -66,17 +66,18 @@ class ShellParams:
     def __post_init__(self):
         owner = "unfolding"
         check_field_types(self, owner)
-        check("R_I", self.R_I, Range.positive(), owner)
-        check("thickness", self.thickness, Range(0.0, self.R_I, False, True), owner)
+        check("R_I", self.R_I, Range(1e-3, 1e3, True, True), owner)
+        check("thickness", self.thickness, Range(1e-3 * self.R_I, self.R_I, True, True), owner)
         check("nu", self.nu, Range.open(0.0, 0.5), owner)
-        check("mu_r", self.mu_r, Range.positive(), owner)
-        check("rho", self.rho, Range.positive(), owner)
-        check("p_hat", self.p_hat, Range(0.0, 0.1, True, True), owner)
+        # nondimensional (μ0, ρ0 = 1): far outside these the scaled problem leaves the float range
+        check("mu_r", self.mu_r, Range(1e-3, 1e3, True, True), owner)
+        check("rho", self.rho, Range(1e-3, 1e3, True, True), owner)
+        check("p_hat", self.p_hat, Range(0.0, 0.1, False, True), owner)    # 0: nothing to release
         check_choice("support", self.support, SUPPORTS, owner)
         check_positive_int("n_thickness", self.n_thickness, owner)
         check_positive_int("n_meridian", self.n_meridian, owner)
         check("theta_op", self.theta_op, Range(0.0, math.pi, False, False), owner)
-        check("theta_s", self.theta_s, Range.open(0.0, self.theta_op), owner)
+        check("theta_s", self.theta_s, Range(1e-3, self.theta_op, True, False), owner)
         check("grading", self.grading, Range(0.5, 2.0, True, True), owner)
         check("bump", self.bump, Range(0.01, 1.0, True, True), owner)
         if self.bump != 1.0 and self.grading != 1.0:

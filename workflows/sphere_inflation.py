@@ -27,6 +27,7 @@ from forms.energies import make_energy
 from forms.loads import enclosed_volume
 from geometry.sphere import SphereMarker, thick_sphere_quarter
 from forms.energies import REGISTRY
+from forms.energies.base import energy_help
 from parameters import Range, check, check_choice, check_field_types, check_positive_int
 from solvers.arclength import ContinuationSettings, LoadedSystem, PathFollower, locate_extrema
 from solvers.functionals import PointEvaluator, ScalarFunctional
@@ -190,7 +191,9 @@ PETSC_PREFIXES = ("sphere_",)
 
 def build_parser() -> Parser:
     d = InflationParams()
-    parser = Parser("python -m workflows.sphere_inflation", __doc__, PETSC_PREFIXES, budget=True)
+    parser = Parser("python -m workflows.sphere_inflation", __doc__, PETSC_PREFIXES, budget=True,
+                    epilog=energy_help("μ (the sphere's unit of stress)").replace(
+                        "strain energies (", "strain energies (incompressible ones only; "))
     parser.add_argument("--n-thickness", type=integer, help=with_unit("elements through the wall", "1", d.n_thickness))
     parser.add_argument("--n-meridian", type=integer, help=with_unit("elements along the quarter meridian", "1",
                                                                      d.n_meridian))
