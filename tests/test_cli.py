@@ -165,3 +165,10 @@ def test_every_scene_failure_exits_3_with_its_diagnosis_on_stderr(argv, says, tm
     assert r.stderr.startswith("solver failure:")
     for word in says:
         assert word in r.stderr, (word, r.stderr)
+
+
+def test_a_petsc_value_petsc_cannot_take_is_one_line_and_exit_2(tmp_path):
+    r = _subprocess(["workflows.snap_through", *SMALL_DOME, "-snap_snes_type", "foo", "--out", str(tmp_path / "run")],
+                    tmp_path)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "-snap_snes_type foo" in r.stderr and not (tmp_path / "run").exists()

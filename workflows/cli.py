@@ -245,6 +245,34 @@ def apply_petsc_options(petsc: dict[str, str]) -> None:
     db = PETSc.Options()
     for name, value in petsc.items():
         db.setValue(name, value)
+    _dry_run(petsc)
+
+
+def _dry_run(petsc: dict[str, str]) -> None:
+    """Let PETSc read the SNES, KSP and PC options now, on throw-away objects, so that a value it
+    cannot take (-snap_snes_type foo, -snap_snes_rtol abc) is a one-line exit 2 before any work —
+    not an error deep inside the first solve. (A misspelt option name PETSc does not know is only
+    reported by PETSc itself, at exit: petsc4py cannot ask which options were used.)"""
+    from petsc4py import PETSc
+
+    objects: dict[str, str] = {}
+    for name in petsc:
+        m = re.match(r"(.*?)(snes|ksp|pc)_", name)
+        if m and m.group(1):
+            objects.setdefault(m.group(1), "snes" if m.group(2) == "snes" else "ksp")
+            if m.group(2) == "snes":
+                objects[m.group(1)] = "snes"
+    for prefix, kind in objects.items():
+        obj = (PETSc.SNES() if kind == "snes" else PETSc.KSP()).create(PETSc.COMM_SELF)
+        try:
+            obj.setOptionsPrefix(prefix)
+            obj.setFromOptions()
+        except PETSc.Error as exc:
+            given = " ".join(f"-{k} {v}".strip() for k, v in petsc.items() if k.startswith(prefix))
+            raise ParameterError(f"-{prefix}…", given, f"PETSc options PETSc can take (it refused them: error "
+                                 f"code {exc.ierr}; see -help of PETSc)") from None
+        finally:
+            obj.destroy()
 
 
 # --- the parser -------------------------------------------------------------------------------
