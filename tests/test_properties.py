@@ -25,7 +25,7 @@ finite = dict(allow_nan=False, allow_infinity=False)
        B=st.floats(-5, 60, **finite).filter(lambda v: abs(v) > 1e-3),
        t=st.floats(-1, 80, **finite).filter(lambda v: abs(v) > 1e-6), theta=st.floats(-20, 200, **finite))
 def test_dome_geometry_is_valid_exactly_when_its_constraints_hold(A, B, t, theta):
-    valid = A > 0 and B > 0 and 1e-4 * min(A, B) <= t < 2 * min(A, B) and 0 < theta < 180
+    valid = A > 0 and B > 0 and 1e-4 * min(A, B) <= t < 2 * min(A, B) and 0 < theta < 180 and B / 50 <= A <= 50 * B
     try:
         g = DomeGeometry(A, B, t, theta)
     except ParameterError as exc:
@@ -45,7 +45,7 @@ def test_dome_geometry_is_valid_exactly_when_its_constraints_hold(A, B, t, theta
 @given(thickness=st.floats(-0.1, 0.5, **finite), theta_s=st.floats(-0.5, 3.5, **finite),
        theta_op=st.floats(-0.5, 3.5, **finite), nu=st.floats(-0.2, 0.7, **finite))
 def test_shell_parameters_are_valid_exactly_when_their_constraints_hold(thickness, theta_s, theta_op, nu):
-    valid = thickness > 0 and 0 < theta_op < math.pi and 0 < theta_s < theta_op and 0 < nu < 0.5
+    valid = 1e-3 <= thickness <= 1.0 and 0 < theta_op < math.pi and 1e-3 <= theta_s < theta_op and 0 < nu < 0.5
     try:
         ShellParams(thickness=thickness, theta_s=theta_s, theta_op=theta_op, nu=nu)
     except ParameterError as exc:

@@ -15,7 +15,6 @@ shared: the spread is written too).
 
 from __future__ import annotations
 
-import argparse
 import cProfile
 import os
 import platform
@@ -30,7 +29,8 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from workflows.cli import run_cli, say
+from parameters import ParameterError
+from workflows.cli import Parser, check_interrupt, integer, run_cli, say
 from workflows.continuation_study import DomeBench
 from workflows.dome_scene import SPECIMENS, DomeParams
 from workflows.output import results_dir, write_json
@@ -128,15 +128,24 @@ def dome_benchmarks(comm: MPI.Comm, repeat: int, tmp: Path, log) -> tuple[list[d
             f"{per_it / f:.2f} floors per iteration")
         if case == "B22":
             profile = profile_path(bench)
+        check_interrupt(comm)
     return rows, profile
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.bench", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--repeat", type=int, default=3, help="runs of each benchmark (the fastest counts)")
+def plan(argv=None):
+    """The command line (validated, nothing run)."""
+    parser = Parser("python -m workflows.bench", __doc__)
+    parser.add_argument("--repeat", type=integer, default=3, help="runs of each benchmark, the fastest counts "
+                                                                  "(an integer >= 1; default 3)")
     parser.add_argument("--quiet", action="store_true")
-    args = parser.parse_args(argv)
+    args = parser.parse(argv)
+    if args.repeat < 1:
+        raise ParameterError("repeat", args.repeat, "an integer >= 1")
+    return args
+
+
+def main(argv=None) -> None:
+    args = plan(argv)
     comm = MPI.COMM_WORLD
     log = (lambda m: None) if args.quiet else (lambda m: say(comm, m))
     t_start = time.perf_counter()

@@ -24,7 +24,6 @@ Writes results/studies/continuation/{runs.csv, references.csv, summary.json, met
 
 from __future__ import annotations
 
-import argparse
 import time
 from dataclasses import asdict, replace
 
@@ -32,9 +31,9 @@ from mpi4py import MPI
 
 from parameters import ParameterError
 from solvers.continuation import ContinuationSettings, PathFollower
-from workflows.cli import run_cli, say
+from workflows.cli import Parser, check_interrupt, run_cli, say
 from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
-from workflows.output import results_dir, write_csv, write_json
+from workflows.output import begin_set, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.snap_through import critical_points
 
@@ -148,16 +147,23 @@ def choose(rows: list[dict], defaults: ContinuationSettings) -> dict:
     return out
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.continuation_study", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+def plan(argv=None):
+    """The validated command line (nothing run or written): (args, cases)."""
+    parser = Parser("python -m workflows.continuation_study", __doc__)
     parser.add_argument("--specimens", default=",".join(CASES), help="comma-separated, of " + ", ".join(CASES))
     parser.add_argument("--quiet", action="store_true")
-    args = parser.parse_args(argv)
+    args = parser.parse(argv)
     cases = [c.strip() for c in args.specimens.split(",") if c.strip()]
+    if not cases:
+        raise ParameterError("specimens", args.specimens, "some of " + ", ".join(CASES))
     for c in cases:
         if c not in CASES:
             raise ParameterError("specimens", c, "one of " + ", ".join(CASES))
+    return args, cases
+
+
+def main(argv=None) -> None:
+    args, cases = plan(argv)
     comm = MPI.COMM_WORLD
     t_start = time.perf_counter()
     defaults = DomeParams().continuation()
@@ -178,18 +184,21 @@ def main(argv=None) -> None:
             if not args.quiet:
                 say(comm, f"  {case} {setting} = {value}: {r['newton_its']} its, {r['steps']} steps, "
                           f"{r['path_wall_s']:.2f} s, max error {row['max_error']}")
+            check_interrupt(comm)
     choice = choose(rows, defaults)
     totals = {c: next(r for r in rows if r["case"] == c and r["setting"] == "default") for c in cases}
     summary = {"defaults": asdict(defaults), "admissible_error": ADMISSIBLE_ERROR, "choice": choice,
                "at_defaults": {c: {k: totals[c][k] for k in ("ended", "steps", "newton_its", "factorisations",
                                                               "rejected", "path_wall_s", "max_error")} for c in cases},
                "reference_settings": REFERENCE}
-    out = results_dir("studies", "continuation", comm=comm)
+    result_set = begin_set("studies", "continuation", comm=comm)
+    out = result_set.path
     write_csv(out / "runs.csv", rows, comm=comm)
     write_csv(out / "references.csv", references, comm=comm)
     write_json(out / "summary.json", summary, comm)
     write_meta(out, {"cases": {c: CASES[c] for c in cases}, "sweeps": SWEEPS, "reference": REFERENCE},
                time.perf_counter() - t_start, comm, results={c: summary["at_defaults"][c] for c in cases})
+    result_set.commit()
     for name, c in choice.items():
         say(comm, f"{name}: default {c['default']}, rule picks {c['chosen']}"
                   + ("" if c["default_is_chosen"] else "  ← the default is NOT the rule's choice"))

@@ -20,25 +20,25 @@ against accuracy of the domes' critical points, and the unfolding's integrators.
     as many steps as our fixed-step run takes, against ours with its frozen tangent and full Newton
     (workflows.peers.odeint).
 
-Writes results/benchmarks/peers/{front.csv, paths.csv, unfolding.csv, summary.json, meta.json};
-our runs' own files go to results/benchmarks/peers/runs/ (not committed).
+Writes results/benchmarks/peers/{front.csv, paths.csv, unfolding.csv, summary.json, meta.json}.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
+import tempfile
 import time
 from importlib import metadata
+from pathlib import Path
 
 from mpi4py import MPI
 
 from parameters import ParameterError
-from workflows.cli import run_cli, say
+from workflows.cli import Parser, check_interrupt, integer, run_cli, say, with_unit
 from workflows.continuation_study import REFERENCE, REFERENCE_EXTRA_DEPTH, DomeBench
 from workflows.dome_scene import SPECIMENS, DomeParams, check_specimen
-from workflows.output import results_dir, write_csv, write_json
+from workflows.output import begin_set, write_csv, write_json
 from workflows.peers import crisfield, newtonal, odeint
 from workflows.peers.install import ensure_dolfiny, import_dolfiny
 from workflows.provenance import machine, versions, write_meta
@@ -134,8 +134,12 @@ def dome_front(case: str, dolfiny, steps_h: list[float], repeat: int, comm: MPI.
 
 
 def unfolding_peer(dolfiny, comm: MPI.Comm, log) -> tuple[dict, list[dict]]:
+    with tempfile.TemporaryDirectory() as tmp:     # our runs' own result files: scratch
+        return _unfolding_peer(dolfiny, comm, log, Path(comm.bcast(tmp, root=0)))
+
+
+def _unfolding_peer(dolfiny, comm: MPI.Comm, log, runs: Path) -> tuple[dict, list[dict]]:
     shell = ShellParams()
-    runs = results_dir("benchmarks", "peers", "runs", comm=comm)
     warm = CollapseSettings(fields_every=0, t_end=2 * CollapseSettings().dt)
     odeint.ours_unfolding(shell, warm, comm, runs / "warm")
     odeint.dolfiny_unfolding(dolfiny, shell, warm, 2, False, comm)
@@ -165,34 +169,44 @@ def _numbers(text: str, name: str) -> list[float]:
         values = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise ParameterError(name, text, "numbers separated by commas") from None
-    if not values or any(not (v > 0 and math.isfinite(v)) for v in values):
-        raise ParameterError(name, text, "positive numbers separated by commas")
+    if not values or any(not (0.01 <= v <= 10.0 and math.isfinite(v)) for v in values):
+        raise ParameterError(name, text, "numbers in [0.01, 10] separated by commas")
     return values
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m workflows.peer_benchmark", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+def plan(argv=None):
+    """The validated command line (nothing installed, run or written): (args, specimens, steps)."""
+    parser = Parser("python -m workflows.peer_benchmark", __doc__, ("peer_",))
     parser.add_argument("--install-only", action="store_true", help="install dolfiny into the cache and stop")
     parser.add_argument("--wheels", help="install dolfiny offline from the wheels in this directory")
-    parser.add_argument("--specimens", default=",".join(SPECIMENS), help="comma-separated (default: all three)")
+    parser.add_argument("--specimens", default=",".join(SPECIMENS), help="comma-separated, of "
+                        + ", ".join(SPECIMENS) + " (default: all three)")
     parser.add_argument("--h", default="0.1,0.2,0.4,0.8,1.6,3.2",
-                        help="the peers' fixed steps, in the scaled arc length of ours, comma-separated")
-    parser.add_argument("--repeat", type=int, default=3, help="runs of every configuration (the fastest counts)")
+                        help="the peers' fixed steps, comma-separated [1: the scaled arc length of ours] "
+                             "(default 0.1,0.2,0.4,0.8,1.6,3.2)")
+    parser.add_argument("--repeat", type=integer, default=3,
+                        help=with_unit("runs of every configuration (the fastest counts)", "1", 3))
     parser.add_argument("--no-unfolding", action="store_true")
     parser.add_argument("--quiet", action="store_true")
-    args = parser.parse_args(argv)
+    args = parser.parse(argv)
+    specimens = [s.strip() for s in args.specimens.split(",") if s.strip()]
+    if not specimens:
+        raise ParameterError("specimens", args.specimens, "some of " + ", ".join(SPECIMENS))
+    for s in specimens:
+        check_specimen(s)
+    steps_h = _numbers(args.h, "h")
+    if not 1 <= args.repeat <= 20:
+        raise ParameterError("repeat", args.repeat, "an integer in [1, 20]")
+    return args, specimens, steps_h
+
+
+def main(argv=None) -> None:
+    args, specimens, steps_h = plan(argv)
     comm = MPI.COMM_WORLD
     target = ensure_dolfiny(args.wheels, comm)
     if args.install_only:
         say(comm, f"dolfiny ready in {target}")
         return
-    specimens = [s.strip() for s in args.specimens.split(",") if s.strip()]
-    for s in specimens:
-        check_specimen(s)
-    steps_h = _numbers(args.h, "h")
-    if args.repeat < 1:
-        raise ParameterError("repeat", args.repeat, "a positive integer")
     t_start = time.perf_counter()
     dolfiny = import_dolfiny(target)
     log = (lambda m: None) if args.quiet else (lambda m: say(comm, m))
@@ -202,9 +216,11 @@ def main(argv=None) -> None:
         domes[case], rows, p = dome_front(case, dolfiny, steps_h, args.repeat, comm, log)
         front += rows
         paths += p
+        check_interrupt(comm)
     unfolding, traces = (None, []) if args.no_unfolding else unfolding_peer(dolfiny, comm, log)
     wall = time.perf_counter() - t_start
-    out = results_dir("benchmarks", "peers", comm=comm)
+    result_set = begin_set("benchmarks", "peers", comm=comm)
+    out = result_set.path
     env = {"machine": machine(comm), "versions": {**versions(), "dolfiny": metadata.version("dolfiny")},
            "loadavg_start": load0, "loadavg_end": os.getloadavg(),
            "timing": "warm, one process, OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "") +

@@ -24,13 +24,12 @@ Examples:
 
 from __future__ import annotations
 
-import argparse
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from parameters import ParameterError
-from workflows.cli import run_cli
+from workflows.cli import Parser, run_cli
 from workflows.output import read_csv
 
 # (file, the columns that identify the kind, x, default y columns, axis labels)
@@ -131,25 +130,25 @@ def mark_path(ax, run: Run, x: str, y: str, color: str) -> None:
                     color=color)
 
 
-def parse(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m workflows.plot", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+def plan(argv=None):
+    """The validated command line (nothing read or drawn)."""
+    parser = Parser("python -m workflows.plot", __doc__)
     parser.add_argument("runs", nargs="+", metavar="RUN_DIR", help="run folders (or their CSV files)")
     parser.add_argument("-o", "--output", required=True, type=Path, metavar="FILE",
                         help="the figure to write (.png, .pdf or .svg)")
     parser.add_argument("--x", help="the column on the x axis (default: by kind)")
     parser.add_argument("--y", help="the column(s) on the y axis, comma-separated: one panel each")
     parser.add_argument("--label", action="append", help="a legend name per run, in order (repeatable)")
-    args = parser.parse_args(argv)
+    args = parser.parse(argv)
     if args.output.suffix.lower() not in (".png", ".pdf", ".svg"):
-        parser.error(f"--output {args.output}: a .png, .pdf or .svg file")
+        raise ParameterError("output", str(args.output), "a .png, .pdf or .svg file")
     if args.label and len(args.label) != len(args.runs):
-        parser.error(f"--label given {len(args.label)} times for {len(args.runs)} runs")
+        raise ParameterError("label", f"{len(args.label)} labels", f"one per run ({len(args.runs)})")
     return args
 
 
 def main(argv=None) -> None:
-    args = parse(argv)
+    args = plan(argv)
     labels = args.label or [None] * len(args.runs)
     ys = args.y.split(",") if args.y else None
     runs = [load_run(r, lab, args.x, ys) for r, lab in zip(args.runs, labels)]

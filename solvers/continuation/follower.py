@@ -40,7 +40,7 @@ from solvers.continuation.path import Metric, PathPoint, hermite, hermite_vector
 from solvers.continuation.settings import ContinuationSettings
 from solvers.continuation.step_control import StepController
 from solvers.continuation import extrema as extrema_mod
-from solvers.snes import SolverError, assemble_residual, reason_name, set_options, unique_prefix
+from solvers.snes import SolverError, assemble_residual, reason_name, set_options, unique_prefix, user_option
 
 
 @dataclass
@@ -134,7 +134,13 @@ class PathFollower:
         pc = self.snes.getKSP().getPC()
         pc.setType(PETSc.PC.Type.PYTHON)
         pc.setPythonContext(shell)
-        self.snes.setConvergenceHistory(length=settings.max_iterations + 1, reset=True)
+        # A user's -<prefix>snes_max_it, _atol or _rtol (command line or PETSC_OPTIONS) wins over the
+        # settings: set_options kept them, and every corrector sets its tolerances from these.
+        self.max_iterations = int(PETSc.Options().getInt(self.prefix + "snes_max_it"))
+        self.rtol = float(PETSc.Options().getReal(self.prefix + "snes_rtol"))
+        user_atol = user_option(self.prefix + "snes_atol")
+        self.user_atol = None if user_atol is None else float(user_atol)
+        self.snes.setConvergenceHistory(length=self.max_iterations + 1, reset=True)
 
         self.controller = StepController(settings)
         self.state = ContinuationState(step_size=settings.step)
@@ -203,7 +209,9 @@ class PathFollower:
         cfg = self.cfg
         try:
             atol = (cfg.tolerance if tolerance is None else tolerance) * self.f_ref
-            self.snes.setTolerances(atol=atol, rtol=0.0, max_it=cfg.max_iterations)
+            if self.user_atol is not None and tolerance is None:
+                atol = self.user_atol
+            self.snes.setTolerances(atol=atol, rtol=self.rtol, max_it=self.max_iterations)
             self.snes.solve(None, self.z)
             reason = self.snes.getConvergedReason()
             its = self.snes.getIterationNumber()

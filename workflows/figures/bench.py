@@ -8,16 +8,14 @@ Reads results/benchmarks/{snap_through,unfolding,profile_B22}.json; writes resul
 
 from __future__ import annotations
 
-import json
-
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS
+from workflows.output import RESULTS, read_json
 
 DIR = RESULTS / "benchmarks"
 
 
 def main() -> None:
-    snap, unf, prof = (json.loads((DIR / f"{n}.json").read_text()) for n in ("snap_through", "unfolding", "profile_B22"))
+    snap, unf, prof = (read_json(DIR / f"{n}.json") for n in ("snap_through", "unfolding", "profile_B22"))
     rows, targets = snap["specimens"], snap["targets"]
     labels = [r["case"] for r in rows]
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.8), gridspec_kw={"width_ratios": [1.3, 1, 1, 1.1]})

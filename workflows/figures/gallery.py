@@ -6,9 +6,8 @@ table it reproduces, and the headline numbers read from the result files (never 
 
 from __future__ import annotations
 
-import json
 
-from workflows.output import RESULTS, atomic_write, read_csv
+from workflows.output import RESULTS, atomic_write, read_csv, read_json
 from workflows.provenance import relative
 from workflows.figures.style import figure_cli, output_path
 
@@ -102,8 +101,7 @@ GALLERY = [
 
 
 def _load(path):
-    with open(RESULTS / path) as fh:
-        return json.load(fh)
+    return read_json(RESULTS / path)
 
 
 def headline() -> list[str]:

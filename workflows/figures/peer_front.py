@@ -11,10 +11,8 @@ results/benchmarks/peer_front.png.
 
 from __future__ import annotations
 
-import json
-
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 
 DIR = RESULTS / "benchmarks" / "peers"
 SOLVERS = {"ours": ("C0", "o", "ours (adaptive, extrema solved for)"),
@@ -63,7 +61,7 @@ def _front(ax, rows: list[dict], case: str, key: str) -> None:
 
 def main() -> None:
     rows, paths = read_csv(DIR / "front.csv"), read_csv(DIR / "paths.csv")
-    summary = json.loads((DIR / "summary.json").read_text())
+    summary = read_json(DIR / "summary.json")
     cases = list(summary["domes"])
     fig, axes = plt.subplots(3, len(cases), figsize=(4.6 * len(cases), 11), squeeze=False)
     for j, case in enumerate(cases):

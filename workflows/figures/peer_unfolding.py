@@ -8,12 +8,10 @@ results/benchmarks/peer_unfolding.png.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 
 DIR = RESULTS / "benchmarks" / "peers"
 
@@ -68,7 +66,7 @@ def trace_panels(ax, bx, cx, u, rows):
 
 
 def main() -> None:
-    summary = json.loads((DIR / "summary.json").read_text())
+    summary = read_json(DIR / "summary.json")
     u = summary["unfolding"]
     traces = read_csv(DIR / "unfolding.csv")
     fig, axes = plt.subplots(1, 4, figsize=(17, 3.9))

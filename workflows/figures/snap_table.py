@@ -12,7 +12,6 @@ table_6_7_bars.png, table_6_7_errors.png.
 
 from __future__ import annotations
 
-import json
 import re
 import textwrap
 from dataclasses import dataclass, field
@@ -21,7 +20,7 @@ import numpy as np
 
 from workflows.dome_scene import SPECIMENS
 from workflows.figures.style import SMALL, figure_cli, output_path, plt, save
-from workflows.output import RESULTS, atomic_write, read_csv, write_csv
+from workflows.output import RESULTS, atomic_write, read_csv, write_csv, read_json
 from workflows.provenance import relative
 from workflows.thesis_models import THESIS
 
@@ -76,7 +75,7 @@ def sandwich_note() -> tuple[str, str, list]:
     coarse = BASE / "B22_ring_sandwich" / "summary.json"
     if not (fine.exists() and coarse.exists()):
         return "", "", []
-    f, c = (json.loads(p.read_text()) for p in (fine, coarse))
+    f, c = (read_json(p) for p in (fine, coarse))
     if f.get("p_cr_kPa") is None or c.get("p_cr_kPa") is None:
         return "", "", []
     change = 100 * (f["p_cr_kPa"] - c["p_cr_kPa"]) / c["p_cr_kPa"]

@@ -10,10 +10,8 @@ Reads results/studies/continuation/{runs.csv, summary.json}; writes results/stud
 
 from __future__ import annotations
 
-import json
-
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.output import RESULTS, read_csv, read_json
 
 DIR = RESULTS / "studies" / "continuation"
 DOMES = ("B18", "B22", "B26")
@@ -26,7 +24,7 @@ TITLES = {"path_tolerance": "path tolerance (predictor error / step)", "turn_deg
 
 def main() -> None:
     rows = read_csv(DIR / "runs.csv")
-    summary = json.loads((DIR / "summary.json").read_text())
+    summary = read_json(DIR / "summary.json")
     choice, limit = summary["choice"], summary["admissible_error"]
     fig, axes = plt.subplots(2, 4, figsize=(13, 6.2))
     for ax, (name, c) in zip(axes.flat, choice.items()):

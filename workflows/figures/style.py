@@ -20,7 +20,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from workflows.output import RESULTS, atomic_write  # noqa: E402
+from workflows.output import RESULTS, atomic_write, read_json  # noqa: E402
 from workflows.provenance import git_revision, relative  # noqa: E402
 
 # Figures are at most ~14 in wide (a row of three or four panels) and are read at about page width,
@@ -39,8 +39,7 @@ _output: dict = {"path": None, "several": False}
 
 
 def load_meta(directory: Path) -> dict:
-    with open(Path(directory) / "meta.json") as fh:
-        return json.load(fh)
+    return read_json(Path(directory) / "meta.json")
 
 
 def output_path(default: Path) -> Path:

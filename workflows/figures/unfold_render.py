@@ -11,13 +11,11 @@ Reads results/unfolding/paper/{fields/collapse.pvd, summary.json} (the run write
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from workflows.figures.render import compose, read_series, revolved, snapshot, state
 from workflows.figures.style import figure_cli, save
-from workflows.output import RESULTS
+from workflows.output import RESULTS, read_json
 
 FIELD = "von_mises_mu0"
 
@@ -33,7 +31,7 @@ def main(case: str = "paper") -> None:
 
     pv.OFF_SCREEN = True
     d = RESULTS / "unfolding" / case
-    summary = json.loads((d / "summary.json").read_text())
+    summary = read_json(d / "summary.json")
     pvd = d / "fields" / "collapse.pvd"
     times, reader = read_series(pvd)
     t_r = summary["t_star_radial"] or times[-1]
