@@ -6,6 +6,7 @@
 #   make env       build or check the environment and print its versions
 #   make bench     speed benchmarks → results/benchmarks/ (with the dolfiny peer run: make peer)
 #   make check-3d  the 3D dome against the Fourier-harmonic prediction (~8 min, not in figures)
+#   make unfolding-reference  the unfolding headlines' converged reference (~6 min, not in figures)
 #   make lint      pyflakes over the code
 #   make clean     remove caches and bulky regenerated fields (keeps committed results)
 
@@ -19,7 +20,7 @@ CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py 
         workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py
 FIGSTYLE := workflows/figures/style.py
 
-.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding studies bench peer check-3d lint clean help
+.PHONY: all env test test-serial test-mpi figures verification snap-through unfolding unfolding-reference studies bench peer check-3d lint clean help
 comma := ,
 space := $(empty) $(empty)
 .DELETE_ON_ERROR:
@@ -27,7 +28,7 @@ space := $(empty) $(empty)
 all: figures
 
 help:
-	@sed -n '2,13p' Makefile
+	@sed -n '2,14p' Makefile
 
 env:
 	@$(PY) -c "import sys, dolfinx, basix, ufl, ffcx, petsc4py, gmsh, pyvista; \
@@ -132,9 +133,15 @@ $(UNF)/forward/load_sweep.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies forward
 $(UNF)/sweeps/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies sweeps
-$(UNF)/convergence/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
+# the converged reference of the headlines (mesh, thickness and tolerance refined together; ~6 min
+# on one core): committed, read by the convergence study, the fidelity study and the summary, and
+# rebuilt only by `make unfolding-reference` (an order-only prerequisite of its readers)
+unfolding-reference: $(UNF)/reference/reference.json
+$(UNF)/reference/reference.json: $(UNF_CODE) workflows/unfolding_studies.py
+	$(PY) -m workflows.unfolding_studies reference
+$(UNF)/convergence/study.csv: $(UNF_CODE) workflows/unfolding_studies.py | $(UNF)/reference/reference.json
 	$(PY) -m workflows.unfolding_studies convergence
-$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv workflows/unfolding_studies.py
+$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv workflows/unfolding_studies.py | $(UNF)/reference/reference.json
 	$(PY) -m workflows.unfolding_studies summary
 
 $(UNF)/collapse.png: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json workflows/figures/unfold_collapse.py $(FIGSTYLE)
@@ -143,7 +150,7 @@ $(UNF)/forward.png: $(UNF)/forward/load_sweep.csv $(UNF)/paper_model/summary.jso
 	$(PY) -m workflows.figures.unfold_forward
 $(UNF)/sweeps.png: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json workflows/figures/unfold_sweeps.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.unfold_sweeps
-$(UNF)/convergence.png: $(UNF)/convergence/study.csv workflows/figures/unfold_convergence.py $(FIGSTYLE)
+$(UNF)/convergence.png: $(UNF)/convergence/study.csv workflows/figures/unfold_convergence.py $(FIGSTYLE) | $(UNF)/reference/reference.json
 	$(PY) -m workflows.figures.unfold_convergence
 $(UNF)/unfolding.gif: $(UNF)/paper/summary.json workflows/figures/animate_unfolding.py workflows/figures/animate_snap.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.animate_unfolding
@@ -156,7 +163,7 @@ STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_s
 studies: $(STUDY_FIG)
 $(STUDY)/stability/series.csv: $(UNF_CODE) workflows/studies.py workflows/stepper_verification.py
 	$(PY) -m workflows.studies stability
-$(STUDY)/fidelity/study.csv: $(UNF_CODE) workflows/studies.py
+$(STUDY)/fidelity/study.csv: $(UNF_CODE) workflows/studies.py workflows/unfolding_studies.py | $(UNF)/reference/reference.json
 	$(PY) -m workflows.studies fidelity
 $(STUDY)/ogden/table.csv: $(SNAP_CODE) workflows/studies.py
 	$(PY) -m workflows.studies ogden
@@ -174,7 +181,7 @@ $(STUDY)/dynamic_snap.png: $(STUDY)/dynamic_snap/summary.json $(SNAP)/B22/summar
 	$(PY) -m workflows.figures.study_dynamic_snap
 $(STUDY)/stability.png: $(STUDY)/stability/series.csv workflows/figures/study_stability.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.study_stability
-$(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(SNAP)/mesh_study/study.csv workflows/figures/study_pareto.py $(FIGSTYLE)
+$(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(UNF)/convergence/study.csv $(SNAP)/mesh_study/study.csv workflows/figures/study_pareto.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.study_pareto
 $(STUDY)/ogden.png: $(STUDY)/ogden/table.csv workflows/figures/study_ogden.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.study_ogden

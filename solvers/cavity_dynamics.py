@@ -31,7 +31,7 @@ from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
 from solvers.functionals import ScalarFunctional
-from solvers.generalized_alpha import Scheme, EnergyBookkeeping, NewmarkState
+from solvers.generalized_alpha import EnergyBookkeeping, NewmarkState, Scheme, StepReport
 from solvers.snes import (SolverError, assemble_load_vector, assemble_residual, assemble_tangent, set_options,
                           unique_prefix)
 
@@ -90,8 +90,8 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.p = self.p_n = float(p0)
         self.volume = self.V_form()
 
-    def step(self) -> dict:
-        """Advance one step; returns {'iterations', 'residuals'}; raises SolverError (with the
+    def step(self) -> StepReport:
+        """Advance one step; returns its StepReport; raises SolverError (with the
         step, time and residual history) if Newton does not converge."""
         af = self.scheme.alpha_f
         t_new = self.t + self.dt
@@ -134,12 +134,12 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         raise SolverError("cavity time step failed", len(history) - 1, "newton_not_converged", history,
                           {"step": self.step_count + 1, "t": t_new, "p": p, "dt": self.dt})
 
-    def _accept(self, p: float, volume: float, its: int, history: list[float]) -> dict:
+    def _accept(self, p: float, volume: float, its: int, history: list[float]) -> StepReport:
         self.external_work += 0.5 * (p + self.p_n) * (volume - self.volume)
         self.volume = volume
         self.p_n = self.p = p
         self._advance()
-        return {"iterations": its, "residuals": history}
+        return StepReport(self.dt, self.t, its, history)
 
     def destroy(self) -> None:
         for obj in (self.ksp, self.K, self.b, self.dRp, self.g, self.x1, self.x2):

@@ -1,4 +1,5 @@
-"""Time integration of M ü + R(u) = F(t) for any dolfinx residual: generalized-α and relatives.
+"""Time integration of M ü + R(u) = F(t) for any dolfinx residual: generalized-α and relatives,
+with a fixed step or an adaptive one under a local error estimate.
 
 Implicit schemes (one nonlinear SNES solve per step, unknown u_{n+1}):
 
@@ -11,19 +12,46 @@ with the balance imposed at the α-levels, M a_{n+1−α_m} + R(u_{n+1−α_f}) 
 x_{n+1−α} = (1 − α) x_{n+1} + α x_n, while Dirichlet conditions and algebraic constraints (the
 scene decides which fields are algebraic, e.g. a mixed pressure) hold at t_{n+1}. The update
 coefficients are fem.Constants: changing Δt does not recompile anything. `reuse_tangent=True`
-keeps the first Jacobian for all steps (modified Newton: for the ~1e-4 strains of the unfolding
-shell it converges in a few iterations).
+keeps one Jacobian (modified Newton: for the ~1e-4 strains of the unfolding shell it converges in
+one or two iterations); the effective tangent c_au (1 − α_m) M + (1 − α_f) K depends on Δt through
+c_au = 1/(βΔt²), so it is re-assembled (at u_n) whenever Δt changes — a tangent kept from a step
+Δt_K makes modified Newton diverge in the mass-dominated modes once Δt < Δt_K/√2.
+
+Newton starts, at a fixed step, from the last state u_n (a fixed step need not resolve the
+acceleration of the mesh's highest modes, and extrapolating a_n would mislead it), and at an
+adaptive step from the second-order predictor u* = u_n + Δt v_n + ½Δt² a_n (the error test makes
+the step resolve a_n). It stops when the residual falls below rtol × its first value (adaptive:
+StepControl.newton_rtol, so that Newton's error is that fraction of the predictor–corrector
+distance, itself proportional to the local error estimate), or below FORCE_RTOL × the problem's
+force scale (the static residual of the initial state, set by `set_initial_state`), or when the
+correction falls below snes_stol × ‖u‖: with a small Δt the inertial terms c_au M u dominate the
+residual and its round-off floor, and only the correction measures convergence there.
+
+Adaptive steps (`StepControl`): the local error of the displacement is estimated by the
+Zienkiewicz–Xie formula generalised to the α-levels,
+
+    e_{n+1} = C Δt² (a_{n+1} − a_n),   C = β + (α_m − α_f)/2 − 1/6
+
+(C = 1/12 for Newmark; a_n approximates ü(t_n + (α_m − α_f)Δt), which gives the (α_m − α_f)/2; the
+estimate equals C/β times the distance between the corrector and the predictor u*). A step is
+accepted when ‖e‖_∞ ≤ tol × scale (scale: ‖u_0‖_∞ unless given), else it is repeated with a smaller
+Δt × max(shrink, safety · (tol scale/‖e‖)^{1/3}). Δt grows only after `window` accepted steps
+at the same Δt, by min(grow, safety · (tol scale/max ‖e‖)^{1/3}) over those steps, and only if that
+is ≥ `grow_min`: each change of Δt costs a re-assembled tangent, and an error estimate that
+oscillates with the phase of an unresolved high mode would otherwise grow Δt in a trough and
+reject the next step. A failed Newton solve is a rejection too (Δt × `shrink_on_failure`).
 
 Explicit central differences with a lumped (HRZ-scaled diagonal) mass: `CentralDifference`.
 
-Energy bookkeeping every step: kinetic ½ vᵀMv, the scene's stored energy, and the external work
-the scene reports; the balance E_kin + E_strain − W_ext is the drift.
+Every stepper's `step()` returns a `StepReport`. Energy bookkeeping every step: kinetic ½ vᵀMv,
+the scene's stored energy, and the external work the scene reports; the balance
+E_kin + E_strain − W_ext is the drift.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -33,11 +61,15 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from parameters import ParameterError, Range, check, check_choice
+from parameters import ParameterError, Range, check, check_choice, check_positive_int
 from solvers.functionals import ScalarFunctional
-from solvers.snes import NonlinearProblem, assemble_load_vector, set_options, unique_prefix
+from solvers.snes import NonlinearProblem, SolverError, assemble_load_vector, set_options, unique_prefix
 
 SCHEMES = ("generalized_alpha", "newmark", "backward_euler")
+# Newton of the implicit steppers: full steps (no line search: near the residual's round-off floor
+# a backtracking search fails although the solve has converged) and a correction-based stop
+STEPPER_NEWTON = {"snes_linesearch_type": "basic", "snes_stol": 1e-10}
+FORCE_RTOL = 1e-7   # Newton's absolute tolerance relative to the force scale ‖R(u_0)‖
 
 
 @dataclass(frozen=True)
@@ -81,6 +113,74 @@ class Scheme:
         return {"c_au": c_au, "c_av": c_av, "c_aa": c_aa, "c_vu": g * dt * c_au, "c_vv": 1 + g * dt * c_av,
                 "c_va": dt * (1 - g) + g * dt * c_aa}
 
+    @property
+    def error_constant(self) -> float:
+        """C of the local displacement error C Δt³ u⃛ ≈ C Δt² (a_{n+1} − a_n) (second-order members):
+        u_{n+1} − u_n − Δt v_n = Δt² ((½ − β) a_n + β a_{n+1}) with a_n ≈ ü(t_n + (α_m − α_f)Δt)
+        against the Taylor series' ½Δt² ü + Δt³ u⃛/6."""
+        if self.name == "backward_euler":
+            raise ParameterError("scheme", self.name, "a second-order scheme for an adaptive step "
+                                 "(generalized_alpha or newmark)", "time stepper")
+        return self.beta + 0.5 * (self.alpha_m - self.alpha_f) - 1.0 / 6.0
+
+
+@dataclass(frozen=True)
+class StepControl:
+    """Adaptive Δt: local error tolerance and the controller's limits (see the module docstring)."""
+
+    tol: float = 1e-4
+    dt_initial: float = 1e-3
+    dt_min: float = 1e-9
+    dt_max: float | None = None     # None: no upper bound
+    safety: float = 0.85
+    grow: float = 2.0               # the largest growth factor of one step
+    grow_min: float = 1.25          # smaller proposed growth: keep Δt (a change costs a tangent)
+    window: int = 4                 # accepted steps at one Δt before it may grow
+    shrink: float = 0.2             # the largest reduction after a rejection
+    shrink_on_failure: float = 0.25
+    scale: float | None = None      # displacement scale of the tolerance (None: ‖u_0‖ in the norm)
+    norm: str = "max"               # "max": the largest nodal error; "mass": sqrt(eᵀMe)
+    newton_rtol: float = 1e-3       # Newton's residual reduction (see the module docstring)
+
+    def __post_init__(self):
+        owner = "step control"
+        check("tol", self.tol, Range.open(0.0, 1.0), owner)
+        check("dt_initial", self.dt_initial, Range.positive(), owner)
+        check("dt_min", self.dt_min, Range(0.0, self.dt_initial, False, True), owner)
+        if self.dt_max is not None:
+            check("dt_max", self.dt_max, Range(self.dt_initial, 1e300, True, True), owner)
+        check("safety", self.safety, Range(0.1, 1.0, True, True), owner)
+        check("grow", self.grow, Range(1.0, 10.0, True, True), owner)
+        check("grow_min", self.grow_min, Range(1.0, self.grow, True, True), owner)
+        check_positive_int("window", self.window, owner)
+        check("shrink", self.shrink, Range.open(0.0, 1.0), owner)
+        check("shrink_on_failure", self.shrink_on_failure, Range.open(0.0, 1.0), owner)
+        if self.scale is not None:
+            check("scale", self.scale, Range.positive(), owner)
+        check_choice("norm", self.norm, ("max", "mass"), owner)
+        check("newton_rtol", self.newton_rtol, Range.open(0.0, 1.0), owner)
+
+    def proposal(self, error: float) -> float:
+        """The controller's factor for the next Δt from error = ‖e‖/(tol scale) (local error ∝ Δt³)."""
+        factor = self.grow if error <= 0.0 else self.safety * error ** (-1.0 / 3.0)
+        return min(self.grow, max(self.shrink, factor))
+
+
+@dataclass
+class StepReport:
+    """What one step did (every stepper returns one)."""
+
+    dt: float                    # the step taken (the accepted attempt's)
+    t: float                     # the time reached
+    iterations: int = 0          # Newton iterations of the accepted solve (0: explicit)
+    residuals: list[float] = field(default_factory=list)
+    error: float | None = None   # local error estimate / (tol × scale) of the accepted step (adaptive)
+    rejected: int = 0            # attempts rejected before it (error too large or Newton failed)
+    tangents: int = 0            # tangents assembled for this step (frozen tangent: on a change of Δt)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
 
 class NewmarkState:
     """u_n, v_n, a_n, the step's v and a, and the update coefficients as fem.Constants (changing
@@ -108,12 +208,17 @@ class NewmarkState:
         for k, v in self.scheme.coefficients(dt).items():
             self.c[k].value = v
 
-    def _advance(self) -> None:
-        """After a converged solve: the new v and a from the scheme, and (u, v, a)_n ← (u, v, a)_{n+1}."""
+    def _new_rates(self) -> tuple[np.ndarray, np.ndarray]:
+        """(v_{n+1}, a_{n+1}) of the scheme from the solved w = u_{n+1} (local arrays)."""
         c = {k: float(v.value) for k, v in self.c.items()}
         du = self.w.x.array - self.w_n.x.array
         a_new = c["c_au"] * du + c["c_av"] * self.v_n.x.array + c["c_aa"] * self.a_n.x.array
         v_new = c["c_vu"] * du + c["c_vv"] * self.v_n.x.array + c["c_va"] * self.a_n.x.array
+        return v_new, a_new
+
+    def _advance(self, rates: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        """After a converged solve: the new v and a from the scheme, and (u, v, a)_n ← (u, v, a)_{n+1}."""
+        v_new, a_new = rates if rates is not None else self._new_rates()
         self.a.x.array[:] = a_new
         self.v.x.array[:] = v_new
         self.w_n.x.array[:] = self.w.x.array
@@ -137,6 +242,38 @@ class EnergyBookkeeping:
         return e
 
 
+class _ZeroDirichletProblem(NonlinearProblem):
+    """A NonlinearProblem whose Dirichlet values are all zero and whose iterates satisfy them
+    (the stepper's predictor does, and Newton's correction vanishes on those rows): the lifting
+    term −A_{:,D}(g − x_D) of the residual is then exactly zero and is not assembled (it costs
+    as much as a third of the residual)."""
+
+    def _residual(self, snes, x, b):
+        self._update_u(x)
+        with b.localForm() as b_local:
+            b_local.set(0.0)
+        fem_petsc.assemble_vector(b, self.R_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        fem_petsc.set_bc(b, self.bcs, x, -1.0)
+
+
+def _zero_dirichlet_values(form, bcs) -> bool:
+    """True when every condition of `bcs` prescribes zero (set_bc leaves a zero vector zero)."""
+    if not bcs:
+        return True
+    z = fem_petsc.create_vector(form)
+    with z.localForm() as loc:
+        loc.set(0.0)
+    fem_petsc.set_bc(z, bcs)
+    zero = z.norm(PETSc.NormType.NORM_INFINITY) == 0.0
+    z.destroy()
+    return zero
+
+
+def _max_abs(comm: MPI.Comm, x: np.ndarray) -> float:
+    return comm.allreduce(float(np.max(np.abs(x))) if x.size else 0.0, op=MPI.MAX)
+
+
 class TimeStepper(NewmarkState, EnergyBookkeeping):
     """Implicit integration of the scene's residual. The scene supplies:
 
@@ -145,11 +282,20 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
       with the state at the α-level `w_alpha` and, for algebraic fields, at t_{n+1} `w_end`;
     - `inertia(a, dw)`: the inertial virtual work 1-form for an acceleration expression `a`;
     - `bcs`, and optionally `stored_energy(w)` (a 0-form) for the energy bookkeeping.
+
+    `control`: a StepControl for adaptive steps (then `dt` is ignored and control.dt_initial is
+    the first step), or None for the fixed step `dt`.
     """
 
-    def __init__(self, w: fem.Function, residual: Callable, inertia: Callable, bcs, scheme: Scheme, dt: float,
-                 stored_energy: Callable | None = None, prefix: str = "dyn_", options: dict | None = None,
-                 reuse_tangent: bool = False):
+    def __init__(self, w: fem.Function, residual: Callable, inertia: Callable, bcs, scheme: Scheme,
+                 dt: float | None = None, stored_energy: Callable | None = None, prefix: str = "dyn_",
+                 options: dict | None = None, reuse_tangent: bool = False, control: StepControl | None = None):
+        self.control = control
+        if control is not None:
+            scheme.error_constant   # noqa: B018  (refuses a first-order scheme)
+            dt = control.dt_initial
+        elif dt is None:
+            raise ParameterError("dt", dt, "a positive step, or a StepControl for adaptive steps", "time stepper")
         self._init_state(w, scheme, dt, "time stepper")
         self.bcs = list(bcs)
         V = w.function_space
@@ -157,22 +303,37 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
         dw = ufl.TestFunction(V)
         self._inertia = inertia
         form = inertia(a_alpha, dw) + residual(w_alpha, w)
-        self.problem = NonlinearProblem(form, w, self.bcs, prefix=prefix, options=options,
-                                        freeze_jacobian=reuse_tangent)
+        self.reuse_tangent = reuse_tangent
+        self._residual_form = fem.form(residual(w, w))
+        problem = _ZeroDirichletProblem if _zero_dirichlet_values(self._residual_form, self.bcs) else NonlinearProblem
+        newton = {**STEPPER_NEWTON, **({"snes_rtol": control.newton_rtol} if control else {}), **(options or {})}
+        self.problem = problem(form, w, self.bcs, prefix=prefix, options=newton, freeze_jacobian=reuse_tangent)
+        self._caller_atol = options is not None and "snes_atol" in options
         self.t = 0.0
         self.step_count = 0
-        self.kinetic = ScalarFunctional(0.5 * inertia(self.v, self.v), self.comm)
+        self.rejections = 0          # over the run
+        self.tangent_assemblies = 0  # frozen tangent: over the run
+        self._tangent_dt: float | None = None
+        self._tangent_at: np.ndarray | None = None
+        self._recent_errors: list[float] = []   # accepted errors at the current Δt (the controller's window)
+        self.error_scale = control.scale if control is not None else None
+        self.force_scale: float | None = None
         self.strain = ScalarFunctional(stored_energy(w), self.comm) if stored_energy else None
         self.external_work = 0.0
         self._mass_form = fem.form(inertia(ufl.TrialFunction(V), dw))
-        self._residual_form = fem.form(residual(w, w))
+        # ½ vᵀ M v with the mass matrix (no conditions: v vanishes on them) assembled once
+        self._mass = fem_petsc.assemble_matrix(self._mass_form)
+        self._mass.assemble()
+        self._mx, self._my = self._mass.createVecRight(), self._mass.createVecRight()
 
     # --- set-up ------------------------------------------------------------------------------
     def set_initial_state(self, u0: np.ndarray | None = None, v0: np.ndarray | None = None,
                           acceleration: str = "solve") -> None:
         """u_0, v_0 (local arrays incl. ghosts, or None for zero) and a_0: `solve` M a_0 = −R(u_0)
         (needed for second order when the start is not an equilibrium, e.g. a released load), or
-        `zero` (a start at rest in equilibrium, or a singular mass as in mixed formulations)."""
+        `zero` (a start at rest in equilibrium, or a singular mass as in mixed formulations).
+        Sets the force scale of Newton's absolute tolerance (‖R(u_0)‖) and, for adaptive steps,
+        the displacement scale of the error tolerance (‖u_0‖_∞ unless the control gives one)."""
         check_choice("acceleration", acceleration, ("solve", "zero"), "time stepper")
         for f, x in ((self.w_n, u0), (self.v_n, v0)):
             f.x.array[:] = 0.0 if x is None else x
@@ -180,10 +341,27 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
         self.w.x.array[:] = self.w_n.x.array
         self.w.x.scatter_forward()
         self.a_n.x.array[:] = 0.0
+        rhs = self._residual_vector(self.w)
+        self.force_scale = rhs.norm()
         if acceleration == "solve":
-            self._solve_mass(self._residual_vector(self.w), self.a_n, scale=-1.0)
+            self._solve_mass(rhs, self.a_n, scale=-1.0)
+        else:
+            rhs.destroy()
         self.v.x.array[:] = self.v_n.x.array
         self.a.x.array[:] = self.a_n.x.array
+        self._set_force_tolerance()
+        if self.control is not None and self.error_scale is None:
+            self.error_scale = self._norm(self.w_n.x.array)
+            if self.error_scale == 0.0:
+                raise ParameterError("scale", 0.0, "a positive displacement scale for the error tolerance "
+                                     "(the initial displacement is zero: give StepControl.scale)", "time stepper")
+
+    def _set_force_tolerance(self) -> None:
+        """atol = FORCE_RTOL × the force scale, unless the caller's options set one (a fixed atol
+        in these units would be too strict for a stiff start or too loose for a gentle one)."""
+        if self.force_scale and not self._caller_atol:
+            rtol, _, stol, max_it = self.problem.snes.getTolerances()
+            self.problem.snes.setTolerances(rtol=rtol, atol=FORCE_RTOL * self.force_scale, stol=stol, max_it=max_it)
 
     def _residual_vector(self, state: fem.Function) -> PETSc.Vec:
         return assemble_load_vector(self._residual_form, self.bcs)
@@ -204,29 +382,141 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
         for obj in (ksp, M, rhs):
             obj.destroy()
 
-    def freeze_tangent_at(self, state: np.ndarray) -> None:
-        """With reuse_tangent: assemble the kept tangent at `state` as the first step of a run
-        from `state` would — call before restoring a checkpoint; the resumed run then repeats
-        the original iterations exactly."""
-        for f in (self.w, self.w_n):   # the first predictor: u_{n+1} = u_n = state
-            f.x.array[:] = state
+    # --- the kept tangent ---------------------------------------------------------------------
+    def _assemble_tangent(self, at: np.ndarray) -> None:
+        """The frozen tangent at w = w_n = `at` (the α-level state u_n) for the current Δt."""
+        keep = self.w_n.x.array.copy()
+        for f in (self.w, self.w_n):
+            f.x.array[:] = at
             f.x.scatter_forward()
         self.problem.assemble_jacobian_at_current_state()
+        self.w_n.x.array[:] = keep
+        self.w_n.x.scatter_forward()
+        self._tangent_dt, self._tangent_at = self.dt, at.copy()
+        self.tangent_assemblies += 1
 
     # --- stepping ---------------------------------------------------------------------------
-    def step(self, external_work: Callable[[], float] | None = None):
-        """Advance one step; returns the SNES report. `external_work()` (optional) is called
-        after the solve and must return the work of the external loads over the step."""
-        self.w.x.array[:] = self.w_n.x.array  # predictor: the last state
-        report = self.problem.solve()
+    def _attempt(self):
+        """One solve for u_{n+1} at the current Δt from the predictor (the module docstring);
+        the state (u, v, a)_n is untouched. Returns the SNES report."""
+        if self.reuse_tangent and self._tangent_dt != self.dt:
+            self._assemble_tangent(self.w_n.x.array)
+        dt = self.dt
+        if self.control is None:
+            self.w.x.array[:] = self.w_n.x.array
+        else:
+            self.w.x.array[:] = self.w_n.x.array + dt * self.v_n.x.array + 0.5 * dt**2 * self.a_n.x.array
+        self.w.x.scatter_forward()
+        return self.problem.solve()
+
+    def step(self, external_work: Callable[[], float] | None = None) -> StepReport:
+        """Advance one step (adaptive: repeat with a smaller Δt until the error estimate passes).
+        `external_work()` (optional) is called after the accepted solve and must return the work
+        of the external loads over the step. Raises SolverError when Newton fails at a fixed
+        step, or below Δt_min of an adaptive one."""
+        tangents0 = self.tangent_assemblies
+        if self.control is None:
+            report = self._attempt()
+            if external_work is not None:
+                self.external_work += external_work()
+            self._advance()
+            return StepReport(self.dt, self.t, report.iterations, report.residuals,
+                              tangents=self.tangent_assemblies - tangents0)
+        ctl = self.control
+        rejected = 0
+        while True:
+            try:
+                report = self._attempt()
+            except SolverError as exc:
+                self._reject(ctl.shrink_on_failure, exc)
+                rejected += 1
+                continue
+            rates = self._new_rates()
+            error = self._error(rates[1])
+            if error <= 1.0:
+                break
+            self._reject(ctl.proposal(error), None)
+            rejected += 1
         if external_work is not None:
             self.external_work += external_work()
-        self._advance()
-        return report
+        dt_taken = self.dt
+        self._advance(rates)
+        self._recent_errors = self._recent_errors[-(ctl.window - 1):] + [error] if ctl.window > 1 else [error]
+        if len(self._recent_errors) == ctl.window:
+            factor = ctl.proposal(max(self._recent_errors))
+            dt_max = ctl.dt_max or math.inf
+            if factor >= ctl.grow_min and self.dt < dt_max:
+                self.set_dt(min(dt_max, self.dt * factor))
+                self._recent_errors = []
+        return StepReport(dt_taken, self.t, report.iterations, report.residuals, error=error, rejected=rejected,
+                          tangents=self.tangent_assemblies - tangents0)
 
+    def _mass_product(self, x: np.ndarray) -> float:
+        """xᵀ M x of a local array (owned part; summed over ranks)."""
+        n = self._mx.getLocalSize()
+        self._mx.getArray()[:] = x[:n]
+        self._mass.mult(self._mx, self._my)
+        return self._mx.dot(self._my)
+
+    def kinetic(self) -> float:
+        return 0.5 * self._mass_product(self.v.x.array)
+
+    def _norm(self, x: np.ndarray) -> float:
+        if self.control.norm == "max":
+            return _max_abs(self.comm, x)
+        return math.sqrt(max(self._mass_product(x), 0.0))
+
+    def _error(self, a_new: np.ndarray) -> float:
+        """‖C Δt² (a_{n+1} − a_n)‖ / (tol × scale)."""
+        e = abs(self.scheme.error_constant) * self.dt**2 * self._norm(a_new - self.a_n.x.array)
+        return e / (self.control.tol * self.error_scale)
+
+    def _reject(self, factor: float, failure: SolverError | None) -> None:
+        """Repeat the step with Δt × factor; below Δt_min the run cannot continue."""
+        dt = self.dt * factor
+        self.rejections += 1
+        self._recent_errors = []
+        if dt < self.control.dt_min:
+            why = "Newton failed" if failure is not None else "the error estimate stayed above the tolerance"
+            raise SolverError(f"adaptive step below dt_min = {self.control.dt_min:g} ({why})",
+                              failure.iterations if failure else 0, failure.reason if failure else "error_estimate",
+                              failure.residuals if failure else [], {"t": self.t, "dt": dt})
+        self.set_dt(dt)
+
+    # --- the stepper's state, for checkpoints ---------------------------------------------
+    def snapshot(self) -> tuple[dict[str, np.ndarray], dict]:
+        """(local arrays, scalars) that `restore` needs to continue bit for bit: u_n, v_n, a_n,
+        t, the step count, Δt, the controller's state and the kept tangent's (state, Δt)."""
+        arrays = {"u_n": self.w_n.x.array.copy(), "v_n": self.v_n.x.array.copy(), "a_n": self.a_n.x.array.copy()}
+        if self._tangent_at is not None:
+            arrays["tangent_at"] = self._tangent_at.copy()
+        scalars = {"t": self.t, "step_count": self.step_count, "dt": self.dt, "external_work": self.external_work,
+                   "rejections": self.rejections, "tangent_assemblies": self.tangent_assemblies,
+                   "tangent_dt": self._tangent_dt, "recent_errors": list(self._recent_errors),
+                   "error_scale": self.error_scale, "force_scale": self.force_scale}
+        return arrays, scalars
+
+    def restore(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
+        """Continue from a snapshot (of a stepper built the same way on the same layout)."""
+        if scalars.get("tangent_dt") is not None and "tangent_at" in arrays and self.reuse_tangent:
+            self.set_dt(scalars["tangent_dt"])
+            self._assemble_tangent(np.asarray(arrays["tangent_at"]))
+        for f, key in ((self.w_n, "u_n"), (self.v_n, "v_n"), (self.a_n, "a_n"), (self.w, "u_n"), (self.v, "v_n"),
+                       (self.a, "a_n")):
+            f.x.array[:] = arrays[key]
+            f.x.scatter_forward()
+        self.set_dt(scalars["dt"])
+        self.t, self.step_count = scalars["t"], scalars["step_count"]
+        self.external_work, self.rejections = scalars["external_work"], scalars["rejections"]
+        self.tangent_assemblies = scalars["tangent_assemblies"]
+        self._recent_errors = list(scalars["recent_errors"])
+        self.error_scale, self.force_scale = scalars["error_scale"], scalars["force_scale"]
+        self._set_force_tolerance()
 
     def destroy(self) -> None:
         self.problem.destroy()
+        for obj in (self._mass, self._mx, self._my):
+            obj.destroy()
 
 
 class CentralDifference(EnergyBookkeeping):
@@ -306,5 +596,5 @@ class CentralDifference(EnergyBookkeeping):
         self.a.x.array[:] = a_new
         self.t += dt
         self.step_count += 1
-        return None
+        return StepReport(dt, self.t)
 

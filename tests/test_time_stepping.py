@@ -1,4 +1,5 @@
-"""Time steppers against exact solutions: SDOF oscillator, spectral radius, CFL, breathing sphere."""
+"""Time steppers against exact solutions: SDOF oscillator, spectral radius, CFL, breathing sphere,
+the adaptive step's error estimate, controller and rejections, the Hermite crossings."""
 
 from __future__ import annotations
 
@@ -11,10 +12,13 @@ from dolfinx import fem, mesh
 from mpi4py import MPI
 
 from parameters import ParameterError
-from solvers.generalized_alpha import CentralDifference, Scheme
+from solvers.generalized_alpha import CentralDifference, Scheme, StepControl, TimeStepper
+from solvers.snes import SolverError
 from workflows.shell_scene import ShellParams
-from workflows.stepper_verification import (SDOF, amplification_matrix, breathing_run, exact_breathing_omega, observed_orders, sdof_run,
-                                            thin_shell_breathing_omega)
+from workflows.stepper_verification import (SDOF, adaptive_sdof_run, amplification_matrix, breathing_run,
+                                            exact_breathing_omega, local_error_check, observed_orders, sdof_run,
+                                            sdof_stepper, thin_shell_breathing_omega)
+from workflows.unfolding import first_crossing
 
 OMEGA = math.sqrt(SDOF["k"] / SDOF["m"])
 PERIOD = 2 * math.pi / OMEGA
@@ -84,3 +88,65 @@ def test_breathing_period_of_a_closed_thin_sphere():
     assert r["period"] == pytest.approx(T_thin, rel=5e-3)     # the issue's tolerance
     assert r["period"] == pytest.approx(T_exact, rel=1e-3)    # Newmark period elongation ≈ 5e-4 here
     assert T_thin == pytest.approx(T_exact, rel=5e-4)         # thin-shell theory holds at h/R = 0.02
+
+
+# --- the adaptive step -----------------------------------------------------------------------
+@pytest.mark.parametrize("scheme", [Scheme.generalized_alpha(0.8), Scheme.generalized_alpha(0.0), Scheme.newmark()])
+def test_error_estimate_is_the_local_error(scheme):
+    """One step from the exact state: the true local error of u falls as Δt³ and the estimate
+    C Δt² (a_{n+1} − a_n) tends to it (C = β + (α_m − α_f)/2 − 1/6)."""
+    rows = local_error_check(scheme, dts=(0.1, 0.05, 0.025))
+    errs = [r["true_local_error"] for r in rows]
+    orders = np.diff(np.log(errs)) / np.log(0.5)
+    assert orders[-1] == pytest.approx(3.0, abs=0.1)
+    ratios = [r["estimate"] / r["true_local_error"] for r in rows]
+    assert abs(ratios[-1] - 1) < 0.03 and abs(ratios[-1] - 1) < abs(ratios[0] - 1)
+
+
+def test_adaptive_global_error_follows_the_tolerance():
+    """Local error held at tol ∝ Δt³ gives a global error ∝ Δt² ∝ tol^(2/3)."""
+    errs = [adaptive_sdof_run(Scheme.generalized_alpha(0.8), tol, 4 * PERIOD)["max_error"] for tol in (1e-4, 1e-5, 1e-6)]
+    orders = np.diff(np.log(errs)) / np.log(0.1)
+    assert orders == pytest.approx([2 / 3, 2 / 3], abs=0.08)
+
+
+def test_a_step_too_large_is_rejected_and_repeated():
+    """A first step of a whole period is rejected; the accepted one meets the tolerance."""
+    st = sdof_stepper(Scheme.generalized_alpha(0.8), None, control=StepControl(tol=1e-6, dt_initial=PERIOD))
+    st.set_initial_state(np.array([1.0]), None)
+    report = st.step()
+    assert report.rejected >= 1 and report.dt < PERIOD / 4
+    assert report.error <= 1.0
+    exact = math.cos(OMEGA * report.t)
+    assert abs(st.w.x.array[0] - exact) < 1e-4
+    st.destroy()
+
+
+def test_a_failed_newton_solve_shrinks_the_step_until_dt_min():
+    """Newton held to one iteration below round-off never converges: each failure shrinks Δt,
+    and below dt_min the run stops loudly."""
+    control = StepControl(tol=1e-3, dt_initial=0.1, dt_min=1e-4)
+    msh = mesh.create_unit_interval(MPI.COMM_SELF, 1)
+    V = fem.functionspace(msh, ("DG", 0))
+    w = fem.Function(V)
+    v = ufl.TestFunction(V)
+    # a stiffening spring, so that one Newton iteration leaves a residual
+    st = TimeStepper(w, lambda wa, we: (4 * wa + 50 * wa**3) * v * ufl.dx, lambda a, dw: a * dw * ufl.dx, [],
+                     Scheme.generalized_alpha(0.8), None, prefix="failing_", control=control,
+                     options={"snes_max_it": 1, "snes_rtol": 1e-15, "snes_atol": 0.0, "snes_stol": 0.0})
+    st.set_initial_state(np.array([1.0]), None)
+    with pytest.raises(SolverError, match="dt_min"):
+        st.step()
+    assert st.rejections >= 5 and st.step_count == 0
+    st.destroy()
+
+
+def test_hermite_crossing_is_fourth_order_and_sees_a_dip_between_samples():
+    t = np.linspace(0.1, 2.1, 9)       # 4 samples per half period, none at the crossing
+    y, v = np.cos(np.pi * t), -np.pi * np.sin(np.pi * t)
+    assert abs(first_crossing(t, y, 0.0, v) - 0.5) < 2e-4
+    assert abs(first_crossing(t, y, 0.0) - 0.5) > 1e-3   # the linear one is off by more
+    # a parabola dipping below zero between two positive samples: a crossing
+    tt = np.array([0.0, 1.0])
+    assert first_crossing(tt, np.array([0.1, 0.1]), 0.0, np.array([-1.0, 1.0])) == pytest.approx(0.1127, abs=1e-3)
+    assert first_crossing(tt, np.array([0.1, 0.1])) is None

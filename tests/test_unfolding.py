@@ -93,13 +93,88 @@ def test_unfolding_in_parallel_gives_the_serial_numbers(tmp_path):
     assert par["forward"]["rim_u_theta"] == pytest.approx(ser["forward"]["rim_u_theta"], rel=1e-8)
 
 
-def test_slow_mode_period_of_the_default_shell():
-    """Regression of the first natural period at the default mesh (52.61 γ with the paper's
-    support, 37.86 γ clamped: results/unfolding/*/modes.csv); it sets t*_radial ≈ T1/4."""
+def test_the_default_run_meets_the_converged_references(tmp_path):
+    """Every headline of the default run (mesh, adaptive step, tolerance) within 0.5 % of its
+    converged reference: results/unfolding/reference/reference.json, computed on a family refined
+    in thickness, meridian and tolerance together (`make unfolding-reference`), independently of
+    this run. The 0.5 % is the target the convergence study chose the default for (its measured
+    errors: results/unfolding/convergence/front.json)."""
+    import json
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "results" / "unfolding" / "reference" / "reference.json"
+    ref = {k: h["reference"] for k, h in json.loads(path.read_text())["headlines"].items()}
+    s = run(ShellParams(), CollapseSettings(fields_every=0), MPI.COMM_WORLD, tmp_path, quiet=True, modes=1,
+            checkpoint_every=10**9)
+    values = {"t_star_polar": s["t_star_polar"], "relaxation_half_time": s["relaxation_half_time"],
+              "t_star_radial": s["t_star_radial"], "T1": s["mode_periods"][0],
+              "rim_u_theta_forward": s["forward"]["rim_u_theta"]}
+    for k, v in values.items():
+        assert v == pytest.approx(ref[k], rel=5e-3), k
+
+
+def test_slow_mode_period_with_the_polar_region_clamped():
+    """Regression of the clamped support's first natural period on the uniform 2 × 96 mesh
+    (37.865 γ, results of the committed run before the graded default); it sets t*_radial ≈ T1/4."""
     from solvers.modes import natural_modes
 
-    for support, period in (("paper", 52.615), ("clamped", 37.865)):
-        scene = ShellScene(ShellParams(support=support))
-        scene.load_scale.value = 0.0
-        (omega, _), = natural_modes(scene.residual, scene.solid.w, scene.inertia, scene.bcs, n=1)
-        assert 2 * math.pi / omega == pytest.approx(period, rel=1e-4)
+    scene = ShellScene(ShellParams(support="clamped", n_thickness=2, n_meridian=96, n_support=12, bump=1.0))
+    scene.load_scale.value = 0.0
+    (omega, _), = natural_modes(scene.residual, scene.solid.w, scene.inertia, scene.bcs, n=1)
+    assert 2 * math.pi / omega == pytest.approx(37.865, rel=1e-4)
+
+
+def test_a_small_fixed_step_converges(tmp_path):
+    """Δt = 1e-5 (the inertial terms ~1/Δt² dominate the residual and its round-off floor):
+    Newton stops on the correction, not on an absolute residual below that floor."""
+    s = run(ShellParams(**SMALL), CollapseSettings(dt=1e-5, t_end=5e-5, fields_every=0), MPI.COMM_WORLD, tmp_path,
+            quiet=True, modes=0)
+    assert s["steps"] == 5 and s["newton_its_mean"] <= 2
+
+
+def test_the_frozen_tangent_follows_a_changing_step():
+    """The kept tangent depends on Δt (c_au = 1/(βΔt²)): with Δt changed twice (down by 3, up
+    by 10) it is re-assembled at each change, Newton still converges in ≤ 2 iterations, and the
+    states equal full Newton's to Newton's tolerance."""
+    from solvers.generalized_alpha import Scheme, TimeStepper
+    from workflows.unfolding import NEWTON, NEWTON_FIXED_STEP, loaded_shell
+
+    scene, u0, _ = loaded_shell(ShellParams(**SMALL))
+    scene.load_scale.value = 0.0
+    s = scene.solid
+    traces = {}
+    for reuse in (True, False):
+        st = TimeStepper(s.w, scene.residual_at, scene.inertia, scene.bcs, Scheme.generalized_alpha(0.8), 0.01,
+                         prefix=f"dtchange{int(reuse)}_", options={**NEWTON, **NEWTON_FIXED_STEP}, reuse_tangent=reuse)
+        st.set_initial_state(u0)
+        trace = []
+        for dt in [0.01] * 10 + [0.003] * 10 + [0.03] * 10:
+            if dt != st.dt:
+                st.set_dt(dt)
+            report = st.step()
+            assert report.iterations <= 2
+            trace.append(scene.rim_meridional())
+        traces[reuse] = np.array(trace)
+        if reuse:
+            assert st.tangent_assemblies == 3
+        st.destroy()
+    assert np.max(np.abs(traces[True] - traces[False])) < 1e-6 * np.max(np.abs(traces[False]))
+
+
+def test_an_adaptive_run_resumed_from_its_checkpoint_continues_bit_for_bit(tmp_path):
+    """The stepper's snapshot() carries u_n, v_n, a_n, t, Δt, the controller's state and the kept
+    tangent: a run resumed from a checkpoint repeats the uninterrupted run exactly."""
+    from workflows.output import read_csv
+
+    p = ShellParams(**SMALL)
+    first = CollapseSettings(tol=1e-4, t_end=0.5, fields_every=0)
+    run(p, first, MPI.COMM_WORLD, tmp_path / "resumed", quiet=True, modes=0, checkpoint_every=40)
+    whole = CollapseSettings(tol=1e-4, t_end=1.0, fields_every=0)
+    ref = run(p, whole, MPI.COMM_WORLD, tmp_path / "whole", quiet=True, modes=0)
+    res = run(p, whole, MPI.COMM_WORLD, tmp_path / "resumed", resume=True, quiet=True, modes=0)
+    a, b = (read_csv(tmp_path / d / "timeseries.csv") for d in ("whole", "resumed"))
+    assert len(a) == len(b) == ref["steps"] + 1
+    for x, y in zip(a, b):
+        assert (x["t"], x["dt"], x["rim_u_theta"], x["rim_u_R_inner"]) == (y["t"], y["dt"], y["rim_u_theta"],
+                                                                           y["rim_u_R_inner"])
+    assert res["tangent_assemblies"] == ref["tangent_assemblies"]

@@ -4,7 +4,8 @@ one assembly plus one LU solve of the same system timed in the same process.
     python -m workflows.bench            # → results/benchmarks/{snap_through,unfolding}.json, bench.png
 
 Targets (issue notes): the B = 22 dome from zero to past inversion ≤ 4 s on one core, all three
-specimens ≤ 15 s; the default unfolding run (forward + collapse past t*_radial) ≤ 10 s.
+specimens ≤ 15 s; the default unfolding run (forward + 8 modes + collapse past t*_radial) ≤ 3 s,
+timed alternately with the previous default (workflows.unfolding_studies.benchmark).
 """
 
 from __future__ import annotations
@@ -25,9 +26,9 @@ from workflows.cli import run_cli, say
 from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
 from workflows.output import results_dir, write_json
 from workflows.provenance import machine, versions, write_meta
-from workflows.shell_scene import ShellParams, ShellScene
+from workflows.shell_scene import ShellParams
 from workflows.snap_through import run as run_dome
-from workflows.unfolding import CollapseSettings, run as run_shell
+from workflows.unfolding_studies import benchmark as unfolding_benchmark
 
 
 def floor(form_R, w, bcs, repeats: int = 5) -> float:
@@ -88,18 +89,13 @@ def main(argv=None) -> None:
                               "floor_per_step": wall / f / max(s["steps"], 1)})
             say(comm, f"  {case}: {wall:.2f} s ({s['steps']} steps, {s['dofs']} dofs), floor {1e3 * f:.1f} ms")
         shell = ShellParams()
-        st = CollapseSettings(fields_every=0)
-        run_shell(shell, st, comm, tmp / "warm_shell", quiet=True, modes=8)
-        t0 = time.perf_counter()
-        u = run_shell(shell, st, comm, tmp / "shell", quiet=True, modes=8)
-        wall_u = time.perf_counter() - t0
-        scene = ShellScene(shell, comm)
-        f_u = floor(scene.residual, scene.solid.w, scene.bcs)
+        shell_bench = unfolding_benchmark(comm, tmp, floor)
     snap = {"specimens": dome_rows, "all_three_s": sum(r["wall_s"] for r in dome_rows),
             "targets": {"B22_s": 4.0, "all_three_s": 15.0}, **env}
-    unfold = {"wall_s": wall_u, "steps": u["steps"], "dofs": u["dofs"], "t_simulated": u["t_simulated"],
-              "t_star_radial": u["t_star_radial"], "floor_assemble_plus_lu_s": f_u, "ratio_to_floor": wall_u / f_u,
-              "target_s": 10.0, **env}
+    wall_u = shell_bench["default"]["wall_s"]
+    unfold = {**shell_bench["default"], "previous_default": shell_bench["previous_default"],
+              "ratio_default_over_previous": shell_bench["ratio_default_over_previous"],
+              "ratios_per_repeat": shell_bench["ratios_per_repeat"], "target_s": 3.0, **env}
     write_json(out / "snap_through.json", snap, comm)
     write_json(out / "unfolding.json", unfold, comm)
     write_meta(out, {"specimens": SPECIMENS, "shell": shell.as_dict()}, time.perf_counter() - t_start, comm)

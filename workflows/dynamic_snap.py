@@ -185,7 +185,7 @@ def run_case(scene: DomeScene, dyn: DynamicDome, case: DynamicCase, limit: dict,
         if halvings and st.step_count % 8 == 0:     # recover the nominal step after a difficult stretch
             st.set_dt(min(case.dt, st.dt * 2))
             halvings = max(halvings - 1, 0)
-        row = _row(st, scene, rows[-1]["pole_uz_mm"], rep["iterations"], st.dt)
+        row = _row(st, scene, rows[-1]["pole_uz_mm"], rep.iterations, st.dt)
         rows.append(row)
         check_interrupt()
         if row["pole_depth"] >= scene.params.stop_depth:

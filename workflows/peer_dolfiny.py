@@ -24,7 +24,8 @@ elsewhere (`pip download --no-deps -d DIR ...`), for a container whose pip canno
     Pa, and over all dofs the mixed pressure would dominate |Δx|; the plain-dot ψ = 1 default is
     run too. P_cr and the volume maximum are located by a parabola through the three samples
     around the extremum (the samples are equally spaced in arc length).
-(b) Unfolding (default shell, Δt = 0.02, ρ∞ = 0.8): the forward picture by SNESBlockProblem, then
+(b) Unfolding (default shell, a fixed Δt = 0.02 for both: dolfiny has no adaptive step; ρ∞ = 0.8):
+    the forward picture by SNESBlockProblem, then
     `dolfiny.odeint.ODEInt2` (generalized-α from ρ∞, balance imposed at t_{n+1} with an auxiliary
     acceleration) for as many steps as our run takes, with dolfiny's full Newton and, as a second
     variant, with PETSc's persistent lagged Jacobian (our frozen tangent); our TimeStepper runs
@@ -67,13 +68,16 @@ from workflows.output import RESULTS, read_csv, results_dir, write_csv, write_js
 from workflows.provenance import machine, versions, write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 from workflows.snap_through import run as run_dome
-from workflows.unfolding import NEWTON, CollapseSettings, measures, run as run_shell
+from solvers.generalized_alpha import FORCE_RTOL, STEPPER_NEWTON
+from workflows.unfolding import (FORWARD_NEWTON, NEWTON, NEWTON_FIXED_STEP, CollapseSettings, measures,
+                                 run as run_shell)
 
 DOLFINY_PIN = "dolfiny==0.9.0"
 NUMBA_PINS = ("numba==0.61.2", "llvmlite==0.44.0")   # the last numba for NumPy 2.2 (Debian 13) on Python 3.13
 RUNS = RESULTS / "benchmarks" / "peer_dolfiny" / "runs"     # our runs' own files (not committed)
 KPA, ML = 1e-3, 1e-3
 HEADLINE_H = 0.4          # = our step_max: the step ours takes over most of the path
+PEER_DT = 0.02            # the unfolding's common fixed step (dolfiny's ODEInt2 has no adaptive step)
 DOME_NEWTON_TOL = 1e-9    # ours: ContinuationSettings.tolerance, on the residual relative to f_ref
 
 
@@ -334,7 +338,7 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     t0 = time.perf_counter()
     scene = ShellScene(params, comm)
     s = scene.solid
-    newton = {**DEFAULT_OPTIONS, **NEWTON}      # the same Newton as ours (bt line search, MUMPS LU)
+    newton = {**DEFAULT_OPTIONS, **FORWARD_NEWTON}      # the same Newton as our forward solve
     scene.load_scale.value = 1.0
     fwd = dolfiny.snesblockproblem.SNESBlockProblem([scene.residual], [s.w], scene.bcs,
                                                     prefix=_options("peer_fwd_", newton))
@@ -346,6 +350,13 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     _destroy(fwd)
     scene.load_scale.value = 0.0
     V = s.space
+    # the same Newton as our fixed step: full steps, MUMPS LU, rtol, stol, atol = FORCE_RTOL × ‖R(u_0)‖
+    r0 = fem_petsc.assemble_vector(fem.form(scene.residual))
+    r0.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    fem_petsc.set_bc(r0, scene.bcs, alpha=0.0)
+    collapse_newton = {**DEFAULT_OPTIONS, **STEPPER_NEWTON, **NEWTON, **NEWTON_FIXED_STEP,
+                       "snes_atol": FORCE_RTOL * r0.norm()}
+    r0.destroy()
     v, a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
     # released from rest: a_0 = −M⁻¹ R(u_0), needed for second order (dolfiny's demos start at rest, a_0 = 0)
     M = fem_petsc.assemble_matrix(fem.form(scene.inertia(ufl.TrialFunction(V), s.dw)), bcs=scene.bcs)
@@ -369,7 +380,7 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     # dolfiny substitutes the rates by ufl.replace, which needs the derivatives applied first
     form = ufl.algorithms.expand_derivatives(scene.inertia(a, s.dw) + scene.residual)
     form = ode.discretise_in_time(form)
-    collapse_opts = dict(newton)
+    collapse_opts = dict(collapse_newton)
     if lagged:
         collapse_opts.update({"snes_lag_jacobian": -2, "snes_lag_jacobian_persists": True})
     problem = dolfiny.snesblockproblem.SNESBlockProblem([form], [s.w], scene.bcs,
@@ -474,7 +485,7 @@ def main(argv=None) -> None:
         dolfiny_dome(dolfiny, s, HEADLINE_H, "all", comm, max_steps=1)
     shell = ShellParams()
     if not args.no_unfolding:
-        warm = CollapseSettings(fields_every=0, t_end=2 * CollapseSettings().dt)
+        warm = CollapseSettings(fields_every=0, dt=PEER_DT, t_end=2 * PEER_DT)
         ours_unfolding(shell, warm, comm, "warm")
         dolfiny_unfolding(dolfiny, shell, warm, 2, False, comm)
 
@@ -521,10 +532,11 @@ def main(argv=None) -> None:
 
     unfolding, traces = None, []
     if not args.no_unfolding:
-        st = CollapseSettings(fields_every=0)
+        st = CollapseSettings(fields_every=0, dt=PEER_DT)
         ours_u, ours_rows = ours_unfolding(shell, st, comm, "frozen")
         log(f"unfolding ours (frozen tangent): {ours_u['wall_s']:.2f} s, {ours_u['steps']} steps")
-        ours_full, _ = ours_unfolding(shell, CollapseSettings(fields_every=0, reuse_tangent=False), comm, "full")
+        ours_full, _ = ours_unfolding(shell, CollapseSettings(fields_every=0, dt=PEER_DT, reuse_tangent=False), comm,
+                                      "full")
         log(f"unfolding ours (full Newton): {ours_full['wall_s']:.2f} s")
         theirs, their_rows = dolfiny_unfolding(dolfiny, shell, st, ours_u["steps"], False, comm)
         log(f"unfolding dolfiny (full Newton): {theirs['wall_s']:.2f} s")

@@ -51,11 +51,13 @@ class ShellParams:
     rho: float = 1.0
     p_hat: float = 2e-4
     support: str = "paper"
-    n_thickness: int = 2
+    # the mesh: chosen by `unfolding_studies convergence` (every headline within 0.5 % of its
+    # converged reference at the default run's cost, see results/unfolding/convergence/front.json)
+    n_thickness: int = 3
     n_meridian: int = 96
     n_support: int = 12         # elements along the polar support region (0: the uniform element size)
     grading: float = 1.0
-    bump: float = 1.0           # < 1: elements refined toward the support edge and the rim
+    bump: float = 0.05          # < 1: elements refined toward the support edge and the rim
 
     def __post_init__(self):
         owner = "unfolding"

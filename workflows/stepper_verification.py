@@ -2,7 +2,10 @@
 
 1. SDOF oscillator m ü + k u = 0 (one dof on a one-cell mesh, so the FE code path runs): the
    error against u0 cos ωt, the observed order in Δt for ρ∞ ∈ {1, 0.8, 0.5} and Newmark, backward
-   Euler's first order and its amplitude decay, and the energy drift over 10 periods.
+   Euler's first order and its amplitude decay, and the energy drift over 10 periods. The
+   adaptive step's error estimate against the true local error of one step from the exact
+   state (order 3 and ratio → 1), and the global error of adaptive runs against the tolerance
+   (∝ tol^(2/3): local error ∝ Δt³ held at tol, global ∝ Δt²).
 2. The breathing mode of a closed thin sphere (h/R = 0.02, ν = 0.49, the paper's neo-Hookean):
    the period from the FE time response against the membrane theory of thin spherical shells,
    ω₀² = 2E / (ρ R² (1 − ν)), E = 2μ(1 + ν), R the mid-surface radius (Love; e.g. Junger & Feit,
@@ -23,7 +26,7 @@ from dolfinx import fem, mesh
 from mpi4py import MPI
 from scipy import optimize, special
 
-from solvers.generalized_alpha import Scheme, TimeStepper
+from solvers.generalized_alpha import Scheme, StepControl, TimeStepper
 from workflows.cli import run_cli, say
 from workflows.output import results_dir, write_csv, write_json
 from workflows.provenance import write_meta
@@ -32,8 +35,10 @@ from workflows.shell_scene import ShellParams, ShellScene
 SDOF = {"m": 1.0, "k": 4.0, "u0": 1.0}
 
 
-def sdof_stepper(scheme: Scheme, dt: float, comm: MPI.Comm = MPI.COMM_SELF) -> TimeStepper:
-    """The SDOF oscillator m ü + k u = 0 as a one-dof FE problem with the given scheme."""
+def sdof_stepper(scheme: Scheme, dt: float | None, comm: MPI.Comm = MPI.COMM_SELF,
+                 control: StepControl | None = None) -> TimeStepper:
+    """The SDOF oscillator m ü + k u = 0 as a one-dof FE problem with the given scheme (fixed
+    step dt, or adaptive under `control`)."""
     msh = mesh.create_unit_interval(comm, 1)
     V = fem.functionspace(msh, ("DG", 0))
     w = fem.Function(V)
@@ -41,7 +46,14 @@ def sdof_stepper(scheme: Scheme, dt: float, comm: MPI.Comm = MPI.COMM_SELF) -> T
     v = ufl.TestFunction(V)
     return TimeStepper(w, lambda wa, we: k * wa * v * ufl.dx, lambda a, dw: m * a * dw * ufl.dx, [], scheme, dt,
                        stored_energy=lambda u: 0.5 * k * u * u * ufl.dx, prefix="sdof_",
-                       options={"snes_rtol": 1e-11, "snes_atol": 1e-14})
+                       options={"snes_rtol": 1e-11, "snes_atol": 1e-14}, control=control)
+
+
+def _set_state(stepper: TimeStepper, u: float, v: float, a: float, t: float = 0.0) -> None:
+    """Put the SDOF stepper in the state (u, v, a) at t through its own restore()."""
+    arrays, scalars = stepper.snapshot()
+    arrays.update({"u_n": np.array([u]), "v_n": np.array([v]), "a_n": np.array([a])})
+    stepper.restore(arrays, {**scalars, "t": t})
 
 
 def amplification_matrix(scheme: Scheme, omega_dt: float) -> np.ndarray:
@@ -52,13 +64,54 @@ def amplification_matrix(scheme: Scheme, omega_dt: float) -> np.ndarray:
     for j in range(3):
         state = np.zeros(3)
         state[j] = 1.0
-        stepper.w_n.x.array[:] = state[0]
-        stepper.v_n.x.array[:] = state[1] / dt
-        stepper.a_n.x.array[:] = state[2] / dt**2
+        _set_state(stepper, state[0], state[1] / dt, state[2] / dt**2)
         stepper.step()
         A[:, j] = [stepper.w.x.array[0], dt * stepper.v.x.array[0], dt**2 * stepper.a.x.array[0]]
     stepper.destroy()
     return A
+
+
+def _exact(t: float) -> tuple[float, float, float]:
+    """(u, u̇, ü) of the oscillator released from u0 at rest."""
+    om = math.sqrt(SDOF["k"] / SDOF["m"])
+    u0 = SDOF["u0"]
+    return u0 * math.cos(om * t), -u0 * om * math.sin(om * t), -u0 * om**2 * math.cos(om * t)
+
+
+def local_error_check(scheme: Scheme, dts=(0.2, 0.1, 0.05, 0.025), t0: float = 1.0) -> list[dict]:
+    """One step from the exact state at t0 (a_n = ü(t0 + (α_m − α_f)Δt), the time at which the
+    scheme's acceleration is second-order accurate): the true local error of u and the adaptive
+    step's estimate C Δt² (a_{n+1} − a_n) (StepControl with a tolerance so loose that the step is
+    accepted as given)."""
+    rows = []
+    shift = scheme.alpha_m - scheme.alpha_f
+    for dt in dts:
+        control = StepControl(tol=0.99, dt_initial=dt, grow=1.0, grow_min=1.0, scale=1e6)
+        st = sdof_stepper(scheme, None, control=control)
+        u, v, _ = _exact(t0)
+        _set_state(st, u, v, _exact(t0 + shift * dt)[2], t0)
+        report = st.step()
+        true = float(st.w.x.array[0]) - _exact(t0 + dt)[0]
+        rows.append({"dt": dt, "true_local_error": abs(true), "estimate": report.error * control.tol * control.scale,
+                     "rejected": report.rejected})
+        st.destroy()
+    return rows
+
+
+def adaptive_sdof_run(scheme: Scheme, tol: float, t_end: float, dt_initial: float = 1e-3) -> dict:
+    """The oscillator from u0 at rest with adaptive steps: the max error against the exact
+    solution over [0, t_end], steps and rejections."""
+    control = StepControl(tol=tol, dt_initial=dt_initial)
+    st = sdof_stepper(scheme, None, control=control)
+    st.set_initial_state(np.array([SDOF["u0"]]), None, acceleration="solve")
+    err, dts = 0.0, []
+    while st.t < t_end:
+        r = st.step()
+        dts.append(r.dt)
+        err = max(err, abs(float(st.w.x.array[0]) - _exact(st.t)[0]))
+    out = {"tol": tol, "max_error": err, "steps": st.step_count, "rejected": st.rejections, "dt_mean": float(np.mean(dts))}
+    st.destroy()
+    return out
 
 
 def sdof_run(scheme: Scheme, dt: float, t_end: float, comm: MPI.Comm = MPI.COMM_SELF) -> dict:
@@ -188,8 +241,18 @@ def main(argv=None) -> None:
     for name in schemes:
         errs = [r["max_error"] for r in rows if r["scheme"] == name]
         orders[name] = float(np.log(errs[-2] / errs[-1]) / np.log(2))
+    ga = schemes["generalized_alpha_rho0.8"]
+    local = local_error_check(ga)
+    local_orders = [float(math.log(a["true_local_error"] / b["true_local_error"]) / math.log(a["dt"] / b["dt"]))
+                    for a, b in zip(local, local[1:])]
+    adaptive = [adaptive_sdof_run(ga, tol, 4 * T) for tol in (1e-3, 1e-4, 1e-5, 1e-6)]
+    write_csv(out / "local_error.csv", local, comm=comm)
+    write_csv(out / "adaptive.csv", adaptive, comm=comm)
     summary = {"sdof": SDOF, "observed_order": orders, "energy_drift_10_periods_dt_T_over_40": energy,
-               "breathing": breathing}
+               "breathing": breathing,
+               "error_estimate": {"scheme": "generalized_alpha_rho0.8", "local_error_order": local_orders,
+                                  "estimate_over_true": [r["estimate"] / r["true_local_error"] for r in local],
+                                  "adaptive_global_error_vs_tol": adaptive}}
     write_json(out / "summary.json", summary, comm)
     write_meta(out, {"sdof": SDOF, "shell": shell.as_dict()}, time.perf_counter() - t0, comm, results=summary)
     say(comm, f"breathing period FE {b['period']:.5f} vs thin shell {2 * math.pi / w_thin:.5f} "

@@ -1,7 +1,7 @@
 """Cross-scene studies: model fidelity against cost, stability where methods fail, material
 sensitivity of the domes.
 
-    python -m workflows.studies fidelity    # unfolding: nonlinear / frozen-tangent / linearised gen-α, modal superposition
+    python -m workflows.studies fidelity    # unfolding: full Newton / frozen tangent / linearised, modal superposition
     python -m workflows.studies stability   # integrators on the released shell and the SDOF oscillator
     python -m workflows.studies ogden       # P_cr across second-order Ogden sets with μ0 = 48 kPa
 
@@ -28,7 +28,9 @@ from workflows.provenance import write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 from workflows.snap_through import run as run_dome
 from workflows.stepper_verification import SDOF
-from workflows.unfolding import NEWTON, first_crossing, loaded_shell
+from workflows.unfolding import (NEWTON, NEWTON_FIXED_STEP, CollapseSettings, RimSignals, first_crossing, loaded_shell,
+                                 series_crossing)
+from workflows.unfolding_studies import DYNAMIC, load_reference
 
 # Second-order Ogden sets (ABAQUS form, thesis eq. 2.27), μ_k as weights rescaled to μ0 = 48 kPa:
 # the thesis' fitted values are lost, so these span plausible silicone behaviour.
@@ -47,22 +49,43 @@ def _signals(scene: ShellScene):
 
 def collapse_series(scene: ShellScene, residual, u0, scheme: Scheme, dt: float, t_end: float, reuse: bool,
                     dt_change: tuple[float, float] | None = None, prefix: str = "study_"):
-    """Integrate the released shell with a given residual and scheme; (t, rim u_Θ, rim u_R, E)."""
+    """Integrate the released shell at a fixed step (changed once by `dt_change` = (t, Δt); the
+    stepper re-assembles a kept tangent for the new Δt): (t, rim u_Θ, rim u_R, E)."""
     s = scene.solid
     st = TimeStepper(s.w, residual, scene.inertia, scene.bcs, scheme, dt, stored_energy=scene.stored_energy,
-                     prefix=prefix, options=NEWTON, reuse_tangent=reuse)
+                     prefix=prefix, options={**NEWTON, **NEWTON_FIXED_STEP}, reuse_tangent=reuse)
     st.set_initial_state(u0, None, acceleration="solve")
     sig = _signals(scene)
     rows = [(0.0, *sig(), st.energies()["total"])]
     while st.t < t_end - 1e-12:
         if dt_change and st.t >= dt_change[0] - 1e-12 and st.dt != dt_change[1]:
             st.set_dt(dt_change[1])
-            if reuse:  # the effective tangent depends on Δt
-                st.problem.assemble_jacobian_at_current_state()
         st.step()
         rows.append((st.t, *sig(), st.energies()["total"]))
     st.destroy()
     return np.array(rows)
+
+
+def adaptive_collapse(scene: ShellScene, residual, u0, settings: CollapseSettings, t_end: float, prefix: str) -> dict:
+    """The released shell with the adaptive step of `settings` (as workflows.unfolding.run
+    integrates it) for any residual: the collapse measures (Hermite crossings), steps, CPU time."""
+    s = scene.solid
+    c0 = time.process_time()
+    st = TimeStepper(s.w, residual, scene.inertia, scene.bcs, settings.make_scheme(), None,
+                     stored_energy=scene.stored_energy, prefix=prefix, options=NEWTON,
+                     reuse_tangent=settings.reuse_tangent, control=settings.make_control())
+    st.set_initial_state(u0, None, acceleration="solve")
+    signals = RimSignals(scene, st.v)
+    rows = [{"t": 0.0, **signals()}]
+    while st.t < t_end:
+        st.step()
+        rows.append({"t": st.t, **signals()})
+    out = {"t_star_radial": series_crossing(rows, "rim_u_R_inner"), "t_star_polar": series_crossing(rows, "rim_u_theta"),
+           "relaxation_half_time": series_crossing(rows, "rim_u_theta", 0.5 * rows[0]["rim_u_theta"]),
+           "steps": st.step_count, "cpu_s": time.process_time() - c0}
+    st.destroy()
+    signals.destroy()
+    return out
 
 
 def measures(series: np.ndarray) -> dict:
@@ -81,58 +104,63 @@ def linearised(scene: ShellScene):
     return lambda wa, we: R0 + ufl.replace(J0, {du: wa})
 
 
+def modal_series(scene: ShellScene, u0: np.ndarray, n: int, t_end: float) -> dict:
+    """Modal superposition of the n lowest linear modes (undamped, exact in time), sampled
+    finely; the collapse measures by linear crossings (the sampling is 500 per γ)."""
+    s = scene.solid
+    c0 = time.process_time()
+    s.w.x.array[:] = 0.0
+    pairs = natural_modes(scene.residual, s.w, scene.inertia, scene.bcs, n=n, prefix="fidmodes_")
+    uf = fem.Function(s.space)
+    uf.x.array[:] = u0
+    c = modal_participation(uf, pairs, scene.inertia)
+    sig = []
+    for _, phi in pairs:
+        s.w.x.array[:] = phi.x.array
+        sig.append(_signals(scene)())
+    t = np.linspace(0.0, t_end, int(500 * t_end) + 1)
+    om = np.array([p[0] for p in pairs])
+    sig = np.array(sig)
+    cos = np.cos(np.outer(t, om)) * np.array(c)
+    series = np.column_stack([t, cos @ sig[:, 0], cos @ sig[:, 1], np.zeros_like(t)])
+    return {**measures(series), "steps": 0, "cpu_s": time.process_time() - c0}
+
+
 def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    """Model fidelity against cost at the default mesh and tolerance: the nonlinear model with a
+    frozen tangent (the default) and with full Newton, the model linearised about the reference
+    state, and modal superposition of 4–48 linear modes. Errors against the converged reference
+    (results/unfolding/reference) and against the default nonlinear run (the model's own share)."""
     t0 = time.perf_counter()
     out = results_dir("studies", "fidelity", comm=comm)
     params = ShellParams()
     scene, u0, _ = loaded_shell(params, comm)
     scene.load_scale.value = 0.0   # released
-    t_end = 16.0
+    t_end = 1.1 * 13.5            # past t*_radial (the default run's measure, ≈ 13.3)
+    settings = CollapseSettings(fields_every=0)
     rows = []
 
-    def timed(label, fn):
-        t1 = time.perf_counter()
-        series = fn()
-        wall = time.perf_counter() - t1
-        rows.append({"model": label, **measures(series), "wall_s": wall})
-        say(comm, f"  {label}: t*_radial {rows[-1]['t_star_radial']}, half {rows[-1]['relaxation_half_time']}, "
-                  f"{wall:.2f} s")
+    def add(label, result):
+        rows.append({"model": label, **result})
+        say(comm, f"  {label}: " + ", ".join(f"{k} {result[k]}" for k in DYNAMIC) + f", {result['cpu_s']:.2f} s")
 
-    ga = Scheme.generalized_alpha(0.8)
-    # the reference: nonlinear, full Newton, a fine step
-    timed("reference: nonlinear gen-α, full Newton, Δt = 0.005",
-          lambda: collapse_series(scene, scene.residual_at, u0, ga, 0.005, t_end, reuse=False, prefix="ref_"))
-    for dt in (0.04, 0.02, 0.01):
-        timed(f"nonlinear gen-α, full Newton, Δt = {dt:g}",
-              lambda dt=dt: collapse_series(scene, scene.residual_at, u0, ga, dt, t_end, False, prefix="full_"))
-        timed(f"nonlinear gen-α, frozen tangent, Δt = {dt:g}",
-              lambda dt=dt: collapse_series(scene, scene.residual_at, u0, ga, dt, t_end, True, prefix="frozen_"))
-        timed(f"linearised gen-α, Δt = {dt:g}",
-              lambda dt=dt: collapse_series(scene, linearised(scene), u0, ga, dt, t_end, True, prefix="lin_"))
-    s = scene.solid
+    add("nonlinear, frozen tangent (default)", adaptive_collapse(scene, scene.residual_at, u0, settings, t_end, "fid_frozen_"))
+    add("nonlinear, full Newton", adaptive_collapse(scene, scene.residual_at, u0,
+                                                    CollapseSettings(fields_every=0, reuse_tangent=False), t_end,
+                                                    "fid_full_"))
+    add("linearised", adaptive_collapse(scene, linearised(scene), u0, settings, t_end, "fid_lin_"))
     for n in (4, 16, 48):
-        def modal(n=n):
-            s.w.x.array[:] = 0.0
-            pairs = natural_modes(scene.residual, s.w, scene.inertia, scene.bcs, n=n, prefix="fidmodes_")
-            uf = fem.Function(s.space)
-            uf.x.array[:] = u0
-            c = modal_participation(uf, pairs, scene.inertia)
-            sig = []
-            for _, phi in pairs:
-                s.w.x.array[:] = phi.x.array
-                sig.append(_signals(scene)())
-            t = np.linspace(0.0, t_end, 8001)
-            om = np.array([p[0] for p in pairs])
-            sig = np.array(sig)
-            cos = np.cos(np.outer(t, om)) * np.array(c)
-            return np.column_stack([t, cos @ sig[:, 0], cos @ sig[:, 1], np.zeros_like(t)])
-        timed(f"modal superposition, {n} modes (linearised)", modal)
-    ref = rows[0]
+        add(f"modal superposition, {n} modes (linearised)", modal_series(scene, u0, n, t_end))
+    ref = load_reference()
+    default = rows[0]
     for r in rows:
-        for k in ("t_star_radial", "relaxation_half_time"):
-            r[f"{k}_error"] = abs(r[k] / ref[k] - 1) if r[k] is not None and ref[k] else None
+        for k in DYNAMIC:
+            r[f"{k}_model_error"] = abs(r[k] / default[k] - 1) if r[k] is not None else None
+            rk = ref["headlines"][k]["reference"] if ref else None
+            r[f"{k}_error"] = abs(r[k] / rk - 1) if (r[k] is not None and rk) else None
     write_csv(out / "study.csv", [{k: ("" if v is None else v) for k, v in r.items()} for r in rows], comm=comm)
-    write_meta(out, {"shell": params.as_dict(), "t_end": t_end}, time.perf_counter() - t0, comm)
+    write_meta(out, {"shell": params.as_dict(), "collapse": settings.__dict__, "t_end": t_end,
+                     "reference": "results/unfolding/reference/reference.json"}, time.perf_counter() - t0, comm)
 
 
 def stability(comm: MPI.Comm = MPI.COMM_WORLD) -> None:

@@ -1,16 +1,21 @@
 """Scene U: the opened shell loaded at its rim (forward picture), released, and integrated in time.
 
     python -m workflows.unfolding --nu 0.49 --thickness 0.02 --support paper --rho-inf 0.8 \\
-        --dt 0.02 [--t-end 20] [--scheme generalized_alpha|newmark|backward_euler] [--frames 100] [--resume]
+        [--tol 1e-4 | --dt 0.02] [--t-end 20] [--scheme generalized_alpha|newmark|backward_euler] \\
+        [--frames 100] [--resume]
 
 writes results/unfolding/<case>/{timeseries.csv, forward.csv, modes.csv, summary.json, meta.json}
 and VTX output of the collapse in <case>/fields/ (not committed); with --frames N also
 <case>/frames.npz, the displacement of the outer and inner surfaces at up to N evenly spaced
-times (for animations). Times are in units of γ = sqrt(ρ0 R_I²/μ0). Measured: t*_polar (first
-zero crossing of the rim's mean meridional displacement), t*_radial (of the radial displacement
-at (R_I, Θ_op)), the rim's relaxation half time, the dominant periods (FFT of the signals and
-the natural modes, with the forward state's modal content). PETSc options: -fwd_snes_monitor,
--collapse_snes_monitor, …
+times (for animations). Times are in units of γ = sqrt(ρ0 R_I²/μ0). The step is adaptive by
+default (a local error tolerance `--tol`, relative to the forward displacement's largest nodal
+value: solvers.generalized_alpha.StepControl); `--dt` runs a fixed step instead. Measured:
+t*_polar (first zero crossing of the rim's mean meridional displacement), t*_radial (of the
+radial displacement at (R_I, Θ_op)), the rim's relaxation half time (its meridional displacement
+at half the released value), each located between steps by the cubic Hermite interpolant of the
+signal and its rate (the stepper's velocity), so the measure does not depend on the step at first
+order; the dominant periods (FFT of the signals and the natural modes, with the forward state's
+modal content). PETSc options: -fwd_snes_monitor, -collapse_snes_monitor, …
 """
 
 from __future__ import annotations
@@ -22,13 +27,15 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from dolfinx import io
+from dolfinx import fem, io
+from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from geometry.opened_shell import ShellMarker
-from parameters import Range, check, check_choice, load_parameter_file
+from parameters import ParameterError, Range, check, check_choice, load_parameter_file
 from solvers.functionals import BoundaryValues, ScalarFunctional
-from solvers.generalized_alpha import SCHEMES, Scheme, TimeStepper
+from solvers.generalized_alpha import SCHEMES, Scheme, StepControl, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
 from workflows.checkpoint import Checkpoint
@@ -37,18 +44,29 @@ from workflows.output import atomic_write, results_dir, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 
-TIMESERIES_COLUMNS = ["t", "rim_u_theta", "rim_u_theta_elastic", "rim_u_R_inner", "rim_u_R_outer", "pole_u_z",
-                      "kinetic", "strain", "total", "newton_its"]
-# Newton on ~1e-4 strains: the residual of μF − μJ^(−2β)F^(−T) has a floor near 1e-8 relative
-# (atol: the residual of the released or converged state sits at ~1e-14 in these units)
-NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-13, "snes_max_it": 10}
+TIMESERIES_COLUMNS = ["t", "dt", "rim_u_theta", "rim_v_theta", "rim_u_theta_elastic", "rim_v_theta_elastic",
+                      "rim_u_R_inner", "rim_v_R_inner", "rim_u_R_outer", "pole_u_z", "kinetic", "strain", "total",
+                      "newton_its", "rejected"]
+# Newton on ~1e-4 strains: the residual of μF − μJ^(−2β)F^(−T) has a floor near 1e-8 relative to
+# the released load, so rtol 1e-7 at a fixed step (the stepper sets atol = 1e-7 × that load's
+# residual norm; an adaptive step sets its own rtol, see solvers.generalized_alpha)
+NEWTON = {"snes_max_it": 10}
+NEWTON_FIXED_STEP = {"snes_rtol": 1e-7}
+# the forward (static) solve: from zero to the loaded state, the released load's residual ~1e-6
+FORWARD_NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-13, "snes_max_it": 10}
+# the adaptive step's defaults (chosen by `unfolding_studies convergence`, see README)
+DEFAULT_TOL = 1e-3
+DEFAULT_DT_INITIAL = 1e-3
 
 
 @dataclass(frozen=True)
 class CollapseSettings:
     scheme: str = "generalized_alpha"
     rho_inf: float = 0.8
-    dt: float = 0.02
+    dt: float | None = None          # a fixed step; None: adaptive under the error tolerance `tol`
+    tol: float | None = None         # local error tolerance of the adaptive step (None: DEFAULT_TOL)
+    dt_initial: float = DEFAULT_DT_INITIAL
+    error_norm: str = "max"
     t_end: float | None = None       # None: until both collapse times are found, plus 10 %
     t_max: float = 60.0
     reuse_tangent: bool = True
@@ -59,7 +77,14 @@ class CollapseSettings:
         owner = "unfolding"
         check_choice("scheme", self.scheme, SCHEMES, owner)
         check("rho_inf", self.rho_inf, Range.closed(0.0, 1.0), owner)
-        check("dt", self.dt, Range.positive(), owner)
+        if self.dt is not None:
+            check("dt", self.dt, Range.positive(), owner)
+            if self.tol is not None:
+                raise ParameterError("tol", self.tol, "unset when a fixed step dt is given (dt: a fixed step, "
+                                     "tol: the adaptive step's error tolerance)", owner)
+        else:
+            check("tol", self.error_tol, Range.open(0.0, 1.0), owner)
+            check("dt_initial", self.dt_initial, Range.positive(), owner)
         check("t_max", self.t_max, Range.positive(), owner)
         if self.frames:
             check("frames", self.frames, Range.closed(2, 10_000), owner)
@@ -69,12 +94,28 @@ class CollapseSettings:
     def make_scheme(self) -> Scheme:
         return Scheme.named(self.scheme, self.rho_inf)
 
+    @property
+    def adaptive(self) -> bool:
+        return self.dt is None
+
+    @property
+    def error_tol(self) -> float:
+        return DEFAULT_TOL if self.tol is None else self.tol
+
+    def make_control(self) -> StepControl | None:
+        """The step control of an adaptive run (None: fixed step)."""
+        return StepControl(tol=self.error_tol, dt_initial=self.dt_initial, norm=self.error_norm) if self.adaptive else None
+
+    def describe_step(self) -> str:
+        return f"Δt = {self.dt:g}" if not self.adaptive else f"adaptive Δt, tol = {self.error_tol:g}"
+
 
 def case_name(p: ShellParams, c: CollapseSettings) -> str:
     d, dc = ShellParams(), CollapseSettings()
     parts = [f"{k}{getattr(p, k):g}" for k in ("nu", "thickness", "mu_r", "p_hat", "n_thickness", "n_meridian",
                                               "n_support", "grading", "bump") if getattr(p, k) != getattr(d, k)]
-    parts += [f"{k}{getattr(c, k):g}" for k in ("rho_inf", "dt") if getattr(c, k) != getattr(dc, k)]
+    parts += [f"{k}{getattr(c, k):g}" for k in ("rho_inf", "dt", "tol", "dt_initial")
+              if getattr(c, k) is not None and getattr(c, k) != getattr(dc, k)]
     if c.scheme != dc.scheme:
         parts.append(c.scheme)
     if not c.reuse_tangent:
@@ -82,24 +123,80 @@ def case_name(p: ShellParams, c: CollapseSettings) -> str:
     return "_".join([p.support] + parts)
 
 
-def first_crossing(t: np.ndarray, y: np.ndarray, level: float = 0.0) -> float | None:
-    """First time y(t) crosses `level` (linear interpolation), or None."""
-    s = np.sign(y - level)
-    idx = np.flatnonzero(s[1:] * s[:-1] <= 0)
-    idx = idx[(s[idx] != 0) | (s[idx + 1] != 0)]
-    if idx.size == 0:
+def first_crossing(t: np.ndarray, y: np.ndarray, level: float = 0.0, v: np.ndarray | None = None) -> float | None:
+    """First time y(t) reaches `level`, or None. Without rates: the first sign change of
+    y − level, by linear interpolation. With the rates v = dy/dt at the samples: the first root
+    of the cubic Hermite interpolant of (y, v) on each interval, so a dip below the level between
+    two samples counts as well and the crossing does not depend on the step at first order."""
+    t, y = np.asarray(t, float), np.asarray(y, float) - level
+    if len(t) < 2:
         return None
-    k = idx[0]
-    if y[k + 1] == y[k]:
-        return float(t[k])
-    return float(t[k] + (level - y[k]) * (t[k + 1] - t[k]) / (y[k + 1] - y[k]))
+    if v is None:
+        s = np.sign(y)
+        idx = np.flatnonzero(s[1:] * s[:-1] <= 0)
+        idx = idx[(s[idx] != 0) | (s[idx + 1] != 0)]
+        if idx.size == 0:
+            return None
+        k = idx[0]
+        if y[k + 1] == y[k]:
+            return float(t[k])
+        return float(t[k] + -y[k] * (t[k + 1] - t[k]) / (y[k + 1] - y[k]))
+    v = np.asarray(v, float)
+    for k in range(len(t) - 1):
+        root = hermite_root(t[k], t[k + 1], y[k], y[k + 1], v[k], v[k + 1])
+        if root is not None:
+            return root
+    return None
+
+
+def hermite_root(t0: float, t1: float, y0: float, y1: float, v0: float, v1: float) -> float | None:
+    """The first root in [t0, t1] of the cubic with values y0, y1 and slopes v0, v1 at the ends:
+    the cubic is split at its interior extrema into monotone pieces, and the first piece whose
+    ends differ in sign is bisected (plain Python: this runs after every step)."""
+    if y0 == 0.0:
+        return float(t0)
+    h = t1 - t0
+    m0, m1 = h * v0, h * v1
+    # p(s) = y0 + m0 s + c2 s² + c3 s³ on s ∈ [0, 1]
+    c3, c2 = 2 * (y0 - y1) + m0 + m1, 3 * (y1 - y0) - 2 * m0 - m1
+
+    def p(s):
+        return y0 + s * (m0 + s * (c2 + s * c3))
+
+    # p'(s) = 3 c3 s² + 2 c2 s + m0: its roots in (0, 1) bound the monotone pieces
+    qa, qb, qc = 3 * c3, 2 * c2, m0
+    ext = []
+    if qa != 0.0:
+        disc = qb * qb - 4 * qa * qc
+        if disc > 0.0:
+            r = math.sqrt(disc)
+            ext = sorted(((-qb - r) / (2 * qa), (-qb + r) / (2 * qa)))
+    elif qb != 0.0:
+        ext = [-qc / qb]
+    knots = [0.0] + [s for s in ext if 0.0 < s < 1.0] + [1.0]
+    for a, b in zip(knots[:-1], knots[1:]):
+        pa, pb = p(a), p(b)
+        if pb == 0.0 and pa != 0.0:
+            return float(t0 + b * h)
+        if (pa < 0.0) != (pb < 0.0):
+            for _ in range(60):
+                mid = 0.5 * (a + b)
+                if (p(mid) < 0.0) == (pa < 0.0):
+                    a = mid
+                else:
+                    b = mid
+            return float(t0 + 0.5 * (a + b) * h)
+    return None
 
 
 def fft_periods(t: np.ndarray, y: np.ndarray, n: int = 3) -> list[float]:
     """Periods of the n strongest peaks of the spectrum of y − mean (window = the run)."""
     if len(t) < 8:
         return []
-    dt = float(np.mean(np.diff(t)))
+    # (resampled onto an even grid: an adaptive run's steps vary)
+    t_even = np.linspace(t[0], t[-1], len(t))
+    y = np.interp(t_even, t, y)
+    dt = float(t_even[1] - t_even[0])
     spec = np.abs(np.fft.rfft((y - y.mean()) * np.hanning(len(y))))
     freq = np.fft.rfftfreq(len(y), dt)
     peaks = [i for i in range(1, len(spec) - 1) if spec[i] >= spec[i - 1] and spec[i] >= spec[i + 1]]
@@ -108,11 +205,12 @@ def fft_periods(t: np.ndarray, y: np.ndarray, n: int = 3) -> list[float]:
 
 
 class SurfaceRecorder:
-    """Displacement (u_r, u_z) of the outer and inner surfaces at up to `capacity` evenly
-    spaced steps of a run whose length is not known in advance: every `stride`-th step is kept,
-    and when the record is full every other state is dropped and the stride doubled (so between
-    capacity/2 and capacity states, always evenly spaced). Every rank keeps the steps and times
-    (they decide when to record), rank 0 the values."""
+    """Displacement (u_r, u_z) of the outer and inner surfaces at up to `capacity` roughly evenly
+    spaced times of a run whose length and steps are not known in advance: a state is kept when
+    at least `stride` has passed since the last one kept (every step at first); when the record
+    is full every other state is dropped and the stride doubled (the first time: set to the
+    record's mean spacing), so between capacity/2 and capacity states remain. Every rank keeps
+    the steps and times (they decide when to record), rank 0 the values."""
 
     def __init__(self, scene: ShellScene, capacity: int):
         self.scene = scene
@@ -124,10 +222,10 @@ class SurfaceRecorder:
         self.steps: list[int] = []
         self.times: list[float] = []
         self.values: dict[str, list] = {"outer": [], "inner": []}
-        self.stride = 1
+        self.stride = 0.0
 
     def record(self, step: int, t: float) -> None:
-        if self.steps and (step - self.steps[0]) % self.stride:
+        if self.times and t < self.times[-1] + self.stride:
             return
         u = self.scene.solid.displacement()
         for name, surface in self.surfaces.items():
@@ -139,11 +237,12 @@ class SurfaceRecorder:
         if len(self.steps) > self.capacity:
             self.steps, self.times = self.steps[::2], self.times[::2]
             self.values = {k: v[::2] for k, v in self.values.items()}
-            self.stride *= 2
+            self.stride = 2 * self.stride if self.stride else (self.times[-1] - self.times[0]) / (len(self.times) - 1)
 
     def arrays(self) -> dict:
-        """The checkpoint's share: steps and times on every rank, the values on rank 0."""
-        out = {"frame_steps": np.array(self.steps, dtype=np.int64), "frame_t": np.array(self.times)}
+        """The checkpoint's share: steps, times and stride on every rank, the values on rank 0."""
+        out = {"frame_steps": np.array(self.steps, dtype=np.int64), "frame_t": np.array(self.times),
+               "frame_stride": np.array(self.stride)}
         if self.scene.comm.rank == 0:
             out.update({f"frame_u_{k}": np.array(v, dtype=np.float32) for k, v in self.values.items()})
         return out
@@ -155,7 +254,7 @@ class SurfaceRecorder:
         self.times = [float(t) for t in arrays["frame_t"]]
         if self.scene.comm.rank == 0:
             self.values = {k: list(arrays[f"frame_u_{k}"]) for k in self.values}
-        self.stride = self.steps[1] - self.steps[0] if len(self.steps) > 1 else 1
+        self.stride = float(arrays["frame_stride"])
 
     def write(self, path: Path) -> None:
         if self.scene.comm.rank != 0:
@@ -170,7 +269,7 @@ class SurfaceRecorder:
 
 def forward(scene: ShellScene) -> dict:
     """The static forward picture under the rim traction (scaled by scene.load_scale)."""
-    problem = NonlinearProblem(scene.residual, scene.solid.w, scene.bcs, prefix="fwd_", options=NEWTON)
+    problem = NonlinearProblem(scene.residual, scene.solid.w, scene.bcs, prefix="fwd_", options=FORWARD_NEWTON)
     report = problem.solve()
     problem.destroy()
     return report.as_dict()
@@ -185,10 +284,68 @@ def loaded_shell(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[
     return scene, scene.solid.w.x.array.copy(), report
 
 
+class RimSignals:
+    """The measured signals and their rates, cheap enough for every step: the rim's mean
+    meridional displacement (a linear functional: the dot product with its assembled vector) and
+    the radial displacement at the inner and outer rim corners and the north pole (mesh nodes:
+    the dof values there), of the state and of the stepper's velocity (which the crossings'
+    Hermite interpolation needs)."""
+
+    def __init__(self, scene: ShellScene, velocity):
+        s = scene.solid
+        if s.u_components is not s.w:
+            raise ValueError("RimSignals reads the unknown's components: a displacement formulation is required")
+        self.scene, self.w, self.velocity = scene, s.w, velocity
+        self.comm = scene.comm
+        ds_rim = s.ds(int(ShellMarker.RIM))
+        area = ScalarFunctional(1.0 * scene.weight * ds_rim, self.comm)()
+        self.rim_mean = fem_petsc.assemble_vector(fem.form(s.dw[1] / area * scene.weight * ds_rim))
+        self.rim_mean.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        # the probe points (R_I, Θ_op), (R_O, Θ_op), (0, R_I) are mesh nodes: their dofs
+        V = s.space
+        n_owned = V.dofmap.index_map.size_local
+        X = V.tabulate_dof_coordinates()[:n_owned, :2]
+        self.bs = V.dofmap.index_map_bs
+        self.nodes = []
+        for point in scene.rim_points.points[:, :2]:
+            d = np.linalg.norm(X - point, axis=1)
+            k = int(np.argmin(d)) if len(d) else -1
+            here = k >= 0 and d[k] < 1e-10
+            if self.comm.allreduce(int(here), op=MPI.SUM) < 1:
+                raise ValueError(f"probe point {point} is not a mesh node")
+            self.nodes.append(k if here else -1)
+        self.sin_op = math.sin(scene.params.theta_op)
+
+    def _nodal(self, f) -> np.ndarray:
+        """(u_R, u_Θ) at the probe nodes; each owned by one rank (the others add zero)."""
+        local = np.zeros((len(self.nodes), self.bs))
+        arr = f.x.array
+        for i, k in enumerate(self.nodes):
+            if k >= 0:
+                local[i] = arr[k * self.bs:(k + 1) * self.bs]
+        out = np.zeros_like(local)
+        self.comm.Allreduce(local, out, op=MPI.SUM)
+        return out
+
+    def __call__(self) -> dict:
+        u_pt, v_pt = self._nodal(self.w), self._nodal(self.velocity)
+        u_theta, v_theta = self.rim_mean.dot(self.w.x.petsc_vec), self.rim_mean.dot(self.velocity.x.petsc_vec)
+        # the rim's meridional displacement without the axial translation u_z(pole) e_z
+        # (e_z·e_Θ = −sin Θ at the rim; e_R = e_z at the pole) that the small polar support allows
+        return {"rim_u_theta": u_theta, "rim_v_theta": v_theta,
+                "rim_u_theta_elastic": u_theta + u_pt[2, 0] * self.sin_op,
+                "rim_v_theta_elastic": v_theta + v_pt[2, 0] * self.sin_op,
+                "rim_u_R_inner": float(u_pt[0, 0]), "rim_v_R_inner": float(v_pt[0, 0]),
+                "rim_u_R_outer": float(u_pt[1, 0]), "pole_u_z": float(u_pt[2, 0])}
+
+    def destroy(self) -> None:
+        self.rim_mean.destroy()
+
+
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
-        resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 50,
+        resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 100,
         newton: dict | None = None) -> dict:
-    t_start = time.perf_counter()
+    t_start, cpu_start = time.perf_counter(), time.process_time()
     case = case_name(params, settings)
     out = out or results_dir("unfolding", case, comm=comm)
     scene, u_forward, fwd = loaded_shell(params, comm)
@@ -211,61 +368,54 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     # collapse: traction removed, from rest
     scene.load_scale.value = 0.0
     stepper = TimeStepper(s.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(), settings.dt,
-                          stored_energy=scene.stored_energy, prefix="collapse_", options={**NEWTON, **(newton or {})},
-                          reuse_tangent=settings.reuse_tangent)
-    sin_op = math.sin(params.theta_op)
+                          stored_energy=scene.stored_energy, prefix="collapse_",
+                          options={**NEWTON, **({} if settings.adaptive else NEWTON_FIXED_STEP), **(newton or {})},
+                          reuse_tangent=settings.reuse_tangent, control=settings.make_control())
+    signals = RimSignals(scene, stepper.v)
     rows: list[dict] = []
+    frames = SurfaceRecorder(scene, settings.frames) if settings.frames else None
 
-    def record(its: int) -> None:
+    def record(report) -> None:
         e = stepper.energies()
-        pr = scene.probes()
-        u_theta = scene.rim_meridional()
-        # the rim's meridional displacement without the axial translation u_z(pole) e_z
-        # (e_z·e_Θ = −sin Θ at the rim) that the small polar support allows
-        rows.append({"t": stepper.t, "rim_u_theta": u_theta, "rim_u_theta_elastic": u_theta + pr["pole_u_z"] * sin_op,
-                     **pr, "kinetic": e["kinetic"], "strain": e["strain"], "total": e["total"], "newton_its": its})
+        rows.append({"t": stepper.t, "dt": report.dt if report else 0.0, **signals(), "kinetic": e["kinetic"],
+                     "strain": e["strain"], "total": e["total"], "newton_its": report.iterations if report else 0,
+                     "rejected": report.rejected if report else 0})
         if frames is not None:
             frames.record(stepper.step_count, stepper.t)
 
-    frames = SurfaceRecorder(scene, settings.frames) if settings.frames else None
-
     def save_checkpoint() -> None:
-        ckpt.save({"w": stepper.w_n.x.array, "v": stepper.v_n.x.array, "a": stepper.a_n.x.array,
-                   **(frames.arrays() if frames is not None else {})},
-                  {"t": stepper.t, "step": stepper.step_count, "rows": rows})
+        arrays, state = stepper.snapshot()
+        series = np.array([[r[c] for c in TIMESERIES_COLUMNS] for r in rows], dtype=float)
+        ckpt.save({**arrays, "series": series, **(frames.arrays() if frames is not None else {})},
+                  {"t": stepper.t, "step": stepper.step_count, "stepper": state})
 
     ckpt = Checkpoint(out / "checkpoints", s.space, comm)
     if resume:
         arrays, saved = ckpt.load()
-        if settings.reuse_tangent:  # the kept tangent of the original run: at its first predictor
-            stepper.freeze_tangent_at(u_forward)
-        stepper.w_n.x.array[:], stepper.v_n.x.array[:], stepper.a_n.x.array[:] = arrays["w"], arrays["v"], arrays["a"]
-        s.w.x.array[:] = arrays["w"]
-        stepper.t, stepper.step_count = saved["t"], saved["step"]
-        rows.extend(saved["rows"])
+        stepper.restore(arrays, saved["stepper"])
+        counts = ("newton_its", "rejected")
+        rows.extend({c: (int(x) if c in counts else float(x)) for c, x in zip(TIMESERIES_COLUMNS, r)}
+                    for r in arrays["series"])
         if frames is not None:
             frames.restore(arrays)
         say(comm, f"resumed {case} at t = {stepper.t:.4f} (step {stepper.step_count})")
     else:
         stepper.set_initial_state(u_forward, None, acceleration="solve")
-        record(0)
+        record(None)
     vtx = None
     if settings.fields_every:
         u_out = s.displacement()
         vtx = io.VTXWriter(comm, str(out / "fields" / ("collapse.bp" if not resume else "collapse_resumed.bp")),
                            [u_out], engine="BP4")
     say(comm, f"unfolding {case}: {scene.num_dofs()} dofs, {settings.scheme} ρ∞ = {settings.rho_inf:g}, "
-              f"Δt = {settings.dt:g}; forward rim u_Θ = {forward_row['rim_u_theta']:.4e}")
-    # first zero crossings, found on each new segment (and on the restored series after a resume)
-    crossing = {k: first_crossing(np.array([r["t"] for r in rows]), np.array([r[k] for r in rows]))
-                for k in ("rim_u_theta", "rim_u_R_inner")}
+              f"{settings.describe_step()}; forward rim u_Θ = {forward_row['rim_u_theta']:.4e}")
+    # first crossings, found on each new segment (and on the restored series after a resume)
+    crossing = {k: series_crossing(rows, k) for k in ("rim_u_theta", "rim_u_R_inner")}
     t_found = None
     while True:
-        if len(rows) >= 2:
-            for k in crossing:
-                if crossing[k] is None:
-                    crossing[k] = first_crossing(np.array([rows[-2]["t"], rows[-1]["t"]]),
-                                                 np.array([rows[-2][k], rows[-1][k]]))
+        for k in crossing:
+            if crossing[k] is None:
+                crossing[k] = series_crossing(rows[-2:], k)
         tp, tr = crossing["rim_u_theta"], crossing["rim_u_R_inner"]
         if settings.t_end is not None:
             if stepper.t >= settings.t_end - 1e-12:
@@ -283,7 +433,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
             save_checkpoint()
             raise exc.with_context(step=stepper.step_count + 1, t=round(stepper.t + stepper.dt, 12),
                                    min_J=s.min_J(), saved_state=f"t = {stepper.t:g} in {ckpt.dir}") from None
-        record(report.iterations)
+        record(report)
         if vtx is not None and stepper.step_count % settings.fields_every == 0:
             s.displacement()
             vtx.write(stepper.t)
@@ -293,19 +443,24 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
         check_interrupt()
         if not quiet and comm.rank == 0 and stepper.step_count % 100 == 0:
             r = rows[-1]
-            print(f"  t = {r['t']:8.3f}  rim u_Θ = {r['rim_u_theta']: .4e}  rim u_R = {r['rim_u_R_inner']: .4e}  "
-                  f"E = {r['total']:.6e}  its {r['newton_its']}", flush=True)
+            print(f"  t = {r['t']:8.3f}  Δt = {r['dt']:.2e}  rim u_Θ = {r['rim_u_theta']: .4e}  "
+                  f"rim u_R = {r['rim_u_R_inner']: .4e}  E = {r['total']:.6e}  its {r['newton_its']}", flush=True)
     if vtx is not None:
         vtx.close()
     stepper.destroy()
-    wall = time.perf_counter() - t_start
+    signals.destroy()
+    wall, cpu = time.perf_counter() - t_start, time.process_time() - cpu_start
     summary = measures(rows, forward_row, mode_rows)
-    summary.update({"case": case, "support": params.support, "dt": settings.dt, "rho_inf": settings.rho_inf,
+    summary.update({"case": case, "support": params.support, "dt": settings.dt, "tol": settings.error_tol
+                    if settings.adaptive else None, "rho_inf": settings.rho_inf,
                     "scheme": settings.scheme, "reuse_tangent": settings.reuse_tangent,
                     "mesh": {"n_thickness": params.n_thickness, "n_meridian": params.n_meridian,
                              "n_support": params.n_support, "grading": params.grading, "bump": params.bump},
-                    "dofs": scene.num_dofs(), "steps": stepper.step_count,
-                    "t_simulated": stepper.t, "wall_s": round(wall, 3),
+                    "dofs": scene.num_dofs(), "steps": stepper.step_count, "rejected_steps": stepper.rejections,
+                    "tangent_assemblies": stepper.tangent_assemblies,
+                    "dt_range": [min(r["dt"] for r in rows[1:]), max(r["dt"] for r in rows[1:])] if len(rows) > 1 else None,
+                    "t_simulated": stepper.t, "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+                    "newton_its_total": int(sum(r["newton_its"] for r in rows)),
                     "newton_its_mean": float(np.mean([r["newton_its"] for r in rows[1:]])) if len(rows) > 1 else 0.0})
     write_csv(out / "timeseries.csv", rows, TIMESERIES_COLUMNS, comm)
     write_csv(out / "forward.csv", [forward_row], comm=comm)
@@ -318,8 +473,23 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
                mesh=scene.domain.description, dofs=scene.num_dofs(), results=summary)
     say(comm, f"unfolding {case}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = {_f(summary['t_star_radial'])}, "
               f"rim half time {_f(summary['relaxation_half_time'])}, T1 = {_f(summary.get('mode_periods', [None])[0])}, "
-              f"{stepper.step_count} steps, {wall:.1f} s → {out}")
+              f"{stepper.step_count} steps ({stepper.rejections} rejected), {wall:.1f} s → {out}")
     return summary
+
+
+# the rate column of each signal (rows of other integrators may lack them: linear crossings then)
+RATES = {"rim_u_theta": "rim_v_theta", "rim_u_R_inner": "rim_v_R_inner", "rim_u_theta_elastic": "rim_v_theta_elastic"}
+
+
+def series_crossing(rows: list[dict], key: str, level: float = 0.0) -> float | None:
+    """first_crossing of the column `key` of `rows`, with its rate column when the rows have one."""
+    if len(rows) < 2:
+        return None
+    t = np.array([r["t"] for r in rows])
+    y = np.array([r[key] for r in rows])
+    rate = RATES.get(key)
+    v = np.array([r[rate] for r in rows]) if rate and rate in rows[0] else None
+    return first_crossing(t, y, level, v)
 
 
 def _f(v):
@@ -330,12 +500,11 @@ def measures(rows: list[dict], forward_row: dict, mode_rows: list[dict]) -> dict
     """The collapse times and periods of a time series (see the module docstring)."""
     t = np.array([r["t"] for r in rows])
     u_th = np.array([r["rim_u_theta"] for r in rows])
-    u_el = np.array([r["rim_u_theta_elastic"] for r in rows])
     u_r = np.array([r["rim_u_R_inner"] for r in rows])
     E = np.array([r["total"] for r in rows])
-    out = {"t_star_polar": first_crossing(t, u_th), "t_star_radial": first_crossing(t, u_r),
-           "t_star_polar_elastic": first_crossing(t, u_el),
-           "relaxation_half_time": first_crossing(t, u_th, 0.5 * u_th[0]) if len(t) > 1 else None,
+    out = {"t_star_polar": series_crossing(rows, "rim_u_theta"), "t_star_radial": series_crossing(rows, "rim_u_R_inner"),
+           "t_star_polar_elastic": series_crossing(rows, "rim_u_theta_elastic"),
+           "relaxation_half_time": series_crossing(rows, "rim_u_theta", 0.5 * u_th[0]) if len(t) > 1 else None,
            "forward": forward_row,
            "energy_drift": float(np.max(np.abs(E - E[0])) / abs(E[0])) if E[0] else 0.0,
            "fft_periods_rim_u_theta": fft_periods(t, u_th), "fft_periods_rim_u_R": fft_periods(t, u_r)}
@@ -357,8 +526,10 @@ def parse(argv=None):
         parser.add_argument(f"--{name.replace('_', '-')}", type=int, help=f"default {getattr(dp, name)}")
     parser.add_argument("--support", help="paper (u_Θ = 0 on the polar region, default) or clamped")
     parser.add_argument("--scheme", help=f"one of {', '.join(SCHEMES)} (default {dc.scheme})")
-    for name in ("rho_inf", "dt", "t_end", "t_max"):
+    for name in ("rho_inf", "t_end", "t_max", "dt_initial"):
         parser.add_argument(f"--{name.replace('_', '-')}", type=float, help=f"default {getattr(dc, name)}")
+    parser.add_argument("--tol", type=float, help=f"local error tolerance of the adaptive step (default {dc.error_tol:g})")
+    parser.add_argument("--dt", type=float, help="a fixed step instead of the adaptive one")
     parser.add_argument("--full-newton", action="store_true", help="re-assemble the tangent at every iteration")
     parser.add_argument("--fields-every", type=int, help="VTX output every n steps (0: none)")
     parser.add_argument("--frames", type=int, help="record the outer and inner surfaces at up to N evenly "
@@ -376,7 +547,7 @@ def parse(argv=None):
         v = getattr(args, k, None)
         if v is not None:
             shell[k] = v
-    for k in ("scheme", "rho_inf", "dt", "t_end", "t_max", "fields_every", "frames"):
+    for k in ("scheme", "rho_inf", "dt", "tol", "dt_initial", "t_end", "t_max", "fields_every", "frames"):
         v = getattr(args, k, None)
         if v is not None:
             collapse[k] = v

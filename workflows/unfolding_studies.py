@@ -1,7 +1,8 @@
 """Scene U studies built on workflows.unfolding.
 
     python -m workflows.unfolding_studies forward       # FE forward picture beside the paper's (Figs 4–9)
-    python -m workflows.unfolding_studies convergence   # t* in Δt and mesh, both supports
+    python -m workflows.unfolding_studies reference     # the converged reference of every headline (~5 min)
+    python -m workflows.unfolding_studies convergence   # the headlines' errors over mesh and tolerance
     python -m workflows.unfolding_studies sweeps        # t* against μ_r, ν, thickness (Figs 11–13)
     python -m workflows.unfolding_studies summary       # results/unfolding/summary.json
 
@@ -14,6 +15,7 @@ import argparse
 import json
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import ufl
@@ -25,13 +27,29 @@ from solvers.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
 from workflows.cli import run_cli, say
 from workflows.output import RESULTS, results_dir, write_csv, write_json
 from workflows.provenance import write_meta
-from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL, ShellParams
+from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL, ShellParams, ShellScene
+from solvers.modes import natural_modes
 from workflows.unfolding import CollapseSettings, forward, loaded_shell, run
 
 # The paper's dimensional check (its §16): a smectic millibubble.
 EXPERIMENT = {"rho_kg_m3": 1100.0, "mu0_Pa": 20e6, "nu": 0.49, "R_I_m": 4.5e-3, "thickness_m": 1460e-9,
               "paper_t_star_s": 3.2e-7, "measured_t_star_s": 7.4e-7}
 MEASURES = ("t_star_polar", "t_star_radial", "t_star_polar_elastic", "relaxation_half_time")
+# the headlines of the unfolding, each converged in the reference study
+HEADLINES = ("t_star_polar", "relaxation_half_time", "t_star_radial", "T1", "rim_u_theta_forward")
+DYNAMIC = ("t_star_polar", "relaxation_half_time", "t_star_radial")
+# The reference family: every mesh parameter (thickness, meridian, support) doubled per level, the
+# meridian graded toward the support edge and the rim (the slow mode's stiffness sits at the
+# support edge, the rim's relaxation at the rim), and the adaptive step's tolerance divided by 8
+# per level (the time error falls as tol^(2/3): by 4, faster than the mesh error).
+REFERENCE_BUMP = 0.05
+REFERENCE_LEVELS = ((2, 96, 12), (4, 192, 24), (8, 384, 48), (16, 768, 96))
+REFERENCE_TOL = (1e-3, 1.25e-4, 1.5625e-5)   # the dynamic runs: the first three levels
+# the convergence study about the default: each parameter alone, and the front's corners
+CONVERGENCE_THICKNESS = (1, 2, 4, 6)
+CONVERGENCE_MERIDIAN = ((48, 6), (64, 8), (192, 24))
+CONVERGENCE_TOL = (4e-3, 2e-3, 5e-4, 2.5e-4)
+FRONT_CORNERS = ((2, 2e-3), (2, 5e-4), (4, 2e-3), (4, 5e-4))
 
 
 def time_unit_s(rho: float, R_I: float, mu0: float) -> float:
@@ -52,51 +70,204 @@ def _clean(rows):
     return [{k: ("" if v is None else v) for k, v in r.items()} for r in rows]
 
 
+def static_headlines(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+    """The forward rim u_Θ and the lowest natural period T1 (no time stepping)."""
+    t0 = time.perf_counter()
+    scene, _, _ = loaded_shell(params, comm)
+    u_theta = scene.rim_meridional()
+    scene.solid.w.x.array[:] = 0.0
+    scene.load_scale.value = 0.0
+    (omega, _), = natural_modes(scene.residual, scene.solid.w, scene.inertia, scene.bcs, n=1, prefix="ref_modes_")
+    return {"rim_u_theta_forward": u_theta, "T1": 2 * math.pi / omega, "dofs": scene.num_dofs(),
+            "wall_s": time.perf_counter() - t0}
+
+
+def headline_row(label: str, params: ShellParams, settings: CollapseSettings, s: dict) -> dict:
+    """One run's headlines and cost, with its discretisation."""
+    return {"label": label, "n_thickness": params.n_thickness, "n_meridian": params.n_meridian,
+            "n_support": params.n_support, "bump": params.bump, "tol": settings.error_tol if settings.adaptive else None,
+            "dt": settings.dt, **{k: s[k] for k in DYNAMIC}, "T1": s["mode_periods"][0],
+            "rim_u_theta_forward": s["forward"]["rim_u_theta"], "dofs": s["dofs"], "steps": s["steps"],
+            "rejected_steps": s["rejected_steps"], "tangent_assemblies": s["tangent_assemblies"],
+            "wall_s": s["wall_s"], "cpu_s": s["cpu_s"]}
+
+
+def richardson(values: list[float], agree: float = 0.2) -> dict:
+    """The reference value of a sequence refined by 2 per level. The observed order of each
+    consecutive triple is log2(Δ_k / Δ_{k+1}) (None unless the changes fall monotonically). The
+    sequence is taken to be in the asymptotic range when the last two orders agree within
+    `agree`; then the reference is the Richardson extrapolation of the last triple and its
+    uncertainty the size of that correction. Otherwise (too few levels to show it, or no
+    monotone convergence) the reference is the finest value and its uncertainty the last change."""
+    f = list(values)
+    out = {"values": f, "orders": []}
+    for f1, f2, f3 in zip(f, f[1:], f[2:]):
+        d1, d2 = f2 - f1, f3 - f2
+        out["orders"].append(math.log2(d1 / d2) if d2 != 0 and d1 / d2 > 1 else None)
+    last = out["orders"][-2:]
+    asymptotic = len(last) == 2 and None not in last and abs(last[1] - last[0]) <= agree
+    out["asymptotic"] = asymptotic
+    if not asymptotic:
+        out.update({"reference": f[-1], "uncertainty": abs(f[-1] - f[-2]), "method": "finest level"})
+        return out
+    q = last[1]
+    extrapolated = f[-1] + (f[-1] - f[-2]) / (2**q - 1)
+    out.update({"observed_order": q, "extrapolated": extrapolated, "reference": extrapolated,
+                "uncertainty": abs(extrapolated - f[-1]), "method": "Richardson (last triple)",
+                "finest_rel_error": abs(f[-1] / extrapolated - 1)})
+    return out
+
+
+def reference_values(static_rows: list[dict], dynamic_rows: list[dict]) -> dict:
+    """Each headline's reference (see `richardson`) from the reference family's runs."""
+    result = {"family": {"bump": REFERENCE_BUMP, "levels": REFERENCE_LEVELS, "tol": REFERENCE_TOL,
+                         "support": ShellParams().support},
+              "headlines": {}}
+    for k in ("rim_u_theta_forward", "T1"):
+        result["headlines"][k] = {"source": f"static solves, {len(static_rows)} levels",
+                                  **richardson([r[k] for r in static_rows])}
+    for k in DYNAMIC:
+        if any(r[k] is None or r[k] == "" for r in dynamic_rows):
+            raise RuntimeError(f"{k} was not reached by every run of the reference family: "
+                               f"{[r[k] for r in dynamic_rows]}")
+        result["headlines"][k] = {"source": f"time runs, {len(dynamic_rows)} levels (mesh and tolerance refined "
+                                            "together)", **richardson([r[k] for r in dynamic_rows])}
+    return result
+
+
+def reference(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+    """The converged reference of each headline (results/unfolding/reference/): the static ones
+    (forward rim u_Θ, T1) over four levels of the reference family, the dynamic ones (t*_polar, the
+    rim half time, t*_radial) over its first three with the tolerance refined with the mesh;
+    Richardson-extrapolated where the sequence is shown to be in the asymptotic range (`richardson`)."""
+    t0 = time.perf_counter()
+    out = results_dir("unfolding", "reference", comm=comm)
+    static_rows, dynamic_rows = [], []
+    for n_t, n_m, n_s in REFERENCE_LEVELS:
+        p = ShellParams(n_thickness=n_t, n_meridian=n_m, n_support=n_s, bump=REFERENCE_BUMP)
+        r = static_headlines(p, comm)
+        static_rows.append({"n_thickness": n_t, "n_meridian": n_m, "n_support": n_s, "bump": REFERENCE_BUMP, **r})
+        say(comm, f"  static {n_t}×{n_m} (support {n_s}): rim u_Θ {r['rim_u_theta_forward']:.6e}, T1 {r['T1']:.5f}")
+    for (n_t, n_m, n_s), tol in zip(REFERENCE_LEVELS, REFERENCE_TOL):
+        p = ShellParams(n_thickness=n_t, n_meridian=n_m, n_support=n_s, bump=REFERENCE_BUMP)
+        st = CollapseSettings(tol=tol, fields_every=0)
+        s = run(p, st, comm, out / "runs" / f"L{n_t}x{n_m}", quiet=True, modes=1, checkpoint_every=10**9)
+        dynamic_rows.append(headline_row(f"L{n_t}x{n_m}_tol{tol:g}", p, st, s))
+        say(comm, "  dynamic " + ", ".join(f"{k} {s[k]}" for k in DYNAMIC) + f", {s['steps']} steps, {s['wall_s']:.0f} s")
+    result = reference_values(static_rows, dynamic_rows)
+    write_csv(out / "static.csv", static_rows, comm=comm)
+    write_csv(out / "dynamic.csv", _clean(dynamic_rows), comm=comm)
+    write_json(out / "reference.json", result, comm)
+    write_meta(out, {"family": result["family"]}, time.perf_counter() - t0, comm)
+    for k, h in result["headlines"].items():
+        say(comm, f"  {k}: reference {h['reference']} (orders {h.get('orders')}, ±{h.get('uncertainty')})")
+    return result
+
+
+# the default before the adaptive step (uniform 2 × 96 mesh, fixed Δt = 0.02): the speed ratio's base
+PREVIOUS_DEFAULT = (dict(n_thickness=2, n_meridian=96, n_support=12, bump=1.0), dict(dt=0.02))
+
+
+def benchmark(comm: MPI.Comm, tmp: Path, floor, repeats: int = 3) -> dict:
+    """The default run (forward, 8 modes, collapse past t*_radial), warm, timed `repeats` times
+    alternating with the previous default in the same process (their ratio is what a shared
+    machine can measure), with its counts: steps, rejected steps, Newton iterations, tangent
+    factorisations of the collapse, and the time per Newton iteration against `floor(R, w, bcs)`
+    (one assembly + LU of the same system)."""
+    cases = {"default": (ShellParams(), CollapseSettings(fields_every=0)),
+             "previous_default": (ShellParams(**PREVIOUS_DEFAULT[0]), CollapseSettings(fields_every=0, **PREVIOUS_DEFAULT[1]))}
+    for name, (p, st) in cases.items():   # warm: compile every form
+        run(p, st, comm, tmp / f"warm_{name}", quiet=True, modes=8, checkpoint_every=10**9)
+    walls = {name: [] for name in cases}
+    summaries = {}
+    for _ in range(repeats):
+        for name, (p, st) in cases.items():
+            t0 = time.perf_counter()
+            summaries[name] = run(p, st, comm, tmp / name, quiet=True, modes=8)
+            walls[name].append(time.perf_counter() - t0)
+    out = {}
+    for name, (p, st) in cases.items():
+        s = summaries[name]
+        scene = ShellScene(p, comm)
+        f = floor(scene.residual, scene.solid.w, scene.bcs)
+        wall = min(walls[name])
+        its = max(s["newton_its_total"], 1)
+        out[name] = {"shell": p.as_dict(), "collapse": {k: v for k, v in st.__dict__.items()},
+                     "wall_s": wall, "walls_s": walls[name], "cpu_s": s["cpu_s"], "steps": s["steps"],
+                     "rejected_steps": s["rejected_steps"], "newton_iterations": s["newton_its_total"],
+                     "tangent_factorisations": s["tangent_assemblies"], "dofs": s["dofs"],
+                     "t_simulated": s["t_simulated"], **{k: s[k] for k in DYNAMIC},
+                     "floor_assemble_plus_lu_s": f, "ratio_to_floor": wall / f,
+                     "time_per_newton_iteration_s": wall / its, "iteration_over_floor": wall / its / f}
+    out["ratio_default_over_previous"] = out["default"]["wall_s"] / out["previous_default"]["wall_s"]
+    out["ratios_per_repeat"] = [a / b for a, b in zip(walls["default"], walls["previous_default"])]
+    return out
+
+
+def load_reference() -> dict | None:
+    """results/unfolding/reference/reference.json (written by `reference`), or None."""
+    path = RESULTS / "unfolding" / "reference" / "reference.json"
+    if not path.exists():
+        return None
+    with open(path) as fh:
+        return json.load(fh)
+
+
+def headline_errors(row: dict, ref: dict) -> dict:
+    """|value / reference − 1| of each headline (None where the run or the reference lacks it)."""
+    out = {}
+    for k in HEADLINES:
+        r = ref["headlines"][k]["reference"]
+        out[f"{k}_error"] = abs(row[k] / r - 1) if (row.get(k) is not None and r) else None
+    errs = [v for v in out.values() if v is not None]
+    out["worst_error"] = max(errs) if len(errs) == len(HEADLINES) else None
+    return out
+
+
+def _refinements() -> list[tuple[str, dict, dict]]:
+    """(label, shell overrides, collapse overrides): the default; each discretisation parameter
+    varied alone about it (others at the default); and the front's other corners (a coarser and a
+    finer thickness at a looser and a tighter tolerance)."""
+    runs = [("default", {}, {})]
+    runs += [(f"n_thickness {n}", {"n_thickness": n}, {}) for n in CONVERGENCE_THICKNESS]
+    runs += [(f"n_meridian {m}", {"n_meridian": m, "n_support": s}, {}) for m, s in CONVERGENCE_MERIDIAN]
+    runs += [(f"tol {t:g}", {}, {"tol": t}) for t in CONVERGENCE_TOL]
+    runs += [(f"front n_thickness {n} tol {t:g}", {"n_thickness": n}, {"tol": t}) for n, t in FRONT_CORNERS]
+    return runs
+
+
 def convergence(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    """Every headline's error against the converged reference (results/unfolding/reference) at
+    the default, with each discretisation parameter refined and coarsened alone, and over a grid
+    of meshes and tolerances (the speed–accuracy front); CPU time of each run (warm: the forms
+    are compiled by a first, short run)."""
     t0 = time.perf_counter()
     out = results_dir("unfolding", "convergence", comm=comm)
+    ref = load_reference()
+    if ref is None:
+        raise FileNotFoundError("results/unfolding/reference/reference.json is missing: "
+                                "run `make unfolding-reference` (python -m workflows.unfolding_studies reference)")
+    run(ShellParams(), CollapseSettings(fields_every=0, t_end=0.2), comm, out / "runs" / "warm", quiet=True, modes=8)
     rows = []
-    for support in ("paper", "clamped"):
-        base = ShellParams(support=support)
-        for dt in (0.04, 0.02, 0.01):
-            st = CollapseSettings(dt=dt, fields_every=0)
-            rows.append(_row(f"dt{dt:g}", base, st, run(base, st, comm, out / "runs" / f"{support}_dt{dt:g}",
-                                                      quiet=True, modes=2)))
-        for n_m, n_s, n_t in ((48, 6, 2), (96, 12, 2), (192, 24, 2), (96, 12, 4), (384, 48, 2)):
-            p = ShellParams(support=support, n_meridian=n_m, n_support=n_s, n_thickness=n_t)
-            st = CollapseSettings(fields_every=0)
-            rows.append(_row(f"mesh{n_m}x{n_t}_s{n_s}", p, st, run(p, st, comm, out / "runs" /
-                                                                  f"{support}_m{n_m}_t{n_t}_s{n_s}",
-                                                                  quiet=True, modes=2)))
-        say(comm, f"  {support}: " + "; ".join(f"{r['label']}: t*_r {r['t_star_radial']}" for r in rows
-                                            if r["support"] == support))
+    for label, shell, collapse in _refinements():
+        p = ShellParams(**{**ShellParams().as_dict(), **shell})
+        st = CollapseSettings(fields_every=0, **collapse)
+        s = run(p, st, comm, out / "runs" / label.replace(" ", "_").replace("×", "x"), quiet=True, modes=8,
+                checkpoint_every=10**9)
+        row = headline_row(label, p, st, s)
+        row.update(headline_errors(row, ref))
+        rows.append(row)
+        say(comm, f"  {label}: worst error {row['worst_error']}, {row['cpu_s']:.2f} s cpu")
+    default = rows[0]
+    front = {"default": {k: default[k] for k in ("n_thickness", "n_meridian", "n_support", "bump", "tol", "cpu_s",
+                                                   "wall_s", "steps")},
+             "errors": {k: default[f"{k}_error"] for k in HEADLINES},
+             "reference": {k: ref["headlines"][k]["reference"] for k in HEADLINES},
+             "reference_uncertainty": {k: ref["headlines"][k].get("uncertainty") for k in HEADLINES}}
     write_csv(out / "study.csv", _clean(rows), comm=comm)
-    write_json(out / "extrapolated.json", extrapolate(rows), comm)
-    write_meta(out, {"base": ShellParams().as_dict()}, time.perf_counter() - t0, comm)
-
-
-def extrapolate(rows: list[dict]) -> dict:
-    """Richardson extrapolation of each measure over the mesh sequence refined by 2 (48, 96, 192,
-    384 along the meridian, the support scaled with it): observed order from the three finest,
-    the extrapolated value, and how far the default mesh (96) is from it."""
-    out = {}
-    for support in ("paper", "clamped"):
-        seq = sorted((r for r in rows if r["support"] == support and r["label"].startswith("mesh")
-                      and r["n_thickness"] == 2), key=lambda r: r["n_meridian"])
-        default = next(r for r in seq if r["n_meridian"] == ShellParams().n_meridian)
-        out[support] = {}
-        for key in ("t_star_radial", "T1", "relaxation_half_time"):
-            f1, f2, f3 = (r[key] for r in seq[-3:])
-            if None in (f1, f2, f3) or (f2 - f3) == 0 or (f1 - f2) / (f2 - f3) <= 1:
-                out[support][key] = {"values": [r[key] for r in seq], "converging": False}
-                continue
-            q = math.log2((f1 - f2) / (f2 - f3))
-            f_inf = f3 + (f3 - f2) / (2**q - 1)
-            out[support][key] = {"values": [r[key] for r in seq], "n_meridian": [r["n_meridian"] for r in seq],
-                                 "observed_order": q, "extrapolated": f_inf,
-                                 "finest_rel_error": abs(f3 / f_inf - 1),
-                                 "default_rel_error": abs(default[key] / f_inf - 1)}
-    return out
+    write_json(out / "front.json", front, comm)
+    write_meta(out, {"base": ShellParams().as_dict(), "collapse": CollapseSettings().__dict__,
+                     "reference": "results/unfolding/reference/reference.json"}, time.perf_counter() - t0, comm)
 
 
 def sweeps(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
@@ -182,11 +353,7 @@ def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
             return json.load(fh)
 
     default, clamped = load("paper"), load("clamped")
-    try:
-        with open(RESULTS / "unfolding" / "convergence" / "extrapolated.json") as fh:
-            converged = json.load(fh)
-    except FileNotFoundError:
-        converged = None
+    ref = load_reference()
     try:
         model = load("paper_model")
     except FileNotFoundError:
@@ -195,10 +362,11 @@ def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     fit = _thickness_fit()
     ratio = EXPERIMENT["thickness_m"] / EXPERIMENT["R_I_m"]
     keep = ("t_star_polar", "t_star_radial", "t_star_polar_elastic", "relaxation_half_time", "dominant_periods",
-            "mode_periods", "energy_drift", "support", "mesh", "dt", "rho_inf", "scheme", "wall_s", "dofs")
+            "mode_periods", "energy_drift", "support", "mesh", "dt", "tol", "rho_inf", "scheme", "steps",
+            "rejected_steps", "tangent_assemblies", "dt_range", "wall_s", "cpu_s", "dofs")
     out = {**{k: default.get(k) for k in keep},
            "clamped": {k: clamped.get(k) for k in keep},
-           "mesh_converged": converged,
+           "headlines": headline_accuracy(default, ref),
            "paper_model": {"t_star_polar": model.get("t_star_polar"),
                            "t_star_polar_linear_reading": model.get("t_star_polar_linear"),
                            "t_star_radial": model.get("t_star_radial"),
@@ -213,6 +381,31 @@ def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
                                         for k, v in fit["extrapolated"].items()},
                                "fe_extrapolation": fit} if fit else {"fe_s": None})}}
     write_json(RESULTS / "unfolding" / "summary.json", out, comm)
+    return out
+
+
+def headline_accuracy(default: dict, ref: dict | None) -> dict | None:
+    """Per headline: the default run's value, the converged reference, the default's error
+    against it and how the reference was obtained."""
+    if ref is None:
+        return None
+    fam = ref["family"]
+    values = {"t_star_polar": default["t_star_polar"], "relaxation_half_time": default["relaxation_half_time"],
+              "t_star_radial": default["t_star_radial"], "T1": default["mode_periods"][0],
+              "rim_u_theta_forward": default["forward"]["rim_u_theta"]}
+    out = {}
+    for k, v in values.items():
+        h = ref["headlines"][k]
+        r = h["reference"]
+        how = (f"Richardson extrapolation (observed order {h['observed_order']:.2f}, the last two orders agree)"
+               if h["method"].startswith("Richardson") else
+               "the finest level (the sequence does not show an asymptotic order; uncertainty = its last change)")
+        out[k] = {"default": v, "reference": r, "error": None if v is None else v / r - 1,
+                  "reference_uncertainty": h["uncertainty"] / abs(r),
+                  "measured": f"against results/unfolding/reference/reference.json: {how}; {h['source']} of the "
+                              f"family bump {fam['bump']:g}, (thickness × meridian × support) "
+                              f"{', '.join('×'.join(str(n) for n in lv) for lv in fam['levels'][:len(h['values'])])}"
+                              + (f", tol {', '.join(f'{t:g}' for t in fam['tol'])}" if k in DYNAMIC else "")}
     return out
 
 
@@ -242,9 +435,10 @@ def _thickness_fit() -> dict | None:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(prog="python -m workflows.unfolding_studies", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("study", choices=["forward", "convergence", "sweeps", "summary"])
+    parser.add_argument("study", choices=["forward", "reference", "convergence", "sweeps", "summary"])
     args = parser.parse_args(argv)
-    {"forward": forward_picture, "convergence": convergence, "sweeps": sweeps, "summary": summary}[args.study]()
+    {"forward": forward_picture, "reference": reference, "convergence": convergence, "sweeps": sweeps,
+     "summary": summary}[args.study]()
 
 
 if __name__ == "__main__":

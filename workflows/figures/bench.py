@@ -25,7 +25,7 @@ def main() -> None:
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.6))
     ax.bar(labels, walls, color=["C0"] * 3 + ["C1"])
     ax.axhline(snap["targets"]["B22_s"], color="C0", ls=":", label="target B22: 4 s")
-    ax.axhline(unf["target_s"], color="C1", ls=":", label="target unfolding: 10 s")
+    ax.axhline(unf["target_s"], color="C1", ls=":", label=f"target unfolding: {unf['target_s']:g} s")
     for i, (w, n) in enumerate(zip(walls, steps)):
         ax.text(i, w, f"{w:.2f} s\n{n} steps", ha="center", va="bottom", fontsize=7)
     ax.set_ylabel("wall time, warm, 1 core (s)")

@@ -1,10 +1,13 @@
 """Figure: speed against accuracy, every point a real run — P_cr of the B = 22 dome over mesh
-families (structured Q2/Q1 Taylor–Hood vs the default graded P2+/P1ᵈⁱˢᶜ), and the unfolding's
-t*_radial and rim half time over model fidelity and Δt (nonlinear gen-α with full Newton or a
-frozen tangent, linearised gen-α, modal superposition), error against the reference of each.
+families (structured Q2/Q1 Taylor–Hood vs the default graded P2+/P1ᵈⁱˢᶜ); the unfolding over
+its three discretisation parameters (elements through the thickness, along the meridian, the
+adaptive step's tolerance): the worst of its five headline errors against CPU time of the whole
+default run (forward, 8 modes, collapse); and over model fidelity at the default discretisation
+(frozen tangent, full Newton, linearised, modal superposition). Errors against each headline's
+converged reference (results/unfolding/reference).
 
-Reads results/snap_through/mesh_study/study.csv and results/studies/fidelity/study.csv; writes
-results/studies/pareto.png.
+Reads results/snap_through/mesh_study/study.csv, results/unfolding/convergence/study.csv and
+results/studies/fidelity/study.csv; writes results/studies/pareto.png.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from workflows.output import RESULTS, read_csv
 def main() -> None:
     mesh = read_csv(RESULTS / "snap_through" / "mesh_study" / "study.csv")
     fid = read_csv(RESULTS / "studies" / "fidelity" / "study.csv")
+    conv = read_csv(RESULTS / "unfolding" / "convergence" / "study.csv")
     fig, axs = plt.subplots(1, 3, figsize=(15, 4.2))
     ref = max((r for r in mesh if r["study"] == "graded_triangles_default"), key=lambda r: r["dofs"])["p_cr_kPa"]
     for study, label, mk in (("structured_quads_taylor_hood", "structured Q2/Q1 Taylor–Hood", "s--"),
@@ -30,20 +34,45 @@ def main() -> None:
     axs[0].set(xlabel="wall time of the whole path (s)", ylabel="|P$_{cr}$ − P$_{cr}$,ref| / P$_{cr}$,ref (%)",
                title=f"dome B = 22: P_cr (ref. {ref:.4f} kPa, finest graded mesh)")
     axs[0].legend(fontsize=7)
-    groups = [("nonlinear gen-α, full Newton", "o-"), ("nonlinear gen-α, frozen tangent", "s-"),
-              ("linearised gen-α", "^-"), ("modal superposition", "D-")]
-    for ax, key, title in ((axs[1], "t_star_radial_error", "unfolding: t*_radial"),
-                           (axs[2], "relaxation_half_time_error", "unfolding: the rim's half time")):
-        for prefix, mk in groups:
-            sub = [r for r in fid if r["model"].startswith(prefix) and isinstance(r[key], float)]
-            if sub:
-                ax.loglog([r["wall_s"] for r in sub], [max(r[key], 1e-7) * 100 for r in sub], mk, label=prefix)
-        ax.axhline(0.5, color="r", ls=":", lw=0.8)
-        ax.set(xlabel="wall time (s)", ylabel="error against the reference (%)",
-               title=f"{title} (ref. full Newton, Δt = 0.005)")
-        ax.legend(fontsize=6)
+    # the unfolding over its discretisation: worst headline error against cost
+    ax = axs[1]
+    families = [("n_thickness", "thickness elements (others default)", "o-"),
+                ("n_meridian", "meridian elements (others default)", "s-"),
+                ("tol ", "tolerance (others default)", "^-"), ("front", "other thickness × tolerance", "D")]
+    for prefix, label, mk in families:
+        fam = sorted((r for r in conv if r["label"].startswith(prefix) and isinstance(r["worst_error"], float)),
+                     key=lambda r: r["cpu_s"])
+        ax.loglog([r["cpu_s"] for r in fam], [100 * r["worst_error"] for r in fam], mk, ms=4, lw=0.8, label=label)
+        for r in fam:
+            ax.annotate(f"{r['n_thickness']}×{r['n_meridian']}, {r['tol']:g}", (r["cpu_s"], 100 * r["worst_error"]),
+                        fontsize=4.5, textcoords="offset points", xytext=(3, 2))
+    d = next(r for r in conv if r["label"] == "default")
+    ax.loglog([d["cpu_s"]], [100 * d["worst_error"]], "k*", ms=11, label=f"default ({d['n_thickness']}×{d['n_meridian']}, "
+                                                                         f"tol {d['tol']:g})")
+    ax.axhline(0.5, color="r", ls=":", lw=0.8, label="0.5 %")
+    ax.axvline(3.0, color="0.5", ls="--", lw=0.8, label="3 s")
+    ax.set(xlabel="CPU time of the default run: forward, 8 modes, collapse (s)",
+           ylabel="worst of the five headline errors (%)",
+           title="unfolding: mesh × thickness × tolerance")
+    ax.legend(fontsize=6)
+    # model fidelity at the default discretisation
+    ax = axs[2]
+    keys = [("t_star_radial_error", "t*_radial", "o"), ("relaxation_half_time_error", "rim half time", "s"),
+            ("t_star_polar_error", "t*_polar", "^")]
+    models = list(dict.fromkeys(r["model"] for r in fid))
+    for i, model in enumerate(models):
+        r = next(x for x in fid if x["model"] == model)
+        for key, label, mk in keys:
+            if isinstance(r[key], float):
+                ax.loglog([r["cpu_s"]], [max(r[key], 1e-7) * 100], mk, color=f"C{i}", ms=5,
+                          label=model if key == keys[0][0] else None)
+    ax.axhline(0.5, color="r", ls=":", lw=0.8)
+    ax.set(xlabel="CPU time of the collapse (s)", ylabel="error against the reference (%)",
+           title="unfolding: model fidelity (○ t*_radial, □ half time, △ t*_polar)")
+    ax.legend(fontsize=6)
     save(fig, RESULTS / "studies" / "pareto.png",
-         [RESULTS / "snap_through" / "mesh_study" / "study.csv", RESULTS / "studies" / "fidelity" / "study.csv"])
+         [RESULTS / "snap_through" / "mesh_study" / "study.csv", RESULTS / "unfolding" / "convergence" / "study.csv",
+          RESULTS / "studies" / "fidelity" / "study.csv"])
 
 
 if __name__ == "__main__":

@@ -1,43 +1,67 @@
-"""Figure: convergence of the FE collapse measures in Δt and mesh, both supports. The rim's
-relaxation half time converges; t*_radial follows the slow mode's period T1, whose stiffness
-sits at the edge of the small polar support and converges slowly with its resolution.
+"""Figure: convergence of the unfolding's headlines — the first polar crossing t*_polar, the rim's
+relaxation half time, t*_radial, the slow mode's period T1 and the forward rim u_Θ — in every
+discretisation parameter. Three panels refine one parameter at a time from the default (elements
+through the thickness, elements along the meridian with the polar support, the adaptive step's
+error tolerance), the fourth the reference family, all three together, against its Richardson
+extrapolation (the reference of every error here).
 
-Reads results/unfolding/convergence/study.csv; writes results/unfolding/convergence.png.
+Reads results/unfolding/convergence/study.csv and results/unfolding/reference/{static.csv,
+dynamic.csv, reference.json}; writes results/unfolding/convergence.png.
 """
 
 from __future__ import annotations
 
+import json
+
 from workflows.figures.style import plt, save
 from workflows.output import RESULTS, read_csv
 
-MEASURES = [("t_star_radial", "t*_radial"), ("relaxation_half_time", "rim half time"), ("T1", "T$_1$ (modal)"),
-            ("t_star_polar", "t*_polar (raw)")]
+HEADLINES = [("t_star_polar", "t*_polar", "o"), ("relaxation_half_time", "rim half time", "s"),
+             ("t_star_radial", "t*_radial", "^"), ("T1", "T$_1$", "D"), ("rim_u_theta_forward", "forward rim u$_Θ$", "v")]
+FLOOR = 1e-6   # errors below this are drawn at it (a log axis)
+
+
+def _err(value, ref):
+    return max(abs(value / ref - 1), FLOOR) * 100
 
 
 def main() -> None:
-    d = RESULTS / "unfolding" / "convergence"
+    d, rd = RESULTS / "unfolding" / "convergence", RESULTS / "unfolding" / "reference"
     rows = read_csv(d / "study.csv")
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4))
-    for support, mk in (("paper", "o"), ("clamped", "s")):
-        dt_rows = [r for r in rows if r["support"] == support and r["label"].startswith("dt")]
-        mesh_rows = [r for r in rows if r["support"] == support and r["label"].startswith("mesh")]
-        ref_dt, ref_mesh = dt_rows[-1], max(mesh_rows, key=lambda r: r["dofs"])
-        for key, label in MEASURES:
-            if not isinstance(ref_dt[key], float):
-                continue
-            axs[0].loglog([r["dt"] for r in dt_rows[:-1]],
-                          [max(abs(r[key] / ref_dt[key] - 1), 1e-7) for r in dt_rows[:-1]], mk + "-", ms=4,
-                          label=f"{support}: {label}")
-            fam = [r for r in mesh_rows if r is not ref_mesh and isinstance(r[key], float)]
-            axs[1].loglog([r["dofs"] for r in fam], [max(abs(r[key] / ref_mesh[key] - 1), 1e-7) for r in fam],
-                          mk + "-", ms=4, label=f"{support}: {label}")
-    for a in axs:
-        a.axhline(5e-3, color="r", ls=":", lw=0.8, label="0.5 %")
-        a.legend(fontsize=5.5, ncol=2)
-        a.set_ylabel("relative difference to the finest run")
-    axs[0].set(xlabel="Δt", title="time step (ρ∞ = 0.8, frozen tangent)")
-    axs[1].set(xlabel="dofs", title="mesh (along the meridian, support and thickness)")
-    save(fig, RESULTS / "unfolding" / "convergence.png", [d / "study.csv"])
+    with open(rd / "reference.json") as fh:
+        ref = json.load(fh)
+    static, dynamic = read_csv(rd / "static.csv"), read_csv(rd / "dynamic.csv")
+    refs = {k: ref["headlines"][k]["reference"] for k, _, _ in HEADLINES}
+    default = next(r for r in rows if r["label"] == "default")
+    fig, axs = plt.subplots(1, 4, figsize=(17, 4.2))
+    directions = [("n_thickness", "elements through the thickness", "n_thickness"),
+                  ("n_meridian", "elements along the meridian (support scaled with it)", "n_meridian"),
+                  ("tol", "local error tolerance of the adaptive step", "tol")]
+    for ax, (param, title, prefix) in zip(axs, directions):
+        fam = sorted([default] + [r for r in rows if r["label"].startswith(prefix + " ")], key=lambda r: r[param])
+        for key, label, mk in HEADLINES:
+            pts = [(r[param], _err(r[key], refs[key])) for r in fam if isinstance(r[key], float)]
+            ax.loglog([p[0] for p in pts], [p[1] for p in pts], mk + "-", ms=4, label=label)
+        ax.axvline(default[param], color="0.6", lw=0.8, ls="--")
+        ax.axhline(0.5, color="r", ls=":", lw=0.8)
+        ax.set(xlabel=param, ylabel="|value / reference − 1| (%)", title=title)
+        if param == "tol":
+            ax.invert_xaxis()
+    axs[0].legend(fontsize=7)
+    ax = axs[3]
+    for key, label, mk in HEADLINES:
+        seq = static if key in ("T1", "rim_u_theta_forward") else dynamic
+        h = ref["headlines"][key]
+        q = h.get("observed_order")
+        tag = f" (order {q:.2f}, Richardson)" if q is not None else " (finest level)"
+        ax.loglog([r["dofs"] for r in seq], [_err(r[key], refs[key]) for r in seq], mk + "-", ms=4, label=label + tag)
+    ax.axhline(0.5, color="r", ls=":", lw=0.8)
+    fam = ref["family"]
+    ax.set(xlabel="dofs", ylabel="|value / reference − 1| (%)",
+           title=f"all together (bump {fam['bump']:g}; tol ÷ 8 per level)")
+    ax.legend(fontsize=6.5)
+    save(fig, RESULTS / "unfolding" / "convergence.png",
+         [d / "study.csv", rd / "static.csv", rd / "dynamic.csv", rd / "reference.json"])
 
 
 if __name__ == "__main__":
