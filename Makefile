@@ -6,7 +6,7 @@
 #   make env       build or check the environment and print its versions
 #   make bench     speed benchmarks → results/benchmarks/ (with the dolfiny peer run: make peer)
 #   make check-3d  the 3D dome against the Fourier-harmonic prediction (~8 min, not in figures)
-#   make unfolding-reference  the unfolding headlines' converged reference (~6 min, not in figures)
+#   make unfolding-reference  the unfolding headlines' converged reference (~6–11 min, not in figures)
 #   make lint      pyflakes over the code
 #   make clean     remove caches and bulky regenerated fields (keeps committed results)
 
@@ -133,15 +133,16 @@ $(UNF)/forward/load_sweep.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies forward
 $(UNF)/sweeps/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies sweeps
-# the converged reference of the headlines (mesh, thickness and tolerance refined together; ~6 min
-# on one core): committed, read by the convergence study, the fidelity study and the summary, and
-# rebuilt only by `make unfolding-reference` (an order-only prerequisite of its readers)
+# the converged reference of the headlines (mesh, thickness and tolerance refined together; 6–11 min
+# on one core, not part of figures): committed, read by the convergence and fidelity studies and
+# the summary (no prerequisite of theirs, so that figures never rebuilds it; they stop with a
+# message if it is missing), rebuilt by `make unfolding-reference`
 unfolding-reference: $(UNF)/reference/reference.json
 $(UNF)/reference/reference.json: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies reference
-$(UNF)/convergence/study.csv: $(UNF_CODE) workflows/unfolding_studies.py | $(UNF)/reference/reference.json
+$(UNF)/convergence/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies convergence
-$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv workflows/unfolding_studies.py | $(UNF)/reference/reference.json
+$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies summary
 
 $(UNF)/collapse.png: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json workflows/figures/unfold_collapse.py $(FIGSTYLE)
@@ -150,7 +151,7 @@ $(UNF)/forward.png: $(UNF)/forward/load_sweep.csv $(UNF)/paper_model/summary.jso
 	$(PY) -m workflows.figures.unfold_forward
 $(UNF)/sweeps.png: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json workflows/figures/unfold_sweeps.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.unfold_sweeps
-$(UNF)/convergence.png: $(UNF)/convergence/study.csv workflows/figures/unfold_convergence.py $(FIGSTYLE) | $(UNF)/reference/reference.json
+$(UNF)/convergence.png: $(UNF)/convergence/study.csv workflows/figures/unfold_convergence.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.unfold_convergence
 $(UNF)/unfolding.gif: $(UNF)/paper/summary.json workflows/figures/animate_unfolding.py workflows/figures/animate_snap.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.animate_unfolding
@@ -163,7 +164,7 @@ STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_s
 studies: $(STUDY_FIG)
 $(STUDY)/stability/series.csv: $(UNF_CODE) workflows/studies.py workflows/stepper_verification.py
 	$(PY) -m workflows.studies stability
-$(STUDY)/fidelity/study.csv: $(UNF_CODE) workflows/studies.py workflows/unfolding_studies.py | $(UNF)/reference/reference.json
+$(STUDY)/fidelity/study.csv: $(UNF_CODE) workflows/studies.py workflows/unfolding_studies.py
 	$(PY) -m workflows.studies fidelity
 $(STUDY)/ogden/table.csv: $(SNAP_CODE) workflows/studies.py
 	$(PY) -m workflows.studies ogden

@@ -133,6 +133,7 @@ def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     (results/unfolding/reference) and against the default nonlinear run (the model's own share)."""
     t0 = time.perf_counter()
     out = results_dir("studies", "fidelity", comm=comm)
+    ref = load_reference()   # first: stop before any run if it is missing
     params = ShellParams()
     scene, u0, _ = loaded_shell(params, comm)
     scene.load_scale.value = 0.0   # released
@@ -151,13 +152,12 @@ def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     add("linearised", adaptive_collapse(scene, linearised(scene), u0, settings, t_end, "fid_lin_"))
     for n in (4, 16, 48):
         add(f"modal superposition, {n} modes (linearised)", modal_series(scene, u0, n, t_end))
-    ref = load_reference()
     default = rows[0]
     for r in rows:
         for k in DYNAMIC:
             r[f"{k}_model_error"] = abs(r[k] / default[k] - 1) if r[k] is not None else None
-            rk = ref["headlines"][k]["reference"] if ref else None
-            r[f"{k}_error"] = abs(r[k] / rk - 1) if (r[k] is not None and rk) else None
+            rk = ref["headlines"][k]["reference"]
+            r[f"{k}_error"] = abs(r[k] / rk - 1) if r[k] is not None else None
     write_csv(out / "study.csv", [{k: ("" if v is None else v) for k, v in r.items()} for r in rows], comm=comm)
     write_meta(out, {"shell": params.as_dict(), "collapse": settings.__dict__, "t_end": t_end,
                      "reference": "results/unfolding/reference/reference.json"}, time.perf_counter() - t0, comm)

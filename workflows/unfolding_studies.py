@@ -46,10 +46,11 @@ REFERENCE_BUMP = 0.05
 REFERENCE_LEVELS = ((2, 96, 12), (4, 192, 24), (8, 384, 48), (16, 768, 96))
 REFERENCE_TOL = (1e-3, 1.25e-4, 1.5625e-5)   # the dynamic runs: the first three levels
 # the convergence study about the default: each parameter alone, and the front's corners
-CONVERGENCE_THICKNESS = (1, 2, 4, 6)
+CONVERGENCE_THICKNESS = (1, 2, 4)
 CONVERGENCE_MERIDIAN = ((48, 6), (64, 8), (192, 24))
-CONVERGENCE_TOL = (4e-3, 2e-3, 5e-4, 2.5e-4)
-FRONT_CORNERS = ((2, 2e-3), (2, 5e-4), (4, 2e-3), (4, 5e-4))
+CONVERGENCE_TOL = (4e-3, 2e-3, 5e-4)
+FRONT_CORNERS = ((2, 5e-4), (4, 2e-3))   # a thinner mesh at a tighter tolerance, and the converse
+CONVERGENCE_RHO = (0.65, 0.9)             # the numerical dissipation: fewer steps, or more
 
 
 def time_unit_s(rho: float, R_I: float, mu0: float) -> float:
@@ -85,7 +86,8 @@ def static_headlines(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> di
 def headline_row(label: str, params: ShellParams, settings: CollapseSettings, s: dict) -> dict:
     """One run's headlines and cost, with its discretisation."""
     return {"label": label, "n_thickness": params.n_thickness, "n_meridian": params.n_meridian,
-            "n_support": params.n_support, "bump": params.bump, "tol": settings.error_tol if settings.adaptive else None,
+            "n_support": params.n_support, "bump": params.bump, "rho_inf": settings.rho_inf,
+            "tol": settings.error_tol if settings.adaptive else None,
             "dt": settings.dt, **{k: s[k] for k in DYNAMIC}, "T1": s["mode_periods"][0],
             "rim_u_theta_forward": s["forward"]["rim_u_theta"], "dofs": s["dofs"], "steps": s["steps"],
             "rejected_steps": s["rejected_steps"], "tangent_assemblies": s["tangent_assemblies"],
@@ -204,11 +206,12 @@ def benchmark(comm: MPI.Comm, tmp: Path, floor, repeats: int = 3) -> dict:
     return out
 
 
-def load_reference() -> dict | None:
-    """results/unfolding/reference/reference.json (written by `reference`), or None."""
+def load_reference() -> dict:
+    """results/unfolding/reference/reference.json (written by `reference`, committed)."""
     path = RESULTS / "unfolding" / "reference" / "reference.json"
     if not path.exists():
-        return None
+        raise FileNotFoundError(f"{path} is missing: run `make unfolding-reference` "
+                                "(python -m workflows.unfolding_studies reference, ~6–11 min)")
     with open(path) as fh:
         return json.load(fh)
 
@@ -226,13 +229,20 @@ def headline_errors(row: dict, ref: dict) -> dict:
 
 def _refinements() -> list[tuple[str, dict, dict]]:
     """(label, shell overrides, collapse overrides): the default; each discretisation parameter
-    varied alone about it (others at the default); and the front's other corners (a coarser and a
-    finer thickness at a looser and a tighter tolerance)."""
+    varied alone about it (others at the default); two corners of the front (a thinner mesh at a
+    tighter tolerance, a thicker one at a looser tolerance); generalized-α's ρ∞ (its damping of
+    the unresolved high modes decides how fast the adaptive step can grow); and the previous
+    default (uniform 2 × 96, Δt = 0.02), also with its step converged."""
     runs = [("default", {}, {})]
     runs += [(f"n_thickness {n}", {"n_thickness": n}, {}) for n in CONVERGENCE_THICKNESS]
     runs += [(f"n_meridian {m}", {"n_meridian": m, "n_support": s}, {}) for m, s in CONVERGENCE_MERIDIAN]
     runs += [(f"tol {t:g}", {}, {"tol": t}) for t in CONVERGENCE_TOL]
     runs += [(f"front n_thickness {n} tol {t:g}", {"n_thickness": n}, {"tol": t}) for n, t in FRONT_CORNERS]
+    runs += [(f"rho_inf {r:g}", {}, {"rho_inf": r}) for r in CONVERGENCE_RHO]
+    # the previous default (uniform 2 × 96 mesh, Δt = 0.02), and its mesh with the step converged
+    previous_mesh, previous_step = PREVIOUS_DEFAULT
+    runs += [("previous default", previous_mesh, previous_step),
+             ("previous mesh, tol 1.25e-4", previous_mesh, {"tol": 1.25e-4})]
     return runs
 
 
@@ -244,9 +254,6 @@ def convergence(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
     out = results_dir("unfolding", "convergence", comm=comm)
     ref = load_reference()
-    if ref is None:
-        raise FileNotFoundError("results/unfolding/reference/reference.json is missing: "
-                                "run `make unfolding-reference` (python -m workflows.unfolding_studies reference)")
     run(ShellParams(), CollapseSettings(fields_every=0, t_end=0.2), comm, out / "runs" / "warm", quiet=True, modes=8)
     rows = []
     for label, shell, collapse in _refinements():
@@ -384,11 +391,9 @@ def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     return out
 
 
-def headline_accuracy(default: dict, ref: dict | None) -> dict | None:
+def headline_accuracy(default: dict, ref: dict) -> dict:
     """Per headline: the default run's value, the converged reference, the default's error
     against it and how the reference was obtained."""
-    if ref is None:
-        return None
     fam = ref["family"]
     values = {"t_star_polar": default["t_star_polar"], "relaxation_half_time": default["relaxation_half_time"],
               "t_star_radial": default["t_star_radial"], "T1": default["mode_periods"][0],

@@ -16,6 +16,15 @@ from workflows.figures.style import plt, save
 from workflows.output import RESULTS, read_csv
 
 
+def _plain_ticks(ax) -> None:
+    """Seconds as plain numbers on a log axis (not 2×10⁰)."""
+    from matplotlib.ticker import FormatStrFormatter
+
+    ax.xaxis.set_major_formatter(FormatStrFormatter("%g"))
+    ax.xaxis.set_minor_formatter(FormatStrFormatter("%g"))
+    ax.tick_params(axis="x", which="minor", labelsize=6)
+
+
 def main() -> None:
     mesh = read_csv(RESULTS / "snap_through" / "mesh_study" / "study.csv")
     fid = read_csv(RESULTS / "studies" / "fidelity" / "study.csv")
@@ -38,13 +47,16 @@ def main() -> None:
     ax = axs[1]
     families = [("n_thickness", "thickness elements (others default)", "o-"),
                 ("n_meridian", "meridian elements (others default)", "s-"),
-                ("tol ", "tolerance (others default)", "^-"), ("front", "other thickness × tolerance", "D")]
+                ("tol ", "tolerance (others default)", "^-"), ("front", "other thickness × tolerance", "D"),
+                ("rho_inf", "ρ∞ (others default)", "P"), ("previous", "previous default mesh (uniform 2×96)", "X")]
     for prefix, label, mk in families:
         fam = sorted((r for r in conv if r["label"].startswith(prefix) and isinstance(r["worst_error"], float)),
                      key=lambda r: r["cpu_s"])
         ax.loglog([r["cpu_s"] for r in fam], [100 * r["worst_error"] for r in fam], mk, ms=4, lw=0.8, label=label)
         for r in fam:
-            ax.annotate(f"{r['n_thickness']}×{r['n_meridian']}, {r['tol']:g}", (r["cpu_s"], 100 * r["worst_error"]),
+            step = f"Δt {r['dt']:g}" if isinstance(r["dt"], float) else f"{r['tol']:g}"
+            tag = f"ρ∞ {r['rho_inf']:g}" if prefix == "rho_inf" else f"{r['n_thickness']}×{r['n_meridian']}, {step}"
+            ax.annotate(tag, (r["cpu_s"], 100 * r["worst_error"]),
                         fontsize=4.5, textcoords="offset points", xytext=(3, 2))
     d = next(r for r in conv if r["label"] == "default")
     ax.loglog([d["cpu_s"]], [100 * d["worst_error"]], "k*", ms=11, label=f"default ({d['n_thickness']}×{d['n_meridian']}, "
@@ -55,6 +67,7 @@ def main() -> None:
            ylabel="worst of the five headline errors (%)",
            title="unfolding: mesh × thickness × tolerance")
     ax.legend(fontsize=6)
+    _plain_ticks(ax)
     # model fidelity at the default discretisation
     ax = axs[2]
     keys = [("t_star_radial_error", "t*_radial", "o"), ("relaxation_half_time_error", "rim half time", "s"),

@@ -3,7 +3,8 @@ relaxation half time, t*_radial, the slow mode's period T1 and the forward rim u
 discretisation parameter. Three panels refine one parameter at a time from the default (elements
 through the thickness, elements along the meridian with the polar support, the adaptive step's
 error tolerance), the fourth the reference family, all three together, against its Richardson
-extrapolation (the reference of every error here).
+extrapolation (the reference of every error here). At a fixed tolerance the adaptive step's
+sequence changes with the mesh, so a finer mesh can show a larger time error (the meridian panel).
 
 Reads results/unfolding/convergence/study.csv and results/unfolding/reference/{static.csv,
 dynamic.csv, reference.json}; writes results/unfolding/convergence.png.
@@ -42,24 +43,32 @@ def main() -> None:
         for key, label, mk in HEADLINES:
             pts = [(r[param], _err(r[key], refs[key])) for r in fam if isinstance(r[key], float)]
             ax.loglog([p[0] for p in pts], [p[1] for p in pts], mk + "-", ms=4, label=label)
-        ax.axvline(default[param], color="0.6", lw=0.8, ls="--")
-        ax.axhline(0.5, color="r", ls=":", lw=0.8)
+        ax.axvline(default[param], color="0.6", lw=0.8, ls="--", label="default")
+        ax.axhline(0.5, color="r", ls=":", lw=0.8, label="0.5 %")
         ax.set(xlabel=param, ylabel="|value / reference − 1| (%)", title=title)
+        ticks = sorted({r[param] for r in fam})
+        ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+        ax.minorticks_off()
         if param == "tol":
             ax.invert_xaxis()
     axs[0].legend(fontsize=7)
     ax = axs[3]
-    for key, label, mk in HEADLINES:
+    for i, (key, label, mk) in enumerate(HEADLINES):
         seq = static if key in ("T1", "rim_u_theta_forward") else dynamic
         h = ref["headlines"][key]
         q = h.get("observed_order")
-        tag = f" (order {q:.2f}, Richardson)" if q is not None else " (finest level)"
-        ax.loglog([r["dofs"] for r in seq], [_err(r[key], refs[key]) for r in seq], mk + "-", ms=4, label=label + tag)
+        if q is not None:   # every level against the extrapolation
+            pts, tag = seq, f" (Richardson, order {q:.2f})"
+        else:               # the finest level is the reference: the others against it, and its uncertainty
+            pts, tag = seq[:-1], " (finest level; ○ its last change)"
+            ax.loglog([seq[-1]["dofs"]], [100 * h["uncertainty"] / abs(refs[key])], mk, mfc="none", color=f"C{i}", ms=6)
+        ax.loglog([r["dofs"] for r in pts], [_err(r[key], refs[key]) for r in pts], mk + "-", ms=4, color=f"C{i}",
+                  label=label + tag)
     ax.axhline(0.5, color="r", ls=":", lw=0.8)
     fam = ref["family"]
     ax.set(xlabel="dofs", ylabel="|value / reference − 1| (%)",
            title=f"all together (bump {fam['bump']:g}; tol ÷ 8 per level)")
-    ax.legend(fontsize=6.5)
+    ax.legend(fontsize=6.5, loc="lower left")
     save(fig, RESULTS / "unfolding" / "convergence.png",
          [d / "study.csv", rd / "static.csv", rd / "dynamic.csv", rd / "reference.json"])
 
