@@ -84,10 +84,13 @@ def test_bad_shell_parameters(bad):
 
 
 @pytest.mark.mpi
-def test_unfolding_in_parallel_gives_the_serial_numbers(tmp_path):
-    p, st = ShellParams(**SMALL), CollapseSettings(dt=0.05, t_end=1.0, fields_every=0)
+@pytest.mark.parametrize("step", [dict(dt=0.05), dict(tol=1e-3)], ids=["fixed", "adaptive"])
+def test_unfolding_in_parallel_gives_the_serial_numbers(tmp_path, step):
+    """Fixed and adaptive steps (the error norm is reduced over ranks: the same steps)."""
+    p, st = ShellParams(**SMALL), CollapseSettings(t_end=1.0, fields_every=0, **step)
     par = run(p, st, MPI.COMM_WORLD, tmp_path / f"par{MPI.COMM_WORLD.rank}", quiet=True, modes=0)
     ser = run(p, st, MPI.COMM_SELF, tmp_path / f"ser{MPI.COMM_WORLD.rank}", quiet=True, modes=0)
+    assert par["steps"] == ser["steps"]
     for k in ("relaxation_half_time", "t_star_polar_elastic"):
         assert par[k] == pytest.approx(ser[k], rel=1e-8)
     assert par["forward"]["rim_u_theta"] == pytest.approx(ser["forward"]["rim_u_theta"], rel=1e-8)
