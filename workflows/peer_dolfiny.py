@@ -69,7 +69,7 @@ from workflows.provenance import machine, versions, write_meta
 from workflows.shell_scene import ShellParams, ShellScene
 from workflows.snap_through import run as run_dome
 from solvers.generalized_alpha import FORCE_RTOL, STEPPER_NEWTON
-from workflows.unfolding import (FORWARD_NEWTON, NEWTON, NEWTON_FIXED_STEP, CollapseSettings, measures,
+from workflows.unfolding import (FORWARD_NEWTON, NEWTON, NEWTON_FIXED_STEP, CollapseSettings, RimSignals, measures,
                                  run as run_shell)
 
 DOLFINY_PIN = "dolfiny==0.9.0"
@@ -324,12 +324,11 @@ def ours_dome(specimen: str, comm: MPI.Comm, quiet: bool, warm: bool = False) ->
 
 
 # --- (b) the unfolding: dolfiny's ODEInt2 ---------------------------------------------------
-def _unfolding_row(scene: ShellScene, t: float, its: int, kinetic, strain) -> dict:
-    pr = scene.probes()
-    u_theta = scene.rim_meridional()
+def _unfolding_row(t: float, its: int, kinetic, strain, signals: RimSignals) -> dict:
+    """One row of dolfiny's collapse, with the same signals and rates as ours (so that the
+    crossings are located the same way: Hermite in time with dolfiny's own velocity)."""
     k, e = kinetic(), strain()
-    return {"t": t, "rim_u_theta": u_theta, "rim_u_theta_elastic": u_theta + pr["pole_u_z"] * math.sin(scene.params.theta_op),
-            **pr, "kinetic": k, "strain": e, "total": k + e, "newton_its": its}
+    return {"t": t, **signals(), "kinetic": k, "strain": e, "total": k + e, "newton_its": its}
 
 
 def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, steps: int, lagged: bool,
@@ -388,7 +387,8 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     _quiet(problem)
     kinetic = ScalarFunctional(scene.kinetic(v), comm)
     strain = ScalarFunctional(s.stored_energy, comm)
-    rows = [_unfolding_row(scene, 0.0, 0, kinetic, strain)]
+    signals = RimSignals(scene, v)
+    rows = [_unfolding_row(0.0, 0, kinetic, strain, signals)]
     failure = None
     t_solve = t_update = 0.0
     for n in range(steps):
@@ -401,9 +401,10 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
             break
         ode.update()
         t_solve, t_update = t_solve + t2 - t1, t_update + time.perf_counter() - t2
-        rows.append(_unfolding_row(scene, float(t.value), problem.snes.getIterationNumber(), kinetic, strain))
+        rows.append(_unfolding_row(float(t.value), problem.snes.getIterationNumber(), kinetic, strain, signals))
     wall = time.perf_counter() - t0
     _destroy(problem)
+    signals.destroy()
     m = measures(rows, forward_row, [])
     record = {"solver": "dolfiny", "integrator": "ODEInt2", "jacobian": "lagged (persistent)" if lagged else "full Newton",
               "wall_s": wall, "snes_solves_s": t_solve, "odeint_update_s": t_update, "steps": len(rows) - 1,
