@@ -16,8 +16,8 @@ CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py 
         workflows/run_identity.py workflows/cases.py workflows/checkpoint.py
 FIGSTYLE := workflows/figures/style.py
 
-.PHONY: all env test test-serial test-mpi figures report verification snap-through unfolding studies bench peer check-3d \
-        examples lint clean help
+.PHONY: all env test test-serial test-mpi figures report verification snap-through unfolding unfolding-reference studies \
+        bench peer check-3d examples lint clean help
 comma := ,
 space := $(empty) $(empty)
 .DELETE_ON_ERROR:
@@ -36,6 +36,7 @@ help:
 	'  make examples    run examples/*.py (a new energy in UFL on the B = 22 dome; ~15 s)' \
 	'  make bench       speed benchmarks and the dolfiny peer -> results/benchmarks/ (~2 min)' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
+	'  make unfolding-reference   the unfolding headlines'"'"' converged reference (6-11 min; not in figures)' \
 	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
 	'  make lint        pyflakes over the code' \
 	'  make clean       remove caches and the bulky regenerated fields (keeps the committed results)' \
@@ -152,6 +153,13 @@ $(UNF)/forward/load_sweep.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies forward
 $(UNF)/sweeps/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies sweeps
+# the converged reference of the headlines (mesh, thickness and tolerance refined together; 6–11 min
+# on one core, not part of figures): committed, read by the convergence and fidelity studies and
+# the summary (no prerequisite of theirs, so that figures never rebuilds it; they stop with a
+# message if it is missing), rebuilt by `make unfolding-reference`
+unfolding-reference: $(UNF)/reference/reference.json
+$(UNF)/reference/reference.json: $(UNF_CODE) workflows/unfolding_studies.py
+	$(PY) -m workflows.unfolding_studies reference
 $(UNF)/convergence/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
 	$(PY) -m workflows.unfolding_studies convergence
 $(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv workflows/unfolding_studies.py
@@ -179,7 +187,7 @@ STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_s
 studies: $(STUDY_FIG)
 $(STUDY)/stability/series.csv: $(UNF_CODE) workflows/studies.py workflows/stepper_verification.py
 	$(PY) -m workflows.studies stability
-$(STUDY)/fidelity/study.csv: $(UNF_CODE) workflows/studies.py
+$(STUDY)/fidelity/study.csv: $(UNF_CODE) workflows/studies.py workflows/unfolding_studies.py
 	$(PY) -m workflows.studies fidelity
 $(STUDY)/ogden/table.csv: $(SNAP_CODE) workflows/studies.py
 	$(PY) -m workflows.studies ogden
@@ -201,7 +209,7 @@ $(STUDY)/dynamic_snap.png: $(STUDY)/dynamic_snap/summary.json $(SNAP)/B22/summar
 	$(PY) -m workflows.figures.study_dynamic_snap
 $(STUDY)/stability.png: $(STUDY)/stability/series.csv workflows/figures/study_stability.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.study_stability
-$(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(SNAP)/mesh_study/study.csv workflows/figures/study_pareto.py $(FIGSTYLE)
+$(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(UNF)/convergence/study.csv $(SNAP)/mesh_study/study.csv workflows/figures/study_pareto.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.study_pareto
 $(STUDY)/ogden.png: $(STUDY)/ogden/table.csv workflows/figures/study_ogden.py $(FIGSTYLE)
 	$(PY) -m workflows.figures.study_ogden

@@ -154,7 +154,7 @@ def test_a_petsc_iteration_limit_takes_the_failure_path(tmp_path):
      ["could not continue beyond step", "DIVERGED_FUNCTION_COUNT", "residual history", "min det F"]),
     (["workflows.unfolding", *SMALL_SHELL, "-fwd_snes_max_it", "1"],
      ["forward (static) solve", "p_hat = 0.0002", "min_J=", "residual history", "last_good_state"]),
-    (["workflows.unfolding", *SMALL_SHELL, "-collapse_snes_max_it", "1", "-collapse_snes_rtol", "1e-14"],
+    (["workflows.unfolding", *SMALL_SHELL, "--dt", "0.01", "-collapse_snes_max_it", "1", "-collapse_snes_rtol", "1e-14"],
      ["step=1", "t=", "min_J=", "residual history", "saved_state"]),
     (["workflows.sphere_inflation", "--refine", "1", "-sphere_snes_max_it", "1"],
      ["step=1", "p=", "P_max", "min_J=", "residual history", "last_good_state"]),

@@ -26,6 +26,10 @@ RUNS = {
                    "0", "--quiet"], "timeseries.csv"),
 }
 RTOL = 1e-8
+# The rates (velocities) of the adaptive unfolding are differences of displacements over Δt ~ 1e-3:
+# they carry the displacements' round-off times 1/Δt, so 1e-8 of the displacement scale is ~1e-7 of
+# theirs; the kinetic energy is quadratic in them.
+RATE_COLUMNS, RATE_RTOL = ("rim_v_theta", "rim_v_theta_elastic", "rim_v_R_inner", "kinetic"), 1e-7
 
 pytestmark = pytest.mark.skipif(shutil.which("mpirun") is None, reason="needs mpirun")
 
@@ -55,6 +59,7 @@ def test_every_column_of_every_row_is_the_same_on_1_2_and_3_ranks(workflow, tmp_
         for a, b in zip(serial, rows):
             for c in columns:
                 if c in scale:
-                    assert abs(b[c] - a[c]) <= RTOL * scale[c], (ranks, c, a[c], b[c])
+                    tol = RATE_RTOL if c in RATE_COLUMNS else RTOL
+                    assert abs(b[c] - a[c]) <= tol * scale[c], (ranks, c, a[c], b[c])
                 else:
                     assert b[c] == a[c], (ranks, c)

@@ -7,10 +7,11 @@ the same process, and a profile of one B = 22 path.
 Per dome: the path (the follower from the unloaded state to the stop depth: what the targets
 are about), the whole run as `workflows.snap_through` does it (scene built, result files
 written, no fields or checkpoints), steps, Newton iterations (all: rejected attempts and the
-located extrema included), LDLᵀ factorisations, time per iteration against the floor. Targets
-(issue 10): the B = 22 path in ≤ 40 Newton iterations and ≤ 0.6 s, the three together ≤ 2.5 s;
-the default unfolding run ≤ 3 s. Each time is the fastest of `repeat` runs (the machine is
-shared: the spread is written too).
+located extrema included), LDLᵀ factorisations, time per iteration against the floor. The
+default unfolding run (forward + 8 modes + collapse past t*_radial), timed alternately with the
+previous default (workflows.unfolding_studies.benchmark). Targets (issue 10): the B = 22 path in
+≤ 40 Newton iterations and ≤ 0.6 s, the three together ≤ 2.5 s; the default unfolding run ≤ 3 s.
+Each time is the fastest of `repeat` runs (the machine is shared: the spread is written too).
 """
 
 from __future__ import annotations
@@ -35,9 +36,9 @@ from workflows.continuation_study import DomeBench
 from workflows.dome_scene import SPECIMENS, DomeParams
 from workflows.output import results_dir, write_json
 from workflows.provenance import machine, versions, write_meta
-from workflows.shell_scene import ShellParams, ShellScene
+from workflows.shell_scene import ShellParams
 from workflows.snap_through import run as run_dome
-from workflows.unfolding import CollapseSettings, run as run_shell
+from workflows.unfolding_studies import benchmark as unfolding_benchmark
 
 TARGETS = {"B22_path_s": 0.6, "B22_newton_its": 40, "three_paths_s": 2.5, "unfolding_s": 3.0}
 # where the time of a path goes: cProfile's functions by what they do
@@ -155,25 +156,19 @@ def main(argv=None) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         dome_rows, profile = dome_benchmarks(comm, args.repeat, tmp, log)
-        shell, st = ShellParams(), CollapseSettings(fields_every=0)
-        run_shell(shell, st, comm, tmp / "warm_shell", quiet=True, modes=8)
-        walls = []
-        for _ in range(args.repeat):
-            t0 = time.perf_counter()
-            u = run_shell(shell, st, comm, tmp / "shell", quiet=True, modes=8)
-            walls.append(time.perf_counter() - t0)
-        scene = ShellScene(shell, comm)
-        f_u = floor(scene.residual, scene.solid.w, scene.bcs)
+        shell = ShellParams()
+        shell_bench = unfolding_benchmark(comm, tmp, floor, repeats=args.repeat)
     three = sum(r["path_s"] for r in dome_rows)
     b22 = next(r for r in dome_rows if r["case"] == "B22")
     snap = {"specimens": dome_rows, "three_paths_s": three, "three_whole_runs_s": sum(r["whole_run_s"] for r in dome_rows),
             "targets": TARGETS, "met": {"B22_path_s": b22["path_s"] <= TARGETS["B22_path_s"],
                                         "B22_newton_its": b22["newton_its"] <= TARGETS["B22_newton_its"],
                                         "three_paths_s": three <= TARGETS["three_paths_s"]}, **env}
-    unfold = {"wall_s": min(walls), "wall_s_runs": walls, "steps": u["steps"], "dofs": u["dofs"],
-              "t_simulated": u["t_simulated"], "t_star_radial": u["t_star_radial"],
-              "floor_assemble_plus_lu_s": f_u, "ratio_to_floor": min(walls) / f_u,
-              "target_s": TARGETS["unfolding_s"], "met": min(walls) <= TARGETS["unfolding_s"], **env}
+    wall_u = shell_bench["default"]["wall_s"]
+    unfold = {**shell_bench["default"], "previous_default": shell_bench["previous_default"],
+              "ratio_default_over_previous": shell_bench["ratio_default_over_previous"],
+              "ratios_per_repeat": shell_bench["ratios_per_repeat"], "target_s": TARGETS["unfolding_s"],
+              "met": wall_u <= TARGETS["unfolding_s"], **env}
     env["loadavg_end"] = os.getloadavg()
     write_json(out / "snap_through.json", snap, comm)
     write_json(out / "unfolding.json", unfold, comm)
@@ -181,7 +176,7 @@ def main(argv=None) -> None:
     write_meta(out, {"specimens": SPECIMENS, "shell": shell.as_dict(), "repeat": args.repeat},
                time.perf_counter() - t_start, comm)
     say(comm, f"benchmarks: three dome paths {three:.2f} s (B22 {b22['path_s']:.3f} s, {b22['newton_its']} its), "
-              f"unfolding {min(walls):.2f} s → {out}")
+              f"unfolding {wall_u:.2f} s → {out}")
 
 
 if __name__ == "__main__":

@@ -278,6 +278,17 @@ class ResultSet:
             self._lock = None
 
 
+def release_open_sets() -> None:
+    """Give up the result sets this process left open (an interrupted run inside a longer-lived
+    process, e.g. a notebook): their locks are released and their staging folders kept, so that a
+    --resume (or resume=True) continues from their checkpoints."""
+    for rs in list(_OPEN_SETS.values()):
+        if rs._lock is not None:
+            rs._lock.close()
+            rs._lock = None
+    _OPEN_SETS.clear()
+
+
 def begin_set(*parts: str, comm: MPI.Comm = MPI.COMM_WORLD, identity=None) -> ResultSet:
     """A result set for results/<parts…> (a study's folder): write into `.path`, then `commit()`."""
     if identity is None:

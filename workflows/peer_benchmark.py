@@ -16,9 +16,9 @@ against accuracy of the domes' critical points, and the unfolding's integrators.
       normal correction.
     The error of P_cr and of ΔV at P_cr against the reference; per peer, at every accuracy one of
     its runs reaches, the fastest of its runs that reach it against the fastest of ours that do.
-(b) Unfolding (default shell): dolfiny's ODEInt2 (full Newton, and PETSc's lagged Jacobian) for
-    as many steps as our fixed-step run takes, against ours with its frozen tangent and full Newton
-    (workflows.peers.odeint).
+(b) Unfolding (default shell, one fixed Δt = 0.02 for both: ODEInt2 has no adaptive step):
+    dolfiny's ODEInt2 (full Newton, and PETSc's lagged Jacobian) for as many steps as our run
+    takes, against ours with its frozen tangent and full Newton (workflows.peers.odeint).
 
 Writes results/benchmarks/peers/{front.csv, paths.csv, unfolding.csv, summary.json, meta.json}.
 """
@@ -140,12 +140,13 @@ def unfolding_peer(dolfiny, comm: MPI.Comm, log) -> tuple[dict, list[dict]]:
 
 def _unfolding_peer(dolfiny, comm: MPI.Comm, log, runs: Path) -> tuple[dict, list[dict]]:
     shell = ShellParams()
-    warm = CollapseSettings(fields_every=0, t_end=2 * CollapseSettings().dt)
+    dt = odeint.PEER_DT            # one fixed step for both: dolfiny's ODEInt2 has no adaptive step
+    warm = CollapseSettings(fields_every=0, dt=dt, t_end=2 * dt)
     odeint.ours_unfolding(shell, warm, comm, runs / "warm")
     odeint.dolfiny_unfolding(dolfiny, shell, warm, 2, False, comm)
-    st = CollapseSettings(fields_every=0)
+    st = CollapseSettings(fields_every=0, dt=dt)
     ours, ours_rows = odeint.ours_unfolding(shell, st, comm, runs / "ours_frozen")
-    ours_full, _ = odeint.ours_unfolding(shell, CollapseSettings(fields_every=0, reuse_tangent=False), comm,
+    ours_full, _ = odeint.ours_unfolding(shell, CollapseSettings(fields_every=0, dt=dt, reuse_tangent=False), comm,
                                          runs / "ours_full")
     theirs, their_rows = odeint.dolfiny_unfolding(dolfiny, shell, st, ours["steps"], False, comm)
     lagged, lag_rows = odeint.dolfiny_unfolding(dolfiny, shell, st, ours["steps"], True, comm)

@@ -8,7 +8,6 @@ derivatives)."""
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -20,10 +19,14 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from solvers.functionals import ScalarFunctional
+from solvers.generalized_alpha import FORCE_RTOL, STEPPER_NEWTON
 from solvers.snes import DEFAULT_OPTIONS, set_options, unique_prefix
 from workflows.output import read_csv
 from workflows.shell_scene import ShellParams, ShellScene
-from workflows.unfolding import NEWTON, CollapseSettings, measures, run as run_shell
+from workflows.unfolding import (FORWARD_NEWTON, NEWTON, NEWTON_FIXED_STEP, CollapseSettings, RimSignals, measures,
+                                 run as run_shell)
+
+PEER_DT = 0.02            # the common fixed step of the comparison (ODEInt2 has no adaptive step)
 
 NOTES = [
     "ODEInt2 imposes the balance at t_{n+1} with an auxiliary acceleration (Arnold-Brüls); our TimeStepper at "
@@ -49,12 +52,11 @@ def _destroy(problem) -> None:
         obj.destroy()
 
 
-def _unfolding_row(scene: ShellScene, t: float, its: int, kinetic, strain) -> dict:
-    pr = scene.probes()
-    u_theta = scene.rim_meridional()
+def _unfolding_row(t: float, its: int, kinetic, strain, signals: RimSignals) -> dict:
+    """One row of dolfiny's collapse, with the same signals and rates as ours (so that the
+    crossings are located the same way: Hermite in time with dolfiny's own velocity)."""
     k, e = kinetic(), strain()
-    return {"t": t, "rim_u_theta": u_theta, "rim_u_theta_elastic": u_theta + pr["pole_u_z"] * math.sin(scene.params.theta_op),
-            **pr, "kinetic": k, "strain": e, "total": k + e, "newton_its": its}
+    return {"t": t, **signals(), "kinetic": k, "strain": e, "total": k + e, "newton_its": its}
 
 
 def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, steps: int, lagged: bool,
@@ -63,7 +65,7 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     t0 = time.perf_counter()
     scene = ShellScene(params, comm)
     s = scene.solid
-    newton = {**DEFAULT_OPTIONS, **NEWTON}      # the same Newton as ours (bt line search, MUMPS LU)
+    newton = {**DEFAULT_OPTIONS, **FORWARD_NEWTON}      # the same Newton as our forward solve
     scene.load_scale.value = 1.0
     fwd = dolfiny.snesblockproblem.SNESBlockProblem([scene.residual], [s.w], scene.bcs,
                                                     prefix=_options("peer_fwd_", newton))
@@ -75,6 +77,13 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     _destroy(fwd)
     scene.load_scale.value = 0.0
     V = s.space
+    # the same Newton as our fixed step: full steps, MUMPS LU, rtol, stol, atol = FORCE_RTOL × ‖R(u_0)‖
+    r0 = fem_petsc.assemble_vector(fem.form(scene.residual))
+    r0.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    fem_petsc.set_bc(r0, scene.bcs, alpha=0.0)
+    collapse_newton = {**DEFAULT_OPTIONS, **STEPPER_NEWTON, **NEWTON, **NEWTON_FIXED_STEP,
+                       "snes_atol": FORCE_RTOL * r0.norm()}
+    r0.destroy()
     v, a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
     # released from rest: a_0 = −M⁻¹ R(u_0), needed for second order (dolfiny's demos start at rest, a_0 = 0)
     M = fem_petsc.assemble_matrix(fem.form(scene.inertia(ufl.TrialFunction(V), s.dw)), bcs=scene.bcs)
@@ -98,7 +107,7 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     # dolfiny substitutes the rates by ufl.replace, which needs the derivatives applied first
     form = ufl.algorithms.expand_derivatives(scene.inertia(a, s.dw) + scene.residual)
     form = ode.discretise_in_time(form)
-    collapse_opts = dict(newton)
+    collapse_opts = dict(collapse_newton)
     if lagged:
         collapse_opts.update({"snes_lag_jacobian": -2, "snes_lag_jacobian_persists": True})
     problem = dolfiny.snesblockproblem.SNESBlockProblem([form], [s.w], scene.bcs,
@@ -106,7 +115,8 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     _quiet(problem)
     kinetic = ScalarFunctional(scene.kinetic(v), comm)
     strain = ScalarFunctional(s.stored_energy, comm)
-    rows = [_unfolding_row(scene, 0.0, 0, kinetic, strain)]
+    signals = RimSignals(scene, v)
+    rows = [_unfolding_row(0.0, 0, kinetic, strain, signals)]
     failure = None
     t_solve = t_update = 0.0
     for n in range(steps):
@@ -119,9 +129,10 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
             break
         ode.update()
         t_solve, t_update = t_solve + t2 - t1, t_update + time.perf_counter() - t2
-        rows.append(_unfolding_row(scene, float(t.value), problem.snes.getIterationNumber(), kinetic, strain))
+        rows.append(_unfolding_row(float(t.value), problem.snes.getIterationNumber(), kinetic, strain, signals))
     wall = time.perf_counter() - t0
     _destroy(problem)
+    signals.destroy()
     m = measures(rows, forward_row, [])
     record = {"solver": "dolfiny", "integrator": "ODEInt2", "jacobian": "lagged (persistent)" if lagged else "full Newton",
               "wall_s": wall, "snes_solves_s": t_solve, "odeint_update_s": t_update, "steps": len(rows) - 1,
