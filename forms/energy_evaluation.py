@@ -11,10 +11,12 @@ parts cancel exactly in its linearisation — only the number reported as "the s
 So for reporting, W(I + H) = ∫₀¹ P(I + sH) : H ds (W(I) = 0 for every registered energy; P = ∂W/∂F
 by UFL), by Gauss–Legendre in s. The stress is O(μ ε) and its own round-off O(μ · 1e−16), so the
 integral is accurate to ~1e−16/ε relative. The rule is exact to degree 2n − 1 in s; the integrand
-is analytic, with coefficients ~ (c ε)^k / k! where c ~ κ/μ is the energy's nonlinearity scale
-(for the paper's neo-Hookean c ≈ 2β = 49 at ν = 0.49), so with n = 6 the quadrature error is below
-1e−13 relative for c ε < 1/2. Where a quadrature point is strained beyond that (|H| > 1/(4 max(1,
-κ/μ))), the direct formula is used instead: there its cancellation error is below ~1e−11.
+is analytic, with coefficients ~ (c ε)^k / k! where c ~ 3 κ/μ is the energy's nonlinearity scale
+(for the paper's neo-Hookean c ≈ 2β = 49 at ν = 0.49), so with n = 3 the quadrature error is
+~(c ε)^6/6! < 2e−11 relative for c ε < 0.15. Where a quadrature point is strained beyond that
+(|H| > 0.05/max(1, κ/μ)), the direct formula is used instead: there its cancellation error is
+below ~1e−16 (κ/μ/0.05)² < 1e−10 for the paper's shell. (n = 3 halves the cost of n = 6: the
+energy is evaluated at every time step.)
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import ufl
 from forms.energies.base import StrainEnergy
 from forms.kinematics import Kinematics
 
-GAUSS_POINTS = 6
+GAUSS_POINTS = 3
 
 
 def small_strain_safe_density(energy: StrainEnergy, F, axisymmetric: bool):
@@ -43,6 +45,6 @@ def small_strain_safe_density(energy: StrainEnergy, F, axisymmetric: bool):
         P = ufl.diff(energy.W(Kinematics(Fs, axisymmetric)), Fs)
         integral = integral + float(w) * ufl.inner(P, H)
     ratio = energy.bulk_modulus() / energy.shear_modulus()
-    h_max = 0.25 / max(1.0, ratio if math.isfinite(ratio) else 1.0)
+    h_max = 0.05 / max(1.0, ratio if math.isfinite(ratio) else 1.0)
     direct = energy.W(Kinematics(F, axisymmetric))
     return ufl.conditional(ufl.lt(ufl.inner(H, H), h_max**2), integral, direct)
