@@ -221,13 +221,16 @@ $(STUDY)/dome_3d_check/summary.json: $(SNAP_CODE) workflows/dome_3d_check.py $(S
 
 # --- the report -----------------------------------------------------------------------------
 # `figures` counts the commands a dry run of `report` would run, then runs them, each announcing
-# itself as [k/N] (container/make-step)
+# itself as [k/N] (container/make-step), on every core the machine has (JOBS=…, or make's own -j,
+# overrides it: the steps are independent but for the files they share, which make orders)
 STEPS_FILE := .scratch/make-steps
+JOBS ?= $(shell nproc 2>/dev/null || echo 1)
+PARALLEL = $(if $(findstring -j,$(MAKEFLAGS))$(findstring jobserver,$(MAKEFLAGS)),,-j$(JOBS))
 figures:
 	@mkdir -p .scratch && rm -f $(STEPS_FILE); \
 	total=$$($(MAKE) --no-print-directory -n report | grep -c '^container/make-step '); \
 	echo "make figures: $$total steps"; \
-	SOFTSHELL_STEPS_FILE=$(CURDIR)/$(STEPS_FILE) SOFTSHELL_STEPS_TOTAL=$$total $(MAKE) --no-print-directory report
+	SOFTSHELL_STEPS_FILE=$(CURDIR)/$(STEPS_FILE) SOFTSHELL_STEPS_TOTAL=$$total $(MAKE) --no-print-directory $(PARALLEL) report
 report: verification snap-through unfolding studies results/README.md
 
 results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(UNF)/summary.json workflows/figures/gallery.py
