@@ -11,10 +11,19 @@ PY := $(STEP) $(RUN) python3
 MPIRUN := mpirun -n 2
 export OMP_NUM_THREADS ?= 1
 
-CORE := $(wildcard parameters/*.py forms/*.py forms/energies/*.py geometry/*.py solvers/*.py solvers/*/*.py) \
-        workflows/output.py workflows/provenance.py workflows/cli.py workflows/closed_forms.py workflows/fields.py \
-        workflows/run_identity.py workflows/cases.py workflows/checkpoint.py
-FIGSTYLE := workflows/figures/style.py
+# The code each result depends on is derived from the imports (container/make-deps): a rule that
+# runs `python3 -m workflows.x` lists $(DEPS_workflows.x), every repository file that module
+# imports, directly or not. .deps.mk is remade whenever a Python file changes.
+PY_FILES := $(shell find parameters geometry forms solvers scenes workflows examples -name '*.py' 2>/dev/null)
+.deps.mk: $(PY_FILES) container/make-deps
+	@container/make-deps > $@.part && mv $@.part $@
+include .deps.mk
+# A fresh clone's files all carry the time of the checkout, so make would take every result for
+# older than its code: before the first build, each tracked file gets the time of its last commit
+# (container/restore-mtimes), so that a result is stale exactly when its code was committed later.
+ifeq ($(wildcard .scratch/.mtimes-restored),)
+$(shell container/restore-mtimes >/dev/null 2>&1 && mkdir -p .scratch && touch .scratch/.mtimes-restored)
+endif
 
 .PHONY: all env test test-serial test-mpi figures report verification snap-through unfolding unfolding-reference studies \
         bench peer check-3d examples lint clean help
@@ -69,22 +78,21 @@ lint:
 VERIF := results/verification
 verification: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png
 
-$(VERIF)/sphere_inflation/path.csv: $(CORE) workflows/sphere_inflation.py geometry/sphere.py
+$(VERIF)/sphere_inflation/path.csv: $(DEPS_workflows.sphere_inflation)
 	$(PY) -m workflows.sphere_inflation
 
-$(VERIF)/sphere_inflation.png: $(VERIF)/sphere_inflation/path.csv workflows/figures/sphere_inflation.py $(FIGSTYLE)
+$(VERIF)/sphere_inflation.png: $(VERIF)/sphere_inflation/path.csv $(DEPS_workflows.figures.sphere_inflation)
 	$(PY) -m workflows.figures.sphere_inflation
 
 # --- Scene S: snap-through of the thesis' domes ---------------------------------------------
 SNAP := results/snap_through
-SNAP_CODE := $(CORE) workflows/dome_scene.py workflows/snap_through.py geometry/dome.py
 SPECIMENS := B18 B22 B26
 SNAP_FIG := $(addprefix $(SNAP)/,assembly.png pv_paths.png meridians.png render_B22.png snap_B22.gif controls_B26.png table_6_7_bars.png \
             table_6_7_errors.png equivalent_circle.png mesh_study.png energy_released.png ring_vs_clamped.png)
 RING_MESH := --n-thickness 4 --n-meridian 48 --max-steps 150 --accept-failure
 snap-through: $(SNAP_FIG)
 
-$(SNAP)/%/summary.json: $(SNAP_CODE) workflows/branch_checks.py
+$(SNAP)/%/summary.json: $(DEPS_workflows.snap_through)
 	$(PY) -m workflows.snap_through $(SNAP_ARGS_$*) --quiet
 SNAP_ARGS_B18 := --specimen B18 --field-format vtk
 SNAP_ARGS_B22 := --specimen B22 --field-format vtk
@@ -97,87 +105,86 @@ SNAP_ARGS_B26_volume := --specimen B26 --control volume --no-fields
 $(foreach s,$(SPECIMENS),$(eval SNAP_ARGS_$(s)_ring := --specimen $(s) --ring $(RING_MESH) --no-fields))
 $(foreach s,$(SPECIMENS),$(eval SNAP_ARGS_$(s)_ring_sandwich := --specimen $(s) --ring --ring-support sandwich $(RING_MESH) --no-fields))
 
-$(SNAP)/summary.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json) workflows/snap_through_studies.py
+$(SNAP)/summary.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json) $(DEPS_workflows.snap_through_studies)
 	$(PY) -m workflows.snap_through_studies summary
-$(SNAP)/summary_ring.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring/summary.json) workflows/snap_through_studies.py
+$(SNAP)/summary_ring.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring/summary.json) $(DEPS_workflows.snap_through_studies)
 	$(PY) -m workflows.snap_through_studies summary --cases $(subst $(space),$(comma),$(addsuffix _ring,$(SPECIMENS))) --name summary_ring.csv
-$(SNAP)/summary_ring_sandwich.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring_sandwich/summary.json) workflows/snap_through_studies.py
+$(SNAP)/summary_ring_sandwich.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring_sandwich/summary.json) $(DEPS_workflows.snap_through_studies)
 	$(PY) -m workflows.snap_through_studies summary --cases $(subst $(space),$(comma),$(addsuffix _ring_sandwich,$(SPECIMENS))) --name summary_ring_sandwich.csv
-$(SNAP)/analytic/summary.json: $(CORE) workflows/thesis_models.py
+$(SNAP)/analytic/summary.json: $(DEPS_workflows.thesis_models)
 	$(PY) -m workflows.thesis_models
-$(SNAP)/mesh_study/study.csv: $(SNAP_CODE) workflows/snap_through_studies.py
+$(SNAP)/mesh_study/study.csv: $(DEPS_workflows.snap_through_studies)
 	$(PY) -m workflows.snap_through_studies mesh
 
 SNAP_PATHS := $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json)
-$(SNAP)/assembly.png: geometry/dome.py workflows/figures/snap_assembly.py $(FIGSTYLE)
+$(SNAP)/assembly.png: $(DEPS_workflows.figures.snap_assembly)
 	$(PY) -m workflows.figures.snap_assembly
-$(SNAP)/pv_paths.png: $(SNAP_PATHS) workflows/figures/snap_paths.py $(FIGSTYLE)
+$(SNAP)/pv_paths.png: $(SNAP_PATHS) $(DEPS_workflows.figures.snap_paths)
 	$(PY) -m workflows.figures.snap_paths
-$(SNAP)/meridians.png: $(SNAP_PATHS) workflows/figures/snap_meridians.py $(FIGSTYLE)
+$(SNAP)/meridians.png: $(SNAP_PATHS) $(DEPS_workflows.figures.snap_meridians)
 	$(PY) -m workflows.figures.snap_meridians
-$(SNAP)/render_B22.png: $(SNAP)/B22/summary.json workflows/figures/snap_render.py workflows/figures/render.py $(FIGSTYLE)
+$(SNAP)/render_B22.png: $(SNAP)/B22/summary.json $(DEPS_workflows.figures.snap_render)
 	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.snap_render B22
-$(SNAP)/snap_B22.gif: $(SNAP)/B22/summary.json workflows/figures/animate_snap.py workflows/figures/snap_render.py $(FIGSTYLE)
+$(SNAP)/snap_B22.gif: $(SNAP)/B22/summary.json $(DEPS_workflows.figures.animate_snap)
 	$(PY) -m workflows.figures.animate_snap B22
-$(SNAP)/controls_B26.png: $(SNAP)/B26/summary.json $(SNAP)/B26_pressure/summary.json $(SNAP)/B26_volume/summary.json workflows/figures/snap_controls.py
+$(SNAP)/controls_B26.png: $(SNAP)/B26/summary.json $(SNAP)/B26_pressure/summary.json $(SNAP)/B26_volume/summary.json $(DEPS_workflows.figures.snap_controls)
 	$(PY) -m workflows.figures.snap_controls
-$(SNAP)/table_6_7_bars.png $(SNAP)/table_6_7_errors.png &: $(SNAP)/summary.csv $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/analytic/summary.json $(SNAP)/B22_ring_sandwich_fine/summary.json workflows/figures/snap_table.py $(FIGSTYLE)
+$(SNAP)/table_6_7_bars.png $(SNAP)/table_6_7_errors.png &: $(SNAP)/summary.csv $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/analytic/summary.json $(SNAP)/B22_ring_sandwich_fine/summary.json $(DEPS_workflows.figures.snap_table)
 	$(PY) -m workflows.figures.snap_table
-$(SNAP)/equivalent_circle.png: $(SNAP)/analytic/summary.json $(SNAP)/summary.csv workflows/figures/snap_equivalent_circle.py
+$(SNAP)/equivalent_circle.png: $(SNAP)/analytic/summary.json $(SNAP)/summary.csv $(DEPS_workflows.figures.snap_equivalent_circle)
 	$(PY) -m workflows.figures.snap_equivalent_circle
-$(SNAP)/mesh_study.png: $(SNAP)/mesh_study/study.csv workflows/figures/snap_mesh.py
+$(SNAP)/mesh_study.png: $(SNAP)/mesh_study/study.csv $(DEPS_workflows.figures.snap_mesh)
 	$(PY) -m workflows.figures.snap_mesh
-$(SNAP)/energy_released.png: $(SNAP_PATHS) workflows/figures/snap_energy.py
+$(SNAP)/energy_released.png: $(SNAP_PATHS) $(DEPS_workflows.figures.snap_energy)
 	$(PY) -m workflows.figures.snap_energy
-$(SNAP)/ring_vs_clamped.png: $(SNAP_PATHS) $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/B22_ring_sandwich_fine/summary.json workflows/figures/snap_ring.py $(FIGSTYLE)
+$(SNAP)/ring_vs_clamped.png: $(SNAP_PATHS) $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/B22_ring_sandwich_fine/summary.json $(DEPS_workflows.figures.snap_ring)
 	$(PY) -m workflows.figures.snap_ring
 
-$(VERIF)/stepper/summary.json: $(CORE) workflows/stepper_verification.py workflows/shell_scene.py geometry/opened_shell.py
+$(VERIF)/stepper/summary.json: $(DEPS_workflows.stepper_verification)
 	$(PY) -m workflows.stepper_verification
-$(VERIF)/stepper.png: $(VERIF)/stepper/summary.json workflows/figures/stepper_verification.py $(FIGSTYLE)
+$(VERIF)/stepper.png: $(VERIF)/stepper/summary.json $(DEPS_workflows.figures.stepper_verification)
 	$(PY) -m workflows.figures.stepper_verification
 
 # --- Scene U: unfolding of the opened shell ---------------------------------------------------
 UNF := results/unfolding
-UNF_CODE := $(CORE) workflows/shell_scene.py workflows/unfolding.py geometry/opened_shell.py
 UNF_FIG := $(addprefix $(UNF)/,collapse.png forward.png sweeps.png convergence.png model_only.png unfolding.gif render.png)
 unfolding: $(UNF_FIG) $(UNF)/summary.json
 
-$(UNF)/paper/summary.json: $(UNF_CODE)
+$(UNF)/paper/summary.json: $(DEPS_workflows.unfolding)
 	$(PY) -m workflows.unfolding --frames 100 --field-format vtk --quiet
-$(UNF)/clamped/summary.json: $(UNF_CODE)
+$(UNF)/clamped/summary.json: $(DEPS_workflows.unfolding)
 	$(PY) -m workflows.unfolding --support clamped --quiet
-$(UNF)/paper_model/summary.json: $(CORE) workflows/paper_model.py
+$(UNF)/paper_model/summary.json: $(DEPS_workflows.paper_model)
 	$(PY) -m workflows.paper_model
-$(UNF)/forward/load_sweep.csv: $(UNF_CODE) workflows/unfolding_studies.py
+$(UNF)/forward/load_sweep.csv: $(DEPS_workflows.unfolding_studies)
 	$(PY) -m workflows.unfolding_studies forward
-$(UNF)/sweeps/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
+$(UNF)/sweeps/study.csv: $(DEPS_workflows.unfolding_studies)
 	$(PY) -m workflows.unfolding_studies sweeps
 # the converged reference of the headlines (mesh, thickness and tolerance refined together; 6–11 min
 # on one core, not part of figures): committed, read by the convergence and fidelity studies and
 # the summary (no prerequisite of theirs, so that figures never rebuilds it; they stop with a
 # message if it is missing), rebuilt by `make unfolding-reference`
 unfolding-reference: $(UNF)/reference/reference.json
-$(UNF)/reference/reference.json: $(UNF_CODE) workflows/unfolding_studies.py
+$(UNF)/reference/reference.json: $(DEPS_workflows.unfolding_studies)
 	$(PY) -m workflows.unfolding_studies reference
-$(UNF)/convergence/study.csv: $(UNF_CODE) workflows/unfolding_studies.py
+$(UNF)/convergence/study.csv: $(DEPS_workflows.unfolding_studies)
 	$(PY) -m workflows.unfolding_studies convergence
-$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv workflows/unfolding_studies.py
+$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv $(DEPS_workflows.unfolding_studies)
 	$(PY) -m workflows.unfolding_studies summary
 
-$(UNF)/collapse.png: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json workflows/figures/unfold_collapse.py $(FIGSTYLE)
+$(UNF)/collapse.png: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.unfold_collapse)
 	$(PY) -m workflows.figures.unfold_collapse
-$(UNF)/forward.png: $(UNF)/forward/load_sweep.csv $(UNF)/paper_model/summary.json workflows/figures/unfold_forward.py $(FIGSTYLE)
+$(UNF)/forward.png: $(UNF)/forward/load_sweep.csv $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.unfold_forward)
 	$(PY) -m workflows.figures.unfold_forward
-$(UNF)/sweeps.png: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json workflows/figures/unfold_sweeps.py $(FIGSTYLE)
+$(UNF)/sweeps.png: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.unfold_sweeps)
 	$(PY) -m workflows.figures.unfold_sweeps
-$(UNF)/convergence.png: $(UNF)/convergence/study.csv workflows/figures/unfold_convergence.py $(FIGSTYLE)
+$(UNF)/convergence.png: $(UNF)/convergence/study.csv $(DEPS_workflows.figures.unfold_convergence)
 	$(PY) -m workflows.figures.unfold_convergence
-$(UNF)/unfolding.gif: $(UNF)/paper/summary.json workflows/figures/animate_unfolding.py workflows/figures/animate_snap.py $(FIGSTYLE)
+$(UNF)/unfolding.gif: $(UNF)/paper/summary.json $(DEPS_workflows.figures.animate_unfolding)
 	$(PY) -m workflows.figures.animate_unfolding
-$(UNF)/render.png: $(UNF)/paper/summary.json workflows/figures/unfold_render.py workflows/figures/render.py $(FIGSTYLE)
+$(UNF)/render.png: $(UNF)/paper/summary.json $(DEPS_workflows.figures.unfold_render)
 	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.unfold_render paper
-$(UNF)/model_only.png: $(UNF)/paper_model/summary.json workflows/figures/unfold_model_only.py $(FIGSTYLE)
+$(UNF)/model_only.png: $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.unfold_model_only)
 	$(PY) -m workflows.figures.unfold_model_only
 
 # --- cross-scene studies ---------------------------------------------------------------------
@@ -185,38 +192,38 @@ STUDY := results/studies
 STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_stability.png dynamic_snap.png pcr_methods.png \
              continuation.png)
 studies: $(STUDY_FIG)
-$(STUDY)/stability/series.csv: $(UNF_CODE) workflows/studies.py workflows/stepper_verification.py
+$(STUDY)/stability/series.csv: $(DEPS_workflows.studies)
 	$(PY) -m workflows.studies stability
-$(STUDY)/fidelity/study.csv: $(UNF_CODE) workflows/studies.py workflows/unfolding_studies.py
+$(STUDY)/fidelity/study.csv: $(DEPS_workflows.studies)
 	$(PY) -m workflows.studies fidelity
-$(STUDY)/ogden/table.csv: $(SNAP_CODE) workflows/studies.py
+$(STUDY)/ogden/table.csv: $(DEPS_workflows.studies)
 	$(PY) -m workflows.studies ogden
-$(STUDY)/pcr_methods/study.csv: $(SNAP_CODE) $(SNAP)/mesh_study/study.csv workflows/pcr_methods.py
+$(STUDY)/pcr_methods/study.csv: $(SNAP)/mesh_study/study.csv $(DEPS_workflows.pcr_methods)
 	$(PY) -m workflows.pcr_methods
-$(STUDY)/continuation/summary.json: $(SNAP_CODE) workflows/continuation_study.py
+$(STUDY)/continuation/summary.json: $(DEPS_workflows.continuation_study)
 	$(PY) -m workflows.continuation_study --quiet
-$(STUDY)/continuation.png: $(STUDY)/continuation/summary.json workflows/figures/study_continuation.py $(FIGSTYLE)
+$(STUDY)/continuation.png: $(STUDY)/continuation/summary.json $(DEPS_workflows.figures.study_continuation)
 	$(PY) -m workflows.figures.study_continuation
-$(STUDY)/pcr_methods.png: $(STUDY)/pcr_methods/study.csv workflows/figures/study_pcr_methods.py $(FIGSTYLE)
+$(STUDY)/pcr_methods.png: $(STUDY)/pcr_methods/study.csv $(DEPS_workflows.figures.study_pcr_methods)
 	$(PY) -m workflows.figures.study_pcr_methods
-$(STUDY)/harmonic_stability/summary.json: $(SNAP_CODE) workflows/harmonic_stability.py
+$(STUDY)/harmonic_stability/summary.json: $(DEPS_workflows.harmonic_stability)
 	$(PY) -m workflows.harmonic_stability --quiet
-$(STUDY)/dynamic_snap/summary.json: $(SNAP_CODE) workflows/dynamic_snap.py
+$(STUDY)/dynamic_snap/summary.json: $(DEPS_workflows.dynamic_snap)
 	$(PY) -m workflows.dynamic_snap --quiet
-$(STUDY)/harmonic_stability.png: $(STUDY)/harmonic_stability/summary.json workflows/figures/study_harmonics.py $(FIGSTYLE)
+$(STUDY)/harmonic_stability.png: $(STUDY)/harmonic_stability/summary.json $(DEPS_workflows.figures.study_harmonics)
 	$(PY) -m workflows.figures.study_harmonics
-$(STUDY)/dynamic_snap.png: $(STUDY)/dynamic_snap/summary.json $(SNAP)/B22/summary.json workflows/figures/study_dynamic_snap.py $(FIGSTYLE)
+$(STUDY)/dynamic_snap.png: $(STUDY)/dynamic_snap/summary.json $(SNAP)/B22/summary.json $(DEPS_workflows.figures.study_dynamic_snap)
 	$(PY) -m workflows.figures.study_dynamic_snap
-$(STUDY)/stability.png: $(STUDY)/stability/series.csv workflows/figures/study_stability.py $(FIGSTYLE)
+$(STUDY)/stability.png: $(STUDY)/stability/series.csv $(DEPS_workflows.figures.study_stability)
 	$(PY) -m workflows.figures.study_stability
-$(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(UNF)/convergence/study.csv $(SNAP)/mesh_study/study.csv workflows/figures/study_pareto.py $(FIGSTYLE)
+$(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(UNF)/convergence/study.csv $(SNAP)/mesh_study/study.csv $(DEPS_workflows.figures.study_pareto)
 	$(PY) -m workflows.figures.study_pareto
-$(STUDY)/ogden.png: $(STUDY)/ogden/table.csv workflows/figures/study_ogden.py $(FIGSTYLE)
+$(STUDY)/ogden.png: $(STUDY)/ogden/table.csv $(DEPS_workflows.figures.study_ogden)
 	$(PY) -m workflows.figures.study_ogden
 
 # the 3D check of the harmonic study (too long for the report: ~8 min on one core)
 check-3d: $(STUDY)/dome_3d_check/summary.json
-$(STUDY)/dome_3d_check/summary.json: $(SNAP_CODE) workflows/dome_3d_check.py $(STUDY)/harmonic_stability/summary.json
+$(STUDY)/dome_3d_check/summary.json: $(STUDY)/harmonic_stability/summary.json $(DEPS_workflows.dome_3d_check)
 	$(PY) -m workflows.dome_3d_check --quiet
 
 # --- the report -----------------------------------------------------------------------------
@@ -233,12 +240,13 @@ figures:
 	SOFTSHELL_STEPS_FILE=$(CURDIR)/$(STEPS_FILE) SOFTSHELL_STEPS_TOTAL=$$total $(MAKE) --no-print-directory $(PARALLEL) report
 report: verification snap-through unfolding studies results/README.md
 
-results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(UNF)/summary.json workflows/figures/gallery.py
+results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(UNF)/summary.json $(DEPS_workflows.figures.gallery)
 	$(PY) -m workflows.figures.gallery
 
 bench: results/benchmarks/bench.png peer
-results/benchmarks/bench.png: $(SNAP_CODE) $(UNF_CODE) workflows/bench.py workflows/continuation_study.py workflows/figures/bench.py
+results/benchmarks/snap_through.json: $(DEPS_workflows.bench)
 	$(PY) -m workflows.bench
+results/benchmarks/bench.png: results/benchmarks/snap_through.json $(DEPS_workflows.figures.bench)
 	$(PY) -m workflows.figures.bench
 
 # --- peers side by side with ours: dolfiny 0.9.0 (pip-installed into the container's
@@ -246,12 +254,12 @@ results/benchmarks/bench.png: $(SNAP_CODE) $(UNF_CODE) workflows/bench.py workfl
 # `pip download`ed wheels) and PETSc's own SNESNEWTONAL
 PEER := results/benchmarks
 peer: $(PEER)/peer_front.png $(PEER)/peer_unfolding.png
-$(PEER)/peers/summary.json: $(SNAP_CODE) $(UNF_CODE) workflows/peer_benchmark.py workflows/peers/*.py workflows/continuation_study.py
+$(PEER)/peers/summary.json: $(DEPS_workflows.peer_benchmark)
 	$(PY) -m workflows.peer_benchmark --install-only $(if $(PEER_WHEELS),--wheels $(PEER_WHEELS))
 	$(PY) -m workflows.peer_benchmark --quiet
-$(PEER)/peer_front.png: $(PEER)/peers/summary.json workflows/figures/peer_front.py $(FIGSTYLE)
+$(PEER)/peer_front.png: $(PEER)/peers/summary.json $(DEPS_workflows.figures.peer_front)
 	$(PY) -m workflows.figures.peer_front
-$(PEER)/peer_unfolding.png: $(PEER)/peers/summary.json workflows/figures/peer_unfolding.py $(FIGSTYLE)
+$(PEER)/peer_unfolding.png: $(PEER)/peers/summary.json $(DEPS_workflows.figures.peer_unfolding)
 	$(PY) -m workflows.figures.peer_unfolding
 
 # the examples a user would start from, run as they are (each must finish without error)

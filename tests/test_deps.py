@@ -1,0 +1,73 @@
+"""The Makefile's dependencies are the code's imports (container/make-deps): every rule that runs a
+module lists that module's closure, and the closure holds every repository module the module
+really loads."""
+
+from __future__ import annotations
+
+import importlib.machinery
+import importlib.util
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def _make_deps():
+    loader = importlib.machinery.SourceFileLoader("make_deps", str(REPO / "container" / "make-deps"))
+    spec = importlib.util.spec_from_loader("make_deps", loader)
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return module
+
+
+def _rules():
+    """(prerequisites, the modules its recipe runs) of every Makefile rule whose recipe runs one."""
+    lines = (REPO / "Makefile").read_text().split("\n")
+    out = []
+    for k, head in enumerate(lines):
+        m = re.match(r"^([^\t#=][^=]*?)&?:\s(.*)$", head)
+        if not m or "=" in m.group(1):
+            continue
+        recipe = []
+        for line in lines[k + 1:]:
+            if not line.startswith("\t"):
+                break
+            recipe += re.findall(r"(?:python3|\$\(PY\)) -m (workflows\.[\w.]+)", line)
+        if recipe:
+            out.append((m.group(2).split(), recipe))
+    return out
+
+
+def test_every_rule_that_runs_a_module_depends_on_its_imports_and_lists_no_code_by_hand():
+    rules = _rules()
+    assert len(rules) > 40
+    for prereqs, modules in rules:
+        assert len(set(modules)) == 1, f"a rule runs one module, so that its prerequisites are its imports: {modules}"
+        assert f"$(DEPS_{modules[0]})" in prereqs, modules[0]
+        assert not [p for p in prereqs if p.endswith(".py")], (modules[0], prereqs)
+
+
+@pytest.mark.parametrize("module", ["workflows.snap_through", "workflows.unfolding", "workflows.figures.snap_table",
+                                    "workflows.continuation_study"])
+def test_the_closure_holds_every_repository_module_the_module_loads(module):
+    deps = _make_deps()
+    closure = {str(p.relative_to(REPO)) for p in deps.closure(module)}
+    code = (f"import sys, {module}; print('\\n'.join(sorted(getattr(m, '__file__', '') or '' "
+            f"for m in list(sys.modules.values()))))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True).stdout
+    loaded = {str(Path(f).resolve().relative_to(REPO)) for f in out.split("\n")
+              if f and Path(f).resolve().is_relative_to(REPO) and "tests" not in Path(f).parts}
+    assert loaded and loaded <= closure, sorted(loaded - closure)
+
+
+def test_a_touched_module_remakes_exactly_its_importers():
+    """branch_checks is imported by the snap-through run (and what imports it), not by the
+    unfolding, nor by a figure that reads only tables."""
+    deps = _make_deps()
+    needs = lambda m: "workflows/branch_checks.py" in {str(p.relative_to(REPO)) for p in deps.closure(m)}  # noqa: E731
+    assert needs("workflows.snap_through") and needs("workflows.snap_through_studies")
+    assert not needs("workflows.unfolding") and not needs("workflows.figures.snap_table")
