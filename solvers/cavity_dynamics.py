@@ -76,8 +76,7 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.ksp.setOperators(self.K)
         self.ksp.setFromOptions()
         self.force_scale, self.rtol, self.max_iterations = float(force_scale), rtol, max_iterations
-        self.t, self.step_count, self.p, self.p_n = 0.0, 0, 0.0, 0.0
-        self.external_work = 0.0
+        self.p, self.p_n = 0.0, 0.0
         self.volume = self.V_form()
 
     def set_initial_state(self, w0: np.ndarray | None = None, p0: float = 0.0) -> None:
@@ -140,6 +139,15 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.p_n = self.p = p
         self._advance()
         return StepReport(self.dt, self.t, its, history)
+
+    def snapshot(self) -> tuple[dict[str, np.ndarray], dict]:
+        """NewmarkState's snapshot plus the cavity pressure and volume."""
+        arrays, scalars = super().snapshot()
+        return arrays, {**scalars, "p": self.p, "p_n": self.p_n, "volume": self.volume}
+
+    def restore(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
+        super().restore(arrays, scalars)
+        self.p, self.p_n, self.volume = scalars["p"], scalars["p_n"], scalars["volume"]
 
     def destroy(self) -> None:
         for obj in (self.ksp, self.K, self.b, self.dRp, self.g, self.x1, self.x2):

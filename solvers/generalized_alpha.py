@@ -183,8 +183,9 @@ class StepReport:
 
 
 class NewmarkState:
-    """u_n, v_n, a_n, the step's v and a, and the update coefficients as fem.Constants (changing
-    Δt recompiles nothing); shared by the implicit steppers of this family."""
+    """u_n, v_n, a_n, the step's v and a, the time, the step count, the external work, and the
+    update coefficients as fem.Constants (changing Δt recompiles nothing); shared by the implicit
+    steppers of this family, which extend `snapshot`/`restore` with state of their own."""
 
     def _init_state(self, w: fem.Function, scheme: Scheme, dt: float, owner: str) -> None:
         self.w, self.scheme = w, scheme
@@ -195,6 +196,22 @@ class NewmarkState:
         self.w_n, self.v_n, self.a_n = (fem.Function(V, name=n) for n in ("u_n", "v_n", "a_n"))
         self.v, self.a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
         self.c = {k: fem.Constant(V.mesh, PETSc.ScalarType(v)) for k, v in scheme.coefficients(dt).items()}
+        self.t, self.step_count, self.external_work = 0.0, 0, 0.0
+
+    def snapshot(self) -> tuple[dict[str, np.ndarray], dict]:
+        """(local arrays, scalars) from which `restore` continues exactly: u_n, v_n, a_n, t,
+        the step count, Δt and the external work."""
+        arrays = {"u_n": self.w_n.x.array.copy(), "v_n": self.v_n.x.array.copy(), "a_n": self.a_n.x.array.copy()}
+        return arrays, {"t": self.t, "step_count": self.step_count, "dt": self.dt, "external_work": self.external_work}
+
+    def restore(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
+        """Continue from a `snapshot()` (of a stepper built the same way on the same layout)."""
+        for f, key in ((self.w_n, "u_n"), (self.v_n, "v_n"), (self.a_n, "a_n"), (self.w, "u_n"), (self.v, "v_n"),
+                       (self.a, "a_n")):
+            f.x.array[:] = arrays[key]
+            f.x.scatter_forward()
+        self.set_dt(scalars["dt"])
+        self.t, self.step_count, self.external_work = scalars["t"], scalars["step_count"], scalars["external_work"]
 
     def _alpha_levels(self):
         """(a_{n+1−α_m}, w_{n+1−α_f}) as UFL expressions of the unknown w = u_{n+1}."""
@@ -309,8 +326,6 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
         newton = {**STEPPER_NEWTON, **({"snes_rtol": control.newton_rtol} if control else {}), **(options or {})}
         self.problem = problem(form, w, self.bcs, prefix=prefix, options=newton, freeze_jacobian=reuse_tangent)
         self._caller_atol = options is not None and "snes_atol" in options
-        self.t = 0.0
-        self.step_count = 0
         self.rejections = 0          # over the run
         self.tangent_assemblies = 0  # frozen tangent: over the run
         self._tangent_dt: float | None = None
@@ -319,7 +334,6 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
         self.error_scale = control.scale if control is not None else None
         self.force_scale: float | None = None
         self.strain = ScalarFunctional(stored_energy(w), self.comm) if stored_energy else None
-        self.external_work = 0.0
         self._mass_form = fem.form(inertia(ufl.TrialFunction(V), dw))
         # ½ vᵀ M v with the mass matrix (no conditions: v vanishes on them) assembled once
         self._mass = fem_petsc.assemble_matrix(self._mass_form)
@@ -485,30 +499,22 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
 
     # --- the stepper's state, for checkpoints ---------------------------------------------
     def snapshot(self) -> tuple[dict[str, np.ndarray], dict]:
-        """(local arrays, scalars) that `restore` needs to continue bit for bit: u_n, v_n, a_n,
-        t, the step count, Δt, the controller's state and the kept tangent's (state, Δt)."""
-        arrays = {"u_n": self.w_n.x.array.copy(), "v_n": self.v_n.x.array.copy(), "a_n": self.a_n.x.array.copy()}
+        """NewmarkState's snapshot plus the controller's state and the kept tangent's (state, Δt):
+        `restore` continues bit for bit."""
+        arrays, scalars = super().snapshot()
         if self._tangent_at is not None:
             arrays["tangent_at"] = self._tangent_at.copy()
-        scalars = {"t": self.t, "step_count": self.step_count, "dt": self.dt, "external_work": self.external_work,
-                   "rejections": self.rejections, "tangent_assemblies": self.tangent_assemblies,
-                   "tangent_dt": self._tangent_dt, "recent_errors": list(self._recent_errors),
-                   "error_scale": self.error_scale, "force_scale": self.force_scale}
+        scalars.update(rejections=self.rejections, tangent_assemblies=self.tangent_assemblies,
+                       tangent_dt=self._tangent_dt, recent_errors=list(self._recent_errors),
+                       error_scale=self.error_scale, force_scale=self.force_scale)
         return arrays, scalars
 
     def restore(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
-        """Continue from a snapshot (of a stepper built the same way on the same layout)."""
         if scalars.get("tangent_dt") is not None and "tangent_at" in arrays and self.reuse_tangent:
             self.set_dt(scalars["tangent_dt"])
             self._assemble_tangent(np.asarray(arrays["tangent_at"]))
-        for f, key in ((self.w_n, "u_n"), (self.v_n, "v_n"), (self.a_n, "a_n"), (self.w, "u_n"), (self.v, "v_n"),
-                       (self.a, "a_n")):
-            f.x.array[:] = arrays[key]
-            f.x.scatter_forward()
-        self.set_dt(scalars["dt"])
-        self.t, self.step_count = scalars["t"], scalars["step_count"]
-        self.external_work, self.rejections = scalars["external_work"], scalars["rejections"]
-        self.tangent_assemblies = scalars["tangent_assemblies"]
+        super().restore(arrays, scalars)
+        self.rejections, self.tangent_assemblies = scalars["rejections"], scalars["tangent_assemblies"]
         self._recent_errors = list(scalars["recent_errors"])
         self.error_scale, self.force_scale = scalars["error_scale"], scalars["force_scale"]
         self._set_force_tolerance()
@@ -587,7 +593,19 @@ class CentralDifference(EnergyBookkeeping):
         self.w.x.scatter_forward()
         self.a.x.array[:] = self._acceleration()
 
-    def step(self, external_work=None):
+    def snapshot(self) -> tuple[dict[str, np.ndarray], dict]:
+        """(local arrays, scalars) from which `restore` continues exactly."""
+        arrays = {"u": self.w.x.array.copy(), "v": self.v.x.array.copy(), "a": self.a.x.array.copy()}
+        return arrays, {"t": self.t, "step_count": self.step_count, "dt": self.dt, "external_work": self.external_work}
+
+    def restore(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
+        for f, key in ((self.w, "u"), (self.v, "v"), (self.a, "a")):
+            f.x.array[:] = arrays[key]
+            f.x.scatter_forward()
+        self.dt, self.t, self.step_count = scalars["dt"], scalars["t"], scalars["step_count"]
+        self.external_work = scalars["external_work"]
+
+    def step(self, external_work=None) -> StepReport:
         dt = self.dt
         self.w.x.array[:] += dt * self.v.x.array + 0.5 * dt**2 * self.a.x.array
         self.w.x.scatter_forward()

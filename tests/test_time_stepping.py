@@ -150,3 +150,35 @@ def test_hermite_crossing_is_fourth_order_and_sees_a_dip_between_samples():
     tt = np.array([0.0, 1.0])
     assert first_crossing(tt, np.array([0.1, 0.1]), 0.0, np.array([-1.0, 1.0])) == pytest.approx(0.1127, abs=1e-3)
     assert first_crossing(tt, np.array([0.1, 0.1])) is None
+
+
+def _sdof_central_difference(dt: float) -> CentralDifference:
+    msh = mesh.create_unit_interval(MPI.COMM_SELF, 1)
+    V = fem.functionspace(msh, ("DG", 0))
+    w, v = fem.Function(V), ufl.TestFunction(V)
+    return CentralDifference(w, lambda wa, we: SDOF["k"] * wa * v * ufl.dx, lambda a, dw: SDOF["m"] * a * dw * ufl.dx,
+                             [], dt)
+
+
+@pytest.mark.parametrize("kind", ["generalized_alpha", "adaptive", "central_difference"])
+def test_every_stepper_continues_exactly_from_its_snapshot(kind):
+    """A stepper owns its state: after snapshot() → 7 more steps → restore(), the same 7 steps
+    repeat bit for bit, and every step() answers with a StepReport."""
+    from solvers.generalized_alpha import StepReport
+
+    dt = PERIOD / 40
+    if kind == "central_difference":
+        st = _sdof_central_difference(dt)
+        st.set_initial_state(np.array([1.0]))
+    else:
+        control = StepControl(tol=1e-5, dt_initial=dt / 4) if kind == "adaptive" else None
+        st = sdof_stepper(Scheme.generalized_alpha(0.8), None if control else dt, control=control)
+        st.set_initial_state(np.array([1.0]))
+    for _ in range(5):
+        assert isinstance(st.step(), StepReport)
+    arrays, scalars = st.snapshot()
+    arrays = {k: np.array(v) for k, v in arrays.items()}
+    first = [(st.step().dt, st.t, float(st.w.x.array[0])) for _ in range(7)]
+    st.restore(arrays, scalars)
+    again = [(st.step().dt, st.t, float(st.w.x.array[0])) for _ in range(7)]
+    assert again == first
