@@ -14,7 +14,8 @@ from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome
 from parameters import ParameterError
 from workflows.dome_scene import DomeParams
 from workflows.snap_through import critical_points, energy_released, run
-from workflows.thesis_models import THESIS, equivalent_circle, fit_empirical, empirical_x, zoelly
+from parameters.published import THESIS
+from workflows.thesis_models import equivalent_circle, fit_empirical, empirical_x, zoelly
 
 
 @pytest.mark.parametrize("kw, bad", [

@@ -25,21 +25,13 @@ from forms.loads import enclosed_volume
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
 from geometry.meshing import CELL_KINDS
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
+from parameters.published import SPECIMENS, THESIS_MU0_PA
 from solvers.continuation import ContinuationSettings, LoadedSystem, PathFollower
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.solid import PRESSURE_ELEMENTS, Solid
 
 RING_SUPPORTS = ("cap", "sandwich")
 
-# The thesis' specimens (Table 6.1) and its mesh-study specimen (B.1); lengths in mm, angle in °.
-SPECIMENS = {
-    "B18": {"A": 22.0, "B": 18.0, "t": 3.5, "theta": 65.0},
-    "B22": {"A": 22.0, "B": 22.0, "t": 3.5, "theta": 65.0},
-    "B26": {"A": 22.0, "B": 26.0, "t": 3.5, "theta": 65.0},
-}
-MESH_STUDY_SPECIMEN = {"A": 22.0, "B": 18.0, "t": 2.5, "theta": 65.0}
-# The thesis' simulated critical pressures (Table 6.2), kPa, for comparison only.
-THESIS_P_CR_KPA = {"B18": 2.525, "B22": 4.069, "B26": 5.139}
 
 
 @dataclass(frozen=True)
@@ -51,7 +43,7 @@ class DomeParams:
     t: float = 3.5
     theta: float = 65.0
     energy: str = "neo_hookean_incompressible"
-    mu: float = 48e3                       # initial shear modulus, Pa (thesis: E = 0.144 MPa, ν = 0.5)
+    mu: float = THESIS_MU0_PA              # initial shear modulus, Pa (thesis: E = 0.144 MPa, ν = 0.5)
     energy_params: dict = field(default_factory=dict)   # further parameters of the energy
     ring: bool = False                     # the thesis' ring under the rigid cap instead of a clamped base
     ring_support: str = "cap"              # cap: ring tied under the cap's wall only; sandwich: also held below

@@ -33,6 +33,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
+from parameters.published import EXPERIMENT, PAPER
 from workflows.cases import folder_for
 from workflows.cli import (Parser, check_interrupt, integer, integer_list, real, run_cli, say,
                            validate_out, with_unit)
@@ -41,18 +42,6 @@ from workflows.provenance import write_meta
 from workflows.run_identity import RunIdentity
 
 OWNER = "paper_model"
-
-# Numbers the paper reports, kept only for comparison with what the code computes.
-PAPER = {
-    "t_star_polar": 0.0096,        # §15 and the conclusion, default shell
-    "t_star_radial": 0.09,         # §15, Fig 15 discussion
-    "mass_error_forward": 0.006,   # Fig 9 discussion ("0.6 %")
-    "dimensional_t_star_s": 3.2e-7,
-    "experiment_t_star_s": 7.4e-7,  # Müller's smectic bubble [7]
-    "fig8_rim_thickness_end": 0.0188,  # read off Fig 8's axis at p̂ = 0.0002
-}
-# §16: the experiment the paper compares with.
-EXPERIMENT = {"rho_kg_m3": 1100.0, "mu0_Pa": 20e6, "R_I_m": 4.5e-3, "thickness_m": 1460e-9, "nu": 0.49}
 
 # c1/c2 in a(Y) = Y^(-1/2) (c1 + c2 log(Y/Y_I)). (127) at Y_I gives Y_I^(-3/2)(3c1/2 + c2) = 0, so
 # c1/c2 = −2/3; the extracted (129) prints −1/3, which violates (127) (kept to show it).

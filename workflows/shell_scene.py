@@ -35,9 +35,6 @@ from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.solid import Solid
 
 SUPPORTS = ("paper", "clamped")
-# The paper's reported numbers (for comparison only): collapse times in units of γ.
-PAPER_T_STAR_POLAR = 0.0096
-PAPER_T_STAR_RADIAL = 0.09
 
 
 @dataclass(frozen=True)

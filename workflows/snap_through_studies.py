@@ -21,7 +21,8 @@ from mpi4py import MPI
 
 from parameters import ParameterError
 from workflows.cli import Parser, run_cli, say
-from workflows.dome_scene import MESH_STUDY_SPECIMEN, SPECIMENS, DomeParams
+from parameters.published import MESH_STUDY_SPECIMEN, SPECIMENS
+from workflows.dome_scene import DomeParams
 from workflows.output import atomic_write, begin_set, read_csv, read_json, result_path, write_csv, write_json
 from workflows.provenance import write_meta
 from workflows.snap_through import run

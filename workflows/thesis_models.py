@@ -22,40 +22,11 @@ import numpy as np
 from mpi4py import MPI
 from scipy.optimize import curve_fit
 
+from geometry.dome_shape import ellipse_segment, polar_radius
+from parameters.published import SPECIMENS, THESIS, THESIS_MU0_PA as MU0, THESIS_NU as NU
 from workflows.cli import Parser, run_cli, say
-from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
 from workflows.output import begin_set, write_csv, write_json
 from workflows.provenance import write_meta
-
-# Reported by the thesis (kPa unless stated): Tables 6.2–6.7, 6.5 and eq. 6.4–6.5.
-THESIS = {
-    "simulated": THESIS_P_CR_KPA,
-    "measured_volume": {"B18": 2.375, "B22": 3.921, "B26": 4.078},
-    "measured_pressure": {"B18": 3.087, "B22": 4.832, "B26": 6.786},
-    "analytical": {"B18": 11.639, "B22": 14.576, "B26": 16.625},
-    "empirical": {"B18": 2.375, "B22": 3.921, "B26": 5.303},
-    "equivalent_circle": {"B18": (24.62, 50.92), "B22": (22.0, 65.0), "B26": (20.60, 83.42)},
-    "C1_C2_Pa": (179538.0, 188.589),
-}
-MU0 = 48e3           # Pa, from E = 2μ(1+ν) = 0.144 MPa with ν = 0.5 (thesis 6.2)
-NU = 0.5
-
-
-def ellipse_segment(A: float, B: float, theta_deg: float, angle: str, n: int = 1000):
-    """Points of the mid-surface ellipse from −θ to θ about the axis: `parametric` angle (the
-    thesis' script: x = A cos t, y = B sin t, t ∈ [π/2 − θ, π/2 + θ]) or `polar` angle (A.7)."""
-    th = math.radians(theta_deg)
-    if angle == "parametric":
-        t = np.linspace(np.pi / 2 - th, np.pi / 2 + th, n)
-        return A * np.cos(t), B * np.sin(t)
-    phi = np.linspace(-th, th, n)
-    r = A * B / np.sqrt(A**2 * np.cos(phi) ** 2 + B**2 * np.sin(phi) ** 2)
-    return r * np.sin(phi), r * np.cos(phi)
-
-
-def r_e(A: float, B: float, theta_deg: float) -> float:
-    th = math.radians(theta_deg)
-    return A * B / math.sqrt(A**2 * math.sin(math.pi / 2 - th) ** 2 + B**2 * math.cos(math.pi / 2 - th) ** 2)
 
 
 def equivalent_circle(A: float, B: float, theta_deg: float, angle: str = "parametric") -> dict:
@@ -67,7 +38,7 @@ def equivalent_circle(A: float, B: float, theta_deg: float, angle: str = "parame
         (delta, R), _ = curve_fit(lambda x, d, R: d + np.sqrt(np.maximum(R**2 - x**2, 0.0)), x, y,
                                   p0=[-2.0, 22.0])
     th = math.radians(theta_deg)
-    theta_ic = math.degrees(math.asin(min(1.0, r_e(A, B, theta_deg) / R * math.sin(math.pi - th))))
+    theta_ic = math.degrees(math.asin(min(1.0, polar_radius(A, B, theta_deg) / R * math.sin(math.pi - th))))
     rms = float(np.sqrt(np.mean((delta + np.sqrt(np.maximum(R**2 - x**2, 0.0)) - y) ** 2)))
     return {"R_mm": float(R), "delta_mm": float(delta), "theta_ic_deg": theta_ic, "rms_mm": rms}
 

@@ -21,17 +21,15 @@ from mpi4py import MPI
 
 from forms.kinematics import Kinematics
 from geometry.opened_shell import ShellMarker
+from parameters.published import EXPERIMENT, PAPER
 from solvers.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
 from workflows.cli import Parser, check_interrupt, run_cli, say
 from workflows.output import begin_set, read_json, result_path, write_csv, write_json
 from workflows.provenance import write_meta
-from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL, ShellParams, ShellScene
+from workflows.shell_scene import ShellParams, ShellScene
 from solvers.modes import natural_modes
 from workflows.unfolding import CollapseSettings, forward, loaded_shell, run
 
-# The paper's dimensional check (its §16): a smectic millibubble.
-EXPERIMENT = {"rho_kg_m3": 1100.0, "mu0_Pa": 20e6, "nu": 0.49, "R_I_m": 4.5e-3, "thickness_m": 1460e-9,
-              "paper_t_star_s": 3.2e-7, "measured_t_star_s": 7.4e-7}
 MEASURES = ("t_star_polar", "t_star_radial", "t_star_polar_elastic", "relaxation_half_time")
 # the headlines of the unfolding, each converged in the reference study
 HEADLINES = ("t_star_polar", "relaxation_half_time", "t_star_radial", "T1", "rim_u_theta_forward")
@@ -386,9 +384,9 @@ def summary(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
                            "note": "t_star_polar: the printed (164)-(165) by finite differences, N = 200 — "
                                    "ill-posed, falls without limit under refinement (0.0096 at N = 25); "
                                    "the linear (restoring) reading converges; see paper_model/summary.json"},
-           "paper_reported": {"t_star_polar": PAPER_T_STAR_POLAR, "t_star_radial": PAPER_T_STAR_RADIAL},
+           "paper_reported": {"t_star_polar": PAPER["t_star_polar"], "t_star_radial": PAPER["t_star_radial"]},
            "dimensional": {"time_unit_s": gamma, "thickness_over_radius": ratio,
-                           "paper_s": EXPERIMENT["paper_t_star_s"], "experiment_s": EXPERIMENT["measured_t_star_s"],
+                           "paper_s": PAPER["dimensional_t_star_s"], "experiment_s": PAPER["experiment_t_star_s"],
                            "paper_model_s": (model.get("t_star_polar") or 0.0) * gamma or None,
                            **({"fe_s": {k: v * gamma if v is not None else None
                                         for k, v in fit["extrapolated"].items()},

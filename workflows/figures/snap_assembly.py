@@ -1,5 +1,5 @@
 """Figure: the thesis' full assembly (Appendix A) for the three specimens — the elliptical dome,
-the flat ring and the rigid outer cap, with the points P1…P9 — from geometry.dome.assembly_points.
+the flat ring and the rigid outer cap, with the points P1…P9 — from geometry.dome_shape.assembly_points.
 (Geometry only: no result files are read.)
 
 Writes results/snap_through/assembly.png.
@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
-from geometry.dome import DomeGeometry, assembly_points
-from workflows.dome_scene import SPECIMENS
+from geometry.dome_shape import DomeGeometry, assembly_points
+from parameters.published import SPECIMENS
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS
 

@@ -12,7 +12,8 @@ import numpy as np
 
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv, read_json
-from workflows.thesis_models import THESIS, ellipse_segment
+from geometry.dome_shape import ellipse_segment
+from parameters.published import THESIS
 
 
 def main() -> None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from workflows.dome_scene import SPECIMENS
+from parameters.published import SPECIMENS
 from workflows.figures.snap_paths import load
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_npz

@@ -7,7 +7,7 @@ results/snap_through/pv_paths.png.
 
 from __future__ import annotations
 
-from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
+from parameters.published import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv, read_json
 

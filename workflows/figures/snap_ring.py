@@ -10,7 +10,7 @@ writes results/snap_through/ring_vs_clamped.png.
 
 from __future__ import annotations
 
-from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
+from parameters.published import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.snap_paths import load
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS

@@ -12,7 +12,6 @@ import numpy as np
 
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv, read_json
-from workflows.stepper_verification import SDOF
 
 
 def main() -> None:
@@ -22,7 +21,8 @@ def main() -> None:
     breathing = read_csv(d / "breathing.csv")
     s = read_json(d / "summary.json")
     fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(13, 4.2))
-    omega = math.sqrt(SDOF["k"] / SDOF["m"])
+    sdof = s["sdof"]          # the oscillator the run integrated, as it recorded it
+    omega = math.sqrt(sdof["k"] / sdof["m"])
     T = 2 * math.pi / omega
     for name in dict.fromkeys(r["scheme"] for r in rows):
         sub = [r for r in rows if r["scheme"] == name]

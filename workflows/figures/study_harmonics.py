@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from workflows.dome_scene import THESIS_P_CR_KPA
+from parameters.published import THESIS_P_CR_KPA
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv, read_json
 

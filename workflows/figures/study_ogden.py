@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from workflows.dome_scene import SPECIMENS, THESIS_P_CR_KPA
+from parameters.published import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
 from workflows.output import RESULTS, read_csv, read_json
-from workflows.shell_scene import PAPER_T_STAR_POLAR, PAPER_T_STAR_RADIAL
+from parameters.published import PAPER
 
 
 def load(case):
@@ -49,8 +49,8 @@ def main() -> None:
                        label="paper's model ε h(Θ$_{op}$, t)")
         sources.append(model / "fig10_polar_collapse.csv")
     for ax in (axs[0, 0], axs[1, 0]):
-        ax.axvline(PAPER_T_STAR_POLAR, color="crimson", ls=":", lw=1, label=f"paper t* = {PAPER_T_STAR_POLAR}")
-    axs[0, 1].axvline(PAPER_T_STAR_RADIAL, color="crimson", ls=":", lw=1, label=f"paper radial t* ≈ {PAPER_T_STAR_RADIAL}")
+        ax.axvline(PAPER["t_star_polar"], color="crimson", ls=":", lw=1, label=f"paper t* = {PAPER['t_star_polar']}")
+    axs[0, 1].axvline(PAPER["t_star_radial"], color="crimson", ls=":", lw=1, label=f"paper radial t* ≈ {PAPER['t_star_radial']}")
     axs[0, 0].set_title("rim meridional displacement (the paper's t* at the left edge; its model: below)")
     axs[0, 1].set_title("radial displacement at the inner rim corner")
     axs[1, 0].set_title("first 0.6 γ: the rim's elastic relaxation against the paper's model")

@@ -1,0 +1,171 @@
+"""The thesis' dome as plain numbers (no gmsh, no dolfinx): the ellipse, the validated dome
+parameters with their derived points (Appendix A), and the full assembly's points P1…P9.
+
+x radial, y on the axis, mid-surface x²/A² + y²/B² = 1; angles in degrees measured at the centre
+from +y. The mesh builders (geometry.dome), the analytic models and the figures share it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from parameters import ParameterError, Range, check
+
+
+def polar_radius(A: float, B: float, theta_deg: float) -> float:
+    """(A.7): distance from the centre to the ellipse at polar angle θ from the axis."""
+    th = math.radians(theta_deg)
+    s, c = math.sin(math.pi / 2 - th), math.cos(math.pi / 2 - th)
+    return A * B / math.sqrt(A**2 * s**2 + B**2 * c**2)
+
+
+def ellipse_segment(A: float, B: float, theta_deg: float, angle: str, n: int = 1000):
+    """Points of the ellipse from −θ to θ about the axis: `parametric` angle (the thesis' script:
+    x = A cos t, y = B sin t, t ∈ [π/2 − θ, π/2 + θ]) or `polar` angle (A.7)."""
+    th = math.radians(theta_deg)
+    if angle == "parametric":
+        t = np.linspace(np.pi / 2 - th, np.pi / 2 + th, n)
+        return A * np.cos(t), B * np.sin(t)
+    phi = np.linspace(-th, th, n)
+    r = A * B / np.sqrt(A**2 * np.cos(phi) ** 2 + B**2 * np.sin(phi) ** 2)
+    return r * np.sin(phi), r * np.cos(phi)
+
+
+@dataclass(frozen=True)
+class DomeGeometry:
+    """Validated dome parameters (lengths in mm, angle in degrees) and derived points."""
+
+    A: float
+    B: float
+    t: float
+    theta: float
+
+    def __post_init__(self):
+        owner = "dome"
+        check("A", self.A, Range.positive(), owner)
+        check("B", self.B, Range.positive(), owner)
+        check("t", self.t, Range.positive(), owner)
+        check("theta", self.theta, Range.open(0.0, 180.0), owner)
+        # an ellipse flatter than 1:50 leaves a practically empty range of opening angles
+        check("A", self.A, Range(self.B / 50.0, 50.0 * self.B, True, True), owner)
+        if not 1e-4 * min(self.A, self.B) <= self.t < 2.0 * min(self.A, self.B):
+            # (below 1e-4·min(A, B) a solid model of the wall is not meaningful: use a shell model)
+            raise ParameterError("t", self.t, f"a thickness in [1e-4·min(A, B), 2·min(A, B)) = "
+                                 f"[{1e-4 * min(self.A, self.B):g}, {2 * min(self.A, self.B):g})", owner)
+        if abs(self.y_base) >= self.B - self.t / 2:
+            lo, hi = self.theta_range()
+            raise ParameterError("theta", self.theta,
+                                 f"an opening angle whose base plane cuts the inner surface: "
+                                 f"{lo:.4g}° < theta < {hi:.4g}° for A = {self.A:g}, B = {self.B:g}, t = {self.t:g}",
+                                 owner)
+
+    @property
+    def r_e(self) -> float:
+        """(A.7): distance from the ellipse centre to the mid-surface at polar angle θ_i."""
+        return polar_radius(self.A, self.B, self.theta)
+
+    @property
+    def y_base(self) -> float:
+        return self.r_e * math.cos(math.radians(self.theta))
+
+    def x_on_ellipse(self, offset: float, y: float) -> float:
+        """x of the ellipse with semi-axes (A + offset, B + offset) at height y."""
+        a, b = self.A + offset, self.B + offset
+        return a * math.sqrt(max(0.0, 1.0 - (y / b) ** 2))
+
+    @property
+    def x_base_inner(self) -> float:
+        return self.x_on_ellipse(-self.t / 2, self.y_base)
+
+    @property
+    def x_base_outer(self) -> float:
+        return self.x_on_ellipse(+self.t / 2, self.y_base)
+
+    @property
+    def pole_outer(self) -> tuple[float, float]:
+        return (0.0, self.B + self.t / 2)
+
+    @property
+    def height(self) -> float:
+        """Height of the outer pole above the base plane."""
+        return self.B + self.t / 2 - self.y_base
+
+    def theta_range(self) -> tuple[float, float]:
+        """Opening angles (degrees) for which the base plane cuts the inner ellipse."""
+        lo = _bisect(lambda th: abs(_y_base(self.A, self.B, th)) - (self.B - self.t / 2), 1e-9, 90.0)
+        hi = _bisect(lambda th: (self.B - self.t / 2) - abs(_y_base(self.A, self.B, th)), 90.0, 180.0 - 1e-9)
+        return lo, hi
+
+    def meridian_length(self) -> float:
+        """Length of the mid-surface meridian from the pole to the base (numerical quadrature)."""
+        n = 2000
+        phi_b = math.atan2(self.x_on_ellipse(0.0, self.y_base) / self.A, self.y_base / self.B)
+        length, prev = 0.0, (0.0, self.B)
+        for k in range(1, n + 1):
+            phi = phi_b * k / n
+            p = (self.A * math.sin(phi), self.B * math.cos(phi))
+            length += math.dist(p, prev)
+            prev = p
+        return length
+
+    def as_dict(self) -> dict:
+        return {**asdict(self), "r_e": self.r_e, "y_base": self.y_base, "x_base_inner": self.x_base_inner,
+                "x_base_outer": self.x_base_outer, "height": self.height}
+
+
+def _y_base(A, B, theta_deg):
+    return polar_radius(A, B, theta_deg) * math.cos(math.radians(theta_deg))
+
+
+def _bisect(f, a, b, n=80):
+    fa = f(a)
+    for _ in range(n):
+        m = 0.5 * (a + b)
+        if (f(m) > 0) == (fa > 0):
+            a, fa = m, f(m)
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
+# --- the thesis' full assembly (Appendix A) --------------------------------------------------
+THETA_OUTER = 90.0   # the rigid outer cap's opening angle θ_o (the thesis fixes it)
+
+
+def assembly_points(A: float, B: float, t: float, theta: float) -> dict:
+    """Points P1…P9 and the derived sizes of the thesis' assembly (A.10–A.29).
+
+    Reading of the extracted equations: the outer cap is a circle of radius R_o about (0, Δ), so
+    its poles are P3, P4 = (0, Δ + R_o ∓ t_o/2) (the extraction prints B_i for R_o there);
+    R_o is the larger root of (A.23), Δ = r_e cos θ_i − R_o cos θ_o (A.22), t_r = t_o = t_i/2
+    (A.29), R_r = 1.05 x5 (A.28). Raises ParameterError unless y2 < y3 and θ_i < θ_o (A.27).
+    """
+    g = DomeGeometry(A, B, t, theta)
+    owner = "assembly"
+    if not theta < THETA_OUTER:
+        raise ParameterError("theta", theta, f"theta_i < theta_o = {THETA_OUTER:g}° (thesis A.27)", owner)
+    t_o = t_r = t / 2.0
+    th_o = math.radians(THETA_OUTER)
+    x6 = g.x_base_outer
+    qa, qb, qc = 1.0 - math.cos(th_o) ** 2, -t_o, t_o**2 / 4.0 - x6**2
+    R_o = (-qb + math.sqrt(qb**2 - 4.0 * qa * qc)) / (2.0 * qa)          # (A.23), larger root
+    delta = g.r_e * math.cos(math.radians(theta)) - R_o * math.cos(th_o)  # (A.22)
+    x5 = math.sqrt((R_o + t_o / 2.0) ** 2 - (R_o * math.cos(th_o)) ** 2)
+    R_r = 1.05 * x5
+    yb = g.y_base
+    if abs(yb - t_r) >= B - t / 2.0:
+        raise ParameterError("theta", theta, "an opening angle whose ring (t_r = t/2 below the base plane) "
+                             "still cuts the inner surface", owner)
+    pts = {
+        "P1": (0.0, B - t / 2.0), "P2": (0.0, B + t / 2.0),
+        "P3": (0.0, delta + R_o - t_o / 2.0), "P4": (0.0, delta + R_o + t_o / 2.0),
+        "P5": (x5, delta + R_o * math.cos(th_o)), "P6": (x6, yb),
+        "P7": (R_r, yb), "P8": (R_r, yb - t_r), "P9": (g.x_on_ellipse(-t / 2.0, yb - t_r), yb - t_r),
+    }
+    if not pts["P2"][1] < pts["P3"][1]:
+        raise ParameterError("t", t, f"a geometry with y2 < y3 (thesis A.27): y2 = {pts['P2'][1]:.4g}, "
+                             f"y3 = {pts['P3'][1]:.4g}", owner)
+    return {"points": pts, "R_o": R_o, "delta": delta, "t_o": t_o, "t_r": t_r, "R_r": R_r, "theta_o": THETA_OUTER}
