@@ -66,6 +66,7 @@ from solvers.functionals import ScalarFunctional
 from solvers.snes import NonlinearProblem, SolverError, assemble_load_vector, set_options, unique_prefix
 
 SCHEMES = ("generalized_alpha", "newmark", "backward_euler")
+ERROR_NORMS = ("max", "mass")      # of the adaptive step's local error estimate (StepControl.norm)
 # Newton of the implicit steppers: full steps (no line search: near the residual's round-off floor
 # a backtracking search fails although the solve has converged) and a correction-based stop
 STEPPER_NEWTON = {"snes_linesearch_type": "basic", "snes_stol": 1e-10}
@@ -157,7 +158,7 @@ class StepControl:
         check("shrink_on_failure", self.shrink_on_failure, Range.open(0.0, 1.0), owner)
         if self.scale is not None:
             check("scale", self.scale, Range.positive(), owner)
-        check_choice("norm", self.norm, ("max", "mass"), owner)
+        check_choice("norm", self.norm, ERROR_NORMS, owner)
         check("newton_rtol", self.newton_rtol, Range.open(0.0, 1.0), owner)
 
     def proposal(self, error: float) -> float:

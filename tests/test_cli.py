@@ -172,3 +172,41 @@ def test_a_petsc_value_petsc_cannot_take_is_one_line_and_exit_2(tmp_path):
                     tmp_path)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "-snap_snes_type foo" in r.stderr and not (tmp_path / "run").exists()
+
+
+def _example(f):
+    """A value for declared field f that differs from its default and passes its checks alone."""
+    if f.metadata["choices"]:
+        return next(c for c in f.metadata["choices"] if c != f.default)
+    return {"int": 3, "bool": True}.get(cli._base_kind(f))
+
+
+def _parsed(module: str, argv: list[str]) -> list:
+    """The parameter dataclasses a CLI builds from argv (nothing run)."""
+    mod = importlib.import_module(f"workflows.{module}")
+    if module == "snap_through":
+        return [mod.params_from_args(mod.parse_args(argv))]
+    if module == "unfolding":
+        return list(mod._parse(argv)[1:3])
+    return [mod._parse(argv)[1]]
+
+
+@pytest.mark.parametrize("module, base", [("snap_through", ["--specimen", "B22"]), ("unfolding", []),
+                                          ("sphere_inflation", [])])
+def test_every_declared_parameter_is_an_option_that_reaches_its_dataclass(module, base):
+    """One place per parameter: each field declared in a CLI's dataclasses (parameters.declare)
+    is one of its options, and the value given there is the value the run's dataclass holds."""
+    from parameters.declare import declared
+
+    help_text = importlib.import_module(f"workflows.{module}").build_parser().format_help()
+    for instance in _parsed(module, base):
+        for f in declared(type(instance)):
+            flag = "--" + f.name.replace("_", "-")
+            assert flag + " " in help_text or flag + "\n" in help_text, flag
+            value = _example(f)
+            if value is None or f.name in ("cell", "ring_support", "pressure_element", "error_norm", "scheme",
+                                           "energy", "degree"):
+                continue     # (a number's admissible values depend on the others; these choices need others too)
+            argv = base + ([flag] if value is True else [flag, str(value)])
+            got = next(getattr(p, f.name) for p in _parsed(module, argv) if isinstance(p, type(instance)))
+            assert got == value, flag

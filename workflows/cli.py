@@ -33,6 +33,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from parameters import ParameterError
+from parameters.declare import declared
 from solvers.snes import SolverError
 
 EXIT_BAD_INPUT, EXIT_SOLVER, EXIT_INTERRUPTED = 2, 3, 130
@@ -182,6 +183,53 @@ def with_unit(text: str, unit: str, default=None) -> str:
     """An option's help with its unit ('1': dimensionless) and default."""
     d = "" if default is None else f" (default {default})"
     return f"{text} [{unit}]{d}"
+
+
+# --- options made from a parameter dataclass (parameters.declare) -------------------------------
+def _base_kind(f) -> str:
+    text = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
+    return next(p.strip() for p in text.split("|") if p.strip() != "None")
+
+
+_OPTION_TYPES = {"float": real, "int": integer, "str": str}
+
+
+def setting_help(f, default) -> str:
+    """An option's help from its declaration: meaning, unit or choices, default."""
+    m = f.metadata
+    if isinstance(default, float):
+        default = f"{default:g}"
+    choices = f": one of {', '.join(map(str, m['choices']))}" if m["choices"] else ""
+    if _base_kind(f) in ("float", "int"):
+        return with_unit(m["text"] + choices, m["unit"], default)
+    return f"{m['text']}{choices} (default {default})"
+
+
+def add_settings(parser: argparse.ArgumentParser, cls, skip: tuple[str, ...] = ()) -> None:
+    """One option per declared field of dataclass `cls` (parameters.declare), in its order:
+    --n-thickness for n_thickness, typed by the field's annotation; a flag for a bool that is off
+    by default. Every option defaults to None (not given), so that a value from a parameter file
+    or a specimen is overridden only by what the command line really says."""
+    defaults = cls()
+    for f in declared(cls):
+        if f.name in skip:
+            continue
+        flag = "--" + f.name.replace("_", "-")
+        kind = _base_kind(f)
+        shown = f.metadata["shown_default"]
+        default = getattr(defaults, f.name) if shown is None else shown
+        if kind == "bool":
+            if default is not False:
+                raise TypeError(f"{cls.__name__}.{f.name}: only a bool that is off by default is a flag")
+            parser.add_argument(flag, action="store_true", default=None, help=f.metadata["text"])
+        else:
+            parser.add_argument(flag, type=_OPTION_TYPES[kind], default=None, help=setting_help(f, default))
+
+
+def given_settings(args, cls, skip: tuple[str, ...] = ()) -> dict:
+    """The fields of `cls` the command line gave (those add_settings made and the user passed)."""
+    return {f.name: getattr(args, f.name) for f in declared(cls)
+            if f.name not in skip and getattr(args, f.name, None) is not None}
 
 
 # --- PETSc options ----------------------------------------------------------------------------

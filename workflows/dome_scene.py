@@ -13,7 +13,7 @@ tied under the rigid outer cap.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 from dolfinx import fem
@@ -25,8 +25,9 @@ from forms.loads import enclosed_volume
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
 from geometry.meshing import CELL_KINDS
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
+from parameters.declare import setting
 from parameters.published import SPECIMENS, THESIS_MU0_PA
-from solvers.continuation import ContinuationSettings, LoadedSystem, PathFollower
+from solvers.continuation import CONTROLS, ContinuationSettings, LoadedSystem, PathFollower
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.solid import PRESSURE_ELEMENTS, Solid
 
@@ -38,36 +39,41 @@ RING_SUPPORTS = ("cap", "sandwich")
 class DomeParams:
     """One dome run: geometry, material, model variant, mesh and path-following settings."""
 
-    A: float = 22.0
-    B: float = 22.0
-    t: float = 3.5
-    theta: float = 65.0
-    energy: str = "neo_hookean_incompressible"
-    mu: float = THESIS_MU0_PA              # initial shear modulus, Pa (thesis: E = 0.144 MPa, ν = 0.5)
-    energy_params: dict = field(default_factory=dict)   # further parameters of the energy
-    ring: bool = False                     # the thesis' ring under the rigid cap instead of a clamped base
-    ring_support: str = "cap"              # cap: ring tied under the cap's wall only; sandwich: also held below
+    A: float = setting(22.0, "semi-axis of the mid-surface ellipse, radial", "mm")
+    B: float = setting(22.0, "semi-axis, axial", "mm")
+    t: float = setting(3.5, "wall thickness", "mm")
+    theta: float = setting(65.0, "opening angle at the ellipse centre, from the axis", "°")
+    energy: str = setting("neo_hookean_incompressible", "a registered strain energy (below)")
+    # the thesis: E = 0.144 MPa, ν = 0.5
+    mu: float = setting(THESIS_MU0_PA, "small-strain shear modulus of the energy", "Pa")
+    energy_params: dict = setting(default_factory=dict, text="further parameters of the energy", option=False)
+    ring: bool = setting(False, "the thesis' ring under the rigid cap, not a clamped base")
+    ring_support: str = setting("cap", "with --ring, how the ring is held (cap: tied under the cap's wall; "
+                                "sandwich: also held below)", choices=RING_SUPPORTS)
     # Mesh: unstructured P2 triangles, element size min(t / n_thickness, meridian / n_meridian),
     # graded down by `corner_refinement` toward the clamped base corners, whose stress singularity
     # otherwise makes P_cr converge at first order (structured quads: 0.5 % low at 4 × 48).
-    n_thickness: int = 2
-    n_meridian: int = 24
-    degree: int = 2
+    n_thickness: int = setting(2, "elements through the wall")
+    n_meridian: int = setting(24, "elements along the meridian")
+    degree: int = setting(2, "displacement degree")
     # Mixed formulation: "discontinuous" (P2 + cubic bubble / P1 discontinuous: J = 1 enforced per
     # element) or "continuous" (Taylor–Hood P2/P1). Taylor–Hood lets det F fall to ~0.07 at the
     # clamped inner base corner of the B = 26 dome before P_cr and then fails or wanders onto
     # spurious branches (extra negative pivots); the discontinuous pressure traces all three.
-    pressure_element: str = "discontinuous"
-    cell: str = "triangle"
-    grading: float = 1.0                   # structured quads only: element growth toward the base
-    corner_refinement: float = 8.0         # h / h_corner at the base corners (1: uniform; quads: structured)
-    control: str = "arclength"
-    step: float = ContinuationSettings.step
-    step_max: float = ContinuationSettings.step_max
-    max_steps: int = 400
-    psi: float = ContinuationSettings.psi
-    stop_depth: float = 0.25               # stop when the pole is this fraction of the dome height below the base plane
-    #                                        (negative: still above it, e.g. -0.7 to stop just past P_cr of B = 22)
+    pressure_element: str = setting("discontinuous", "the mixed pressure (continuous: Taylor–Hood)",
+                                    choices=PRESSURE_ELEMENTS)
+    cell: str = setting("triangle", "element shape", choices=CELL_KINDS)
+    grading: float = setting(1.0, "structured quadrilaterals only: element growth toward the base")
+    corner_refinement: float = setting(8.0, "h / h_corner at the base corners (1: uniform; quadrilaterals: "
+                                       "structured)")
+    control: str = setting("arclength", "what parametrises the path", choices=CONTROLS)
+    step: float = setting(ContinuationSettings.step, "first path step (scaled arc length or scaled load/volume "
+                          "increment)")
+    step_max: float = setting(ContinuationSettings.step_max, "largest path step")
+    max_steps: int = setting(400, "path steps at most")
+    psi: float = setting(ContinuationSettings.psi, "weight of the displacement in the arc length")
+    # negative: still above it, e.g. -0.7 to stop just past P_cr of B = 22
+    stop_depth: float = setting(0.25, "stop when the pole is this fraction of the dome height below the base plane")
 
     def __post_init__(self):
         owner = "snap_through"

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 import ufl
@@ -31,6 +31,7 @@ from forms.kinematics import axisymmetric_weight
 from forms.loads import dead_traction_work
 from geometry.opened_shell import ShellMarker, closed_shell, opened_shell
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
+from parameters.declare import setting
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.solid import Solid
 
@@ -41,26 +42,26 @@ SUPPORTS = ("paper", "clamped")
 class ShellParams:
     """The opened shell: geometry, material, load, support and mesh (defaults: the paper's)."""
 
-    R_I: float = 1.0
-    thickness: float = 0.02
-    theta_op: float = math.pi - math.pi / 36
-    theta_s: float = math.pi / 45
-    nu: float = 0.49
-    mu_r: float = 1.0
-    rho: float = 1.0
-    p_hat: float = 2e-4
-    support: str = "paper"
+    R_I: float = setting(1.0, "inner radius: the unit of length", "R_I", option=False)
+    thickness: float = setting(0.02, "shell thickness", "R_I")
+    theta_op: float = setting(math.pi - math.pi / 36, "the rim (opening angle)", "rad")
+    theta_s: float = setting(math.pi / 45, "edge of the polar support", "rad")
+    nu: float = setting(0.49, "Poisson's ratio (of an energy that has one)")
+    mu_r: float = setting(1.0, "shear modulus", "μ0")
+    rho: float = setting(1.0, "density", "ρ0")
+    p_hat: float = setting(2e-4, "rim traction / μ")
+    support: str = setting("paper", "the polar support (paper: u_Θ = 0 on the polar region)", choices=SUPPORTS)
     # the mesh: chosen by `unfolding_studies convergence` (every headline within 0.5 % of its
     # converged reference at the default run's cost, see results/unfolding/convergence/front.json)
-    n_thickness: int = 3
-    n_meridian: int = 96
-    n_support: int = 12         # elements along the polar support region (0: the uniform element size)
-    grading: float = 1.0
-    bump: float = 0.05          # < 1: elements refined toward the support edge and the rim
+    n_thickness: int = setting(3, "elements through the wall")
+    n_meridian: int = setting(96, "elements along the meridian")
+    n_support: int = setting(12, "elements on the polar support (0: the uniform size)")
+    grading: float = setting(1.0, "element growth toward the rim")
+    bump: float = setting(0.05, "< 1: refined toward the support edge and the rim")
     # the material: any registered compressible energy at the shear modulus mu_r; the scene's nu
     # is its Poisson's ratio when it has one (the paper's neo-Hookean: its default)
-    energy: str = "neo_hookean"
-    energy_params: dict = field(default_factory=dict)
+    energy: str = setting("neo_hookean", "a registered compressible strain energy (below)")
+    energy_params: dict = setting(default_factory=dict, text="further parameters of the energy", option=False)
 
     def __post_init__(self):
         owner = "unfolding"

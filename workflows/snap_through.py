@@ -29,8 +29,8 @@ from solvers.continuation.path import hermite, hermite_slope
 from solvers.functionals import BoundaryValues
 from workflows.cases import Folder, folder_for
 from workflows.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
-from workflows.cli import (Parser, RunFailed, apply_petsc_options, check_budget, check_interrupt, energy_params_from,
-                           integer, petsc_identity, real, run_cli, say, validate_out, with_unit)
+from workflows.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget, check_interrupt,
+                           energy_params_from, given_settings, petsc_identity, run_cli, say, validate_out)
 from workflows.dome_scene import DomeParams, DomeScene, case_name, check_specimen
 from workflows.branch_checks import LEFT_BRANCH, SnapBranchCheck, checked_energy
 from workflows.fields import FIELD_FORMATS, FieldOutput, path_time
@@ -292,42 +292,17 @@ def _status(params: DomeParams, ended: str, failure: ContinuationStopped | None,
 
 
 PETSC_PREFIXES = ("snap_",)   # the path's SNES (snap_snes_…) and its factorisation of K (snap_k_…)
-GEOMETRY = ("A", "B", "t", "theta")
-NUMBERS = {  # option: (unit, help)
-    "A": ("mm", "semi-axis of the mid-surface ellipse, radial"), "B": ("mm", "semi-axis, axial"),
-    "t": ("mm", "wall thickness"), "theta": ("°", "opening angle at the ellipse centre, from the axis"),
-    "mu": ("Pa", "small-strain shear modulus of the energy"),
-    "step": ("1", "first path step (scaled arc length or scaled load/volume increment)"),
-    "step_max": ("1", "largest path step"), "psi": ("1", "weight of the displacement in the arc length"),
-    "stop_depth": ("1", "stop when the pole is this fraction of the dome height below the base plane"),
-    "grading": ("1", "structured quadrilaterals only: element growth toward the base"),
-    "corner_refinement": ("1", "h / h_corner at the base corners (1: uniform)"),
-}
-COUNTS = {"n_thickness": "elements through the wall", "n_meridian": "elements along the meridian",
-          "degree": "displacement degree", "max_steps": "path steps at most"}
 
 
 def build_parser() -> Parser:
-    d = DomeParams()
     parser = Parser("python -m workflows.snap_through", __doc__, PETSC_PREFIXES, budget=True,
                     epilog=energy_help("Pa"))
     parser.add_argument("--specimen", help="B18, B22 or B26 (thesis Table 6.1): sets A, B, t, theta "
                                            "(an explicit --A, --B, --t or --theta then overrides that value)")
     parser.add_argument("--params", help="a .json/.toml file of DomeParams fields (flat; energy_params a table)")
-    for name, (unit, text) in NUMBERS.items():
-        parser.add_argument(f"--{name.replace('_', '-')}", type=real, default=None,
-                            help=with_unit(text, unit, getattr(d, name)))
-    for name, text in COUNTS.items():
-        parser.add_argument(f"--{name.replace('_', '-')}", type=integer, default=None,
-                            help=with_unit(text, "1", getattr(d, name)))
-    parser.add_argument("--control", default=None, help="pressure, volume or arclength (default arclength)")
-    parser.add_argument("--energy", default=None, help=f"a registered strain energy (below; default {d.energy})")
+    add_settings(parser, DomeParams)
     parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
                         help="a further parameter of the energy, e.g. alpha=1.3,5.0 (repeatable; units below)")
-    parser.add_argument("--cell", default=None, help="quadrilateral or triangle (default triangle)")
-    parser.add_argument("--pressure-element", default=None, help="discontinuous (default) or continuous (Taylor–Hood)")
-    parser.add_argument("--ring-support", default=None, help="with --ring: cap (default) or sandwich")
-    parser.add_argument("--ring", action="store_true", help="the thesis' ring under the rigid cap, not a clamped base")
     parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint (refused "
                                                               "unless it is this run's, intact)")
     parser.add_argument("--out", help="output folder (default results/snap_through/<case>: the canonical case's "
@@ -357,12 +332,7 @@ def params_from_args(args) -> DomeParams:
         values.update(data)
     if args.specimen:
         values.update(check_specimen(args.specimen))
-    for key in (*NUMBERS, *COUNTS, "control", "energy", "cell", "pressure_element", "ring_support"):
-        v = getattr(args, key)
-        if v is not None:
-            values[key] = v
-    if args.ring:
-        values["ring"] = True
+    values.update(given_settings(args, DomeParams))
     if args.energy_param:
         values["energy_params"] = {**values.get("energy_params", {}), **energy_params_from(args.energy_param)}
     return DomeParams(**values)

@@ -25,18 +25,20 @@ from petsc4py import PETSc
 
 from forms.energies import make_energy
 from forms.loads import enclosed_volume
-from geometry.sphere import SphereMarker, thick_sphere_quarter
 from forms.energies import REGISTRY
 from forms.energies.base import energy_help
+from geometry.meshing import CELL_KINDS
+from geometry.sphere import SphereMarker, thick_sphere_quarter
 from parameters import Range, check, check_choice, check_field_types, check_positive_int
+from parameters.declare import setting
 from solvers.continuation import ContinuationSettings, LoadedSystem, PathFollower, locate_extrema
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.snes import NonlinearProblem, SolverError
 from solvers.solid import Solid
 from workflows import closed_forms
 from workflows.cases import folder_for
-from workflows.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer, integer_list,
-                           petsc_identity, run_cli, validate_out, with_unit)
+from workflows.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt, given_settings,
+                           integer_list, petsc_identity, run_cli, validate_out)
 from workflows.output import ResultSet, write_csv
 from workflows.provenance import write_meta
 from workflows.run_identity import RunIdentity
@@ -46,16 +48,16 @@ from workflows.run_identity import RunIdentity
 class InflationParams:
     """The verification sphere: geometry, material, mesh and load stepping."""
 
-    A: float = 1.0               # inner radius
-    ratio: float = 0.9           # A/B
-    mu: float = 1.0              # shear modulus
-    energy: str = "neo_hookean_incompressible"
-    n_thickness: int = 4         # elements through the wall
-    n_meridian: int = 16         # elements along the quarter meridian
-    degree: int = 2              # displacement degree (pressure: degree − 1)
-    cell: str = "quadrilateral"
-    load_fraction: float = 0.95  # last pressure as a fraction of the closed-form maximum
-    steps: int = 19              # equal pressure steps up to load_fraction·P_max
+    A: float = setting(1.0, "inner radius", "length")
+    ratio: float = setting(0.9, "inner / outer radius A/B")
+    mu: float = setting(1.0, "shear modulus", "stress")
+    energy: str = setting("neo_hookean_incompressible", "an incompressible registered energy (below)")
+    n_thickness: int = setting(4, "elements through the wall")
+    n_meridian: int = setting(16, "elements along the quarter meridian")
+    degree: int = setting(2, "displacement degree (pressure: degree − 1)", choices=(2, 3, 4))
+    cell: str = setting("quadrilateral", "element shape", choices=CELL_KINDS)
+    load_fraction: float = setting(0.95, "last pressure as a fraction of the closed-form maximum")
+    steps: int = setting(19, "equal pressure steps up to load_fraction·P_max")
 
     def __post_init__(self):
         owner = "sphere_inflation"
@@ -65,7 +67,7 @@ class InflationParams:
         check_positive_int("n_thickness", self.n_thickness, owner)
         check_positive_int("n_meridian", self.n_meridian, owner)
         check_choice("degree", self.degree, (2, 3, 4), owner)
-        check_choice("cell", self.cell, ("quadrilateral", "triangle"), owner)
+        check_choice("cell", self.cell, CELL_KINDS, owner)
         check("A", self.A, Range.positive(), owner)
         check("ratio", self.ratio, Range.open(0.0, 1.0), owner)
         check("mu", self.mu, Range.positive(), owner)
@@ -191,15 +193,10 @@ PETSC_PREFIXES = ("sphere_",)
 
 
 def build_parser() -> Parser:
-    d = InflationParams()
     parser = Parser("python -m workflows.sphere_inflation", __doc__, PETSC_PREFIXES, budget=True,
                     epilog=energy_help("μ (the sphere's unit of stress)").replace(
                         "strain energies (", "strain energies (incompressible ones only; "))
-    parser.add_argument("--n-thickness", type=integer, help=with_unit("elements through the wall", "1", d.n_thickness))
-    parser.add_argument("--n-meridian", type=integer, help=with_unit("elements along the quarter meridian", "1",
-                                                                     d.n_meridian))
-    parser.add_argument("--energy", help=f"an incompressible registered energy (default {d.energy})")
-    parser.add_argument("--steps", type=integer, help=with_unit("equal pressure steps", "1", d.steps))
+    add_settings(parser, InflationParams)
     parser.add_argument("--refine", default="1,2,4,8",
                         help="mesh factors f of the refinement study (n_thickness = f, n_meridian = 4 f) [1] "
                              "(default 1,2,4,8)")
@@ -209,8 +206,7 @@ def build_parser() -> Parser:
 
 def _parse(argv):
     args = build_parser().parse(argv)
-    given = {k: getattr(args, k) for k in ("n_thickness", "n_meridian", "energy", "steps") if getattr(args, k) is not None}
-    params = InflationParams(**given)
+    params = InflationParams(**given_settings(args, InflationParams))
     factors = integer_list(args.refine, "refine")
     identity = RunIdentity("sphere_inflation", {"sphere": asdict(params), "refine": factors,
                                                 "petsc": petsc_identity(args.petsc)})

@@ -35,14 +35,15 @@ from petsc4py import PETSc
 from geometry.opened_shell import ShellMarker
 from forms.energies.base import energy_help
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_tables, load_parameter_file
+from parameters.declare import setting
 from solvers.functionals import BoundaryValues, ScalarFunctional
-from solvers.generalized_alpha import SCHEMES, Scheme, StepControl, TimeStepper
+from solvers.generalized_alpha import ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
 from workflows.cases import Folder, folder_for
 from workflows.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
-from workflows.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, energy_params_from, integer,
-                           interrupt_requested, petsc_identity, real, run_cli, say, validate_out, with_unit)
+from workflows.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt, energy_params_from,
+                           given_settings, interrupt_requested, petsc_identity, run_cli, say, validate_out)
 from workflows.fields import FIELD_FORMATS, FieldOutput
 from workflows.output import ResultSet, atomic_write, write_csv, write_json
 from workflows.progress import Progress, teller
@@ -67,17 +68,20 @@ DEFAULT_DT_INITIAL = 1e-3
 
 @dataclass(frozen=True)
 class CollapseSettings:
-    scheme: str = "generalized_alpha"
-    rho_inf: float = 0.8
-    dt: float | None = None          # a fixed step; None: adaptive under the error tolerance `tol`
-    tol: float | None = None         # local error tolerance of the adaptive step (None: DEFAULT_TOL)
-    dt_initial: float = DEFAULT_DT_INITIAL
-    error_norm: str = "max"
-    t_end: float | None = None       # None: until both collapse times are found, plus 10 %
-    t_max: float = 60.0
-    reuse_tangent: bool = True
-    fields_every: int = 10           # VTX output of every n-th step (0: none)
-    frames: int = 0                  # surfaces recorded at up to this many evenly spaced times (0: none)
+    scheme: str = setting("generalized_alpha", "the time integrator", choices=SCHEMES)
+    rho_inf: float = setting(0.8, "spectral radius at infinite frequency")
+    dt: float | None = setting(None, "a fixed time step instead of the adaptive one (default: adaptive)", "γ")
+    tol: float | None = setting(None, "local error tolerance of the adaptive step", shown_default=DEFAULT_TOL)
+    dt_initial: float = setting(DEFAULT_DT_INITIAL, "first step of the adaptive step", "γ")
+    error_norm: str = setting("max", "the adaptive step's error norm (max: the largest nodal error; mass: "
+                              "sqrt(eᵀMe))", choices=ERROR_NORMS)
+    t_end: float | None = setting(None, "end time (default: both collapse times found, plus 10 %)", "γ")
+    t_max: float = setting(60.0, "latest end time", "γ")
+    reuse_tangent: bool = setting(True, "reuse the tangent across Newton iterations (--full-newton: no)",
+                                  option=False)
+    fields_every: int = setting(10, "field output every n steps (0: none)")
+    frames: int = setting(0, "record the outer and inner surfaces at up to N evenly spaced times into "
+                          "frames.npz (0: none)")
 
     def __post_init__(self):
         owner = "unfolding"
@@ -552,47 +556,18 @@ def measures(rows: list[dict], forward_row: dict, mode_rows: list[dict]) -> dict
 
 
 PETSC_PREFIXES = ("fwd_", "collapse_", "modes_")   # forward solve, time steps, natural modes
-SHELL_NUMBERS = {"nu": ("1", "Poisson's ratio (of an energy that has one)"), "thickness": ("R_I", "shell thickness"),
-                 "mu_r": ("μ0", "shear modulus"), "p_hat": ("1", "rim traction / μ"),
-                 "grading": ("1", "element growth toward the rim"), "bump": ("1", "< 1: refined toward the support "
-                                                                               "edge and the rim"),
-                 "theta_s": ("rad", "edge of the polar support"), "theta_op": ("rad", "the rim (opening angle)"),
-                 "rho": ("ρ0", "density")}
-SHELL_COUNTS = {"n_thickness": "elements through the wall", "n_meridian": "elements along the meridian",
-                "n_support": "elements on the polar support (0: the uniform size)"}
-COLLAPSE_NUMBERS = {"rho_inf": ("1", "spectral radius at infinite frequency"),
-                    "tol": ("1", "local error tolerance of the adaptive step"),
-                    "dt_initial": ("γ", "first step of the adaptive step"),
-                    "dt": ("γ", "a fixed time step instead of the adaptive one (default: adaptive)"),
-                    "t_end": ("γ", "end time (default: both collapse times found, plus 10 %)"),
-                    "t_max": ("γ", "latest end time")}
-
-
 def build_parser() -> Parser:
-    dp, dc = ShellParams(), CollapseSettings()
     parser = Parser("python -m workflows.unfolding", __doc__, PETSC_PREFIXES, budget=True,
                     epilog=energy_help("μ0 (the scene's unit of stress)").replace(
                         "strain energies (", "strain energies (compressible ones only; "))
     parser.add_argument("--params", help="a .json/.toml file with [shell] and/or [collapse] tables (nothing else)")
-    for name, (unit, text) in SHELL_NUMBERS.items():
-        parser.add_argument(f"--{name.replace('_', '-')}", type=real, help=with_unit(text, unit, f"{getattr(dp, name):g}"))
-    for name, text in SHELL_COUNTS.items():
-        parser.add_argument(f"--{name.replace('_', '-')}", type=integer, help=with_unit(text, "1", getattr(dp, name)))
-    parser.add_argument("--support", help="paper (u_Θ = 0 on the polar region, default) or clamped")
-    parser.add_argument("--energy", help=f"a registered compressible strain energy (below; default {dp.energy})")
+    add_settings(parser, ShellParams)
     parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
                         help="a further parameter of the energy (repeatable; units below)")
-    parser.add_argument("--scheme", help=f"one of {', '.join(SCHEMES)} (default {dc.scheme})")
-    for name, (unit, text) in COLLAPSE_NUMBERS.items():
-        default = dc.error_tol if name == "tol" else getattr(dc, name)
-        parser.add_argument(f"--{name.replace('_', '-')}", type=real, help=with_unit(text, unit, default))
+    add_settings(parser, CollapseSettings)
     parser.add_argument("--full-newton", action="store_true", help="re-assemble the tangent at every iteration")
-    parser.add_argument("--fields-every", type=integer, help=with_unit("field output every n steps (0: none)", "1",
-                                                                       dc.fields_every))
     parser.add_argument("--field-format", default="vtx", choices=FIELD_FORMATS,
                         help="vtx (ADIOS2, ParaView; default), vtk (.pvd: ParaView and pyvista) or xdmf (ParaView)")
-    parser.add_argument("--frames", type=integer, help=with_unit("record the outer and inner surfaces at up to N evenly "
-                                                                 "spaced times into frames.npz (0: none)", "1", dc.frames))
     parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint (refused "
                                                               "unless it is this run's, intact)")
     parser.add_argument("--out", help="output folder (default results/unfolding/<case>)")
@@ -609,16 +584,10 @@ def _parse(argv):
                             "collapse": tuple(CollapseSettings.__dataclass_fields__)})
         shell.update(data.get("shell", {}))
         collapse.update(data.get("collapse", {}))
-    for k in (*SHELL_NUMBERS, *SHELL_COUNTS, "support", "energy"):
-        v = getattr(args, k, None)
-        if v is not None:
-            shell[k] = v
+    shell.update(given_settings(args, ShellParams))
     if args.energy_param:
         shell["energy_params"] = {**shell.get("energy_params", {}), **energy_params_from(args.energy_param)}
-    for k in ("scheme", *COLLAPSE_NUMBERS, "fields_every", "frames"):
-        v = getattr(args, k, None)
-        if v is not None:
-            collapse[k] = v
+    collapse.update(given_settings(args, CollapseSettings))
     if args.full_newton:
         collapse["reuse_tangent"] = False
     params, settings = ShellParams(**shell), CollapseSettings(**collapse)
