@@ -105,16 +105,16 @@ SNAP_ARGS_B26_volume := --specimen B26 --control volume --no-fields
 $(foreach s,$(SPECIMENS),$(eval SNAP_ARGS_$(s)_ring := --specimen $(s) --ring $(RING_MESH) --no-fields))
 $(foreach s,$(SPECIMENS),$(eval SNAP_ARGS_$(s)_ring_sandwich := --specimen $(s) --ring --ring-support sandwich $(RING_MESH) --no-fields))
 
-$(SNAP)/summary.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json) $(DEPS_workflows.snap_through_studies)
-	$(PY) -m workflows.snap_through_studies summary
-$(SNAP)/summary_ring.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring/summary.json) $(DEPS_workflows.snap_through_studies)
-	$(PY) -m workflows.snap_through_studies summary --cases $(subst $(space),$(comma),$(addsuffix _ring,$(SPECIMENS))) --name summary_ring.csv
-$(SNAP)/summary_ring_sandwich.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring_sandwich/summary.json) $(DEPS_workflows.snap_through_studies)
-	$(PY) -m workflows.snap_through_studies summary --cases $(subst $(space),$(comma),$(addsuffix _ring_sandwich,$(SPECIMENS))) --name summary_ring_sandwich.csv
-$(SNAP)/analytic/summary.json: $(DEPS_workflows.thesis_models)
-	$(PY) -m workflows.thesis_models
-$(SNAP)/mesh_study/study.csv: $(DEPS_workflows.snap_through_studies)
-	$(PY) -m workflows.snap_through_studies mesh
+$(SNAP)/summary.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json) $(DEPS_workflows.studies.snap_through)
+	$(PY) -m workflows.studies.snap_through summary
+$(SNAP)/summary_ring.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring/summary.json) $(DEPS_workflows.studies.snap_through)
+	$(PY) -m workflows.studies.snap_through summary --cases $(subst $(space),$(comma),$(addsuffix _ring,$(SPECIMENS))) --name summary_ring.csv
+$(SNAP)/summary_ring_sandwich.csv: $(foreach s,$(SPECIMENS),$(SNAP)/$(s)_ring_sandwich/summary.json) $(DEPS_workflows.studies.snap_through)
+	$(PY) -m workflows.studies.snap_through summary --cases $(subst $(space),$(comma),$(addsuffix _ring_sandwich,$(SPECIMENS))) --name summary_ring_sandwich.csv
+$(SNAP)/analytic/summary.json: $(DEPS_workflows.models.thesis)
+	$(PY) -m workflows.models.thesis
+$(SNAP)/mesh_study/study.csv: $(DEPS_workflows.studies.snap_through)
+	$(PY) -m workflows.studies.snap_through mesh
 
 SNAP_PATHS := $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json)
 $(SNAP)/assembly.png: $(DEPS_workflows.figures.snap_assembly)
@@ -140,8 +140,8 @@ $(SNAP)/energy_released.png: $(SNAP_PATHS) $(DEPS_workflows.figures.snap_energy)
 $(SNAP)/ring_vs_clamped.png: $(SNAP_PATHS) $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/B22_ring_sandwich_fine/summary.json $(DEPS_workflows.figures.snap_ring)
 	$(PY) -m workflows.figures.snap_ring
 
-$(VERIF)/stepper/summary.json: $(DEPS_workflows.stepper_verification)
-	$(PY) -m workflows.stepper_verification
+$(VERIF)/stepper/summary.json: $(DEPS_workflows.studies.stepper_verification)
+	$(PY) -m workflows.studies.stepper_verification
 $(VERIF)/stepper.png: $(VERIF)/stepper/summary.json $(DEPS_workflows.figures.stepper_verification)
 	$(PY) -m workflows.figures.stepper_verification
 
@@ -154,23 +154,23 @@ $(UNF)/paper/summary.json: $(DEPS_workflows.unfolding)
 	$(PY) -m workflows.unfolding --frames 100 --field-format vtk --quiet
 $(UNF)/clamped/summary.json: $(DEPS_workflows.unfolding)
 	$(PY) -m workflows.unfolding --support clamped --quiet
-$(UNF)/paper_model/summary.json: $(DEPS_workflows.paper_model)
-	$(PY) -m workflows.paper_model
-$(UNF)/forward/load_sweep.csv: $(DEPS_workflows.unfolding_studies)
-	$(PY) -m workflows.unfolding_studies forward
-$(UNF)/sweeps/study.csv: $(DEPS_workflows.unfolding_studies)
-	$(PY) -m workflows.unfolding_studies sweeps
+$(UNF)/paper_model/summary.json: $(DEPS_workflows.models.paper)
+	$(PY) -m workflows.models.paper
+$(UNF)/forward/load_sweep.csv: $(DEPS_workflows.studies.unfolding)
+	$(PY) -m workflows.studies.unfolding forward
+$(UNF)/sweeps/study.csv: $(DEPS_workflows.studies.unfolding)
+	$(PY) -m workflows.studies.unfolding sweeps
 # the converged reference of the headlines (mesh, thickness and tolerance refined together; 6–11 min
 # on one core, not part of figures): committed, read by the convergence and fidelity studies and
 # the summary (no prerequisite of theirs, so that figures never rebuilds it; they stop with a
 # message if it is missing), rebuilt by `make unfolding-reference`
 unfolding-reference: $(UNF)/reference/reference.json
-$(UNF)/reference/reference.json: $(DEPS_workflows.unfolding_studies)
-	$(PY) -m workflows.unfolding_studies reference
-$(UNF)/convergence/study.csv: $(DEPS_workflows.unfolding_studies)
-	$(PY) -m workflows.unfolding_studies convergence
-$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv $(DEPS_workflows.unfolding_studies)
-	$(PY) -m workflows.unfolding_studies summary
+$(UNF)/reference/reference.json: $(DEPS_workflows.studies.unfolding)
+	$(PY) -m workflows.studies.unfolding reference
+$(UNF)/convergence/study.csv: $(DEPS_workflows.studies.unfolding)
+	$(PY) -m workflows.studies.unfolding convergence
+$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv $(DEPS_workflows.studies.unfolding)
+	$(PY) -m workflows.studies.unfolding summary
 
 $(UNF)/collapse.png: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.unfold_collapse)
 	$(PY) -m workflows.figures.unfold_collapse
@@ -192,24 +192,24 @@ STUDY := results/studies
 STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_stability.png dynamic_snap.png pcr_methods.png \
              continuation.png)
 studies: $(STUDY_FIG)
-$(STUDY)/stability/series.csv: $(DEPS_workflows.studies)
-	$(PY) -m workflows.studies stability
-$(STUDY)/fidelity/study.csv: $(DEPS_workflows.studies)
-	$(PY) -m workflows.studies fidelity
-$(STUDY)/ogden/table.csv: $(DEPS_workflows.studies)
-	$(PY) -m workflows.studies ogden
-$(STUDY)/pcr_methods/study.csv: $(SNAP)/mesh_study/study.csv $(DEPS_workflows.pcr_methods)
-	$(PY) -m workflows.pcr_methods
-$(STUDY)/continuation/summary.json: $(DEPS_workflows.continuation_study)
-	$(PY) -m workflows.continuation_study --quiet
+$(STUDY)/stability/series.csv: $(DEPS_workflows.studies.cross_scene)
+	$(PY) -m workflows.studies.cross_scene stability
+$(STUDY)/fidelity/study.csv: $(DEPS_workflows.studies.cross_scene)
+	$(PY) -m workflows.studies.cross_scene fidelity
+$(STUDY)/ogden/table.csv: $(DEPS_workflows.studies.cross_scene)
+	$(PY) -m workflows.studies.cross_scene ogden
+$(STUDY)/pcr_methods/study.csv: $(SNAP)/mesh_study/study.csv $(DEPS_workflows.studies.pcr_methods)
+	$(PY) -m workflows.studies.pcr_methods
+$(STUDY)/continuation/summary.json: $(DEPS_workflows.studies.continuation)
+	$(PY) -m workflows.studies.continuation --quiet
 $(STUDY)/continuation.png: $(STUDY)/continuation/summary.json $(DEPS_workflows.figures.study_continuation)
 	$(PY) -m workflows.figures.study_continuation
 $(STUDY)/pcr_methods.png: $(STUDY)/pcr_methods/study.csv $(DEPS_workflows.figures.study_pcr_methods)
 	$(PY) -m workflows.figures.study_pcr_methods
-$(STUDY)/harmonic_stability/summary.json: $(DEPS_workflows.harmonic_stability)
-	$(PY) -m workflows.harmonic_stability --quiet
-$(STUDY)/dynamic_snap/summary.json: $(DEPS_workflows.dynamic_snap)
-	$(PY) -m workflows.dynamic_snap --quiet
+$(STUDY)/harmonic_stability/summary.json: $(DEPS_workflows.studies.harmonic_stability)
+	$(PY) -m workflows.studies.harmonic_stability --quiet
+$(STUDY)/dynamic_snap/summary.json: $(DEPS_workflows.studies.dynamic_snap)
+	$(PY) -m workflows.studies.dynamic_snap --quiet
 $(STUDY)/harmonic_stability.png: $(STUDY)/harmonic_stability/summary.json $(DEPS_workflows.figures.study_harmonics)
 	$(PY) -m workflows.figures.study_harmonics
 $(STUDY)/dynamic_snap.png: $(STUDY)/dynamic_snap/summary.json $(SNAP)/B22/summary.json $(DEPS_workflows.figures.study_dynamic_snap)
@@ -223,8 +223,8 @@ $(STUDY)/ogden.png: $(STUDY)/ogden/table.csv $(DEPS_workflows.figures.study_ogde
 
 # the 3D check of the harmonic study (too long for the report: ~8 min on one core)
 check-3d: $(STUDY)/dome_3d_check/summary.json
-$(STUDY)/dome_3d_check/summary.json: $(STUDY)/harmonic_stability/summary.json $(DEPS_workflows.dome_3d_check)
-	$(PY) -m workflows.dome_3d_check --quiet
+$(STUDY)/dome_3d_check/summary.json: $(STUDY)/harmonic_stability/summary.json $(DEPS_workflows.studies.dome_3d)
+	$(PY) -m workflows.studies.dome_3d --quiet
 
 # --- the report -----------------------------------------------------------------------------
 # `figures` counts the commands a dry run of `report` would run, then runs them, each announcing
@@ -244,8 +244,8 @@ results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG
 	$(PY) -m workflows.figures.gallery
 
 bench: results/benchmarks/bench.png peer
-results/benchmarks/snap_through.json: $(DEPS_workflows.bench)
-	$(PY) -m workflows.bench
+results/benchmarks/snap_through.json: $(DEPS_workflows.benchmarks.bench)
+	$(PY) -m workflows.benchmarks.bench
 results/benchmarks/bench.png: results/benchmarks/snap_through.json $(DEPS_workflows.figures.bench)
 	$(PY) -m workflows.figures.bench
 
@@ -254,9 +254,9 @@ results/benchmarks/bench.png: results/benchmarks/snap_through.json $(DEPS_workfl
 # `pip download`ed wheels) and PETSc's own SNESNEWTONAL
 PEER := results/benchmarks
 peer: $(PEER)/peer_front.png $(PEER)/peer_unfolding.png
-$(PEER)/peers/summary.json: $(DEPS_workflows.peer_benchmark)
-	$(PY) -m workflows.peer_benchmark --install-only $(if $(PEER_WHEELS),--wheels $(PEER_WHEELS))
-	$(PY) -m workflows.peer_benchmark --quiet
+$(PEER)/peers/summary.json: $(DEPS_workflows.benchmarks.peer_benchmark)
+	$(PY) -m workflows.benchmarks.peer_benchmark --install-only $(if $(PEER_WHEELS),--wheels $(PEER_WHEELS))
+	$(PY) -m workflows.benchmarks.peer_benchmark --quiet
 $(PEER)/peer_front.png: $(PEER)/peers/summary.json $(DEPS_workflows.figures.peer_front)
 	$(PY) -m workflows.figures.peer_front
 $(PEER)/peer_unfolding.png: $(PEER)/peers/summary.json $(DEPS_workflows.figures.peer_unfolding)

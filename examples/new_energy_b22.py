@@ -21,7 +21,7 @@ from mpi4py import MPI
 
 from forms.energies.base import StrainEnergy, parameter, register
 from parameters import Range
-from workflows.dome_scene import SPECIMENS, DomeParams
+from scenes.dome import SPECIMENS, DomeParams
 from workflows.snap_through import run
 
 

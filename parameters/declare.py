@@ -3,7 +3,7 @@
     A: float = setting(22.0, "semi-axis of the mid-surface ellipse, radial", "mm")
     control: str = setting("arclength", "how the path is parametrised", choices=CONTROLS)
 
-A field is written once, here; the command-line options (`workflows.cli.add_settings`), their
+A field is written once, here; the command-line options (`workflows.run.cli.add_settings`), their
 help and the reading of a command line back into the dataclass (`given_settings`) are made from
 it, so a new parameter is one line in its dataclass and appears on every CLI that uses the class.
 The ranges stay in the dataclass' `__post_init__`: many depend on other fields (the opening angle's

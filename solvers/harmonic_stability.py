@@ -28,8 +28,8 @@ from forms.formulations import stored_energy_density
 from forms.fourier import axis_conditions, circumferential_weight, harmonic
 from forms.kinematics import Kinematics, as_3d_vector
 from forms.loads import nanson
+from forms.solid import Solid, _mixed_pair
 from solvers.snes import set_options, unique_prefix
-from solvers.solid import Solid, _mixed_pair
 
 
 class HarmonicStability:

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from solvers.continuation import ContinuationSettings, locate_extrema
 from parameters import ParameterError
-from workflows import closed_forms
+from solvers.continuation import ContinuationSettings, locate_extrema
+from workflows.models import closed_forms
 from workflows.sphere_inflation import InflationParams, run_continuation
 
 LAM_MAX, P_MAX = closed_forms.sphere_pressure_maximum(0.9)

@@ -83,16 +83,16 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("snap_through", ["--specimen", "B22", "--max-steps", "1e6"], "max_steps"),
     ("unfolding", ["--n-meridian", "100000"], "mesh"),
     ("unfolding", ["--bump", "0.5", "--grading", "1.5"], "bump"),
-    ("dome_3d_check", ["--h", "0.6"], "h"),
-    ("paper_model", ["--n-theta", "100000"], "n_theta"),
+    ("studies.dome_3d", ["--h", "0.6"], "h"),
+    ("models.paper", ["--n-theta", "100000"], "n_theta"),
     # mistyped options and PETSc options under no documented prefix
     ("snap_through", ["--specimn", "B18"], "specimn"),
     ("unfolding", ["--t_end", "3"], "t_end"),
     ("snap_through", ["--specimen", "B22", "-snp_snes_monitor"], "-snp_snes_monitor"),
-    ("snap_through_studies", ["summary", "--name", "../x.csv"], "name"),
-    ("harmonic_stability", ["--harmonics", "0-99"], "harmonics"),
-    ("pcr_methods", ["--specimens", "B22,B22"], "specimens"),
-    ("peer_benchmark", ["--h", "0"], "h"),
+    ("studies.snap_through", ["summary", "--name", "../x.csv"], "name"),
+    ("studies.harmonic_stability", ["--harmonics", "0-99"], "harmonics"),
+    ("studies.pcr_methods", ["--specimens", "B22,B22"], "specimens"),
+    ("benchmarks.peer_benchmark", ["--h", "0"], "h"),
 ]
 
 
@@ -129,7 +129,7 @@ def sandbox(tmp_path, monkeypatch):
             (tmp_path / name).write_bytes(content)
         elif content is not None:
             (tmp_path / name).write_text(content)
-    import workflows.output as output
+    import workflows.run.output as output
 
     monkeypatch.setattr(output, "RESULTS", results)
     return tmp_path, results
@@ -143,7 +143,7 @@ def _argv(argv, tmp):
 def test_bad_input_exits_2_names_the_parameter_and_writes_nothing(workflow, argv, name, sandbox, capsys):
     tmp, results = sandbox
     module = importlib.import_module(f"workflows.{workflow}")
-    from workflows.cli import run_cli
+    from workflows.run.cli import run_cli
 
     with pytest.raises(SystemExit) as info:
         run_cli(module.main, _argv(argv, tmp))
@@ -168,7 +168,7 @@ def test_an_output_that_would_vanish_with_the_container_is_refused(tmp_path, mon
     """Inside container/run's rootfs /tmp is a private tmpfs and ~ is /root in the cached rootfs:
     an --out there would be gone (or buried in the cache) when the command ends."""
     from workflows import snap_through
-    from workflows.cli import run_cli
+    from workflows.run.cli import run_cli
 
     monkeypatch.setenv("SOFTSHELL_CONTAINER", "rootfs")
     monkeypatch.setenv("SOFTSHELL_PERSISTENT", str(tmp_path / "repo"))

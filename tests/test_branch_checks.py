@@ -1,11 +1,11 @@
-"""The checks that cut a dome path where it leaves the snap-through (workflows.branch_checks),
+"""The checks that cut a dome path where it leaves the snap-through (scenes.dome_branch),
 on the committed paths' shapes: snap-back with a descending pole passes, retracing is cut."""
 
 from __future__ import annotations
 
 import pytest
 
-from workflows.branch_checks import LEFT_BRANCH, SnapBranchCheck, checked_energy
+from scenes.dome_branch import LEFT_BRANCH, SnapBranchCheck, checked_energy
 
 
 def rows_of(points):
@@ -65,7 +65,7 @@ def test_a_path_stopped_by_inverted_elements_says_so():
     """DomeScene.admissible rejects det F ≤ 0; a path that cannot step without it ends with the
     status inverted_element (a failure: exit 3), not a generic failure."""
     from solvers.continuation import ContinuationStopped
-    from workflows.dome_scene import DomeParams
+    from scenes.dome import DomeParams
     from workflows.snap_through import _status
 
     params = DomeParams()

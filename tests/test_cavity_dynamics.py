@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from scenes.dome import SPECIMENS, DomeParams, DomeScene
 from solvers.cavity_dynamics import CavityTimeStepper
 from solvers.generalized_alpha import Scheme
-from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
-from workflows.dynamic_snap import DENSITY, DynamicDome
+from workflows.studies.dynamic_snap import DENSITY, DynamicDome
 
 
 @pytest.fixture(scope="module")

@@ -9,8 +9,8 @@ import shutil
 
 import pytest
 
-from workflows import output
-from workflows.cli import run_cli
+from workflows.run import output
+from workflows.run.cli import run_cli
 
 UNFOLD = ["--n-thickness", "1", "--n-meridian", "16", "--n-support", "2", "--dt", "0.01", "--t-end", "0.6",
           "--fields-every", "0", "--quiet"]

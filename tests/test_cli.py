@@ -13,14 +13,14 @@ from pathlib import Path
 
 import pytest
 
-from workflows import cli, output
-from workflows.cli import run_cli
-from workflows.output import read_csv
+from workflows.run import cli, output
+from workflows.run.cli import run_cli
+from workflows.run.output import read_csv
 
 REPO = Path(__file__).resolve().parent.parent
-CLIS = ["snap_through", "unfolding", "sphere_inflation", "harmonic_stability", "dynamic_snap", "dome_3d_check",
-        "pcr_methods", "paper_model", "peer_benchmark", "continuation_study", "studies", "unfolding_studies", "snap_through_studies",
-        "stepper_verification", "thesis_models", "bench", "plot"]
+CLIS = ["snap_through", "unfolding", "sphere_inflation", "studies.harmonic_stability", "studies.dynamic_snap", "studies.dome_3d",
+        "studies.pcr_methods", "models.paper", "benchmarks.peer_benchmark", "studies.continuation", "studies.cross_scene", "studies.unfolding", "studies.snap_through",
+        "studies.stepper_verification", "models.thesis", "benchmarks.bench", "plot"]
 SMALL_DOME = ["--specimen", "B22", "--n-thickness", "1", "--n-meridian", "12", "--corner-refinement", "4",
               "--no-fields", "--quiet"]
 SMALL_SHELL = ["--n-thickness", "1", "--n-meridian", "16", "--n-support", "2", "--t-end", "0.5",
@@ -36,7 +36,9 @@ def _code(main, argv) -> int:
 
 
 def test_every_workflow_with_a_main_is_covered():
-    found = sorted(p.stem for p in (REPO / "workflows").glob("*.py") if "def main(" in p.read_text())
+    found = sorted(".".join(p.relative_to(REPO / "workflows").with_suffix("").parts)
+                   for p in (REPO / "workflows").rglob("*.py")
+                   if "figures" not in p.parts and "def main(" in p.read_text())
     assert found == sorted(CLIS)
 
 
@@ -49,7 +51,7 @@ def no_work(monkeypatch, tmp_path):
     monkeypatch.setattr(output, "RESULTS", tmp_path / "results")
     monkeypatch.setattr(output.ResultSet, "__init__", refuse)
     monkeypatch.setattr(output, "results_dir", refuse)
-    for module, cls in (("workflows.dome_scene", "DomeScene"), ("workflows.shell_scene", "ShellScene")):
+    for module, cls in (("scenes.dome", "DomeScene"), ("scenes.shell", "ShellScene")):
         monkeypatch.setattr(importlib.import_module(module), cls, refuse)
 
 
@@ -95,7 +97,7 @@ def test_help_lists_the_energies_with_parameters_ranges_and_units(capsys):
     ("snap_through", ["--specimen", "B22", "stray"], "stray"),
     ("snap_through", ["--specimen", "B22", "-snp_snes_monitor"], "-snp_snes_monitor"),   # unknown PETSc prefix
     ("unfolding", ["-snap_snes_monitor"], "-snap_snes_monitor"),                         # another workflow's
-    ("studies", [], "study"),
+    ("studies.cross_scene", [], "study"),
 ])
 def test_unknown_or_mistyped_options_exit_2_in_one_line(workflow, argv, name, capsys, tmp_path, monkeypatch):
     monkeypatch.setattr(output, "RESULTS", tmp_path / "results")

@@ -14,14 +14,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from parameters import ParameterError
-from workflows import output
-from workflows.dome_scene import DomeParams
-from workflows.shell_scene import ShellParams
+from scenes.dome import DomeParams
+from scenes.shell import ShellParams
+from workflows.run import output
 from workflows.unfolding import CollapseSettings
 
-CLIS = ["snap_through", "unfolding", "sphere_inflation", "harmonic_stability", "dynamic_snap", "dome_3d_check",
-        "pcr_methods", "paper_model", "peer_benchmark", "continuation_study", "studies", "unfolding_studies", "snap_through_studies",
-        "stepper_verification", "thesis_models", "bench", "plot"]
+CLIS = ["snap_through", "unfolding", "sphere_inflation", "studies.harmonic_stability", "studies.dynamic_snap", "studies.dome_3d",
+        "studies.pcr_methods", "models.paper", "benchmarks.peer_benchmark", "studies.continuation", "studies.cross_scene", "studies.unfolding", "studies.snap_through",
+        "studies.stepper_verification", "models.thesis", "benchmarks.bench", "plot"]
 NAMED = re.compile(r"parameter '[^'\n]+' = .* is invalid; allowed: ")
 
 numbers = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),

@@ -7,7 +7,7 @@ from mpi4py import MPI
 
 from solvers.continuation import ContinuationSettings
 from solvers.continuation.step_control import GROW_MAX, StepController
-from workflows.continuation_study import REFERENCE, DomeBench
+from workflows.studies.continuation import REFERENCE, DomeBench
 
 # The coarse B = 22 mesh of the tests (1 × 12): its pressure maximum is sharp in the arc length.
 CASE = "B22_coarse"

@@ -52,7 +52,7 @@ def test_every_rule_that_runs_a_module_depends_on_its_imports_and_lists_no_code_
 
 
 @pytest.mark.parametrize("module", ["workflows.snap_through", "workflows.unfolding", "workflows.figures.snap_table",
-                                    "workflows.continuation_study"])
+                                    "workflows.studies.continuation"])
 def test_the_closure_holds_every_repository_module_the_module_loads(module):
     deps = _make_deps()
     closure = {str(p.relative_to(REPO)) for p in deps.closure(module)}
@@ -68,6 +68,6 @@ def test_a_touched_module_remakes_exactly_its_importers():
     """branch_checks is imported by the snap-through run (and what imports it), not by the
     unfolding, nor by a figure that reads only tables."""
     deps = _make_deps()
-    needs = lambda m: "workflows/branch_checks.py" in {str(p.relative_to(REPO)) for p in deps.closure(m)}  # noqa: E731
-    assert needs("workflows.snap_through") and needs("workflows.snap_through_studies")
+    needs = lambda m: "scenes/dome_branch.py" in {str(p.relative_to(REPO)) for p in deps.closure(m)}  # noqa: E731
+    assert needs("workflows.snap_through") and needs("workflows.studies.snap_through")
     assert not needs("workflows.unfolding") and not needs("workflows.figures.snap_table")

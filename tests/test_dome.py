@@ -12,10 +12,10 @@ from mpi4py import MPI
 
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome
 from parameters import ParameterError
-from workflows.dome_scene import DomeParams
-from workflows.snap_through import critical_points, energy_released, run
 from parameters.published import THESIS
-from workflows.thesis_models import equivalent_circle, fit_empirical, empirical_x, zoelly
+from scenes.dome import DomeParams
+from workflows.models.thesis import equivalent_circle, fit_empirical, empirical_x, zoelly
+from workflows.snap_through import critical_points, energy_released, run
 
 
 @pytest.mark.parametrize("kw, bad", [
@@ -130,7 +130,7 @@ def test_the_other_specimens_snap_at_their_converged_pressures(specimen, converg
     """Regression against the converged P_cr of results/snap_through/mesh_study/p_cr_table.md
     (finest default-family mesh): the coarse 1 × 12 mesh lies within 0.1 % of it, so a change of
     formulation, load or path following that moves P_cr by more than that fails here."""
-    from workflows.dome_scene import SPECIMENS
+    from scenes.dome import SPECIMENS
 
     p = DomeParams(**SPECIMENS[specimen], n_thickness=1, n_meridian=12)
     s = run(p, MPI.COMM_WORLD, tmp_path, quiet=True, write_fields=False, checkpoint=False)

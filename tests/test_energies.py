@@ -181,8 +181,8 @@ def test_every_energy_is_built_the_way_the_scenes_build_it(name):
     """make_energy(name, shear_modulus=μ, **parameters), as DomeParams and ShellParams do: the law
     has shear modulus μ, and its W is the shape's W scaled by one factor (W is linear in the
     parameters declared unit="stress"); the scenes' own validation builds it too."""
-    from workflows.dome_scene import DomeParams
-    from workflows.shell_scene import ShellParams
+    from scenes.dome import DomeParams
+    from scenes.shell import ShellParams
 
     params = scene_parameters(name)
     mu = 48e3
@@ -259,7 +259,7 @@ def test_the_readme_recipe_makes_a_law_every_scene_can_use():
     from forms.energies import base
     from forms.energies.base import StrainEnergy, parameter, register
     from parameters import Range
-    from workflows.dome_scene import DomeParams
+    from scenes.dome import DomeParams
 
     namespace = {"math": math, "dataclass": dataclass, "register": register, "StrainEnergy": StrainEnergy,
                  "parameter": parameter, "Range": Range}

@@ -1,4 +1,4 @@
-"""Field output (workflows.fields): written in VTK, read back by pyvista inside the container,
+"""Field output (workflows.run.fields): written in VTK, read back by pyvista inside the container,
 and checked against the closed form of the inflated thick sphere; the dome path's fields carry
 the path's own states."""
 
@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
+from scenes.dome import DomeParams
 from solvers.snes import NonlinearProblem
-from workflows import closed_forms
-from workflows.dome_scene import DomeParams
-from workflows.fields import FieldOutput
-from workflows.output import read_csv
+from workflows.models import closed_forms
+from workflows.run.fields import FieldOutput
+from workflows.run.output import read_csv
 from workflows.snap_through import run
 from workflows.sphere_inflation import InflatedSphere, InflationParams
 

@@ -122,8 +122,8 @@ def test_a_figure_goes_where_o_says(tmp_path):
 def test_plot_overlays_the_runs_it_is_given(tmp_path):
     """workflows.plot: each run's line is its own path.csv (from the unloaded state), the panels
     follow the kinds of run, and a wrong run folder exits 2 with one line."""
-    from workflows.cli import run_cli
-    from workflows.output import write_csv
+    from workflows.run.cli import run_cli
+    from workflows.run.output import write_csv
     from workflows.plot import draw, load_run, main
 
     for name, scale in (("a", 1.0), ("b", 2.0)):

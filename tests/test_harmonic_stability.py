@@ -11,8 +11,8 @@ from dolfinx.fem import petsc as fem_petsc
 
 from forms.fourier import axis_conditions
 from geometry.dome import DomeMarker
+from scenes.dome import SPECIMENS, DomeParams, DomeScene
 from solvers.harmonic_stability import HarmonicStability, first_instability
-from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
 
 
 def _stability(scene):
@@ -123,7 +123,7 @@ def inflated_sphere():
     from forms.loads import enclosed_volume
     from geometry.opened_shell import ShellMarker, closed_shell
     from solvers.snes import NonlinearProblem
-    from solvers.solid import Solid
+    from forms.solid import Solid
 
     domain = closed_shell(1.0, 1.15, n_thickness=2, n_meridian=48)
     s = Solid(domain, make_energy("neo_hookean", mu=1.0, nu=0.45), axisymmetric=True, degree=2, basis="spherical")

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from workflows.output import read_csv
+from workflows.run.output import read_csv
 
 REPO = Path(__file__).resolve().parent.parent
 RUNS = {

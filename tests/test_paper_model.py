@@ -1,4 +1,4 @@
-"""Scene U, the paper's own asymptotic model (workflows.paper_model): each piece against its equation."""
+"""Scene U, the paper's own asymptotic model (workflows.models.paper): each piece against its equation."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from parameters import ParameterError
-from workflows import paper_model as pm
+from workflows.models import paper as pm
 
 SHELL = pm.PaperShell()
 THETA = np.linspace(SHELL.theta_s + 0.05, SHELL.theta_op - 0.01, 25)

@@ -13,9 +13,9 @@ from hypothesis import strategies as st
 from forms.energies import REGISTRY, make_energy
 from geometry.dome import DomeGeometry
 from parameters import ParameterError
+from scenes.shell import ShellParams
 from tests.energy_eval import EnergyProbe, rotation
 from tests.test_energies import SAMPLE_PARAMETERS
-from workflows.shell_scene import ShellParams
 
 finite = dict(allow_nan=False, allow_infinity=False)
 

@@ -17,8 +17,8 @@ from pathlib import Path
 import pytest
 
 from parameters import ParameterError
-from workflows import output
-from workflows.output import ResultSet, read_csv, read_json, staging_dir, write_csv, write_json
+from workflows.run import output
+from workflows.run.output import ResultSet, read_csv, read_json, staging_dir, write_csv, write_json
 
 REPO = Path(__file__).resolve().parent.parent
 FILES = ("a.json", "b.json", "c.json", "d.json", "e.json")
@@ -27,7 +27,7 @@ FILES = ("a.json", "b.json", "c.json", "d.json", "e.json")
 WRITER = r"""
 import sys, time
 from pathlib import Path
-from workflows.output import ResultSet, write_json, write_csv
+from workflows.run.output import ResultSet, write_json, write_csv
 folder = Path(sys.argv[1]); start = int(sys.argv[2])
 g = start
 stop = time.time() + 60          # never outlives a test that lost track of it
@@ -124,7 +124,7 @@ def test_an_altered_file_is_refused_by_the_reader(tmp_path):
 
 def test_a_reader_refuses_to_mix_two_sets_in_one_program(tmp_path):
     folder = tmp_path / "case"
-    write_set = ("import sys; from pathlib import Path; from workflows.output import ResultSet, write_json\n"
+    write_set = ("import sys; from pathlib import Path; from workflows.run.output import ResultSet, write_json\n"
                  "rs = ResultSet(Path(sys.argv[1]))\n"
                  "[write_json(rs.path / n, {'g': int(sys.argv[2])}) for n in ('a.json', 'b.json')]\n"
                  "rs.commit()")

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from workflows.output import read_csv, staging_dir
+from workflows.run.output import read_csv, staging_dir
 
 REPO = Path(__file__).resolve().parent.parent
 SNAP = ["-m", "workflows.snap_through", "--specimen", "B22", "--n-thickness", "1", "--n-meridian", "12",

@@ -13,11 +13,11 @@ from pathlib import Path
 import pytest
 
 from parameters import ParameterError
-from workflows import output
-from workflows.cases import CANONICAL, canonical_identities, folder_for
-from workflows.dome_scene import DomeParams
-from workflows.run_identity import RunIdentity, first_difference, readable_name
-from workflows.shell_scene import ShellParams
+from scenes.dome import DomeParams
+from scenes.shell import ShellParams
+from workflows.run import output
+from workflows.run.cases import CANONICAL, canonical_identities, folder_for
+from workflows.run.identity import RunIdentity, first_difference, readable_name
 from workflows.snap_through import plan as snap_plan
 from workflows.unfolding import CollapseSettings, plan as unfold_plan
 
@@ -49,7 +49,7 @@ def _makefile_runs() -> list[tuple[str, list[str], Path]]:
         snap_args[f"{s}_ring_sandwich"] = f"--specimen {s} --ring --ring-support sandwich {ring} --no-fields"
     for case, args in snap_args.items():
         runs.append(("snap_through", shlex.split(expand(args)), REPO / "results" / "snap_through" / case))
-    for target, module, args in re.findall(r"^(\$\(\w+\)/[\w/.]+): [^\n]*\n\t\$\(PY\) -m workflows\.(\w+)([^\n]*)$",
+    for target, module, args in re.findall(r"^(\$\(\w+\)/[\w/.]+): [^\n]*\n\t\$\(PY\) -m workflows\.([\w.]+)([^\n]*)$",
                                            text, re.M):
         if module not in CANONICAL:
             continue

@@ -43,11 +43,11 @@ def _interrupt_after(argv, out: Path | None, tmp_path: Path, first_line: str):
 
 
 @pytest.mark.parametrize("argv, first_line, folder", [
-    (["workflows.harmonic_stability", "--specimens", "B22", "--harmonics", "0-2", "--checks", "none"], "B22 step", None),
+    (["workflows.studies.harmonic_stability", "--specimens", "B22", "--harmonics", "0-2", "--checks", "none"], "B22 step", None),
     (["workflows.sphere_inflation", "--refine", "1,2"], "step  1", None),
-    (["workflows.stepper_verification"], "generalized_alpha_rho1", "verification/stepper"),
-    (["workflows.studies", "stability"], "Newmark (average acceleration)", "studies/stability"),
-], ids=["harmonic_stability", "sphere_inflation", "stepper_verification", "studies"])
+    (["workflows.studies.stepper_verification"], "generalized_alpha_rho1", "verification/stepper"),
+    (["workflows.studies.cross_scene", "stability"], "Newmark (average acceleration)", "studies/stability"),
+], ids=["studies.harmonic_stability", "sphere_inflation", "studies.stepper_verification", "studies.cross_scene"])
 def test_sigterm_stops_within_one_step_with_exit_130_and_writes_nothing(argv, first_line, folder, tmp_path):
     out = tmp_path / "results" / folder if folder else tmp_path / "out"
     code, stderr, took = _interrupt_after(argv, None if folder else out, tmp_path, first_line)

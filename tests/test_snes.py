@@ -7,7 +7,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from solvers.snes import NonlinearProblem, SolverError
-from workflows import closed_forms
+from workflows.models import closed_forms
 from workflows.sphere_inflation import InflatedSphere, InflationParams
 
 

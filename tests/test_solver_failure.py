@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
+from scenes.dome import DomeParams, DomeScene
+from scenes.shell import ShellParams
 from solvers.continuation import ContinuationSettings, PathFollower
 from solvers.snes import SolverError
-from workflows.dome_scene import DomeParams, DomeScene
-from workflows.output import staging_dir, write_csv, write_json
-from workflows.shell_scene import ShellParams
+from workflows.run.output import staging_dir, write_csv, write_json
 from workflows.unfolding import CollapseSettings, run as run_unfolding
 
 SMALL_DOME = dict(B=22.0, n_thickness=1, n_meridian=12, corner_refinement=4.0)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from workflows import closed_forms
+from workflows.models import closed_forms
 from workflows.sphere_inflation import InflationParams, max_error, run_pressure_control
 
 

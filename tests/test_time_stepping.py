@@ -12,10 +12,10 @@ from dolfinx import fem, mesh
 from mpi4py import MPI
 
 from parameters import ParameterError
+from scenes.shell import ShellParams
 from solvers.generalized_alpha import CentralDifference, Scheme, StepControl, TimeStepper
 from solvers.snes import SolverError
-from workflows.shell_scene import ShellParams
-from workflows.stepper_verification import (SDOF, adaptive_sdof_run, amplification_matrix, breathing_run,
+from workflows.studies.stepper_verification import (SDOF, adaptive_sdof_run, amplification_matrix, breathing_run,
                                             exact_breathing_omega, local_error_check, observed_orders, sdof_run,
                                             sdof_stepper, thin_shell_breathing_omega)
 from workflows.unfolding import first_crossing

@@ -9,7 +9,7 @@ import pytest
 from mpi4py import MPI
 
 from parameters import ParameterError
-from workflows.shell_scene import ShellParams, ShellScene
+from scenes.shell import ShellParams, ShellScene
 from workflows.unfolding import CollapseSettings, first_crossing, forward, run
 
 SMALL = dict(n_thickness=1, n_meridian=32, n_support=4)
@@ -195,8 +195,9 @@ def test_an_adaptive_run_resumed_from_its_checkpoint_continues_bit_for_bit(tmp_p
     """The stepper's snapshot() carries u_n, v_n, a_n, t, Δt, the controller's state and the kept
     tangent: a run interrupted at step 57 (checkpoint written at the stop, as SIGTERM does) and
     resumed with the same parameters repeats the uninterrupted run exactly."""
-    from workflows import output, unfolding
-    from workflows.output import read_csv
+    from workflows import unfolding
+    from workflows.run import output
+    from workflows.run.output import read_csv
 
     p = ShellParams(**SMALL)
     st = CollapseSettings(tol=1e-4, t_end=1.0, fields_every=0)

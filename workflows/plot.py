@@ -29,8 +29,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from parameters import ParameterError
-from workflows.cli import Parser, run_cli
-from workflows.output import read_csv
+from workflows.run.cli import Parser, run_cli
+from workflows.run.output import read_csv
 
 # (file, the columns that identify the kind, x, default y columns, axis labels)
 KINDS = [

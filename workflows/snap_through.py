@@ -5,7 +5,7 @@
         --energy neo_hookean_incompressible --mu 48e3 [--ring] [--resume]
 
 writes results/snap_through/<case>/{path.csv, meridians.npz, summary.json, meta.json} and the
-fields of every accepted state in <case>/fields/ (not committed; workflows.fields: displacement,
+fields of every accepted state in <case>/fields/ (not committed; workflows.run.fields: displacement,
 J, largest stretch, von Mises stress, pressure; --field-format vtx|vtk|xdmf). `--control pressure` and
 `--control volume` stop where they must (the pressure maximum, the volume maximum); that is
 reported, and the traced part written. PETSc options: -snap_snes_monitor, -snap_k_ksp_view, …
@@ -21,23 +21,23 @@ import numpy as np
 from scipy.optimize import brentq
 from mpi4py import MPI
 
-from geometry.dome import DomeMarker
 from forms.energies.base import energy_help
+from geometry.dome import DomeMarker
 from parameters import ParameterError, load_parameter_file
+from scenes.dome import DomeParams, DomeScene, case_name, check_specimen
+from scenes.dome_branch import LEFT_BRANCH, SnapBranchCheck, checked_energy
 from solvers.continuation import ContinuationStopped, locate_extrema
 from solvers.continuation.path import hermite, hermite_slope
 from solvers.functionals import BoundaryValues
-from workflows.cases import Folder, folder_for
-from workflows.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
-from workflows.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget, check_interrupt,
+from workflows.run.cases import Folder, folder_for
+from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
+from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget, check_interrupt,
                            energy_params_from, given_settings, petsc_identity, run_cli, say, validate_out)
-from workflows.dome_scene import DomeParams, DomeScene, case_name, check_specimen
-from workflows.branch_checks import LEFT_BRANCH, SnapBranchCheck, checked_energy
-from workflows.fields import FIELD_FORMATS, FieldOutput, path_time
-from workflows.output import ResultSet, atomic_write, write_csv, write_json
-from workflows.progress import Progress, teller
-from workflows.provenance import relative, write_meta
-from workflows.run_identity import RunIdentity
+from workflows.run.fields import FIELD_FORMATS, FieldOutput, path_time
+from workflows.run.identity import RunIdentity
+from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
+from workflows.run.progress import Progress, teller
+from workflows.run.provenance import relative, write_meta
 
 KPA, ML, MJ = 1e-3, 1e-3, 1e-6          # Pa → kPa, mm³ → ml, Pa·mm³ (nJ) → mJ
 PATH_COLUMNS = ["step", "s", "dV_ml", "p_kPa", "pole_uz_mm", "inner_pole_uz_mm", "pole_depth",
@@ -141,7 +141,7 @@ def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
 
 
 def dome_identity(params: DomeParams, write_fields: bool = True, petsc: dict | None = None) -> RunIdentity:
-    """What a dome run's numbers and files depend on (workflows.run_identity)."""
+    """What a dome run's numbers and files depend on (workflows.run.identity)."""
     return RunIdentity("snap_through", {"dome": asdict(params), "outputs": {"fields": bool(write_fields)},
                                         "petsc": petsc_identity(petsc or {})})
 
@@ -150,7 +150,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
         quiet: bool = False, write_fields: bool = True, checkpoint: bool = True, field_format: str = "vtx",
         identity: RunIdentity | None = None) -> dict:
     """Trace one dome's path; write its result files into `out` (default: the case's folder,
-    workflows.cases) as one result set; return the summary."""
+    workflows.run.cases) as one result set; return the summary."""
     t_start = time.perf_counter()
     identity = identity or dome_identity(params, write_fields)
     folder = Path(out) if out is not None else folder_for("snap_through", identity).path
@@ -164,7 +164,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     meridians = MeridianRecorder(scene)
     ckpt = Checkpoint(out / "checkpoints", scene.solid.space, comm, identity) if (checkpoint or resume) else None
     rows: list[dict] = []
-    # fields of every accepted state (workflows.fields); a resumed run writes a file of its own
+    # fields of every accepted state (workflows.run.fields); a resumed run writes a file of its own
     # (VTX and VTK cannot append to a closed file)
     progress = Progress(1.0, case, quiet, comm)
     tell = teller(quiet, comm)
@@ -272,7 +272,7 @@ def path_progress(params: DomeParams, row: dict) -> float:
 def _status(params: DomeParams, ended: str, failure: ContinuationStopped | None, branch: dict | None = None,
             energy_note: str | None = None) -> tuple[str, dict | None]:
     """How the run ended, in words: a control failing where it must is an expected outcome; a
-    path leaving the snap-through branch is cut there (workflows.branch_checks)."""
+    path leaving the snap-through branch is cut there (scenes.dome_branch)."""
     notes = {"energy_note": energy_note} if energy_note else {}
     if failure is None:
         if ended == LEFT_BRANCH:
@@ -355,7 +355,7 @@ def _parse(argv):
 
 
 def identity_for(argv) -> RunIdentity:
-    """The identity of the run a command line asks for (workflows.cases: the canonical cases)."""
+    """The identity of the run a command line asks for (workflows.run.cases: the canonical cases)."""
     return _parse(argv)[2]
 
 

@@ -24,9 +24,10 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from forms.energies import make_energy
-from forms.loads import enclosed_volume
 from forms.energies import REGISTRY
 from forms.energies.base import energy_help
+from forms.loads import enclosed_volume
+from forms.solid import Solid
 from geometry.meshing import CELL_KINDS
 from geometry.sphere import SphereMarker, thick_sphere_quarter
 from parameters import Range, check, check_choice, check_field_types, check_positive_int
@@ -34,14 +35,13 @@ from parameters.declare import setting
 from solvers.continuation import ContinuationSettings, LoadedSystem, PathFollower, locate_extrema
 from solvers.functionals import PointEvaluator, ScalarFunctional
 from solvers.snes import NonlinearProblem, SolverError
-from solvers.solid import Solid
-from workflows import closed_forms
-from workflows.cases import folder_for
-from workflows.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt, given_settings,
+from workflows.models import closed_forms
+from workflows.run.cases import folder_for
+from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt, given_settings,
                            integer_list, petsc_identity, run_cli, validate_out)
-from workflows.output import ResultSet, write_csv
-from workflows.provenance import write_meta
-from workflows.run_identity import RunIdentity
+from workflows.run.identity import RunIdentity
+from workflows.run.output import ResultSet, write_csv
+from workflows.run.provenance import write_meta
 
 
 @dataclass(frozen=True)

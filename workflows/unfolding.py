@@ -5,7 +5,7 @@
         [--frames 100] [--resume]
 
 writes results/unfolding/<case>/{timeseries.csv, forward.csv, modes.csv, summary.json, meta.json}
-and the fields of the collapse in <case>/fields/ (not committed; workflows.fields, time = t in γ,
+and the fields of the collapse in <case>/fields/ (not committed; workflows.run.fields, time = t in γ,
 --field-format vtx|vtk|xdmf); with --frames N also
 <case>/frames.npz, the displacement of the outer and inner surfaces at up to N evenly spaced
 times (for animations). Times are in units of γ = sqrt(ρ0 R_I²/μ0). The step is adaptive by
@@ -32,24 +32,24 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from geometry.opened_shell import ShellMarker
 from forms.energies.base import energy_help
+from geometry.opened_shell import ShellMarker
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_tables, load_parameter_file
 from parameters.declare import setting
+from scenes.shell import ShellParams, ShellScene
 from solvers.functionals import BoundaryValues, ScalarFunctional
 from solvers.generalized_alpha import ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
-from workflows.cases import Folder, folder_for
-from workflows.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
-from workflows.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt, energy_params_from,
+from workflows.run.cases import Folder, folder_for
+from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
+from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt, energy_params_from,
                            given_settings, interrupt_requested, petsc_identity, run_cli, say, validate_out)
-from workflows.fields import FIELD_FORMATS, FieldOutput
-from workflows.output import ResultSet, atomic_write, write_csv, write_json
-from workflows.progress import Progress, teller
-from workflows.provenance import write_meta
-from workflows.run_identity import RunIdentity
-from workflows.shell_scene import ShellParams, ShellScene
+from workflows.run.fields import FIELD_FORMATS, FieldOutput
+from workflows.run.identity import RunIdentity
+from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
+from workflows.run.progress import Progress, teller
+from workflows.run.provenance import write_meta
 
 TIMESERIES_COLUMNS = ["t", "dt", "rim_u_theta", "rim_v_theta", "rim_u_theta_elastic", "rim_v_theta_elastic",
                       "rim_u_R_inner", "rim_v_R_inner", "rim_u_R_outer", "pole_u_z", "kinetic", "strain", "total",
@@ -307,7 +307,7 @@ def loaded_shell(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[
 
 def shell_identity(params: ShellParams, settings: CollapseSettings, modes: int = 8, newton: dict | None = None,
                    petsc: dict | None = None) -> RunIdentity:
-    """What an unfolding run's numbers and files depend on (workflows.run_identity)."""
+    """What an unfolding run's numbers and files depend on (workflows.run.identity)."""
     return RunIdentity("unfolding", {"shell": asdict(params), "collapse": asdict(settings), "modes": modes,
                                      "newton": newton or {}, "petsc": petsc_identity(petsc or {})})
 
@@ -435,7 +435,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     else:
         stepper.set_initial_state(u_forward, None, acceleration="solve")
         record(None)
-    # fields every fields_every-th step at the physical time (workflows.fields; stresses in units of μ0)
+    # fields every fields_every-th step at the physical time (workflows.run.fields; stresses in units of μ0)
     fields = (FieldOutput(s, out / "fields" / ("collapse_resumed" if resume else "collapse"), field_format,
                           stress_unit=("mu0", 1.0), comm=comm) if settings.fields_every else None)
     if fields is not None and not resume:
@@ -601,7 +601,7 @@ def parse(argv=None):
 
 
 def identity_for(argv) -> RunIdentity:
-    """The identity of the run a command line asks for (workflows.cases: the canonical cases)."""
+    """The identity of the run a command line asks for (workflows.run.cases: the canonical cases)."""
     return _parse(argv)[3]
 
 

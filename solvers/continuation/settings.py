@@ -3,7 +3,7 @@
 Step sizes are in the scaled units of the control's variable: Δλ/λ_ref (pressure), Δr/r_ref
 (volume) or the scaled arc length Δs (arclength), with Δs² = (Δr/r_ref)² + (Δλ/λ_ref)² + ψ²|Δw|²/w_ref².
 The defaults of the step controller (`step_max`, `path_tolerance`, `turn_deg`, `tolerance`) are
-the ones `workflows.continuation_study` found at the front of Newton iterations against the
+the ones `workflows.studies.continuation` found at the front of Newton iterations against the
 error of the located critical points on the thesis' domes (results/studies/continuation/).
 """
 

@@ -20,8 +20,8 @@ import numpy as np
 from workflows.figures.snap_paths import COLORS, load
 from workflows.figures.snap_render import section_outline
 from workflows.figures.style import figure_cli, output_path, plt, provenance_text
-from workflows.output import RESULTS, atomic_write, read_npz
-from workflows.provenance import relative
+from workflows.run.output import RESULTS, atomic_write, read_npz
+from workflows.run.provenance import relative
 
 FRAMES = 110             # interpolated frames along the path (plus the state at P_cr)
 FRAME_MS = 60            # display time of a frame; the frame at P_cr and the last one are held longer

@@ -20,7 +20,7 @@ from workflows.figures.animate_snap import DPI, canvas_frame, freeze_layout, sav
 from workflows.figures.snap_render import section_outline
 from workflows.figures.style import figure_cli, plt
 from workflows.figures.unfold_collapse import load
-from workflows.output import RESULTS, read_npz
+from workflows.run.output import RESULTS, read_npz
 
 FRAME_MS = 80
 HOLD_MS = 1200

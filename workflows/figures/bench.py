@@ -1,4 +1,4 @@
-"""Figure: the benchmarks (workflows.bench) — the domes' paths and the unfolding run against their
+"""Figure: the benchmarks (workflows.benchmarks.bench) — the domes' paths and the unfolding run against their
 targets, each path's Newton iterations and factorisations, the time per Newton iteration against
 the floor (one assembly + one LU solve of the same system, timed in the same run), and where one
 B = 22 path spends its time.
@@ -9,7 +9,7 @@ Reads results/benchmarks/{snap_through,unfolding,profile_B22}.json; writes resul
 from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_json
+from workflows.run.output import RESULTS, read_json
 
 DIR = RESULTS / "benchmarks"
 

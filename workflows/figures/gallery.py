@@ -7,9 +7,9 @@ table it reproduces, and the headline numbers read from the result files (never 
 from __future__ import annotations
 
 
-from workflows.output import RESULTS, atomic_write, read_csv, read_json
-from workflows.provenance import relative
 from workflows.figures.style import figure_cli, output_path
+from workflows.run.output import RESULTS, atomic_write, read_csv, read_json
+from workflows.run.provenance import relative
 
 GALLERY = [
     # (file, what it shows and what to see in it, what it reproduces)

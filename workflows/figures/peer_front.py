@@ -1,5 +1,5 @@
 """Figure: speed against accuracy of the domes' critical points, ours beside dolfiny's Crisfield
-and PETSc's SNESNEWTONAL on the same meshes and forms (workflows.peer_benchmark) — per dome, the
+and PETSc's SNESNEWTONAL on the same meshes and forms (workflows.benchmarks.peer_benchmark) — per dome, the
 traced paths (ours at its defaults, the peers at h = 1.6), then the error of P_cr and of ΔV at
 P_cr against the path's wall time, every point a real run to the stop depth; runs that failed
 are crosses on the top edge. The title of each column gives the smallest ratio of the peers'
@@ -12,7 +12,7 @@ results/benchmarks/peer_front.png.
 from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
+from workflows.run.output import RESULTS, read_csv, read_json
 
 DIR = RESULTS / "benchmarks" / "peers"
 SOLVERS = {"ours": ("C0", "o", "ours (adaptive, extrema solved for)"),

@@ -1,4 +1,4 @@
-"""Figure: the unfolding integrators side by side (workflows.peer_benchmark, part b) — wall times
+"""Figure: the unfolding integrators side by side (workflows.benchmarks.peer_benchmark, part b) — wall times
 of ours (frozen tangent, full Newton) and dolfiny's ODEInt2 (full Newton, lagged Jacobian) for
 the same collapse, the traces of both, and their difference.
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
+from workflows.run.output import RESULTS, read_csv, read_json
 
 DIR = RESULTS / "benchmarks" / "peers"
 

@@ -1,5 +1,5 @@
 """pyvista plumbing of the renders: read a field time series the workflows wrote (VTK, see
-workflows.fields), revolve the deformed meridional section into a 3D solid with a cut, colour it
+workflows.run.fields), revolve the deformed meridional section into a 3D solid with a cut, colour it
 by a field, and compose the renders with matplotlib (titles, one colour bar, a scale bar) into a
 figure saved with provenance by workflows.figures.style.save. Run under xvfb-run (Debian's VTK
 has no off-screen EGL/OSMesa)."""
@@ -10,11 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from workflows.provenance import relative
+from workflows.run.provenance import relative
 
 
 def read_series(pvd: Path):
-    """(times, reader) of a .pvd written by workflows.fields."""
+    """(times, reader) of a .pvd written by workflows.run.fields."""
     import pyvista as pv
 
     if not Path(pvd).exists():
@@ -24,7 +24,7 @@ def read_series(pvd: Path):
 
 
 def state(reader, time: float):
-    """The section grid at `time` (point data: the fields of workflows.fields)."""
+    """The section grid at `time` (point data: the fields of workflows.run.fields)."""
     import pyvista as pv
 
     reader.set_active_time_value(time)

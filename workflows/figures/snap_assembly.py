@@ -14,7 +14,7 @@ import numpy as np
 from geometry.dome_shape import DomeGeometry, assembly_points
 from parameters.published import SPECIMENS
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS
+from workflows.run.output import RESULTS
 
 
 def ellipse_arc(a, b, y_from, y_to, n=200):

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from workflows.figures.snap_paths import load
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS
+from workflows.run.output import RESULTS
 
 
 def main(case: str = "B26") -> None:

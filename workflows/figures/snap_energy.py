@@ -13,7 +13,7 @@ import numpy as np
 from parameters.published import SPECIMENS
 from workflows.figures.snap_paths import COLORS, load
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS
+from workflows.run.output import RESULTS
 
 
 def main() -> None:

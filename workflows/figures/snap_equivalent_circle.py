@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
 from geometry.dome_shape import ellipse_segment
 from parameters.published import THESIS
+from workflows.figures.style import figure_cli, plt, save
+from workflows.run.output import RESULTS, read_csv, read_json
 
 
 def main() -> None:

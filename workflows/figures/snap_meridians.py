@@ -12,7 +12,7 @@ import numpy as np
 from parameters.published import SPECIMENS
 from workflows.figures.snap_paths import load
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_npz
+from workflows.run.output import RESULTS, read_npz
 
 
 def critical_frame(rows, s_cr: float) -> int:

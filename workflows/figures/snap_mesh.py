@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
+from workflows.run.output import RESULTS, read_csv, read_json
 
 
 def main() -> None:

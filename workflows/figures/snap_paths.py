@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from parameters.published import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
+from workflows.run.output import RESULTS, read_csv, read_json
 
 COLORS = {"B18": "#9ecae1", "B22": "#3182bd", "B26": "#08306b"}
 

@@ -15,7 +15,7 @@ import numpy as np
 from workflows.figures.render import compose, read_series, revolved, snapshot, state
 from workflows.figures.snap_paths import load
 from workflows.figures.style import figure_cli, save
-from workflows.output import RESULTS
+from workflows.run.output import RESULTS
 
 FIELD, FIELD_TITLE = "von_mises_kPa", "von Mises stress (kPa)"
 

@@ -1,6 +1,6 @@
 """Figure: the ring-included variants against the clamped base for all three specimens, with
 the thesis' simulated P_cr: the boundary condition at the base is what the scene needs most.
-Paths that leave the snap-through are cut there (✕, workflows.branch_checks): every path of the
+Paths that leave the snap-through are cut there (✕, scenes.dome_branch): every path of the
 ring held above and below turns back toward the unloaded dome after its P_cr; its B = 22 run on a
 mesh twice as fine (thin dotted) shows that P_cr moves with the mesh.
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 from parameters.published import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.snap_paths import load
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS
+from workflows.run.output import RESULTS
 
 VARIANTS = [("", "clamped base (default)", "k", "-", 1.3), ("_ring", "ring tied under the cap", "C1", "--", 1.3),
             ("_ring_sandwich", "ring held above and below", "C2", "-.", 1.3),

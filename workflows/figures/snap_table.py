@@ -20,8 +20,8 @@ import numpy as np
 
 from parameters.published import SPECIMENS, THESIS
 from workflows.figures.style import SMALL, figure_cli, output_path, plt, save
-from workflows.output import RESULTS, atomic_write, read_csv, write_csv, read_json
-from workflows.provenance import relative
+from workflows.run.output import RESULTS, atomic_write, read_csv, write_csv, read_json
+from workflows.run.provenance import relative
 
 BASE = RESULTS / "snap_through"
 THESIS_COLUMNS = [("simulated", "P$_{cr}^s$ thesis FE (Table 6.2)"),

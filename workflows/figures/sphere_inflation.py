@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from workflows import closed_forms
 from workflows.figures.style import figure_cli, load_meta, plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.models import closed_forms
+from workflows.run.output import RESULTS, read_csv
 
 
 def main() -> None:

@@ -1,5 +1,5 @@
 """Figure: what each setting of the path follower costs and what it gets right — one panel per
-setting swept around the defaults (workflows.continuation_study): the Newton iterations of the
+setting swept around the defaults (workflows.studies.continuation): the Newton iterations of the
 whole path (bars: the thesis' three domes stacked; the coarse B = 22 mesh of the tests as a
 diamond) and the worst relative error of any critical point of any dome (line, right axis,
 against the fine references). The default is the darker bar; hatched bars fail the choice rule
@@ -11,7 +11,7 @@ Reads results/studies/continuation/{runs.csv, summary.json}; writes results/stud
 from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
+from workflows.run.output import RESULTS, read_csv, read_json
 
 DIR = RESULTS / "studies" / "continuation"
 DOMES = ("B18", "B22", "B26")

@@ -9,7 +9,7 @@ results/snap_through/<specimen>/path.csv; writes results/studies/dynamic_snap.pn
 from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
+from workflows.run.output import RESULTS, read_csv, read_json
 
 SRC = RESULTS / "studies" / "dynamic_snap"
 

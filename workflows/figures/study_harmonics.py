@@ -12,7 +12,7 @@ import numpy as np
 
 from parameters.published import THESIS_P_CR_KPA
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
+from workflows.run.output import RESULTS, read_csv, read_json
 
 SRC = RESULTS / "studies" / "harmonic_stability"
 

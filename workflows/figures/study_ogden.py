@@ -10,7 +10,7 @@ import numpy as np
 
 from parameters.published import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.run.output import RESULTS, read_csv
 
 
 def main() -> None:

@@ -13,7 +13,7 @@ results/studies/fidelity/study.csv; writes results/studies/pareto.png.
 from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.run.output import RESULTS, read_csv
 
 
 def _plain_ticks(ax) -> None:

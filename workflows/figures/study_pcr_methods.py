@@ -1,6 +1,6 @@
 """Figure: speed against accuracy of P_cr over the method axes — element and formulation (mixed
 P2+/P1ᵈⁱˢᶜ, Taylor–Hood P2/P1 and P3/P2, penalty P2 and P1), the penalty's κ/μ, and the control
-(arc length, volume, pressure) — every point a real run (workflows.pcr_methods), error against the
+(arc length, volume, pressure) — every point a real run (workflows.studies.pcr_methods), error against the
 finest mesh-study run of the specimen. Runs whose path has no pressure maximum are drawn at the
 lower bound of their error (the highest pressure traced) with an arrow up.
 
@@ -12,7 +12,7 @@ from __future__ import annotations
 from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.run.output import RESULTS, read_csv
 
 CSV = RESULTS / "studies" / "pcr_methods" / "study.csv"
 # one colour and marker per family; families not listed here get the next of FALLBACK

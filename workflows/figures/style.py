@@ -20,8 +20,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from workflows.output import RESULTS, atomic_write, read_json  # noqa: E402
-from workflows.provenance import git_revision, relative  # noqa: E402
+from workflows.run.output import RESULTS, atomic_write, read_json  # noqa: E402
+from workflows.run.provenance import git_revision, relative  # noqa: E402
 
 # Figures are at most ~14 in wide (a row of three or four panels) and are read at about page width,
 # i.e. shrunk to half: 10 pt text, 8.5–9 pt legends and ticks, nothing below 8 pt (annotations).

@@ -9,9 +9,9 @@ results/unfolding/collapse.png.
 
 from __future__ import annotations
 
-from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
 from parameters.published import PAPER
+from workflows.figures.style import figure_cli, plt, save
+from workflows.run.output import RESULTS, read_csv, read_json
 
 
 def load(case):

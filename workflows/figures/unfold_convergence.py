@@ -13,7 +13,7 @@ dynamic.csv, reference.json}; writes results/unfolding/convergence.png.
 from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
+from workflows.run.output import RESULTS, read_csv, read_json
 
 HEADLINES = [("t_star_polar", "t*_polar", "o"), ("relaxation_half_time", "rim half time", "s"),
              ("t_star_radial", "t*_radial", "^"), ("T1", "T$_1$", "D"), ("rim_u_theta_forward", "forward rim u$_Θ$", "v")]

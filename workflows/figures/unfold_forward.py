@@ -10,7 +10,7 @@ results/unfolding/forward.png.
 from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.run.output import RESULTS, read_csv
 
 
 ELASTIC = {"lw": 1.2, "label": "FE without the axial translation of the pole"}

@@ -9,7 +9,7 @@ Reads results/unfolding/paper_model/; writes results/unfolding/model_only.png.
 from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv, read_json
+from workflows.run.output import RESULTS, read_csv, read_json
 
 
 def main() -> None:

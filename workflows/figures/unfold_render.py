@@ -15,7 +15,7 @@ import numpy as np
 
 from workflows.figures.render import compose, read_series, revolved, snapshot, state
 from workflows.figures.style import figure_cli, save
-from workflows.output import RESULTS, read_json
+from workflows.run.output import RESULTS, read_json
 
 FIELD = "von_mises_mu0"
 

@@ -8,7 +8,7 @@ results/unfolding/sweeps.png.
 from __future__ import annotations
 
 from workflows.figures.style import figure_cli, plt, save
-from workflows.output import RESULTS, read_csv
+from workflows.run.output import RESULTS, read_csv
 
 
 def main() -> None:

@@ -18,11 +18,11 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
+from scenes.shell import ShellParams, ShellScene
 from solvers.functionals import ScalarFunctional
 from solvers.generalized_alpha import FORCE_RTOL, STEPPER_NEWTON
 from solvers.snes import DEFAULT_OPTIONS, set_options, unique_prefix
-from workflows.output import read_csv
-from workflows.shell_scene import ShellParams, ShellScene
+from workflows.run.output import read_csv
 from workflows.unfolding import (FORWARD_NEWTON, NEWTON, NEWTON_FIXED_STEP, CollapseSettings, RimSignals, measures,
                                  run as run_shell)
 

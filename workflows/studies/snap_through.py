@@ -1,7 +1,7 @@
 """Scene S studies built on workflows.snap_through: the summary table and mesh independence.
 
-    python -m workflows.snap_through_studies summary   # results/snap_through/summary.csv
-    python -m workflows.snap_through_studies mesh      # results/snap_through/mesh_study/
+    python -m workflows.studies.snap_through summary   # results/snap_through/summary.csv
+    python -m workflows.studies.snap_through mesh      # results/snap_through/mesh_study/
 
 `mesh` runs (a) the thesis' rule (B.1 specimen A = 22, B = 18, t = 2.5 mm, θ = 65°: element size
 t_o / M with t_o = t/2, M = 2, 4, 8) with our default element, comparing the P–ΔV curves the way the
@@ -20,11 +20,11 @@ import numpy as np
 from mpi4py import MPI
 
 from parameters import ParameterError
-from workflows.cli import Parser, run_cli, say
 from parameters.published import MESH_STUDY_SPECIMEN, SPECIMENS
-from workflows.dome_scene import DomeParams
-from workflows.output import atomic_write, begin_set, read_csv, read_json, result_path, write_csv, write_json
-from workflows.provenance import write_meta
+from scenes.dome import DomeParams
+from workflows.run.cli import Parser, run_cli, say
+from workflows.run.output import atomic_write, begin_set, read_csv, read_json, result_path, write_csv, write_json
+from workflows.run.provenance import write_meta
 from workflows.snap_through import run
 
 SUMMARY_COLUMNS = ["case", "A_mm", "B_mm", "t_mm", "theta_deg", "p_cr_kPa", "dV_cr_ml", "snap_back",
@@ -153,7 +153,7 @@ def _observed_order(h: np.ndarray, p: np.ndarray) -> float | None:
 
 def plan(argv=None):
     """The validated command line (nothing written)."""
-    parser = Parser("python -m workflows.snap_through_studies", __doc__)
+    parser = Parser("python -m workflows.studies.snap_through", __doc__)
     parser.add_argument("study", choices=["summary", "mesh"])
     parser.add_argument("--cases", default=",".join(SPECIMENS), help="for summary: cases to collect")
     parser.add_argument("--name", default="summary.csv", help="for summary: output file name")

@@ -26,10 +26,10 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
+from scenes.dome import DomeParams
 from solvers.snes import assemble_load_vector, assemble_residual, assemble_tangent, set_options, unique_prefix
-from workflows.dome_scene import DomeParams
-from workflows.peers.dome import DomePeerProblem
-from workflows.peers.sampled import critical_points_sampled
+from workflows.benchmarks.peers.dome import DomePeerProblem
+from workflows.benchmarks.peers.sampled import critical_points_sampled
 
 NOTES = [
     "petsc4py 3.22 lacks SNESNewtonALSetFunction and SNESNewtonALGetLoadParameter: called through ctypes.",

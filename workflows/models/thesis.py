@@ -10,7 +10,7 @@ only when the fitted segment spans the ellipse's *parametric* angle ±θ_i (as i
 while its geometry (A.7) and r_e in (5.10) use the *polar* angle; and its Table 6.6 needs
 E = 0.432 MPa, three times the E = 2μ(1+ν) = 0.144 MPa it states.
 
-    python -m workflows.thesis_models
+    python -m workflows.models.thesis
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ from scipy.optimize import curve_fit
 
 from geometry.dome_shape import ellipse_segment, polar_radius
 from parameters.published import SPECIMENS, THESIS, THESIS_MU0_PA as MU0, THESIS_NU as NU
-from workflows.cli import Parser, run_cli, say
-from workflows.output import begin_set, write_csv, write_json
-from workflows.provenance import write_meta
+from workflows.run.cli import Parser, run_cli, say
+from workflows.run.output import begin_set, write_csv, write_json
+from workflows.run.provenance import write_meta
 
 
 def equivalent_circle(A: float, B: float, theta_deg: float, angle: str = "parametric") -> dict:
@@ -60,7 +60,7 @@ def empirical_x(t: float, R: float, theta_ic_deg: float) -> float:
 
 def plan(argv=None):
     """The command line: --help only (no options)."""
-    return Parser("python -m workflows.thesis_models", __doc__).parse(argv)
+    return Parser("python -m workflows.models.thesis", __doc__).parse(argv)
 
 
 def main(argv=None) -> None:

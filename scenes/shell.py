@@ -29,11 +29,11 @@ from forms.energy_evaluation import small_strain_safe_density
 from forms.inertia import inertial_work, kinetic_energy
 from forms.kinematics import axisymmetric_weight
 from forms.loads import dead_traction_work
+from forms.solid import Solid
 from geometry.opened_shell import ShellMarker, closed_shell, opened_shell
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
 from parameters.declare import setting
 from solvers.functionals import PointEvaluator, ScalarFunctional
-from solvers.solid import Solid
 
 SUPPORTS = ("paper", "clamped")
 

@@ -10,9 +10,9 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from workflows.output import open_set_identity, write_json
+from workflows.run.output import open_set_identity, write_json
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 def git_revision() -> str:
@@ -106,7 +106,7 @@ def provenance(parameters: dict, wall_s: float, comm: MPI.Comm = MPI.COMM_WORLD,
 
 def write_meta(directory: Path, parameters: dict, wall_s: float, comm: MPI.Comm = MPI.COMM_WORLD,
                **extra) -> None:
-    """meta.json in `directory`; inside a result set being written (workflows.output.ResultSet)
+    """meta.json in `directory`; inside a result set being written (workflows.run.output.ResultSet)
     it also records the run's identity: its fingerprint and the parameters it was computed from."""
     identity = open_set_identity(directory)
     if identity is not None and "identity" not in extra:

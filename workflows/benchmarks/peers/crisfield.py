@@ -7,7 +7,7 @@ how it fails where it fails. Its arc length is measured over the displacement do
 (`inner="displacement"`, through its `inner` hook), with ψ from the unloaded tangent so that load
 and displacement weigh alike at the start; `inner="all"` is dolfiny's default plain dot over all
 dofs (mm and the mixed pressure in Pa) with ψ = 1. Its critical points come from the samples
-(workflows.peers.sampled).
+(workflows.benchmarks.peers.sampled).
 """
 
 from __future__ import annotations
@@ -18,10 +18,10 @@ import time
 import numpy as np
 from mpi4py import MPI
 
+from scenes.dome import DomeParams
 from solvers.snes import set_options, unique_prefix
-from workflows.dome_scene import DomeParams
-from workflows.peers.dome import DomePeerProblem
-from workflows.peers.sampled import critical_points_sampled
+from workflows.benchmarks.peers.dome import DomePeerProblem
+from workflows.benchmarks.peers.sampled import critical_points_sampled
 
 NOTES = [
     "dolfiny 0.9.0 imports numba at module level (dolfiny.localsolver), although these runs use no LocalSolver.",

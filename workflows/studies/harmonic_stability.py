@@ -1,7 +1,7 @@
 """Model adequacy of the axisymmetric dome: does a non-axisymmetric mode come before the
 axisymmetric limit point? A Fourier-harmonic stability check along the traced path.
 
-    python -m workflows.harmonic_stability [--specimens B18,B22,B26] [--harmonics 0-8]
+    python -m workflows.studies.harmonic_stability [--specimens B18,B22,B26] [--harmonics 0-8]
 
 At every accepted arc-length step of each specimen's path (the default dome model), the Hessian
 of the total potential for each circumferential wave number n is factorised
@@ -20,13 +20,13 @@ from mpi4py import MPI
 
 from geometry.dome import DomeMarker
 from parameters import ParameterError, check_choice
+from scenes.dome import SPECIMENS, DomeParams, DomeScene, check_specimen
 from solvers.harmonic_stability import HarmonicStability, first_instability
-from workflows.cases import folder_for
-from workflows.cli import Parser, apply_petsc_options, check_interrupt, petsc_identity, run_cli, say, validate_out
-from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene, check_specimen
-from workflows.output import ResultSet, write_csv, write_json
-from workflows.provenance import write_meta
-from workflows.run_identity import RunIdentity
+from workflows.run.cases import folder_for
+from workflows.run.cli import Parser, apply_petsc_options, check_interrupt, petsc_identity, run_cli, say, validate_out
+from workflows.run.identity import RunIdentity
+from workflows.run.output import ResultSet, write_csv, write_json
+from workflows.run.provenance import write_meta
 from workflows.snap_through import KPA, ML, critical_points
 
 MODE_COLUMNS = ["specimen", "model", "step", "s", "p_kPa", "dV_ml", "pole_depth", "n", "unstable", "lambda",
@@ -171,7 +171,7 @@ PETSC_PREFIXES = ("hpath_", "hstab_")   # the path's SNES and K, the harmonic He
 
 
 def build_parser() -> Parser:
-    parser = Parser("python -m workflows.harmonic_stability", __doc__, PETSC_PREFIXES)
+    parser = Parser("python -m workflows.studies.harmonic_stability", __doc__, PETSC_PREFIXES)
     parser.add_argument("--specimens", default="B18,B22,B26", help="comma-separated, of B18, B22, B26")
     parser.add_argument("--harmonics", default="0-8", help="wave numbers, e.g. 0-8 or 0,2,4 (default 0-8)")
     parser.add_argument("--checks", default=DEFAULT_CHECKS,
@@ -201,7 +201,7 @@ def identity_for(argv) -> RunIdentity:
 def plan(argv=None):
     """The validated command line and its folder (nothing written)."""
     args, specimens, harmonics, checks, identity = _parse(argv)
-    return args, specimens, harmonics, checks, identity, folder_for("harmonic_stability", identity,
+    return args, specimens, harmonics, checks, identity, folder_for("studies.harmonic_stability", identity,
                                                                     validate_out(args.out))
 
 

@@ -46,7 +46,7 @@ from mpi4py import MPI
 from parameters import ParameterError
 
 # SOFTSHELL_RESULTS redirects every result (the tests use it to run the real CLIs in a sandbox).
-RESULTS = Path(os.environ.get("SOFTSHELL_RESULTS") or Path(__file__).resolve().parent.parent / "results")
+RESULTS = Path(os.environ.get("SOFTSHELL_RESULTS") or Path(__file__).resolve().parents[2] / "results")
 
 MANIFEST = "manifest.json"
 # per-run bulk that is regenerated, never committed, and not part of a set's manifest
@@ -292,7 +292,7 @@ def release_open_sets() -> None:
 def begin_set(*parts: str, comm: MPI.Comm = MPI.COMM_WORLD, identity=None) -> ResultSet:
     """A result set for results/<parts…> (a study's folder): write into `.path`, then `commit()`."""
     if identity is None:
-        from workflows.run_identity import RunIdentity
+        from workflows.run.identity import RunIdentity
 
         identity = RunIdentity("/".join(parts), {})
     return ResultSet(result_path(*parts), identity, comm)

@@ -1,24 +1,24 @@
 """Peers side by side with ours, on the same meshes, spaces and forms, in one process: speed
 against accuracy of the domes' critical points, and the unfolding's integrators.
 
-    python -m workflows.peer_benchmark [--install-only] [--wheels DIR] [--specimens B18,B22,B26]
+    python -m workflows.benchmarks.peer_benchmark [--install-only] [--wheels DIR] [--specimens B18,B22,B26]
                                        [--h 0.1,0.2,0.4,0.8,1.6,3.2] [--repeat 3] [--no-unfolding] [--quiet]
 
-(a) Domes. The reference of each dome is our finely traced path (workflows.continuation_study's
+(a) Domes. The reference of each dome is our finely traced path (workflows.studies.continuation's
     REFERENCE: steps of 0.1, Newton to 1e-10, extrema solved for). Then, every run a real one, to
     the stop depth, only the stepping timed (warm: a short untimed run of each solver first
     compiles or loads every form), each configuration `repeat` times interleaved with the others
     (the fastest counts):
     - ours at several settings along the front (OURS_FRONT, the defaults among them);
-    - dolfiny 0.9.0's Crisfield at every fixed step h (workflows.peers.crisfield), and once with
+    - dolfiny 0.9.0's Crisfield at every fixed step h (workflows.benchmarks.peers.crisfield), and once with
       its default plain-dot arc length;
-    - PETSc's own SNESNEWTONAL at every fixed step h (workflows.peers.newtonal), exact and once
+    - PETSc's own SNESNEWTONAL at every fixed step h (workflows.benchmarks.peers.newtonal), exact and once
       normal correction.
     The error of P_cr and of ΔV at P_cr against the reference; per peer, at every accuracy one of
     its runs reaches, the fastest of its runs that reach it against the fastest of ours that do.
 (b) Unfolding (default shell, one fixed Δt = 0.02 for both: ODEInt2 has no adaptive step):
     dolfiny's ODEInt2 (full Newton, and PETSc's lagged Jacobian) for as many steps as our run
-    takes, against ours with its frozen tangent and full Newton (workflows.peers.odeint).
+    takes, against ours with its frozen tangent and full Newton (workflows.benchmarks.peers.odeint).
 
 Writes results/benchmarks/peers/{front.csv, paths.csv, unfolding.csv, summary.json, meta.json}.
 """
@@ -35,14 +35,14 @@ from pathlib import Path
 from mpi4py import MPI
 
 from parameters import ParameterError
-from workflows.cli import Parser, check_interrupt, integer, run_cli, say, with_unit
-from workflows.continuation_study import REFERENCE, REFERENCE_EXTRA_DEPTH, DomeBench
-from workflows.dome_scene import SPECIMENS, DomeParams, check_specimen
-from workflows.output import begin_set, write_csv, write_json
-from workflows.peers import crisfield, newtonal, odeint
-from workflows.peers.install import ensure_dolfiny, import_dolfiny
-from workflows.provenance import machine, versions, write_meta
-from workflows.shell_scene import ShellParams
+from scenes.dome import SPECIMENS, DomeParams, check_specimen
+from scenes.shell import ShellParams
+from workflows.benchmarks.peers import crisfield, newtonal, odeint
+from workflows.benchmarks.peers.install import ensure_dolfiny, import_dolfiny
+from workflows.run.cli import Parser, check_interrupt, integer, run_cli, say, with_unit
+from workflows.run.output import begin_set, write_csv, write_json
+from workflows.run.provenance import machine, versions, write_meta
+from workflows.studies.continuation import REFERENCE, REFERENCE_EXTRA_DEPTH, DomeBench
 from workflows.unfolding import CollapseSettings
 
 # ours along the front, from the most accurate to the fastest (the defaults among them)
@@ -177,7 +177,7 @@ def _numbers(text: str, name: str) -> list[float]:
 
 def plan(argv=None):
     """The validated command line (nothing installed, run or written): (args, specimens, steps)."""
-    parser = Parser("python -m workflows.peer_benchmark", __doc__, ("peer_",))
+    parser = Parser("python -m workflows.benchmarks.peer_benchmark", __doc__, ("peer_",))
     parser.add_argument("--install-only", action="store_true", help="install dolfiny into the cache and stop")
     parser.add_argument("--wheels", help="install dolfiny offline from the wheels in this directory")
     parser.add_argument("--specimens", default=",".join(SPECIMENS), help="comma-separated, of "

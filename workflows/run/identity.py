@@ -32,7 +32,7 @@ import sys
 from numbers import Real
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 # modules whose change cannot change a number of a run (figures only read results)
 _NOT_NUMERICS = ("tests/", "workflows/figures/")
 

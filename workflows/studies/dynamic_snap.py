@@ -1,7 +1,7 @@
 """The thesis' future work: a time-dependent snap-through of the B = 22 dome, integrated with
 generalized-α, under a pressure ramp and under a pump flow (prescribed volume rate).
 
-    python -m workflows.dynamic_snap [--cases ramp_slow,ramp_fast,pump] [--specimen B22]
+    python -m workflows.studies.dynamic_snap [--cases ramp_slow,ramp_fast,pump] [--specimen B22]
 
 The dome is the default Scene S model (mixed u–p, clamped base) with the silicone's density; the
 cavity pressure is an unknown tied to the drive (solvers.cavity_dynamics). Only the dome's own
@@ -28,17 +28,17 @@ from mpi4py import MPI
 
 from forms.inertia import inertial_work
 from parameters import ParameterError, Range, check, check_choice
+from scenes.dome import DomeParams, DomeScene, check_specimen
 from solvers.cavity_dynamics import CavityTimeStepper
 from solvers.generalized_alpha import Scheme
 from solvers.modes import natural_modes
 from solvers.snes import SolverError, assemble_load_vector
-from workflows.dome_scene import DomeParams, DomeScene, check_specimen
-from workflows.cases import folder_for
-from workflows.cli import (Parser, apply_petsc_options, check_interrupt, petsc_identity, real, run_cli, say,
+from workflows.run.cases import folder_for
+from workflows.run.cli import (Parser, apply_petsc_options, check_interrupt, petsc_identity, real, run_cli, say,
                            validate_out, with_unit)
-from workflows.output import ResultSet, write_csv, write_json
-from workflows.provenance import write_meta
-from workflows.run_identity import RunIdentity
+from workflows.run.identity import RunIdentity
+from workflows.run.output import ResultSet, write_csv, write_json
+from workflows.run.provenance import write_meta
 from workflows.snap_through import KPA, ML, critical_points
 from workflows.unfolding import first_crossing
 
@@ -247,7 +247,7 @@ PETSC_PREFIXES = ("dynsnap_",)   # the quasi-static path (dynsnap_qs_), modes, e
 
 
 def build_parser() -> Parser:
-    parser = Parser("python -m workflows.dynamic_snap", __doc__, PETSC_PREFIXES)
+    parser = Parser("python -m workflows.studies.dynamic_snap", __doc__, PETSC_PREFIXES)
     parser.add_argument("--specimen", default="B22", help="B18, B22 or B26 (default B22)")
     parser.add_argument("--cases", default=",".join(CASES), help="of " + ", ".join(CASES))
     parser.add_argument("--density", type=real, default=DENSITY, help=with_unit("density of the dome", "g/mm³",
@@ -279,7 +279,7 @@ def identity_for(argv) -> RunIdentity:
 def plan(argv=None):
     """The validated command line and its folder (nothing written)."""
     args, geometry, names, identity = _parse(argv)
-    return args, geometry, names, identity, folder_for("dynamic_snap", identity, validate_out(args.out))
+    return args, geometry, names, identity, folder_for("studies.dynamic_snap", identity, validate_out(args.out))
 
 
 def main(argv=None) -> None:

@@ -2,8 +2,8 @@
 charted by `snap_through_studies mesh`): element degree and formulation, the penalty's κ/μ, and
 the control.
 
-    python -m workflows.pcr_methods                    # B22 and B26 (about 1.5 minutes on one core)
-    python -m workflows.pcr_methods --specimens B22
+    python -m workflows.studies.pcr_methods                    # B22 and B26 (about 1.5 minutes on one core)
+    python -m workflows.studies.pcr_methods --specimens B22
 
 Every point is a real run of workflows.snap_through on the default graded mesh (2 × 24) unless its
 label says otherwise, timed with time.perf_counter around the whole run (meshing, set-up, the path
@@ -43,12 +43,12 @@ from dataclasses import dataclass
 from mpi4py import MPI
 
 from parameters import ParameterError, check_positive_int
-from workflows.cases import folder_for
-from workflows.cli import Parser, integer, run_cli, say, validate_out, with_unit
-from workflows.dome_scene import SPECIMENS, DomeParams
-from workflows.output import ResultSet, read_csv, result_path, write_csv, write_json
-from workflows.provenance import write_meta
-from workflows.run_identity import RunIdentity
+from scenes.dome import SPECIMENS, DomeParams
+from workflows.run.cases import folder_for
+from workflows.run.cli import Parser, integer, run_cli, say, validate_out, with_unit
+from workflows.run.identity import RunIdentity
+from workflows.run.output import ResultSet, read_csv, result_path, write_csv, write_json
+from workflows.run.provenance import write_meta
 from workflows.snap_through import run
 
 PENALTY = "neo_hookean_nearly_incompressible"
@@ -208,7 +208,7 @@ def study_identity(cases: tuple[str, ...], repeats: int) -> RunIdentity:
 def study(cases: tuple[str, ...], repeats: int = 2, comm: MPI.Comm = MPI.COMM_WORLD, folder=None) -> list[dict]:
     t_start = time.perf_counter()
     identity = study_identity(cases, repeats)
-    folder = folder or folder_for("pcr_methods", identity).path
+    folder = folder or folder_for("studies.pcr_methods", identity).path
     result_set = ResultSet(folder, identity, comm)
     out = result_set.path
     plan = {case: methods(case) for case in cases}
@@ -278,7 +278,7 @@ def _print_summary(rows, refs, wall, timed, warm, comm, folder) -> None:
 
 
 def build_parser() -> Parser:
-    parser = Parser("python -m workflows.pcr_methods", __doc__)
+    parser = Parser("python -m workflows.studies.pcr_methods", __doc__)
     parser.add_argument("--specimens", default="B22,B26", help="comma-separated: B18, B22, B26 (default B22,B26)")
     parser.add_argument("--repeats", type=integer, default=2,
                         help=with_unit("timed runs per point, the fastest kept (the cores are shared)", "1", 2))
@@ -307,7 +307,7 @@ def identity_for(argv) -> RunIdentity:
 def plan(argv=None):
     """The validated command line and its folder (nothing written)."""
     args, cases, identity = _parse(argv)
-    return args, cases, identity, folder_for("pcr_methods", identity, validate_out(args.out))
+    return args, cases, identity, folder_for("studies.pcr_methods", identity, validate_out(args.out))
 
 
 def main(argv=None) -> None:

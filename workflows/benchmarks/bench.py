@@ -2,14 +2,14 @@
 of one assembly of the tangent plus one LU factorisation and solve of the same system, timed in
 the same process, and a profile of one B = 22 path.
 
-    python -m workflows.bench [--repeat 3]   # → results/benchmarks/{snap_through,unfolding,profile_B22}.json
+    python -m workflows.benchmarks.bench [--repeat 3]   # → results/benchmarks/{snap_through,unfolding,profile_B22}.json
 
 Per dome: the path (the follower from the unloaded state to the stop depth: what the targets
 are about), the whole run as `workflows.snap_through` does it (scene built, result files
 written, no fields or checkpoints), steps, Newton iterations (all: rejected attempts and the
 located extrema included), LDLᵀ factorisations, time per iteration against the floor. The
 default unfolding run (forward + 8 modes + collapse past t*_radial), timed alternately with the
-previous default (workflows.unfolding_studies.benchmark). Targets (issue 10): the B = 22 path in
+previous default (workflows.studies.unfolding.benchmark). Targets (issue 10): the B = 22 path in
 ≤ 40 Newton iterations and ≤ 0.6 s, the three together ≤ 2.5 s; the default unfolding run ≤ 3 s.
 Each time is the fastest of `repeat` runs (the machine is shared: the spread is written too).
 """
@@ -31,14 +31,14 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from parameters import ParameterError
-from workflows.cli import Parser, check_interrupt, integer, run_cli, say
-from workflows.continuation_study import DomeBench
-from workflows.dome_scene import SPECIMENS, DomeParams
-from workflows.output import results_dir, write_json
-from workflows.provenance import machine, versions, write_meta
-from workflows.shell_scene import ShellParams
+from scenes.dome import SPECIMENS, DomeParams
+from scenes.shell import ShellParams
+from workflows.run.cli import Parser, check_interrupt, integer, run_cli, say
+from workflows.run.output import results_dir, write_json
+from workflows.run.provenance import machine, versions, write_meta
 from workflows.snap_through import run as run_dome
-from workflows.unfolding_studies import benchmark as unfolding_benchmark
+from workflows.studies.continuation import DomeBench
+from workflows.studies.unfolding import benchmark as unfolding_benchmark
 
 TARGETS = {"B22_path_s": 0.6, "B22_newton_its": 40, "three_paths_s": 2.5, "unfolding_s": 3.0}
 # where the time of a path goes: cProfile's functions by what they do
@@ -135,7 +135,7 @@ def dome_benchmarks(comm: MPI.Comm, repeat: int, tmp: Path, log) -> tuple[list[d
 
 def plan(argv=None):
     """The command line (validated, nothing run)."""
-    parser = Parser("python -m workflows.bench", __doc__)
+    parser = Parser("python -m workflows.benchmarks.bench", __doc__)
     parser.add_argument("--repeat", type=integer, default=3, help="runs of each benchmark, the fastest counts "
                                                                   "(an integer >= 1; default 3)")
     parser.add_argument("--quiet", action="store_true")

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from parameters import ParameterError
-from workflows import output
-from workflows.run_identity import RunIdentity, readable_name
+from workflows.run import output
+from workflows.run.identity import RunIdentity, readable_name
 
 # the ring runs' mesh and budget (Makefile RING_MESH, without --accept-failure: an exit policy)
 RING_MESH = ["--n-thickness", "4", "--n-meridian", "48", "--max-steps", "150"]
@@ -38,11 +38,11 @@ CANONICAL: dict[str, tuple[tuple[str, ...], dict[str, list[str]]]] = {
     }),
     "unfolding": (("unfolding",), {"paper": ["--frames", "100"], "clamped": ["--support", "clamped"]}),
     "sphere_inflation": (("verification",), {"sphere_inflation": []}),
-    "harmonic_stability": (("studies",), {"harmonic_stability": []}),
-    "dynamic_snap": (("studies",), {"dynamic_snap": []}),
-    "dome_3d_check": (("studies",), {"dome_3d_check": []}),
-    "pcr_methods": (("studies",), {"pcr_methods": []}),
-    "paper_model": (("unfolding",), {"paper_model": []}),
+    "studies.harmonic_stability": (("studies",), {"harmonic_stability": []}),
+    "studies.dynamic_snap": (("studies",), {"dynamic_snap": []}),
+    "studies.dome_3d": (("studies",), {"dome_3d_check": []}),
+    "studies.pcr_methods": (("studies",), {"pcr_methods": []}),
+    "models.paper": (("unfolding",), {"paper_model": []}),
 }
 
 _IDENTITIES: dict[str, dict[str, RunIdentity]] = {}

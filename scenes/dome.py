@@ -22,6 +22,7 @@ from petsc4py import PETSc
 
 from forms.energies import make_energy
 from forms.loads import enclosed_volume
+from forms.solid import PRESSURE_ELEMENTS, Solid
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
 from geometry.meshing import CELL_KINDS
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
@@ -29,7 +30,6 @@ from parameters.declare import setting
 from parameters.published import SPECIMENS, THESIS_MU0_PA
 from solvers.continuation import CONTROLS, ContinuationSettings, LoadedSystem, PathFollower
 from solvers.functionals import PointEvaluator, ScalarFunctional
-from solvers.solid import PRESSURE_ELEMENTS, Solid
 
 RING_SUPPORTS = ("cap", "sandwich")
 

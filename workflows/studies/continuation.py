@@ -1,6 +1,6 @@
 """Study: the path follower's settings against what they cost and what they get right.
 
-    python -m workflows.continuation_study [--specimens B18,B22,B26,B22_coarse] [--quiet]
+    python -m workflows.studies.continuation [--specimens B18,B22,B26,B22_coarse] [--quiet]
 
 For each dome (the thesis' three on the default mesh, and B = 22 on the 1 × 12 mesh of the tests,
 whose pressure maximum is sharper in the arc length), a reference path is traced finely (steps of
@@ -30,11 +30,11 @@ from dataclasses import asdict, replace
 from mpi4py import MPI
 
 from parameters import ParameterError
+from scenes.dome import SPECIMENS, DomeParams, DomeScene
 from solvers.continuation import ContinuationSettings, PathFollower
-from workflows.cli import Parser, check_interrupt, run_cli, say
-from workflows.dome_scene import SPECIMENS, DomeParams, DomeScene
-from workflows.output import begin_set, write_csv, write_json
-from workflows.provenance import write_meta
+from workflows.run.cli import Parser, check_interrupt, run_cli, say
+from workflows.run.output import begin_set, write_csv, write_json
+from workflows.run.provenance import write_meta
 from workflows.snap_through import critical_points
 
 CASES = {**{k: {**v} for k, v in SPECIMENS.items()},
@@ -149,7 +149,7 @@ def choose(rows: list[dict], defaults: ContinuationSettings) -> dict:
 
 def plan(argv=None):
     """The validated command line (nothing run or written): (args, cases)."""
-    parser = Parser("python -m workflows.continuation_study", __doc__)
+    parser = Parser("python -m workflows.studies.continuation", __doc__)
     parser.add_argument("--specimens", default=",".join(CASES), help="comma-separated, of " + ", ".join(CASES))
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse(argv)

@@ -8,7 +8,7 @@ exit codes.
              history, min det F, where the last converged state is kept)
     exit 130 interrupted (SIGINT/SIGTERM): the run stops at the end of the step in progress, on
              every rank at the same step; the previous results stay as they were (result sets are
-             swapped in whole, see workflows.output) and the checkpoint of that step is kept
+             swapped in whole, see workflows.run.output) and the checkpoint of that step is kept
 
 The parser (`Parser`) refuses unknown or mistyped options (no abbreviations, no silently swallowed
 leftovers), turns every usage error into the same one line, and takes PETSc options (one dash,
@@ -81,7 +81,7 @@ def persistent_roots() -> list[Path] | None:
     if not os.environ.get("SOFTSHELL_CONTAINER"):
         return None
     roots = [Path(p) for p in os.environ.get("SOFTSHELL_PERSISTENT", "").split(":") if p]
-    return roots or [Path(__file__).resolve().parent.parent]
+    return roots or [Path(__file__).resolve().parents[2]]
 
 
 def validate_out(text: str | None, name: str = "out") -> Path | None:

@@ -2,9 +2,9 @@
 tetrahedra, Taylor–Hood P2/P1, clamped base), traced by the same arc-length wrapper, counts the
 negative pivots of its tangent along the path. Every non-axisymmetric harmonic n ≥ 1 is a pair
 of modes (cos nθ, sin nθ) in 3D, so the count must rise by two where the 2D analysis
-(workflows.harmonic_stability) says a harmonic turns unstable.
+(workflows.studies.harmonic_stability) says a harmonic turns unstable.
 
-    python -m workflows.dome_3d_check [--specimen B26] [--h 1.75] [--max-steps 24]
+    python -m workflows.studies.dome_3d [--specimen B26] [--h 1.75] [--max-steps 24]
 
 About 8 minutes on one core at the default h = t/2 (52k dofs); it is not part of `make figures`
 (`make check-3d`). Writes results/studies/dome_3d_check/{path.csv, summary.json, meta.json}.
@@ -19,17 +19,17 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from forms.loads import enclosed_volume
+from forms.solid import Solid
 from geometry.dome import DomeMarker, dome_3d
-from solvers.continuation import LoadedSystem, PathFollower
-from solvers.solid import Solid
 from parameters import ParameterError, Range, check
-from workflows.cases import folder_for
-from workflows.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer, petsc_identity, real,
+from scenes.dome import DomeParams, check_specimen
+from solvers.continuation import LoadedSystem, PathFollower
+from workflows.run.cases import folder_for
+from workflows.run.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer, petsc_identity, real,
                            run_cli, say, validate_out, with_unit)
-from workflows.dome_scene import DomeParams, check_specimen
-from workflows.output import ResultSet, read_csv, result_path, write_csv, write_json
-from workflows.provenance import write_meta
-from workflows.run_identity import RunIdentity
+from workflows.run.identity import RunIdentity
+from workflows.run.output import ResultSet, read_csv, result_path, write_csv, write_json
+from workflows.run.provenance import write_meta
 from workflows.snap_through import KPA, ML
 
 COLUMNS = ["step", "p_kPa", "dV_ml", "extra_pivots", "newton_its", "min_J", "wall_s"]
@@ -50,7 +50,7 @@ def fourier_prediction(specimen: str) -> list[dict]:
     path = result_path("studies", "harmonic_stability", "crossings.csv")
     if not path.exists():
         raise ParameterError("harmonic_stability", str(path), "the crossings of the Fourier-harmonic study "
-                             "(run `python -m workflows.harmonic_stability` first, or make check-3d)")
+                             "(run `python -m workflows.studies.harmonic_stability` first, or make check-3d)")
     rows = [r for r in read_csv(path) if r["specimen"] == specimen and r["model"] == "default"
             and r["bifurcates"] is True and int(r["n"]) > 0]
     return sorted(({"n": int(r["n"]), "p_kPa": r["p_kPa"]} for r in rows), key=lambda r: r["p_kPa"])
@@ -61,7 +61,7 @@ DOFS_AT_HALF_T = 51_845      # the B = 26 dome at h = t/2 (its committed run); d
 
 
 def build_parser() -> Parser:
-    parser = Parser("python -m workflows.dome_3d_check", __doc__, PETSC_PREFIXES, budget=True)
+    parser = Parser("python -m workflows.studies.dome_3d", __doc__, PETSC_PREFIXES, budget=True)
     parser.add_argument("--specimen", default="B26", help="B18, B22 or B26 (default B26)")
     parser.add_argument("--h", type=real, default=None, help=with_unit("element size", "mm", "t/2"))
     parser.add_argument("--max-steps", type=integer, default=24, help=with_unit("path steps at most", "1", 24))
@@ -90,7 +90,7 @@ def plan(argv=None):
     check_budget("h", h, DOFS_AT_HALF_T * (params.t / 2 / h) ** 3, "dofs_3d", args.allow_large, "unknowns")
     check_budget("max_steps", params.max_steps, params.max_steps, "path_steps", args.allow_large, "path steps")
     fourier_prediction(args.specimen)       # the 2D study it checks must be there (before any meshing)
-    return args, params, h, identity, folder_for("dome_3d_check", identity, validate_out(args.out))
+    return args, params, h, identity, folder_for("studies.dome_3d", identity, validate_out(args.out))
 
 
 def main(argv=None) -> None:

@@ -19,8 +19,8 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
+from scenes.dome import DomeParams, DomeScene
 from solvers.snes import assemble_load_vector, assemble_tangent
-from workflows.dome_scene import DomeParams, DomeScene
 
 KPA, ML = 1e-3, 1e-3
 

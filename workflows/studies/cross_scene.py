@@ -1,9 +1,9 @@
 """Cross-scene studies: model fidelity against cost, stability where methods fail, material
 sensitivity of the domes.
 
-    python -m workflows.studies fidelity    # unfolding: full Newton / frozen tangent / linearised, modal superposition
-    python -m workflows.studies stability   # integrators on the released shell and the SDOF oscillator
-    python -m workflows.studies ogden       # P_cr across second-order Ogden sets with μ0 = 48 kPa
+    python -m workflows.studies.cross_scene fidelity    # unfolding: full Newton / frozen tangent / linearised, modal superposition
+    python -m workflows.studies.cross_scene stability   # integrators on the released shell and the SDOF oscillator
+    python -m workflows.studies.cross_scene ogden       # P_cr across second-order Ogden sets with μ0 = 48 kPa
 
 Each writes results/studies/<name>/ with its meta.json.
 """
@@ -18,18 +18,18 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
+from scenes.dome import SPECIMENS, DomeParams
+from scenes.shell import ShellParams, ShellScene
 from solvers.generalized_alpha import CentralDifference, Scheme, TimeStepper
 from solvers.modes import modal_participation, natural_modes
-from workflows.cli import Parser, check_interrupt, run_cli, say
-from workflows.dome_scene import SPECIMENS, DomeParams
-from workflows.output import begin_set, write_csv, write_json
-from workflows.provenance import write_meta
-from workflows.shell_scene import ShellParams, ShellScene
+from workflows.run.cli import Parser, check_interrupt, run_cli, say
+from workflows.run.output import begin_set, write_csv, write_json
+from workflows.run.provenance import write_meta
 from workflows.snap_through import run as run_dome
-from workflows.stepper_verification import SDOF
+from workflows.studies.stepper_verification import SDOF
+from workflows.studies.unfolding import DYNAMIC, load_reference
 from workflows.unfolding import (NEWTON, NEWTON_FIXED_STEP, CollapseSettings, RimSignals, first_crossing, loaded_shell,
                                  series_crossing)
-from workflows.unfolding_studies import DYNAMIC, load_reference
 
 # Second-order Ogden sets (ABAQUS form, thesis eq. 2.27), μ_k as weights rescaled to μ0 = 48 kPa:
 # the thesis' fitted values are lost, so these span plausible silicone behaviour.
@@ -227,7 +227,7 @@ def ogden(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
 
 def plan(argv=None):
     """The validated command line (nothing written)."""
-    parser = Parser("python -m workflows.studies", __doc__)
+    parser = Parser("python -m workflows.studies.cross_scene", __doc__)
     parser.add_argument("study", choices=["fidelity", "stability", "ogden"])
     return parser.parse(argv)
 

@@ -1,10 +1,10 @@
 """Scene U studies built on workflows.unfolding.
 
-    python -m workflows.unfolding_studies forward       # FE forward picture beside the paper's (Figs 4–9)
-    python -m workflows.unfolding_studies reference     # the converged reference of every headline (~5 min)
-    python -m workflows.unfolding_studies convergence   # the headlines' errors over mesh and tolerance
-    python -m workflows.unfolding_studies sweeps        # t* against μ_r, ν, thickness (Figs 11–13)
-    python -m workflows.unfolding_studies summary       # results/unfolding/summary.json
+    python -m workflows.studies.unfolding forward       # FE forward picture beside the paper's (Figs 4–9)
+    python -m workflows.studies.unfolding reference     # the converged reference of every headline (~5 min)
+    python -m workflows.studies.unfolding convergence   # the headlines' errors over mesh and tolerance
+    python -m workflows.studies.unfolding sweeps        # t* against μ_r, ν, thickness (Figs 11–13)
+    python -m workflows.studies.unfolding summary       # results/unfolding/summary.json
 
 Each writes results/unfolding/<study>/ with its meta.json.
 """
@@ -22,12 +22,12 @@ from mpi4py import MPI
 from forms.kinematics import Kinematics
 from geometry.opened_shell import ShellMarker
 from parameters.published import EXPERIMENT, PAPER
+from scenes.shell import ShellParams, ShellScene
 from solvers.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
-from workflows.cli import Parser, check_interrupt, run_cli, say
-from workflows.output import begin_set, read_json, result_path, write_csv, write_json
-from workflows.provenance import write_meta
-from workflows.shell_scene import ShellParams, ShellScene
 from solvers.modes import natural_modes
+from workflows.run.cli import Parser, check_interrupt, run_cli, say
+from workflows.run.output import begin_set, read_json, result_path, write_csv, write_json
+from workflows.run.provenance import write_meta
 from workflows.unfolding import CollapseSettings, forward, loaded_shell, run
 
 MEASURES = ("t_star_polar", "t_star_radial", "t_star_polar_elastic", "relaxation_half_time")
@@ -211,7 +211,7 @@ def load_reference() -> dict:
     path = result_path("unfolding", "reference", "reference.json")
     if not path.exists():
         raise FileNotFoundError(f"{path} is missing: run `make unfolding-reference` "
-                                "(python -m workflows.unfolding_studies reference, ~6–11 min)")
+                                "(python -m workflows.studies.unfolding reference, ~6–11 min)")
     return read_json(path)
 
 
@@ -421,7 +421,7 @@ def headline_accuracy(default: dict, ref: dict) -> dict:
 def _thickness_fit() -> dict | None:
     """Power laws t*(h) = C h^q fitted on the thickness sweep, extrapolated to the experiment's
     h/R = 3.2e−4 (clearly an extrapolation: 60× thinner than the thinnest run)."""
-    from workflows.output import read_csv
+    from workflows.run.output import read_csv
 
     path = result_path("unfolding", "sweeps", "study.csv")
     if not path.exists():
@@ -443,7 +443,7 @@ def _thickness_fit() -> dict | None:
 
 def plan(argv=None):
     """The validated command line (nothing written)."""
-    parser = Parser("python -m workflows.unfolding_studies", __doc__)
+    parser = Parser("python -m workflows.studies.unfolding", __doc__)
     parser.add_argument("study", choices=["forward", "reference", "convergence", "sweeps", "summary"])
     return parser.parse(argv)
 

@@ -12,7 +12,7 @@ has written) names the complete one, with the sha256 of every rank's slot file a
 number that is also inside the slot: a kill during a write leaves the previous checkpoint usable,
 and a truncated or altered slot, a latest.json pointing at the other (older) slot, or a latest.json
 that is not JSON are all recognised. `identity.json` holds what the state was computed from: the
-run's identity (workflows.run_identity: every parameter that can change a number) and the code
+run's identity (workflows.run.identity: every parameter that can change a number) and the code
 (every repository module the run imported, the library versions).
 
 `load` refuses — `CheckpointRefused`, a ParameterError, so exit 2 with one line — a checkpoint
@@ -32,8 +32,8 @@ import numpy as np
 from mpi4py import MPI
 
 from parameters import ParameterError
-from workflows.output import atomic_write, write_json
-from workflows.run_identity import RunIdentity, code_difference, code_identity
+from workflows.run.identity import RunIdentity, code_difference, code_identity
+from workflows.run.output import atomic_write, write_json
 
 
 class CheckpointRefused(ParameterError):
@@ -61,7 +61,7 @@ def layout_fingerprint(function_space, comm: MPI.Comm) -> str:
 def staging_or_final_checkpoints(folder: Path) -> Path:
     """Where a resumed run of the case in `folder` finds its checkpoint: the staging folder of
     the interrupted run, else (a finished set) the case's own checkpoints/."""
-    from workflows.output import MANIFEST, staging_dir
+    from workflows.run.output import MANIFEST, staging_dir
 
     staged = staging_dir(folder) / "checkpoints"
     if staged.is_dir() and not (staging_dir(folder) / MANIFEST).exists():

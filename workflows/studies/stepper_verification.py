@@ -12,7 +12,7 @@
    Sound, Structures and Their Interaction, §7), and against the exact radial mode of the thick
    elastic sphere (u = A j₁(kr) + B y₁(kr), traction-free faces).
 
-    python -m workflows.stepper_verification      # → results/verification/stepper/
+    python -m workflows.studies.stepper_verification      # → results/verification/stepper/
 """
 
 from __future__ import annotations
@@ -26,12 +26,12 @@ from dolfinx import fem, mesh
 from mpi4py import MPI
 from scipy import optimize, special
 
+from scenes.shell import ShellParams, ShellScene
 from solvers.generalized_alpha import Scheme, StepControl, TimeStepper
-from workflows.cli import Parser, check_interrupt, run_cli, say
-from workflows.output import ResultSet, result_path, write_csv, write_json
-from workflows.provenance import write_meta
-from workflows.run_identity import RunIdentity
-from workflows.shell_scene import ShellParams, ShellScene
+from workflows.run.cli import Parser, check_interrupt, run_cli, say
+from workflows.run.identity import RunIdentity
+from workflows.run.output import ResultSet, result_path, write_csv, write_json
+from workflows.run.provenance import write_meta
 
 SDOF = {"m": 1.0, "k": 4.0, "u0": 1.0}
 
@@ -207,7 +207,7 @@ def breathing_run(params: ShellParams, periods: float = 3.0, steps_per_period: i
 
 def plan(argv=None):
     """The command line: --help only (no options)."""
-    return Parser("python -m workflows.stepper_verification", __doc__).parse(argv)
+    return Parser("python -m workflows.studies.stepper_verification", __doc__).parse(argv)
 
 
 def main(argv=None) -> None:

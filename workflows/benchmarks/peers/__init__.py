@@ -6,5 +6,5 @@
     newtonal    PETSc's own SNESNEWTONAL arc length on a dome (driven through ctypes)
     odeint      dolfiny's ODEInt2 generalized-α on the unfolding
 
-workflows.peer_benchmark runs them against ours and writes results/benchmarks/peers/.
+workflows.benchmarks.peer_benchmark runs them against ours and writes results/benchmarks/peers/.
 """

@@ -17,7 +17,7 @@ with the numbers it gives, under `readings` in results/unfolding/paper_model/sum
 falls without limit under refinement (0.0096 is a coarse-grid value), while its restoring linear
 reading converges (to t̂* ≈ 0.53 for the default shell).
 
-    python -m workflows.paper_model [--n-theta 200] [--cfl 0.05] [--y-choice mid]
+    python -m workflows.models.paper [--n-theta 200] [--cfl 0.05] [--y-choice mid]
 """
 
 from __future__ import annotations
@@ -34,12 +34,12 @@ from scipy.optimize import brentq, minimize_scalar
 
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
 from parameters.published import EXPERIMENT, PAPER
-from workflows.cases import folder_for
-from workflows.cli import (Parser, check_interrupt, integer, integer_list, real, run_cli, say,
+from workflows.run.cases import folder_for
+from workflows.run.cli import (Parser, check_interrupt, integer, integer_list, real, run_cli, say,
                            validate_out, with_unit)
-from workflows.output import ResultSet, write_csv, write_json
-from workflows.provenance import write_meta
-from workflows.run_identity import RunIdentity
+from workflows.run.identity import RunIdentity
+from workflows.run.output import ResultSet, write_csv, write_json
+from workflows.run.provenance import write_meta
 
 OWNER = "paper_model"
 
@@ -723,7 +723,7 @@ def dimensional_check(n_theta: int, y_choice: str, cfl: float) -> dict:
 
 def _parser() -> Parser:
     d = PaperShell()
-    p = Parser("python -m workflows.paper_model", __doc__, budget=True)
+    p = Parser("python -m workflows.models.paper", __doc__, budget=True)
     units = {"Y_O": ("R_I", "outer radius"), "nu": ("1", "Poisson's ratio"), "mu_r": ("μ0", "shear modulus"),
              "p_hat": ("1", "rim load p/μ")}
     for name, (unit, text) in units.items():
@@ -767,7 +767,7 @@ def identity_for(argv) -> RunIdentity:
 def plan(argv=None):
     """The validated command line and its folder (nothing written)."""
     parsed = _parse(argv)
-    return (*parsed, folder_for("paper_model", parsed[-1], validate_out(parsed[0].out)))
+    return (*parsed, folder_for("models.paper", parsed[-1], validate_out(parsed[0].out)))
 
 
 def forward_outputs(shell: PaperShell, out) -> tuple[ForwardState, dict]:

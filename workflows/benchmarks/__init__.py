@@ -1,0 +1,1 @@
+"""Speed benchmarks and the peers run side by side with our solvers."""

@@ -1,0 +1,1 @@
+"""Analytic models: the seeds' own estimates and closed forms, re-implemented (no finite elements)."""

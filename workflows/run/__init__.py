@@ -1,0 +1,1 @@
+"""The run infrastructure: command lines, result sets, provenance, identities, checkpoints, fields."""
