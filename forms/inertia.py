@@ -9,7 +9,6 @@ local spherical basis) leave ρ a·δu unchanged, so the components can be used 
 from __future__ import annotations
 
 
-
 def inertial_work(rho, a, dw, dim: int, weight, dx):
     """∫ ρ a·δu (· 2πr for axisymmetric problems) over `dx`; a, dw: state-shaped expressions."""
     return rho * sum(a[i] * dw[i] for i in range(dim)) * weight * dx

@@ -17,6 +17,7 @@ from petsc4py import PETSc
 
 from forms.energies.base import StrainEnergy
 from forms.formulations import formulation_for, stored_energy_density
+from forms.functionals import QuadratureMinimum
 from forms.kinematics import F_3d, Kinematics, axisymmetric_F, axisymmetric_weight
 from geometry.meshing import MeshedDomain
 from parameters import ParameterError, check_choice, check_positive_int
@@ -26,7 +27,7 @@ PRESSURE_ELEMENTS = ("continuous", "discontinuous")
 BASES = ("cartesian", "spherical")
 
 
-def _mixed_pair(cell, degree: int, gdim: int, pressure: str):
+def mixed_pair(cell, degree: int, gdim: int, pressure: str):
     """Stable displacement–pressure pairs.
 
     continuous:    Taylor–Hood, P_k/P_(k−1) (triangles) or Q_k/Q_(k−1) (quadrilaterals).
@@ -70,7 +71,7 @@ class Solid:
         cell = msh.basix_cell()
         vector = basix.ufl.element("Lagrange", cell, degree, shape=(gdim,))
         if self.formulation == "mixed":
-            vector, q_element = _mixed_pair(cell, degree, gdim, pressure)
+            vector, q_element = mixed_pair(cell, degree, gdim, pressure)
             self.space = fem.functionspace(msh, basix.ufl.mixed_element([vector, q_element]))
             self.w = fem.Function(self.space, name="state")
             self.u, self.q = ufl.split(self.w)
@@ -163,8 +164,6 @@ class Solid:
     def min_J(self) -> float:
         """Smallest det F over the quadrature points of all cells (reduced over ranks); the
         expression is compiled once and re-evaluated."""
-        from solvers.functionals import QuadratureMinimum
-
         if self._min_J is None:
             self._min_J = QuadratureMinimum(self.kinematics.J, self.mesh, self.quadrature_degree)
         return self._min_J()

@@ -13,7 +13,7 @@ tied under the rigid outer cap.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 
 import numpy as np
 from dolfinx import fem
@@ -21,6 +21,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from forms.energies import make_energy
+from forms.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
 from forms.loads import enclosed_volume
 from forms.solid import PRESSURE_ELEMENTS, Solid
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
@@ -28,10 +29,11 @@ from geometry.meshing import CELL_KINDS
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
 from parameters.declare import setting
 from parameters.published import SPECIMENS, THESIS_MU0_PA
-from solvers.continuation import CONTROLS, ContinuationSettings, LoadedSystem, PathFollower
-from solvers.functionals import PointEvaluator, ScalarFunctional
+from scenes.base import LoadedScene
+from solvers.continuation import CONTROLS, ContinuationSettings
 
 RING_SUPPORTS = ("cap", "sandwich")
+KPA, ML, MJ = 1e-3, 1e-3, 1e-6          # the outputs' units: Pa → kPa, mm³ → ml, Pa·mm³ (nJ) → mJ
 
 
 
@@ -172,8 +174,11 @@ class DomeParams:
 CELLS_PER_AREA = 2.6     # gmsh's triangles per h² of area at Mesh.MeshSizeMax = h (calibrated)
 
 
-class DomeScene:
-    """Mesh, solid, boundary conditions, cavity load and outputs of one dome."""
+class DomeScene(LoadedScene):
+    """Mesh, solid, boundary conditions, cavity load and outputs of one dome: the load is the
+    cavity pressure, its conjugate the cavity volume."""
+
+    load_name = "pressure"
 
     def __init__(self, params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD):
         self.params = p = params
@@ -188,37 +193,19 @@ class DomeScene:
                                pressure=p.pressure_element)
         self.clamped = clamped_markers(p)
         self.bcs = [s.fix_component(DomeMarker.AXIS, 0)] + [bc for m in self.clamped for bc in s.clamp(m)]
-        self.pressure = fem.Constant(self.domain.mesh, PETSc.ScalarType(0.0))
+        self.load = self.pressure = fem.Constant(self.domain.mesh, PETSc.ScalarType(0.0))
         # cavity volume on the wetted outer surface; the cavity lies outside the solid
-        self.volume_form = enclosed_volume(s.u, s.F, s.ds(int(DomeMarker.OUTER)), True, normal_sign=-1.0)
+        self.response = self.volume_form = enclosed_volume(s.u, s.F, s.ds(int(DomeMarker.OUTER)), True,
+                                                           normal_sign=-1.0)
         self.cavity_volume = ScalarFunctional(self.volume_form, comm)
         self.V0 = self.cavity_volume()
         self.poles = PointEvaluator(self.domain.mesh, np.array([g.pole_outer, (0.0, p.B - p.t / 2)]))
 
-    def loaded_system(self) -> LoadedSystem:
-        return LoadedSystem(self.solid.w, self.bcs, self.solid.stored_energy, self.volume_form, self.pressure,
-                            admissible=self.admissible, diagnostics=lambda: {"min_J": self.solid.min_J()},
-                            metric_dofs=self.solid.displacement_dofs())
-
-    def path_follower(self, prefix: str, **settings) -> PathFollower:
-        """The scene's path with its own settings (params.continuation(), with `settings`
-        replaced, e.g. a small step_max for a densely sampled reference) and pressure scale."""
-        return PathFollower(self.loaded_system(), replace(self.params.continuation(), **settings),
-                            load_scale=self.pressure_scale, prefix=prefix)
-
-    def reset(self) -> None:
-        """Back to the unloaded reference state (for another run on the same scene)."""
-        self.solid.w.x.array[:] = 0.0
-        self.solid.w.x.scatter_forward()
-        self.pressure.value = 0.0
-
-    def admissible(self) -> tuple[bool, str]:
-        """Reject states with an inverted element (det F ≤ 0 at a quadrature point)."""
-        j = self.solid.min_J()
-        return (j > 0.0, f"min det F = {j:.3e} at a quadrature point")
+    def continuation(self) -> ContinuationSettings:
+        return self.params.continuation()
 
     @property
-    def pressure_scale(self) -> float:
+    def load_scale(self) -> float:
         """μ (t/A)²: the order of the critical pressure of a shallow cap (Pa)."""
         return self.params.mu * (self.params.t / self.params.A) ** 2
 
@@ -232,8 +219,13 @@ class DomeScene:
         g = self.geometry
         return (g.y_base - (g.pole_outer[1] + uz_outer)) / g.height
 
-    def num_dofs(self) -> int:
-        return self.solid.num_dofs()
+    def probes(self) -> dict[str, float]:
+        """The pressure (kPa), the cavity volume change (ml), u_z at both poles (mm), the pole's
+        depth below the base plane (fraction of the height) and the smallest det F."""
+        uz, uz_in = self.pole_displacement()
+        return {"p_kPa": float(self.pressure.value) * KPA, "dV_ml": (self.cavity_volume() - self.V0) * ML,
+                "pole_uz_mm": uz, "inner_pole_uz_mm": uz_in, "pole_depth": self.pole_depth(uz),
+                "min_J": self.solid.min_J()}
 
 
 def energy_is_mixed(params: DomeParams) -> bool:
@@ -268,3 +260,34 @@ def check_specimen(name: str) -> dict:
     if name not in SPECIMENS:
         raise ParameterError("specimen", name, "one of " + ", ".join(SPECIMENS))
     return SPECIMENS[name]
+
+
+class MeridianRecorder:
+    """Current coordinates of the outer and inner surfaces at every accepted step (rank 0)."""
+
+    def __init__(self, scene: DomeScene):
+        self.scene = scene
+        V = scene.solid.displacement().function_space
+        # ordered along the meridian by the polar angle about the ellipse centre
+        polar = lambda x: np.arctan2(x[:, 0], x[:, 1])  # noqa: E731
+        self.surfaces = {name: BoundaryValues(V, scene.domain.facet_tags, marker, order_by=polar)
+                         for name, marker in (("outer", DomeMarker.OUTER), ("inner", DomeMarker.INNER))}
+        self.frames = {"outer": [], "inner": []}
+
+    def record(self) -> None:
+        u = self.scene.solid.displacement()
+        for name, surface in self.surfaces.items():
+            values = surface(u)
+            if self.scene.comm.rank == 0:
+                self.frames[name].append((surface.coordinates + values).astype(np.float32))
+
+    def arrays(self) -> dict:
+        if self.scene.comm.rank != 0:
+            return {}
+        return {"reference_outer": self.surfaces["outer"].coordinates,
+                "reference_inner": self.surfaces["inner"].coordinates,
+                "outer": np.array(self.frames["outer"]), "inner": np.array(self.frames["inner"])}
+
+    def restore(self, arrays: dict) -> None:
+        if self.scene.comm.rank == 0 and "meridian_outer" in arrays:
+            self.frames = {"outer": list(arrays["meridian_outer"]), "inner": list(arrays["meridian_inner"])}

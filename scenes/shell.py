@@ -21,11 +21,13 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import ufl
 from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
 from forms.energies import REGISTRY, make_energy
 from forms.energy_evaluation import small_strain_safe_density
+from forms.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
 from forms.inertia import inertial_work, kinetic_energy
 from forms.kinematics import axisymmetric_weight
 from forms.loads import dead_traction_work
@@ -33,7 +35,7 @@ from forms.solid import Solid
 from geometry.opened_shell import ShellMarker, closed_shell, opened_shell
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
 from parameters.declare import setting
-from solvers.functionals import PointEvaluator, ScalarFunctional
+from scenes.base import SolidScene
 
 SUPPORTS = ("paper", "clamped")
 
@@ -113,8 +115,10 @@ class ShellParams:
         return asdict(self)
 
 
-class ShellScene:
-    """Mesh, solid, supports, rim load, inertia and observables of the opened (or closed) shell."""
+class ShellScene(SolidScene):
+    """Mesh, solid, supports, rim load, inertia and observables of the opened (or closed) shell:
+    a DynamicScene whose load is `rim_load`, the fraction of the paper's rim traction applied
+    (1: the loaded shell of the forward picture, 0: released)."""
 
     def __init__(self, params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD, closed: bool = False):
         self.params = p = params
@@ -135,14 +139,15 @@ class ShellScene:
                 self.bcs.append(s.fix_component_in_cells(ShellMarker.SUPPORT, 0))
         msh = self.domain.mesh
         self.weight = axisymmetric_weight(msh)
-        self.load_scale = fem.Constant(msh, PETSc.ScalarType(0.0 if closed else 1.0))
+        self.rim_load = fem.Constant(msh, PETSc.ScalarType(0.0 if closed else 1.0))
         x = ufl.SpatialCoordinate(msh)
         rho_x = ufl.sqrt(x[0] ** 2 + x[1] ** 2)
         e_theta = ufl.as_vector([x[1] / rho_x, -x[0] / rho_x])
-        self.traction = self.load_scale * p.p_hat * p.mu_r * e_theta
+        self.traction = self.rim_load * p.p_hat * p.mu_r * e_theta
         self.potential = s.stored_energy
         if not closed:
             self.potential = self.potential + dead_traction_work(self.traction, s.u, s.ds(int(ShellMarker.RIM)), True)
+        self.loads = {"rim_load": self.rim_load}
         self.residual = ufl.derivative(self.potential, s.w, s.dw)
         # observables
         if not closed:
@@ -191,5 +196,123 @@ class ShellScene:
         # at the north pole e_R = e_z: u_z = u_R there
         return {"rim_u_R_inner": float(uc[0, 0]), "rim_u_R_outer": float(uc[1, 0]), "pole_u_z": float(uc[2, 0])}
 
-    def num_dofs(self) -> int:
-        return self.solid.num_dofs()
+
+class SurfaceRecorder:
+    """Displacement (u_r, u_z) of the outer and inner surfaces at up to `capacity` roughly evenly
+    spaced times of a run whose length and steps are not known in advance: a state is kept when
+    at least `stride` has passed since the last one kept (every step at first); when the record
+    is full every other state is dropped and the stride doubled (the first time: set to the
+    record's mean spacing), so between capacity/2 and capacity states remain. Every rank keeps
+    the steps and times (they decide when to record), rank 0 the values."""
+
+    def __init__(self, scene: ShellScene, capacity: int):
+        self.scene = scene
+        self.capacity = capacity + capacity % 2     # even, so thinning keeps the latest state
+        V = scene.solid.displacement().function_space
+        polar = lambda x: np.arctan2(x[:, 0], x[:, 1])  # noqa: E731  (Θ: pole → rim)
+        self.surfaces = {name: BoundaryValues(V, scene.domain.facet_tags, marker, order_by=polar)
+                         for name, marker in (("outer", ShellMarker.OUTER), ("inner", ShellMarker.INNER))}
+        self.steps: list[int] = []
+        self.times: list[float] = []
+        self.values: dict[str, list] = {"outer": [], "inner": []}
+        self.stride = 0.0
+
+    def record(self, step: int, t: float) -> None:
+        if self.times and t < self.times[-1] + self.stride:
+            return
+        u = self.scene.solid.displacement()
+        for name, surface in self.surfaces.items():
+            values = surface(u)
+            if self.scene.comm.rank == 0:
+                self.values[name].append(values.astype(np.float32))
+        self.steps.append(step)
+        self.times.append(t)
+        if len(self.steps) > self.capacity:
+            self.steps, self.times = self.steps[::2], self.times[::2]
+            self.values = {k: v[::2] for k, v in self.values.items()}
+            self.stride = 2 * self.stride if self.stride else (self.times[-1] - self.times[0]) / (len(self.times) - 1)
+
+    def arrays(self) -> dict:
+        """The checkpoint's share: steps, times and stride on every rank, the values on rank 0."""
+        out = {"frame_steps": np.array(self.steps, dtype=np.int64), "frame_t": np.array(self.times),
+               "frame_stride": np.array(self.stride)}
+        if self.scene.comm.rank == 0:
+            out.update({f"frame_u_{k}": np.array(v, dtype=np.float32) for k, v in self.values.items()})
+        return out
+
+    def restore(self, arrays: dict) -> None:
+        if "frame_steps" not in arrays:   # a checkpoint without a record: record from here on
+            return
+        self.steps = [int(k) for k in arrays["frame_steps"]]
+        self.times = [float(t) for t in arrays["frame_t"]]
+        if self.scene.comm.rank == 0:
+            self.values = {k: list(arrays[f"frame_u_{k}"]) for k in self.values}
+        self.stride = float(arrays["frame_stride"])
+
+    def frames(self) -> dict:
+        """The record as arrays (rank 0; empty elsewhere): the surfaces' reference coordinates,
+        their displacements at the kept times, the times and the steps."""
+        if self.scene.comm.rank != 0:
+            return {}
+        return {"reference_outer": self.surfaces["outer"].coordinates,
+                "reference_inner": self.surfaces["inner"].coordinates,
+                "u_outer": np.array(self.values["outer"]), "u_inner": np.array(self.values["inner"]),
+                "t": np.array(self.times), "steps": np.array(self.steps, dtype=np.int64)}
+
+
+class RimSignals:
+    """The measured signals and their rates, cheap enough for every step: the rim's mean
+    meridional displacement (a linear functional: the dot product with its assembled vector) and
+    the radial displacement at the inner and outer rim corners and the north pole (mesh nodes:
+    the dof values there), of the state and of the stepper's velocity (which the crossings'
+    Hermite interpolation needs)."""
+
+    def __init__(self, scene: ShellScene, velocity):
+        s = scene.solid
+        if s.u_components is not s.w:
+            raise ValueError("RimSignals reads the unknown's components: a displacement formulation is required")
+        self.scene, self.w, self.velocity = scene, s.w, velocity
+        self.comm = scene.comm
+        ds_rim = s.ds(int(ShellMarker.RIM))
+        area = ScalarFunctional(1.0 * scene.weight * ds_rim, self.comm)()
+        self.rim_mean = fem_petsc.assemble_vector(fem.form(s.dw[1] / area * scene.weight * ds_rim))
+        self.rim_mean.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        # the probe points (R_I, Θ_op), (R_O, Θ_op), (0, R_I) are mesh nodes: their dofs
+        V = s.space
+        n_owned = V.dofmap.index_map.size_local
+        X = V.tabulate_dof_coordinates()[:n_owned, :2]
+        self.bs = V.dofmap.index_map_bs
+        self.nodes = []
+        for point in scene.rim_points.points[:, :2]:
+            d = np.linalg.norm(X - point, axis=1)
+            k = int(np.argmin(d)) if len(d) else -1
+            here = k >= 0 and d[k] < 1e-10
+            if self.comm.allreduce(int(here), op=MPI.SUM) < 1:
+                raise ValueError(f"probe point {point} is not a mesh node")
+            self.nodes.append(k if here else -1)
+        self.sin_op = math.sin(scene.params.theta_op)
+
+    def _nodal(self, f) -> np.ndarray:
+        """(u_R, u_Θ) at the probe nodes; each owned by one rank (the others add zero)."""
+        local = np.zeros((len(self.nodes), self.bs))
+        arr = f.x.array
+        for i, k in enumerate(self.nodes):
+            if k >= 0:
+                local[i] = arr[k * self.bs:(k + 1) * self.bs]
+        out = np.zeros_like(local)
+        self.comm.Allreduce(local, out, op=MPI.SUM)
+        return out
+
+    def __call__(self) -> dict:
+        u_pt, v_pt = self._nodal(self.w), self._nodal(self.velocity)
+        u_theta, v_theta = self.rim_mean.dot(self.w.x.petsc_vec), self.rim_mean.dot(self.velocity.x.petsc_vec)
+        # the rim's meridional displacement without the axial translation u_z(pole) e_z
+        # (e_z·e_Θ = −sin Θ at the rim; e_R = e_z at the pole) that the small polar support allows
+        return {"rim_u_theta": u_theta, "rim_v_theta": v_theta,
+                "rim_u_theta_elastic": u_theta + u_pt[2, 0] * self.sin_op,
+                "rim_v_theta_elastic": v_theta + v_pt[2, 0] * self.sin_op,
+                "rim_u_R_inner": float(u_pt[0, 0]), "rim_v_R_inner": float(v_pt[0, 0]),
+                "rim_u_R_outer": float(u_pt[1, 0]), "pole_u_z": float(u_pt[2, 0])}
+
+    def destroy(self) -> None:
+        self.rim_mean.destroy()

@@ -30,7 +30,7 @@ from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
-from solvers.functionals import ScalarFunctional
+from forms.functionals import ScalarFunctional
 from solvers.generalized_alpha import EnergyBookkeeping, NewmarkState, Scheme, StepReport
 from solvers.snes import (SolverError, assemble_load_vector, assemble_residual, assemble_tangent, set_options,
                           unique_prefix)

@@ -61,8 +61,8 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
+from forms.functionals import ScalarFunctional
 from parameters import ParameterError, Range, check, check_choice, check_positive_int
-from solvers.functionals import ScalarFunctional
 from solvers.snes import NonlinearProblem, SolverError, assemble_load_vector, set_options, unique_prefix
 
 SCHEMES = ("generalized_alpha", "newmark", "backward_euler")

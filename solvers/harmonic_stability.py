@@ -17,18 +17,14 @@ the count is the pressure-controlled one (it turns at the pressure maximum).
 
 from __future__ import annotations
 
-import basix.ufl
-import ufl
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 from slepc4py import SLEPc
 
-from forms.formulations import stored_energy_density
-from forms.fourier import axis_conditions, circumferential_weight, harmonic
-from forms.kinematics import Kinematics, as_3d_vector
-from forms.loads import nanson
-from forms.solid import Solid, _mixed_pair
+from forms.fourier import axis_conditions
+from forms.harmonic import HarmonicPerturbation
+from forms.solid import Solid
 from solvers.snes import set_options, unique_prefix
 
 
@@ -41,46 +37,11 @@ class HarmonicStability:
     """
 
     def __init__(self, solid: Solid, pressure_loads, clamped, axis, prefix: str = "harmonic_"):
-        if not solid.axisymmetric:
-            raise ValueError("harmonic stability needs an axisymmetric solid")
-        self.solid = s = solid
-        msh = s.mesh
-        cell = msh.basix_cell()
-        self.mixed = s.formulation == "mixed"
-        if self.mixed:
-            vec, q_el = _mixed_pair(cell, s.degree, 3, s.pressure_element)
-            self.space = Z = fem.functionspace(msh, basix.ufl.mixed_element([vec, q_el]))
-            self.zeta = fem.Function(Z, name="zeta")     # stays zero: the Hessian is taken at ζ = 0
-            zu, zq = ufl.split(self.zeta)
-            self.u_space = Z.sub(0)
-            q_sub, _ = Z.sub(1).collapse()
-            self.n_pressure = q_sub.dofmap.index_map.size_global * q_sub.dofmap.index_map_bs
-        else:
-            self.space = Z = fem.functionspace(msh, ("Lagrange", s.degree, (3,)))
-            self.zeta = fem.Function(Z, name="zeta")
-            zu, zq = self.zeta, None
-            self.u_space = Z
-            self.n_pressure = 0
-        self.n = fem.Constant(msh, PETSc.ScalarType(0.0))
-        h = harmonic(zu, self.n, msh)
-        weight = circumferential_weight(msh)
-        F0, q0 = s.F, s.q
-        energy = stored_energy_density(s.energy, Kinematics(F0 + h.dF_c), None if q0 is None else q0 + zq)
-        energy += stored_energy_density(s.energy, Kinematics(F0 + h.dF_s), q0)
-        phi = energy * weight * s.dx
-        X = ufl.SpatialCoordinate(msh)
-        N = ufl.FacetNormal(msh)
-        x0 = as_3d_vector(X + s.u)
-        for p, ds, sign in pressure_loads:
-            for du, dF in ((h.du_c, h.dF_c), (h.du_s, h.dF_s)):
-                volume = sign / 3.0 * ufl.dot(x0 + du, nanson(F0 + dF, N))
-                phi -= p * volume * weight * ds
-        dz, tz = ufl.TestFunction(Z), ufl.TrialFunction(Z)
-        self.H_form = fem.form(ufl.derivative(ufl.derivative(phi, self.zeta, dz), self.zeta, tz))
-        dzu = ufl.split(dz)[0] if self.mixed else dz
-        tzu = ufl.split(tz)[0] if self.mixed else tz
-        hd, ht = harmonic(dzu, self.n, msh), harmonic(tzu, self.n, msh)
-        self.M_form = fem.form((ufl.dot(hd.du_c, ht.du_c) + ufl.dot(hd.du_s, ht.du_s)) * weight * s.dx)
+        self.solid = solid
+        self.perturbation = z = HarmonicPerturbation(solid, pressure_loads)
+        self.space, self.u_space, self.n, self.n_pressure, self.mixed = z.space, z.u_space, z.n, z.n_pressure, z.mixed
+        self.H_form = fem.form(z.hessian)
+        self.M_form = fem.form(z.mass)
         self._clamped = [int(m) for m in clamped]
         self._axis = int(axis)
         self._bcs: dict[tuple, list] = {}

@@ -51,7 +51,7 @@ def natural_modes(residual, w: fem.Function, inertia, bcs, n: int = 12, prefix: 
 
 def modal_participation(u: fem.Function, modes, inertia) -> list[float]:
     """Coefficients c_i = φ_iᵀ M u of a state in M-normalised modes (summed over ranks)."""
-    from solvers.functionals import ScalarFunctional
+    from forms.functionals import ScalarFunctional
 
     out = []
     for _, phi in modes:

@@ -7,9 +7,10 @@ import pytest
 from mpi4py import MPI
 
 from parameters import ParameterError
+from scenes.sphere import InflationParams
 from solvers.continuation import ContinuationSettings, locate_extrema
 from workflows.models import closed_forms
-from workflows.sphere_inflation import InflationParams, run_continuation
+from workflows.sphere_inflation import run_continuation
 
 LAM_MAX, P_MAX = closed_forms.sphere_pressure_maximum(0.9)
 COARSE = InflationParams(n_thickness=2, n_meridian=8)

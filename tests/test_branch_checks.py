@@ -1,11 +1,11 @@
-"""The checks that cut a dome path where it leaves the snap-through (scenes.dome_branch),
+"""The checks that cut a dome path where it leaves the snap-through (scenes.dome_path),
 on the committed paths' shapes: snap-back with a descending pole passes, retracing is cut."""
 
 from __future__ import annotations
 
 import pytest
 
-from scenes.dome_branch import LEFT_BRANCH, SnapBranchCheck, checked_energy
+from scenes.dome_path import LEFT_BRANCH, SnapBranchCheck, checked_energy
 
 
 def rows_of(points):

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from scenes.dome import SPECIMENS, DomeParams, DomeScene
+from scenes.dynamic_dome import DENSITY, DynamicDome
 from solvers.cavity_dynamics import CavityTimeStepper
 from solvers.generalized_alpha import Scheme
-from workflows.studies.dynamic_snap import DENSITY, DynamicDome
 
 
 @pytest.fixture(scope="module")

@@ -68,6 +68,6 @@ def test_a_touched_module_remakes_exactly_its_importers():
     """branch_checks is imported by the snap-through run (and what imports it), not by the
     unfolding, nor by a figure that reads only tables."""
     deps = _make_deps()
-    needs = lambda m: "scenes/dome_branch.py" in {str(p.relative_to(REPO)) for p in deps.closure(m)}  # noqa: E731
+    needs = lambda m: "scenes/dome_path.py" in {str(p.relative_to(REPO)) for p in deps.closure(m)}  # noqa: E731
     assert needs("workflows.snap_through") and needs("workflows.studies.snap_through")
     assert not needs("workflows.unfolding") and not needs("workflows.figures.snap_table")

@@ -14,8 +14,9 @@ from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome
 from parameters import ParameterError
 from parameters.published import THESIS
 from scenes.dome import DomeParams
+from scenes.dome_path import critical_points, energy_released
 from workflows.models.thesis import equivalent_circle, fit_empirical, empirical_x, zoelly
-from workflows.snap_through import critical_points, energy_released, run
+from workflows.snap_through import run
 
 
 @pytest.mark.parametrize("kw, bad", [
@@ -45,7 +46,7 @@ def test_assembly_points_satisfy_the_thesis_relations():
 def test_mesh_markers_and_curved_boundaries():
     d = dome(22.0, 26.0, 3.5, 65.0, n_thickness=1, n_meridian=12, corner_refinement=4.0, cell="triangle")
     import ufl
-    from solvers.functionals import assemble_global
+    from forms.functionals import assemble_global
 
     ds = ufl.Measure("ds", domain=d.mesh, subdomain_data=d.facet_tags)
     g = DomeGeometry(22.0, 26.0, 3.5, 65.0)

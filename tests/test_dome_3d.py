@@ -7,11 +7,11 @@ import pytest
 import ufl
 from dolfinx import fem
 
+from forms.functionals import assemble_global
 from forms.kinematics import axisymmetric_weight
 from forms.loads import enclosed_volume
 from geometry.dome import DomeMarker, dome, dome_3d
 from parameters import ParameterError
-from solvers.functionals import assemble_global
 
 
 @pytest.fixture(scope="module")

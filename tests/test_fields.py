@@ -9,12 +9,12 @@ import pytest
 from mpi4py import MPI
 
 from scenes.dome import DomeParams
+from scenes.sphere import InflatedSphere, InflationParams
 from solvers.snes import NonlinearProblem
 from workflows.models import closed_forms
 from workflows.run.fields import FieldOutput
 from workflows.run.output import read_csv
 from workflows.snap_through import run
-from workflows.sphere_inflation import InflatedSphere, InflationParams
 
 pv = pytest.importorskip("pyvista")
 

@@ -7,9 +7,9 @@ import pytest
 import ufl
 from dolfinx import fem, mesh
 
+from forms.functionals import assemble_global, min_at_quadrature_points
 from forms.kinematics import Kinematics, axisymmetric_F, axisymmetric_weight
 from forms.loads import enclosed_volume, follower_pressure_virtual_work
-from solvers.functionals import assemble_global, min_at_quadrature_points
 
 R0, R1, H = 0.5, 1.5, 1.0
 

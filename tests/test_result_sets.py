@@ -63,6 +63,11 @@ def test_a_reader_sees_the_old_set_or_the_new_one_whatever_moment_the_writer_is_
     for round_ in range(5):
         writer = _start_writer(folder, 1000 * (round_ + 1))
         try:
+            # the kill falls at a random moment of the writing, once there is a set (a loaded
+            # machine may take seconds to start the writer)
+            started = time.time()
+            while not (folder / "manifest.json").exists() and time.time() < started + 60:
+                time.sleep(0.01)
             deadline = time.time() + rng.uniform(0.6, 1.6)
             seen, swapped = set(), 0
             while time.time() < deadline:           # read while the writer swaps sets in and out

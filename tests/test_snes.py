@@ -6,9 +6,9 @@ import pytest
 from mpi4py import MPI
 from petsc4py import PETSc
 
+from scenes.sphere import InflatedSphere, InflationParams
 from solvers.snes import NonlinearProblem, SolverError
 from workflows.models import closed_forms
-from workflows.sphere_inflation import InflatedSphere, InflationParams
 
 
 @pytest.fixture

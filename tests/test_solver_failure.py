@@ -22,7 +22,7 @@ def test_a_failed_path_carries_step_load_residuals_reason_and_min_J():
     scene = DomeScene(DomeParams(**SMALL_DOME))
     # a step floor above the first step forces the failure path on the first rejection
     cfg = ContinuationSettings(control="pressure", step=0.2, step_min=0.15, step_max=0.4, max_iterations=2)
-    pf = PathFollower(scene.loaded_system(), cfg, load_scale=scene.pressure_scale, prefix="failtest_")
+    pf = PathFollower(scene.loaded_system(), cfg, load_scale=scene.load_scale, prefix="failtest_")
     pf.start()
     why, err = pf.run(lambda r: None)
     assert why == "failed"

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
+from scenes.sphere import InflationParams
 from workflows.models import closed_forms
-from workflows.sphere_inflation import InflationParams, max_error, run_pressure_control
+from workflows.sphere_inflation import max_error, run_pressure_control
 
 
 def test_closed_form_pressure_maximum():

@@ -10,7 +10,8 @@ from mpi4py import MPI
 
 from parameters import ParameterError
 from scenes.shell import ShellParams, ShellScene
-from workflows.unfolding import CollapseSettings, first_crossing, forward, run
+from solvers.time_series import first_crossing
+from workflows.unfolding import CollapseSettings, forward, run
 
 SMALL = dict(n_thickness=1, n_meridian=32, n_support=4)
 
@@ -20,7 +21,7 @@ def loaded():
     out = {}
     for support in ("paper", "clamped"):
         scene = ShellScene(ShellParams(support=support, **SMALL))
-        scene.load_scale.value = 1.0
+        scene.rim_load.value = 1.0
         forward(scene)
         out[support] = scene
     return out
@@ -48,10 +49,10 @@ def test_support_holds_the_meridional_displacement_only(loaded):
 def test_forward_response_is_linear_in_the_load(loaded):
     """p̂ = 2e−4 gives strains ~1e−4: doubling the load doubles the response to 1e−3."""
     scene = ShellScene(ShellParams(**SMALL))
-    scene.load_scale.value = 1.0
+    scene.rim_load.value = 1.0
     forward(scene)
     u1 = scene.rim_meridional()
-    scene.load_scale.value = 2.0
+    scene.rim_load.value = 2.0
     forward(scene)
     assert scene.rim_meridional() == pytest.approx(2 * u1, rel=1e-3)
     assert u1 > 0  # tension along e_Θ pulls the rim toward the south pole, like the paper's g > 0
@@ -122,7 +123,7 @@ def test_slow_mode_period_with_the_polar_region_clamped():
     from solvers.modes import natural_modes
 
     scene = ShellScene(ShellParams(support="clamped", n_thickness=2, n_meridian=96, n_support=12, bump=1.0))
-    scene.load_scale.value = 0.0
+    scene.rim_load.value = 0.0
     (omega, _), = natural_modes(scene.residual, scene.solid.w, scene.inertia, scene.bcs, n=1)
     assert 2 * math.pi / omega == pytest.approx(37.865, rel=1e-4)
 
@@ -170,7 +171,7 @@ def test_the_frozen_tangent_follows_a_changing_step():
     from workflows.unfolding import NEWTON, NEWTON_FIXED_STEP, loaded_shell
 
     scene, u0, _ = loaded_shell(ShellParams(**SMALL))
-    scene.load_scale.value = 0.0
+    scene.rim_load.value = 0.0
     s = scene.solid
     traces = {}
     for reuse in (True, False):

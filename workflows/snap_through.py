@@ -18,17 +18,14 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import brentq
 from mpi4py import MPI
 
 from forms.energies.base import energy_help
-from geometry.dome import DomeMarker
 from parameters import ParameterError, load_parameter_file
-from scenes.dome import DomeParams, DomeScene, case_name, check_specimen
-from scenes.dome_branch import LEFT_BRANCH, SnapBranchCheck, checked_energy
-from solvers.continuation import ContinuationStopped, locate_extrema
-from solvers.continuation.path import hermite, hermite_slope
-from solvers.functionals import BoundaryValues
+from scenes.dome import KPA, ML, DomeParams, DomeScene, MeridianRecorder, case_name, check_specimen
+from scenes.dome_path import critical_points, energy_released
+from scenes.dome_path import LEFT_BRANCH, SnapBranchCheck, checked_energy
+from solvers.continuation import ContinuationStopped
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget, check_interrupt,
@@ -39,105 +36,9 @@ from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
 from workflows.run.progress import Progress, teller
 from workflows.run.provenance import relative, write_meta
 
-KPA, ML, MJ = 1e-3, 1e-3, 1e-6          # Pa → kPa, mm³ → ml, Pa·mm³ (nJ) → mJ
 PATH_COLUMNS = ["step", "s", "dV_ml", "p_kPa", "pole_uz_mm", "inner_pole_uz_mm", "pole_depth",
                 "negative_pivots", "extra_pivots", "newton_its", "step_size", "rejected_attempts", "min_J",
                 "dp_ds_kPa", "dV_ds_ml", "predictor_error", "turn_deg"]
-
-
-class MeridianRecorder:
-    """Current coordinates of the outer and inner surfaces at every accepted step (rank 0)."""
-
-    def __init__(self, scene: DomeScene):
-        self.scene = scene
-        V = scene.solid.displacement().function_space
-        # ordered along the meridian by the polar angle about the ellipse centre
-        polar = lambda x: np.arctan2(x[:, 0], x[:, 1])  # noqa: E731
-        self.surfaces = {name: BoundaryValues(V, scene.domain.facet_tags, marker, order_by=polar)
-                         for name, marker in (("outer", DomeMarker.OUTER), ("inner", DomeMarker.INNER))}
-        self.frames = {"outer": [], "inner": []}
-
-    def record(self) -> None:
-        u = self.scene.solid.displacement()
-        for name, surface in self.surfaces.items():
-            values = surface(u)
-            if self.scene.comm.rank == 0:
-                self.frames[name].append((surface.coordinates + values).astype(np.float32))
-
-    def arrays(self) -> dict:
-        if self.scene.comm.rank != 0:
-            return {}
-        return {"reference_outer": self.surfaces["outer"].coordinates,
-                "reference_inner": self.surfaces["inner"].coordinates,
-                "outer": np.array(self.frames["outer"]), "inner": np.array(self.frames["inner"])}
-
-    def restore(self, arrays: dict) -> None:
-        if self.scene.comm.rank == 0 and "meridian_outer" in arrays:
-            self.frames = {"outer": list(arrays["meridian_outer"]), "inner": list(arrays["meridian_inner"])}
-
-
-def critical_points(history: list[dict], V0: float, located: list[dict] | None = None) -> dict:
-    """P_cr (first pressure maximum), the first volume maximum after it (snap-back), the first
-    pressure minimum after the snap: the follower's located extrema (`state.extrema`, solved for),
-    or else the Hermite interpolant between accepted steps (solvers.continuation)."""
-    if located is not None:
-        p_ext = [e for e in located if e["of"] == "load"]
-        v_ext = [e for e in located if e["of"] == "response"]
-    else:
-        p_ext = locate_extrema(history, "load", "dload_ds", {"response": ("response", "dresponse_ds")})
-        v_ext = locate_extrema(history, "response", "dresponse_ds", {"load": ("load", "dload_ds")})
-    out = {"p_cr_kPa": None, "dV_cr_ml": None, "s_cr": None, "snap_back": False, "dV_volume_max_ml": None,
-           "p_at_volume_max_kPa": None, "p_min_after_snap_kPa": None, "dV_at_p_min_ml": None}
-    pmax = next((e for e in p_ext if e["kind"] == "max"), None)
-    if pmax is None:
-        return out
-    out.update(p_cr_kPa=pmax["load"] * KPA, dV_cr_ml=(pmax["response"] - V0) * ML, s_cr=pmax["s"])
-    vmax = next((e for e in v_ext if e["kind"] == "max" and e["s"] > pmax["s"] - 1e-12), None)
-    if vmax is not None:
-        out.update(snap_back=True, dV_volume_max_ml=(vmax["response"] - V0) * ML,
-                   p_at_volume_max_kPa=vmax["load"] * KPA)
-    pmin = next((e for e in p_ext if e["kind"] == "min" and e["s"] > pmax["s"]), None)
-    if pmin is not None:
-        out.update(p_min_after_snap_kPa=pmin["load"] * KPA, dV_at_p_min_ml=(pmin["response"] - V0) * ML)
-    return out
-
-
-def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
-    """Energy a pressure-controlled snap at P_cr releases: ∫ (P_cr − p) dV along the path from
-    the limit point to where the path regains P_cr (the equal-pressure state on the far branch),
-    i.e. the drop of U − P_cr·V between the two states, in mJ. Returns (value, complete); when the
-    traced path ends before regaining P_cr the value is the part traced (a lower bound).
-
-    Between accepted steps p(s) and ΔV(s) are the cubic Hermite interpolants of the values and
-    the path tangents (dp/ds, dΔV/ds) at both ends, so the integral is exact to O(Δs⁴) however
-    long the steps: 3-point Gauss per step integrates (P_cr − p) dΔV/ds, a quintic, exactly."""
-    if crit["p_cr_kPa"] is None:
-        return None, False
-    pcr, s_cr = crit["p_cr_kPa"], crit["s_cr"]
-    total, complete, below = 0.0, False, False
-    for a, b in zip(rows, rows[1:]):
-        if b["s"] <= s_cr:
-            continue
-        h = b["s"] - a["s"]
-        coef_p = (a["p_kPa"], b["p_kPa"], h * a["dp_ds_kPa"], h * b["dp_ds_kPa"])
-        coef_v = (a["dV_ml"], b["dV_ml"], h * a["dV_ds_ml"], h * b["dV_ds_ml"])
-        lo, hi = (max(a["s"], s_cr) - a["s"]) / h, 1.0
-        # where p comes back up to P_cr inside this step (after having been below it)
-        grid = np.linspace(lo, hi, 33)
-        over = [hermite(*coef_p, t) >= pcr for t in grid]
-        for k in range(1, len(grid)):
-            below = below or not over[k]
-            if below and over[k] and not over[k - 1]:
-                hi = brentq(lambda t: hermite(*coef_p, t) - pcr, grid[k - 1], grid[k], xtol=1e-14)
-                complete = True
-                break
-        x, w = np.polynomial.legendre.leggauss(3)
-        t = lo + (hi - lo) * (x + 1) / 2
-        integrand = [(pcr - hermite(*coef_p, ti)) * hermite_slope(*coef_v, ti) for ti in t]
-        total += (hi - lo) / 2 * float(np.dot(w, integrand))
-        if complete:
-            break
-    return total, complete      # kPa · ml = 1e3 Pa · 1e-6 m³ = 1 mJ
 
 
 def dome_identity(params: DomeParams, write_fields: bool = True, petsc: dict | None = None) -> RunIdentity:
@@ -272,7 +173,7 @@ def path_progress(params: DomeParams, row: dict) -> float:
 def _status(params: DomeParams, ended: str, failure: ContinuationStopped | None, branch: dict | None = None,
             energy_note: str | None = None) -> tuple[str, dict | None]:
     """How the run ended, in words: a control failing where it must is an expected outcome; a
-    path leaving the snap-through branch is cut there (scenes.dome_branch)."""
+    path leaving the snap-through branch is cut there (scenes.dome_path)."""
     notes = {"energy_note": energy_note} if energy_note else {}
     if failure is None:
         if ended == LEFT_BRANCH:

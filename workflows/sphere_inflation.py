@@ -15,25 +15,14 @@ and the pole (their difference measures how spherical the FE solution stays).
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, replace
 
 import numpy as np
-import ufl
-from dolfinx import fem
 from mpi4py import MPI
-from petsc4py import PETSc
 
-from forms.energies import make_energy
-from forms.energies import REGISTRY
 from forms.energies.base import energy_help
-from forms.loads import enclosed_volume
-from forms.solid import Solid
-from geometry.meshing import CELL_KINDS
-from geometry.sphere import SphereMarker, thick_sphere_quarter
-from parameters import Range, check, check_choice, check_field_types, check_positive_int
-from parameters.declare import setting
-from solvers.continuation import ContinuationSettings, LoadedSystem, PathFollower, locate_extrema
-from solvers.functionals import PointEvaluator, ScalarFunctional
+from scenes.sphere import InflatedSphere, InflationParams
+from solvers.continuation import ContinuationSettings, PathFollower, locate_extrema
 from solvers.snes import NonlinearProblem, SolverError
 from workflows.models import closed_forms
 from workflows.run.cases import folder_for
@@ -42,72 +31,6 @@ from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, write_csv
 from workflows.run.provenance import write_meta
-
-
-@dataclass(frozen=True)
-class InflationParams:
-    """The verification sphere: geometry, material, mesh and load stepping."""
-
-    A: float = setting(1.0, "inner radius", "length")
-    ratio: float = setting(0.9, "inner / outer radius A/B")
-    mu: float = setting(1.0, "shear modulus", "stress")
-    energy: str = setting("neo_hookean_incompressible", "an incompressible registered energy (below)")
-    n_thickness: int = setting(4, "elements through the wall")
-    n_meridian: int = setting(16, "elements along the quarter meridian")
-    degree: int = setting(2, "displacement degree (pressure: degree − 1)", choices=(2, 3, 4))
-    cell: str = setting("quadrilateral", "element shape", choices=CELL_KINDS)
-    load_fraction: float = setting(0.95, "last pressure as a fraction of the closed-form maximum")
-    steps: int = setting(19, "equal pressure steps up to load_fraction·P_max")
-
-    def __post_init__(self):
-        owner = "sphere_inflation"
-        check_field_types(self, owner)
-        incompressible = sorted(n for n, c in REGISTRY.items() if c.incompressible)
-        check_choice("energy", self.energy, incompressible, owner)   # the closed form is for J = 1
-        check_positive_int("n_thickness", self.n_thickness, owner)
-        check_positive_int("n_meridian", self.n_meridian, owner)
-        check_choice("degree", self.degree, (2, 3, 4), owner)
-        check_choice("cell", self.cell, CELL_KINDS, owner)
-        check("A", self.A, Range.positive(), owner)
-        check("ratio", self.ratio, Range.open(0.0, 1.0), owner)
-        check("mu", self.mu, Range.positive(), owner)
-        check("load_fraction", self.load_fraction, Range(0.0, 1.0, False, False), owner)
-        check_positive_int("steps", self.steps, owner)
-
-    @property
-    def B(self) -> float:
-        return self.A / self.ratio
-
-
-class InflatedSphere:
-    """Mesh, solid, pressure load and outputs of the verification sphere."""
-
-    def __init__(self, params: InflationParams, comm: MPI.Comm = MPI.COMM_WORLD, prefix: str = "sphere_"):
-        self.params = p = params
-        self.comm = comm
-        self.domain = thick_sphere_quarter(p.A, p.B, p.n_thickness, p.n_meridian, order=2, cell=p.cell, comm=comm)
-        energy = make_energy(p.energy, shear_modulus=p.mu)
-        self.solid = s = Solid(self.domain, energy, axisymmetric=True, degree=p.degree)
-        self.bcs = [s.fix_component(SphereMarker.AXIS, 0), s.fix_component(SphereMarker.EQUATOR, 1)]
-        self.pressure = fem.Constant(self.domain.mesh, PETSc.ScalarType(0.0))
-        ds_inner = s.ds(int(SphereMarker.INNER))
-        # Volume of the half cavity (the quarter section revolved is the upper hemisphere).
-        self.volume_form = enclosed_volume(s.u, s.F, ds_inner, axisymmetric=True, normal_sign=-1.0)
-        self.potential = s.stored_energy - self.pressure * self.volume_form
-        self.residual = ufl.derivative(self.potential, s.w, s.dw)
-        self.half_volume = ScalarFunctional(self.volume_form, comm)
-        self.V0 = self.half_volume()
-        self.points = PointEvaluator(self.domain.mesh, np.array([[p.A, 0.0], [0.0, p.A]]))
-        self.prefix = prefix
-
-    def inner_stretch_from_volume(self) -> float:
-        """λ_a of the sphere with the FE cavity volume: V_half = 2/3 π a³."""
-        return float(np.cbrt(3.0 * self.half_volume() / (2.0 * np.pi)) / self.params.A)
-
-    def inner_stretch_at_equator_and_pole(self) -> tuple[float, float]:
-        u = self.points(self.solid.displacement())
-        A = self.params.A
-        return 1.0 + u[0, 0] / A, 1.0 + u[1, 1] / A
 
 
 def run_pressure_control(params: InflationParams, comm: MPI.Comm = MPI.COMM_WORLD, progress: bool = True):
@@ -155,11 +78,10 @@ def run_continuation(params: InflationParams, control: str, comm: MPI.Comm = MPI
     maximum and, on failure, the solver's diagnosis."""
     t0 = time.perf_counter()
     sphere = InflatedSphere(params, comm, prefix=f"sphere_{control}_")
-    _, p_max = closed_forms.sphere_pressure_maximum(params.ratio, params.mu)
-    system = LoadedSystem(sphere.solid.w, sphere.bcs, sphere.solid.stored_energy, sphere.volume_form,
-                          sphere.pressure, metric_dofs=sphere.solid.displacement_dofs())
     settings = ContinuationSettings(control=control, step=step, step_max=step_max, max_steps=200, psi=psi)
-    follower = PathFollower(system, settings, load_scale=p_max, prefix=f"sphere_{control}_path_")
+    # the load scale: the closed-form pressure maximum
+    follower = PathFollower(sphere.loaded_system(), settings, load_scale=sphere.load_scale,
+                            prefix=f"sphere_{control}_path_")
     follower.start()
     rows = []
 

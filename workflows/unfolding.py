@@ -27,20 +27,17 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from dolfinx import fem
-from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
-from petsc4py import PETSc
 
 from forms.energies.base import energy_help
-from geometry.opened_shell import ShellMarker
+from forms.functionals import ScalarFunctional
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_tables, load_parameter_file
 from parameters.declare import setting
-from scenes.shell import ShellParams, ShellScene
-from solvers.functionals import BoundaryValues, ScalarFunctional
+from scenes.shell import RimSignals, ShellParams, ShellScene, SurfaceRecorder
 from solvers.generalized_alpha import ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
+from solvers.time_series import first_crossing, fft_periods
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt, energy_params_from,
@@ -137,157 +134,13 @@ def case_name(p: ShellParams, c: CollapseSettings) -> str:
     return "_".join([p.support] + parts)
 
 
-def first_crossing(t: np.ndarray, y: np.ndarray, level: float = 0.0, v: np.ndarray | None = None) -> float | None:
-    """First time y(t) reaches `level`, or None. Without rates: the first sign change of
-    y − level, by linear interpolation. With the rates v = dy/dt at the samples: the first root
-    of the cubic Hermite interpolant of (y, v) on each interval, so a dip below the level between
-    two samples counts as well and the crossing does not depend on the step at first order."""
-    t, y = np.asarray(t, float), np.asarray(y, float) - level
-    if len(t) < 2:
-        return None
-    if v is None:
-        s = np.sign(y)
-        idx = np.flatnonzero(s[1:] * s[:-1] <= 0)
-        idx = idx[(s[idx] != 0) | (s[idx + 1] != 0)]
-        if idx.size == 0:
-            return None
-        k = idx[0]
-        if y[k + 1] == y[k]:
-            return float(t[k])
-        return float(t[k] + -y[k] * (t[k + 1] - t[k]) / (y[k + 1] - y[k]))
-    v = np.asarray(v, float)
-    for k in range(len(t) - 1):
-        root = hermite_root(t[k], t[k + 1], y[k], y[k + 1], v[k], v[k + 1])
-        if root is not None:
-            return root
-    return None
-
-
-def hermite_root(t0: float, t1: float, y0: float, y1: float, v0: float, v1: float) -> float | None:
-    """The first root in [t0, t1] of the cubic with values y0, y1 and slopes v0, v1 at the ends:
-    the cubic is split at its interior extrema into monotone pieces, and the first piece whose
-    ends differ in sign is bisected (plain Python: this runs after every step)."""
-    if y0 == 0.0:
-        return float(t0)
-    h = t1 - t0
-    m0, m1 = h * v0, h * v1
-    # p(s) = y0 + m0 s + c2 s² + c3 s³ on s ∈ [0, 1]
-    c3, c2 = 2 * (y0 - y1) + m0 + m1, 3 * (y1 - y0) - 2 * m0 - m1
-
-    def p(s):
-        return y0 + s * (m0 + s * (c2 + s * c3))
-
-    # p'(s) = 3 c3 s² + 2 c2 s + m0: its roots in (0, 1) bound the monotone pieces
-    qa, qb, qc = 3 * c3, 2 * c2, m0
-    ext = []
-    if qa != 0.0:
-        disc = qb * qb - 4 * qa * qc
-        if disc > 0.0:
-            r = math.sqrt(disc)
-            ext = sorted(((-qb - r) / (2 * qa), (-qb + r) / (2 * qa)))
-    elif qb != 0.0:
-        ext = [-qc / qb]
-    knots = [0.0] + [s for s in ext if 0.0 < s < 1.0] + [1.0]
-    for a, b in zip(knots[:-1], knots[1:]):
-        pa, pb = p(a), p(b)
-        if pb == 0.0 and pa != 0.0:
-            return float(t0 + b * h)
-        if (pa < 0.0) != (pb < 0.0):
-            for _ in range(60):
-                mid = 0.5 * (a + b)
-                if (p(mid) < 0.0) == (pa < 0.0):
-                    a = mid
-                else:
-                    b = mid
-            return float(t0 + 0.5 * (a + b) * h)
-    return None
-
-
-def fft_periods(t: np.ndarray, y: np.ndarray, n: int = 3) -> list[float]:
-    """Periods of the n strongest peaks of the spectrum of y − mean (window = the run)."""
-    if len(t) < 8:
-        return []
-    # (resampled onto an even grid: an adaptive run's steps vary)
-    t_even = np.linspace(t[0], t[-1], len(t))
-    y = np.interp(t_even, t, y)
-    dt = float(t_even[1] - t_even[0])
-    spec = np.abs(np.fft.rfft((y - y.mean()) * np.hanning(len(y))))
-    freq = np.fft.rfftfreq(len(y), dt)
-    peaks = [i for i in range(1, len(spec) - 1) if spec[i] >= spec[i - 1] and spec[i] >= spec[i + 1]]
-    peaks.sort(key=lambda i: -spec[i])
-    return [float(1.0 / freq[i]) for i in peaks[:n] if freq[i] > 0]
-
-
-class SurfaceRecorder:
-    """Displacement (u_r, u_z) of the outer and inner surfaces at up to `capacity` roughly evenly
-    spaced times of a run whose length and steps are not known in advance: a state is kept when
-    at least `stride` has passed since the last one kept (every step at first); when the record
-    is full every other state is dropped and the stride doubled (the first time: set to the
-    record's mean spacing), so between capacity/2 and capacity states remain. Every rank keeps
-    the steps and times (they decide when to record), rank 0 the values."""
-
-    def __init__(self, scene: ShellScene, capacity: int):
-        self.scene = scene
-        self.capacity = capacity + capacity % 2     # even, so thinning keeps the latest state
-        V = scene.solid.displacement().function_space
-        polar = lambda x: np.arctan2(x[:, 0], x[:, 1])  # noqa: E731  (Θ: pole → rim)
-        self.surfaces = {name: BoundaryValues(V, scene.domain.facet_tags, marker, order_by=polar)
-                         for name, marker in (("outer", ShellMarker.OUTER), ("inner", ShellMarker.INNER))}
-        self.steps: list[int] = []
-        self.times: list[float] = []
-        self.values: dict[str, list] = {"outer": [], "inner": []}
-        self.stride = 0.0
-
-    def record(self, step: int, t: float) -> None:
-        if self.times and t < self.times[-1] + self.stride:
-            return
-        u = self.scene.solid.displacement()
-        for name, surface in self.surfaces.items():
-            values = surface(u)
-            if self.scene.comm.rank == 0:
-                self.values[name].append(values.astype(np.float32))
-        self.steps.append(step)
-        self.times.append(t)
-        if len(self.steps) > self.capacity:
-            self.steps, self.times = self.steps[::2], self.times[::2]
-            self.values = {k: v[::2] for k, v in self.values.items()}
-            self.stride = 2 * self.stride if self.stride else (self.times[-1] - self.times[0]) / (len(self.times) - 1)
-
-    def arrays(self) -> dict:
-        """The checkpoint's share: steps, times and stride on every rank, the values on rank 0."""
-        out = {"frame_steps": np.array(self.steps, dtype=np.int64), "frame_t": np.array(self.times),
-               "frame_stride": np.array(self.stride)}
-        if self.scene.comm.rank == 0:
-            out.update({f"frame_u_{k}": np.array(v, dtype=np.float32) for k, v in self.values.items()})
-        return out
-
-    def restore(self, arrays: dict) -> None:
-        if "frame_steps" not in arrays:   # a checkpoint without a record: record from here on
-            return
-        self.steps = [int(k) for k in arrays["frame_steps"]]
-        self.times = [float(t) for t in arrays["frame_t"]]
-        if self.scene.comm.rank == 0:
-            self.values = {k: list(arrays[f"frame_u_{k}"]) for k in self.values}
-        self.stride = float(arrays["frame_stride"])
-
-    def write(self, path: Path) -> None:
-        if self.scene.comm.rank != 0:
-            return
-        with atomic_write(path, "wb") as fh:
-            np.savez_compressed(fh, reference_outer=self.surfaces["outer"].coordinates,
-                                reference_inner=self.surfaces["inner"].coordinates,
-                                u_outer=np.array(self.values["outer"]),
-                                u_inner=np.array(self.values["inner"]),
-                                t=np.array(self.times), steps=np.array(self.steps, dtype=np.int64))
-
-
 def forward(scene: ShellScene) -> dict:
-    """The static forward picture under the rim traction (scaled by scene.load_scale)."""
+    """The static forward picture under the rim traction (scaled by scene.rim_load)."""
     problem = NonlinearProblem(scene.residual, scene.solid.w, scene.bcs, prefix="fwd_", options=FORWARD_NEWTON)
     try:
         report = problem.solve()
     except SolverError as exc:
-        scale = float(scene.load_scale.value)
+        scale = float(scene.rim_load.value)
         raise exc.with_context(stage="forward (static) solve", load=f"p_hat = {scene.params.p_hat * scale:g}",
                                min_J=f"{scene.solid.min_J():.6g}",
                                last_good_state="the unloaded shell (nothing was written)") from None
@@ -300,7 +153,7 @@ def loaded_shell(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[
     """The scene with its forward picture solved: (scene, the forward state's local array, the
     solve's report); the scene's load is left switched on."""
     scene = ShellScene(params, comm)
-    scene.load_scale.value = 1.0
+    scene.rim_load.value = 1.0
     report = forward(scene)
     return scene, scene.solid.w.x.array.copy(), report
 
@@ -310,64 +163,6 @@ def shell_identity(params: ShellParams, settings: CollapseSettings, modes: int =
     """What an unfolding run's numbers and files depend on (workflows.run.identity)."""
     return RunIdentity("unfolding", {"shell": asdict(params), "collapse": asdict(settings), "modes": modes,
                                      "newton": newton or {}, "petsc": petsc_identity(petsc or {})})
-
-
-class RimSignals:
-    """The measured signals and their rates, cheap enough for every step: the rim's mean
-    meridional displacement (a linear functional: the dot product with its assembled vector) and
-    the radial displacement at the inner and outer rim corners and the north pole (mesh nodes:
-    the dof values there), of the state and of the stepper's velocity (which the crossings'
-    Hermite interpolation needs)."""
-
-    def __init__(self, scene: ShellScene, velocity):
-        s = scene.solid
-        if s.u_components is not s.w:
-            raise ValueError("RimSignals reads the unknown's components: a displacement formulation is required")
-        self.scene, self.w, self.velocity = scene, s.w, velocity
-        self.comm = scene.comm
-        ds_rim = s.ds(int(ShellMarker.RIM))
-        area = ScalarFunctional(1.0 * scene.weight * ds_rim, self.comm)()
-        self.rim_mean = fem_petsc.assemble_vector(fem.form(s.dw[1] / area * scene.weight * ds_rim))
-        self.rim_mean.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        # the probe points (R_I, Θ_op), (R_O, Θ_op), (0, R_I) are mesh nodes: their dofs
-        V = s.space
-        n_owned = V.dofmap.index_map.size_local
-        X = V.tabulate_dof_coordinates()[:n_owned, :2]
-        self.bs = V.dofmap.index_map_bs
-        self.nodes = []
-        for point in scene.rim_points.points[:, :2]:
-            d = np.linalg.norm(X - point, axis=1)
-            k = int(np.argmin(d)) if len(d) else -1
-            here = k >= 0 and d[k] < 1e-10
-            if self.comm.allreduce(int(here), op=MPI.SUM) < 1:
-                raise ValueError(f"probe point {point} is not a mesh node")
-            self.nodes.append(k if here else -1)
-        self.sin_op = math.sin(scene.params.theta_op)
-
-    def _nodal(self, f) -> np.ndarray:
-        """(u_R, u_Θ) at the probe nodes; each owned by one rank (the others add zero)."""
-        local = np.zeros((len(self.nodes), self.bs))
-        arr = f.x.array
-        for i, k in enumerate(self.nodes):
-            if k >= 0:
-                local[i] = arr[k * self.bs:(k + 1) * self.bs]
-        out = np.zeros_like(local)
-        self.comm.Allreduce(local, out, op=MPI.SUM)
-        return out
-
-    def __call__(self) -> dict:
-        u_pt, v_pt = self._nodal(self.w), self._nodal(self.velocity)
-        u_theta, v_theta = self.rim_mean.dot(self.w.x.petsc_vec), self.rim_mean.dot(self.velocity.x.petsc_vec)
-        # the rim's meridional displacement without the axial translation u_z(pole) e_z
-        # (e_z·e_Θ = −sin Θ at the rim; e_R = e_z at the pole) that the small polar support allows
-        return {"rim_u_theta": u_theta, "rim_v_theta": v_theta,
-                "rim_u_theta_elastic": u_theta + u_pt[2, 0] * self.sin_op,
-                "rim_v_theta_elastic": v_theta + v_pt[2, 0] * self.sin_op,
-                "rim_u_R_inner": float(u_pt[0, 0]), "rim_v_R_inner": float(v_pt[0, 0]),
-                "rim_u_R_outer": float(u_pt[1, 0]), "pole_u_z": float(u_pt[2, 0])}
-
-    def destroy(self) -> None:
-        self.rim_mean.destroy()
 
 
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
@@ -390,7 +185,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     if modes:
         uf = s.w.copy()
         s.w.x.array[:] = 0.0
-        scene.load_scale.value = 0.0
+        scene.rim_load.value = 0.0
         pairs = natural_modes(scene.residual, s.w, scene.inertia, scene.bcs, n=modes, prefix="modes_")
         coeffs = modal_participation(uf, pairs, scene.inertia)
         norm2 = ScalarFunctional(scene.inertia(uf, uf), comm)()
@@ -399,7 +194,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
                      enumerate(zip(pairs, coeffs))]
         s.w.x.array[:] = u_forward
     # collapse: traction removed, from rest
-    scene.load_scale.value = 0.0
+    scene.rim_load.value = 0.0
     stepper = TimeStepper(s.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(), settings.dt,
                           stored_energy=scene.stored_energy, prefix="collapse_",
                           options={**NEWTON, **({} if settings.adaptive else NEWTON_FIXED_STEP), **(newton or {})},
@@ -505,8 +300,9 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     write_csv(out / "forward.csv", [forward_row], comm=comm)
     if mode_rows:
         write_csv(out / "modes.csv", mode_rows, comm=comm)
-    if frames is not None:
-        frames.write(out / "frames.npz")
+    if frames is not None and comm.rank == 0:
+        with atomic_write(out / "frames.npz", "wb") as fh:
+            np.savez_compressed(fh, **frames.frames())
     write_json(out / "summary.json", summary, comm)
     write_meta(out, {"shell": params.as_dict(), "collapse": asdict(settings)}, wall, comm,
                mesh=scene.domain.description, dofs=scene.num_dofs(), results=summary)

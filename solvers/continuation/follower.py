@@ -34,12 +34,12 @@ import numpy as np
 from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
+from solvers.continuation import extrema as extrema_mod
 from solvers.continuation.bordered import BorderedTangent
 from solvers.continuation.controls import CONSTRAINTS, ArcLength
 from solvers.continuation.path import Metric, PathPoint, hermite, hermite_vector
 from solvers.continuation.settings import ContinuationSettings
 from solvers.continuation.step_control import StepController
-from solvers.continuation import extrema as extrema_mod
 from solvers.snes import SolverError, assemble_residual, reason_name, set_options, unique_prefix, user_option
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import ufl
 from dolfinx import fem
 
-from solvers.functionals import ScalarFunctional
+from forms.functionals import ScalarFunctional
 
 
 class LoadedSystem:

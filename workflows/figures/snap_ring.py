@@ -1,6 +1,6 @@
 """Figure: the ring-included variants against the clamped base for all three specimens, with
 the thesis' simulated P_cr: the boundary condition at the base is what the scene needs most.
-Paths that leave the snap-through are cut there (✕, scenes.dome_branch): every path of the
+Paths that leave the snap-through are cut there (✕, scenes.dome_path): every path of the
 ring held above and below turns back toward the unloaded dome after its P_cr; its B = 22 run on a
 mesh twice as fine (thin dotted) shows that P_cr moves with the mesh.
 

@@ -31,11 +31,11 @@ from mpi4py import MPI
 
 from parameters import ParameterError
 from scenes.dome import SPECIMENS, DomeParams, DomeScene
+from scenes.dome_path import critical_points
 from solvers.continuation import ContinuationSettings, PathFollower
 from workflows.run.cli import Parser, check_interrupt, run_cli, say
 from workflows.run.output import begin_set, write_csv, write_json
 from workflows.run.provenance import write_meta
-from workflows.snap_through import critical_points
 
 CASES = {**{k: {**v} for k, v in SPECIMENS.items()},
          "B22_coarse": {**SPECIMENS["B22"], "n_thickness": 1, "n_meridian": 12, "corner_refinement": 4.0}}
@@ -76,7 +76,7 @@ class DomeBench:
         sc, p = self.scene, self.params
         sc.reset()
         cfg = replace(p.continuation(), **settings)
-        pf = PathFollower(self.system, cfg, load_scale=sc.pressure_scale, prefix="study_path_")
+        pf = PathFollower(self.system, cfg, load_scale=sc.load_scale, prefix="study_path_")
 
         def stop(record: dict) -> str | None:
             deep = sc.pole_depth(sc.pole_displacement()[0]) >= p.stop_depth + extra_depth

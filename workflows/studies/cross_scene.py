@@ -20,16 +20,17 @@ from mpi4py import MPI
 
 from scenes.dome import SPECIMENS, DomeParams
 from scenes.shell import ShellParams, ShellScene
+from scenes.shell import RimSignals
 from solvers.generalized_alpha import CentralDifference, Scheme, TimeStepper
 from solvers.modes import modal_participation, natural_modes
+from solvers.time_series import first_crossing
 from workflows.run.cli import Parser, check_interrupt, run_cli, say
 from workflows.run.output import begin_set, write_csv, write_json
 from workflows.run.provenance import write_meta
 from workflows.snap_through import run as run_dome
 from workflows.studies.stepper_verification import SDOF
 from workflows.studies.unfolding import DYNAMIC, load_reference
-from workflows.unfolding import (NEWTON, NEWTON_FIXED_STEP, CollapseSettings, RimSignals, first_crossing, loaded_shell,
-                                 series_crossing)
+from workflows.unfolding import NEWTON, NEWTON_FIXED_STEP, CollapseSettings, loaded_shell, series_crossing
 
 # Second-order Ogden sets (ABAQUS form, thesis eq. 2.27), μ_k as weights rescaled to μ0 = 48 kPa:
 # the thesis' fitted values are lost, so these span plausible silicone behaviour.
@@ -137,7 +138,7 @@ def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     out = result_set.path
     params = ShellParams()
     scene, u0, _ = loaded_shell(params, comm)
-    scene.load_scale.value = 0.0   # released
+    scene.rim_load.value = 0.0   # released
     t_end = 1.1 * 13.5            # past t*_radial (the default run's measure, ≈ 13.3)
     settings = CollapseSettings(fields_every=0)
     rows = []
@@ -171,7 +172,7 @@ def stability(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     out = result_set.path
     params = ShellParams()
     scene, u0, _ = loaded_shell(params, comm)
-    scene.load_scale.value = 0.0   # released
+    scene.rim_load.value = 0.0   # released
     runs = {"Newmark (average acceleration)": (Scheme.newmark(), None),
             "Newmark, Δt 0.02 → 0.005 at t = 1": (Scheme.newmark(), (1.0, 0.005)),
             "gen-α ρ∞ = 0.8, Δt 0.02 → 0.005 at t = 1": (Scheme.generalized_alpha(0.8), (1.0, 0.005)),

@@ -23,6 +23,7 @@ from forms.solid import Solid
 from geometry.dome import DomeMarker, dome_3d
 from parameters import ParameterError, Range, check
 from scenes.dome import DomeParams, check_specimen
+from scenes.dome import KPA, ML
 from solvers.continuation import LoadedSystem, PathFollower
 from workflows.run.cases import folder_for
 from workflows.run.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer, petsc_identity, real,
@@ -30,7 +31,6 @@ from workflows.run.cli import (Parser, apply_petsc_options, check_budget, check_
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, read_csv, result_path, write_csv, write_json
 from workflows.run.provenance import write_meta
-from workflows.snap_through import KPA, ML
 
 COLUMNS = ["step", "p_kPa", "dV_ml", "extra_pivots", "newton_its", "min_J", "wall_s"]
 

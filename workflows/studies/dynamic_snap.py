@@ -23,24 +23,24 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 import ufl
-from dolfinx import fem
 from mpi4py import MPI
 
-from forms.inertia import inertial_work
 from parameters import ParameterError, Range, check, check_choice
 from scenes.dome import DomeParams, DomeScene, check_specimen
+from scenes.dome import KPA, ML
+from scenes.dome_path import critical_points
+from scenes.dynamic_dome import DENSITY, DynamicDome
 from solvers.cavity_dynamics import CavityTimeStepper
 from solvers.generalized_alpha import Scheme
 from solvers.modes import natural_modes
-from solvers.snes import SolverError, assemble_load_vector
+from solvers.snes import SolverError
+from solvers.time_series import first_crossing
 from workflows.run.cases import folder_for
 from workflows.run.cli import (Parser, apply_petsc_options, check_interrupt, petsc_identity, real, run_cli, say,
                            validate_out, with_unit)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, write_csv, write_json
 from workflows.run.provenance import write_meta
-from workflows.snap_through import KPA, ML, critical_points
-from workflows.unfolding import first_crossing
 
 DRIVES = ("pressure_ramp", "pump")
 COLUMNS = ["t_s", "p_kPa", "dV_ml", "pole_uz_mm", "pole_depth", "pole_v_mm_s", "kinetic_mJ", "strain_mJ",
@@ -77,53 +77,6 @@ CASES = {
     "ramp_fast": DynamicCase("ramp_fast", "pressure_ramp", rate=400.0, dt=1e-4, t_end=0.03),
     "pump": DynamicCase("pump", "pump", rate=15.0, dt=5e-4, t_end=0.3),
 }
-DENSITY = 1.1e-3        # g/mm³: silicone, ~1.1 g/cm³ (thesis §4.1)
-
-
-class DynamicDome:
-    """The dome scene's forms at the α-level and its inertia (the scene itself is quasi-static)."""
-
-    def __init__(self, scene: DomeScene, density: float):
-        self.scene, self.density = scene, check("density", density, Range.positive(), "dynamic_snap")
-        s = scene.solid
-        dw = ufl.TestFunction(s.space)
-        self._R_int = ufl.derivative(s.stored_energy, s.w, dw)
-        self._R_vol = ufl.derivative(scene.volume_form, s.w, dw)
-        self._dw = dw
-
-    def residual_at(self, w_alpha, w_end, p):
-        """Internal forces at the α-level displacement with the mixed pressure at t_{n+1} (its
-        equation J = 1 imposed at t_{n+1}), minus the cavity load p·δV at the α-level."""
-        s, dw = self.scene.solid, self._dw
-        if s.formulation != "mixed":
-            return ufl.replace(self._R_int - p * self._R_vol, {s.w: w_alpha})
-        gdim = s.mesh.geometry.dim
-        n = ufl.shape(s.w)[0]
-        rows_u = ufl.as_vector([dw[i] if i < gdim else 0.0 for i in range(n)])
-        rows_q = ufl.as_vector([0.0 if i < gdim else dw[i] for i in range(n)])
-        w_mix = ufl.as_vector([w_alpha[i] if i < gdim else w_end[i] for i in range(n)])
-        R_u = ufl.replace(ufl.replace(self._R_int, {dw: rows_u}), {s.w: w_mix})
-        R_q = ufl.replace(ufl.replace(self._R_int, {dw: rows_q}), {s.w: w_end})
-        return R_u + R_q - p * ufl.replace(self._R_vol, {s.w: w_alpha})
-
-    def inertia(self, a, dw):
-        s = self.scene.solid
-        return inertial_work(self.density, a, dw, s.mesh.geometry.dim, s.volume_weight, s.dx)
-
-    def volume(self, w):
-        return ufl.replace(self.scene.volume_form, {self.scene.solid.w: w})
-
-    def stored_energy(self, w):
-        return ufl.replace(self.scene.solid.stored_energy, {self.scene.solid.w: w})
-
-    def force_scale(self) -> float:
-        """|P_scale δV|: the cavity load's force norm at the scene's pressure scale (Newton's
-        residual tolerance is relative to it)."""
-        s = self.scene.solid
-        g = assemble_load_vector(fem.form(ufl.derivative(self.scene.volume_form, s.w, self._dw)), self.scene.bcs)
-        value = g.norm()
-        g.destroy()
-        return self.scene.pressure_scale * value
 
 
 def slowest_period(dyn: DynamicDome) -> float:

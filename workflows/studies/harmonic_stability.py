@@ -21,13 +21,14 @@ from mpi4py import MPI
 from geometry.dome import DomeMarker
 from parameters import ParameterError, check_choice
 from scenes.dome import SPECIMENS, DomeParams, DomeScene, check_specimen
+from scenes.dome import KPA, ML
+from scenes.dome_path import critical_points
 from solvers.harmonic_stability import HarmonicStability, first_instability
 from workflows.run.cases import folder_for
 from workflows.run.cli import Parser, apply_petsc_options, check_interrupt, petsc_identity, run_cli, say, validate_out
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, write_csv, write_json
 from workflows.run.provenance import write_meta
-from workflows.snap_through import KPA, ML, critical_points
 
 MODE_COLUMNS = ["specimen", "model", "step", "s", "p_kPa", "dV_ml", "pole_depth", "n", "unstable", "lambda",
                 "lambda_ratio", "lambda_2", "path_extra_pivots"]

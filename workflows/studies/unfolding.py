@@ -19,11 +19,11 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
+from forms.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
 from forms.kinematics import Kinematics
 from geometry.opened_shell import ShellMarker
 from parameters.published import EXPERIMENT, PAPER
 from scenes.shell import ShellParams, ShellScene
-from solvers.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
 from solvers.modes import natural_modes
 from workflows.run.cli import Parser, check_interrupt, run_cli, say
 from workflows.run.output import begin_set, read_json, result_path, write_csv, write_json
@@ -73,7 +73,7 @@ def static_headlines(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> di
     scene, _, _ = loaded_shell(params, comm)
     u_theta = scene.rim_meridional()
     scene.solid.w.x.array[:] = 0.0
-    scene.load_scale.value = 0.0
+    scene.rim_load.value = 0.0
     (omega, _), = natural_modes(scene.residual, scene.solid.w, scene.inertia, scene.bcs, n=1, prefix="ref_modes_")
     return {"rim_u_theta_forward": u_theta, "T1": 2 * math.pi / omega, "dofs": scene.num_dofs(),
             "wall_s": time.perf_counter() - t0}
@@ -337,7 +337,7 @@ def forward_picture(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     sweep = []
     for frac in np.linspace(0.0, 1.0, 11):
         check_interrupt(comm)
-        scene.load_scale.value = frac
+        scene.rim_load.value = frac
         if frac > 0:
             forward(scene)
         else:

@@ -36,7 +36,7 @@ class DomePeerProblem:
         self.R = fem.form(self.residual)
         self.K = fem.form(ufl.derivative(self.residual, s.w))
         self.volume_gradient = fem.form(ufl.derivative(sc.volume_form, s.w, s.dw))
-        self.lam_ref = sc.pressure_scale
+        self.lam_ref = sc.load_scale
         self.displacement_dofs = s.displacement_dofs()
         # the unloaded tangent: dw/dp = K⁻¹ ∂V/∂w (bc rows zero)
         K = fem_petsc.create_matrix(self.K)

@@ -18,12 +18,13 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
+from forms.functionals import ScalarFunctional
 from scenes.shell import ShellParams, ShellScene
-from solvers.functionals import ScalarFunctional
+from scenes.shell import RimSignals
 from solvers.generalized_alpha import FORCE_RTOL, STEPPER_NEWTON
 from solvers.snes import DEFAULT_OPTIONS, set_options, unique_prefix
 from workflows.run.output import read_csv
-from workflows.unfolding import (FORWARD_NEWTON, NEWTON, NEWTON_FIXED_STEP, CollapseSettings, RimSignals, measures,
+from workflows.unfolding import (FORWARD_NEWTON, NEWTON, NEWTON_FIXED_STEP, CollapseSettings, measures,
                                  run as run_shell)
 
 PEER_DT = 0.02            # the common fixed step of the comparison (ODEInt2 has no adaptive step)
@@ -66,7 +67,7 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     scene = ShellScene(params, comm)
     s = scene.solid
     newton = {**DEFAULT_OPTIONS, **FORWARD_NEWTON}      # the same Newton as our forward solve
-    scene.load_scale.value = 1.0
+    scene.rim_load.value = 1.0
     fwd = dolfiny.snesblockproblem.SNESBlockProblem([scene.residual], [s.w], scene.bcs,
                                                     prefix=_options("peer_fwd_", newton))
     _quiet(fwd)
@@ -75,7 +76,7 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     forward_row = {"rim_u_theta": scene.rim_meridional(), "rim_u_R_mean": scene.rim_radial_mean(), **scene.probes(),
                    "newton_its": fwd.snes.getIterationNumber()}
     _destroy(fwd)
-    scene.load_scale.value = 0.0
+    scene.rim_load.value = 0.0
     V = s.space
     # the same Newton as our fixed step: full steps, MUMPS LU, rtol, stol, atol = FORCE_RTOL × ‖R(u_0)‖
     r0 = fem_petsc.assemble_vector(fem.form(scene.residual))

@@ -1,4 +1,9 @@
-"""Is a traced dome path still the dome's snap-through? Checks that stop a path where it leaves.
+"""What a traced dome path says: its critical points, the energy a pressure-controlled snap
+releases, and whether the path is still the dome's snap-through (checks that stop it where it
+leaves).
+
+The critical points are the follower's located extrema (solved for, solvers.continuation), the
+energy an integral over the Hermite interpolant of the path between accepted steps.
 
 An arc-length path follows equilibria wherever they connect, including branches no loading of
 the dome can reach. A pressure-driven snap-through passes its pressure maximum (P_cr) with the pole
@@ -21,6 +26,13 @@ the traced part never reached a state of lower potential than the limit point.
 """
 
 from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq
+
+from scenes.dome import KPA, ML
+from solvers.continuation import locate_extrema
+from solvers.continuation.path import hermite, hermite_slope
 
 LEFT_BRANCH = "left_snap_branch"
 RULES = {
@@ -74,3 +86,67 @@ def checked_energy(energy: float | None, complete: bool) -> tuple[float | None, 
         return None, False, (f"∫ (P_cr − p) dV along the traced part is {energy:.4g} mJ < 0: the path never reached a "
                              "state of lower potential than the limit point, no released energy is reported")
     return energy, complete, None
+
+
+def critical_points(history: list[dict], V0: float, located: list[dict] | None = None) -> dict:
+    """P_cr (first pressure maximum), the first volume maximum after it (snap-back), the first
+    pressure minimum after the snap: the follower's located extrema (`state.extrema`, solved for),
+    or else the Hermite interpolant between accepted steps (solvers.continuation)."""
+    if located is not None:
+        p_ext = [e for e in located if e["of"] == "load"]
+        v_ext = [e for e in located if e["of"] == "response"]
+    else:
+        p_ext = locate_extrema(history, "load", "dload_ds", {"response": ("response", "dresponse_ds")})
+        v_ext = locate_extrema(history, "response", "dresponse_ds", {"load": ("load", "dload_ds")})
+    out = {"p_cr_kPa": None, "dV_cr_ml": None, "s_cr": None, "snap_back": False, "dV_volume_max_ml": None,
+           "p_at_volume_max_kPa": None, "p_min_after_snap_kPa": None, "dV_at_p_min_ml": None}
+    pmax = next((e for e in p_ext if e["kind"] == "max"), None)
+    if pmax is None:
+        return out
+    out.update(p_cr_kPa=pmax["load"] * KPA, dV_cr_ml=(pmax["response"] - V0) * ML, s_cr=pmax["s"])
+    vmax = next((e for e in v_ext if e["kind"] == "max" and e["s"] > pmax["s"] - 1e-12), None)
+    if vmax is not None:
+        out.update(snap_back=True, dV_volume_max_ml=(vmax["response"] - V0) * ML,
+                   p_at_volume_max_kPa=vmax["load"] * KPA)
+    pmin = next((e for e in p_ext if e["kind"] == "min" and e["s"] > pmax["s"]), None)
+    if pmin is not None:
+        out.update(p_min_after_snap_kPa=pmin["load"] * KPA, dV_at_p_min_ml=(pmin["response"] - V0) * ML)
+    return out
+
+
+def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
+    """Energy a pressure-controlled snap at P_cr releases: ∫ (P_cr − p) dV along the path from
+    the limit point to where the path regains P_cr (the equal-pressure state on the far branch),
+    i.e. the drop of U − P_cr·V between the two states, in mJ. Returns (value, complete); when the
+    traced path ends before regaining P_cr the value is the part traced (a lower bound).
+
+    Between accepted steps p(s) and ΔV(s) are the cubic Hermite interpolants of the values and
+    the path tangents (dp/ds, dΔV/ds) at both ends, so the integral is exact to O(Δs⁴) however
+    long the steps: 3-point Gauss per step integrates (P_cr − p) dΔV/ds, a quintic, exactly."""
+    if crit["p_cr_kPa"] is None:
+        return None, False
+    pcr, s_cr = crit["p_cr_kPa"], crit["s_cr"]
+    total, complete, below = 0.0, False, False
+    for a, b in zip(rows, rows[1:]):
+        if b["s"] <= s_cr:
+            continue
+        h = b["s"] - a["s"]
+        coef_p = (a["p_kPa"], b["p_kPa"], h * a["dp_ds_kPa"], h * b["dp_ds_kPa"])
+        coef_v = (a["dV_ml"], b["dV_ml"], h * a["dV_ds_ml"], h * b["dV_ds_ml"])
+        lo, hi = (max(a["s"], s_cr) - a["s"]) / h, 1.0
+        # where p comes back up to P_cr inside this step (after having been below it)
+        grid = np.linspace(lo, hi, 33)
+        over = [hermite(*coef_p, t) >= pcr for t in grid]
+        for k in range(1, len(grid)):
+            below = below or not over[k]
+            if below and over[k] and not over[k - 1]:
+                hi = brentq(lambda t: hermite(*coef_p, t) - pcr, grid[k - 1], grid[k], xtol=1e-14)
+                complete = True
+                break
+        x, w = np.polynomial.legendre.leggauss(3)
+        t = lo + (hi - lo) * (x + 1) / 2
+        integrand = [(pcr - hermite(*coef_p, ti)) * hermite_slope(*coef_v, ti) for ti in t]
+        total += (hi - lo) / 2 * float(np.dot(w, integrand))
+        if complete:
+            break
+    return total, complete      # kPa · ml = 1e3 Pa · 1e-6 m³ = 1 mJ
