@@ -42,7 +42,7 @@ help:
 	'                   remakes only what is out of date, says [step/of] as it goes' \
 	'                   (from a clean results/: 58 steps, ~14 min of one core; 29 min wall on this shared machine)' \
 	'  make test        the physics tests, serially and under mpirun -n 2 (~4 min)' \
-	'  make examples    run examples/*.py (a new energy in UFL on the B = 22 dome; ~15 s)' \
+	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
 	'  make bench       speed benchmarks and the dolfiny peer -> results/benchmarks/ (~2 min)' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
 	'  make unfolding-reference   the unfolding headlines'"'"' converged reference (6-11 min; not in figures)' \
@@ -264,7 +264,8 @@ $(PEER)/peer_unfolding.png: $(PEER)/peers/summary.json $(DEPS_workflows.figures.
 
 # the examples a user would start from, run as they are (each must finish without error)
 examples:
-	@for f in examples/*.py; do echo "== $$f"; $(RUN) python3 "$$f" || exit 1; done
+	@echo "== examples/new_energy_b22.py"; $(RUN) python3 examples/new_energy_b22.py
+	@echo "== examples/bulge.py (a new scene)"; $(RUN) python3 -m examples.bulge --out runs/examples/bulge --quiet
 
 clean:
 	rm -rf .pytest_cache .hypothesis

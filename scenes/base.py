@@ -131,6 +131,11 @@ class LoadedScene(SolidScene):
                             admissible=self.admissible, diagnostics=lambda: {"min_J": self.solid.min_J()},
                             metric_dofs=self.solid.displacement_dofs())
 
+    def done(self, row: dict) -> str | None:
+        """Where the scene's path ends, given the latest row (the record and the probes): a
+        reason, or None to go on (by default the path runs to its max_steps)."""
+        return None
+
     def continuation(self) -> ContinuationSettings:
         """The scene's path-following settings (the solvers' defaults unless it has its own)."""
         return ContinuationSettings()

@@ -38,7 +38,7 @@ def _code(main, argv) -> int:
 def test_every_workflow_with_a_main_is_covered():
     found = sorted(".".join(p.relative_to(REPO / "workflows").with_suffix("").parts)
                    for p in (REPO / "workflows").rglob("*.py")
-                   if "figures" not in p.parts and "def main(" in p.read_text())
+                   if "figures" not in p.parts and '\nif __name__ == "__main__":' in p.read_text())
     assert found == sorted(CLIS)
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from parameters import ParameterError, Range, check, check_choice, check_positive_int
+from parameters.declare import setting
 
 CONTROLS = ("pressure", "volume", "arclength")
 PREDICTORS = ("tangent", "quadratic", "cubic")
@@ -19,10 +20,10 @@ PREDICTORS = ("tangent", "quadratic", "cubic")
 
 @dataclass(frozen=True)
 class ContinuationSettings:
-    control: str = "arclength"
-    step: float = 0.5               # the first step
+    control: str = setting("arclength", "what parametrises the path", choices=CONTROLS)
+    step: float = setting(0.5, "first path step (scaled arc length or scaled load/response increment)")
     step_min: float = 1e-4
-    step_max: float = 4.0
+    step_max: float = setting(4.0, "largest path step")
     # the step controller: the next step aims at these values on the step just taken
     predictor: str = "cubic"        # tangent: z_n + α t_n; quadratic: + α²/2 (t_n − t_{n−1})/Δs_n;
     #                                 cubic: the Hermite cubic through the last two points extrapolated
@@ -33,9 +34,9 @@ class ContinuationSettings:
     reject_factor: float = 2.0
     max_turn_deg: float = 45.0
     max_iterations: int = 6         # Newton iterations per step before the step is rejected
-    max_steps: int = 400
+    max_steps: int = setting(400, "path steps at most")
     tolerance: float = 1e-5         # on ‖[R; f_ref c]‖ relative to the reference load f_ref
-    psi: float = 1.0                # weight of the displacement norm in the arc length
+    psi: float = setting(1.0, "weight of the displacement in the arc length")
     jump_factor: float = 5.0        # corrector farther than this × step from the predictor: off the path
     locate_extrema: bool = True     # solve for the load and response extrema (else: Hermite between steps)
     extremum_tolerance: float = 1e-4   # on the position of a located extremum (scaled arc length)

@@ -49,7 +49,10 @@ _IDENTITIES: dict[str, dict[str, RunIdentity]] = {}
 
 
 def canonical_identities(workflow: str) -> dict[str, RunIdentity]:
-    """{case: identity} of a workflow's canonical cases (parsed once by the workflow itself)."""
+    """{case: identity} of a workflow's canonical cases (parsed once by the workflow itself); a
+    workflow without any (a scene of your own) has none."""
+    if workflow not in CANONICAL:
+        return {}
     if workflow not in _IDENTITIES:
         module = importlib.import_module(f"workflows.{workflow}")
         _IDENTITIES[workflow] = {case: module.identity_for(argv) for case, argv in CANONICAL[workflow][1].items()}
@@ -94,7 +97,7 @@ def folder_for(workflow: str, identity: RunIdentity, out: Path | None = None) ->
                                      f"{theirs!r} there, {mine!r} here)")
             return Folder(Path(out), case, True)
         return Folder(Path(out), Path(out).name, False)
-    base, _ = CANONICAL[workflow]
+    base, _ = CANONICAL.get(workflow, ((workflow.rpartition(".")[2],), {}))
     cases = canonical_identities(workflow)
     for case, ident in cases.items():
         if ident == identity:

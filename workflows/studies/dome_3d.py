@@ -14,17 +14,12 @@ from __future__ import annotations
 
 import time
 
-from dolfinx import fem
 from mpi4py import MPI
-from petsc4py import PETSc
 
-from forms.loads import enclosed_volume
-from forms.solid import Solid
-from geometry.dome import DomeMarker, dome_3d
 from parameters import ParameterError, Range, check
 from scenes.dome import DomeParams, check_specimen
+from scenes.dome_3d import Dome3DScene
 from scenes.dome import KPA, ML
-from solvers.continuation import LoadedSystem, PathFollower
 from workflows.run.cases import folder_for
 from workflows.run.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer, petsc_identity, real,
                            run_cli, say, validate_out, with_unit)
@@ -99,14 +94,9 @@ def main(argv=None) -> None:
     comm = MPI.COMM_WORLD
     result_set = ResultSet(folder.path, identity, comm)
     t0 = time.perf_counter()
-    domain = dome_3d(params.A, params.B, params.t, params.theta, h=h, comm=comm)
-    solid = Solid(domain, params.make_energy(), axisymmetric=False, degree=2, pressure="continuous")
-    pressure = fem.Constant(domain.mesh, PETSc.ScalarType(0.0))
-    volume = enclosed_volume(solid.u, solid.F, solid.ds(int(DomeMarker.OUTER)), False, normal_sign=-1.0)
-    system = LoadedSystem(solid.w, solid.clamp(DomeMarker.BASE), solid.stored_energy, volume, pressure,
-                          diagnostics=lambda: {"min_J": solid.min_J()}, metric_dofs=solid.displacement_dofs())
-    follower = PathFollower(system, params.continuation(), load_scale=params.mu * (params.t / params.A) ** 2,
-                            prefix="dome3d_")
+    scene = Dome3DScene(params, h, comm)
+    solid, domain = scene.solid, scene.domain
+    follower = scene.path_follower("dome3d_")
     follower.start()
     V0 = follower.state.response
     rows = [{"step": 0, "p_kPa": 0.0, "dV_ml": 0.0, "extra_pivots": 0, "newton_its": 0, "min_J": 1.0,

@@ -1,0 +1,14 @@
+"""The bulge test: a clamped circular sheet inflated from below, traced through its pressure
+maximum (the CLI of the scene examples/bulge_scene.py: a new scene's whole command line).
+
+    container/run python3 -m examples.bulge --out runs/examples/bulge [--t 0.5] [--control pressure]
+"""
+
+from examples.bulge_scene import BulgeParams, BulgeScene
+from workflows.run.cli import run_cli
+from workflows.run.trace import path_cli
+
+main = path_cli("examples.bulge", __doc__, BulgeParams, BulgeScene)
+
+if __name__ == "__main__":
+    run_cli(main)

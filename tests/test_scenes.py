@@ -1,0 +1,130 @@
+"""Every scene keeps the contract of scenes.base: it has the parts a solver needs, its unloaded
+reference state is an equilibrium of zero potential, a path scene's potential is Π_int − λ r
+(its load does the work −λ r), and a dynamic scene's inertia weighs its mass (ρ times its volume)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from mpi4py import MPI
+
+from examples.bulge_scene import BulgeParams, BulgeScene
+from forms.functionals import assemble_global
+from parameters.published import SPECIMENS
+from scenes.base import DynamicScene, PathScene, Scene
+from scenes.dome import DomeParams, DomeScene
+from scenes.dome_3d import Dome3DScene
+from scenes.dynamic_dome import DynamicDome
+from scenes.shell import ShellParams, ShellScene
+from scenes.sphere import InflatedSphere, InflationParams
+
+COARSE_DOME = dict(**SPECIMENS["B22"], n_thickness=1, n_meridian=12, corner_refinement=4.0)
+
+
+def _scenes():
+    dome = DomeScene(DomeParams(**COARSE_DOME))
+    return {
+        "dome": dome,
+        "dome_ring": DomeScene(DomeParams(**COARSE_DOME, ring=True)),
+        "sphere": InflatedSphere(InflationParams(n_thickness=2, n_meridian=8)),
+        "shell": ShellScene(ShellParams(n_thickness=1, n_meridian=16, n_support=2)),
+        "dynamic_dome": DynamicDome(DomeScene(DomeParams(**COARSE_DOME))),
+        "dome_3d": Dome3DScene(DomeParams(**SPECIMENS["B22"]), h=7.0),
+        "bulge": BulgeScene(BulgeParams(n_radial=10)),       # the example of a new scene
+    }
+
+
+@pytest.fixture(scope="module")
+def scenes():
+    return _scenes()
+
+
+def _unloaded(scene):
+    for constant in scene.loads.values():
+        constant.value = 0.0
+    scene.solid.w.x.array[:] = 0.0
+
+
+def test_every_scene_has_the_parts_of_the_contract(scenes):
+    for name, scene in scenes.items():
+        assert isinstance(scene, Scene), name
+        assert scene.loads and all(isinstance(c, fem.Constant) for c in scene.loads.values()), name
+        assert scene.num_dofs() == scene.solid.num_dofs() > 0
+        assert hasattr(scene.params, "as_dict") or hasattr(scene.params, "__dataclass_fields__")
+    assert {n for n, s in scenes.items() if isinstance(s, PathScene)} == {"dome", "dome_ring", "sphere", "dome_3d",
+                                                                               "bulge"}
+    assert {n for n, s in scenes.items() if isinstance(s, DynamicScene)} == {"shell", "dynamic_dome"}
+
+
+def test_the_unloaded_reference_state_is_an_equilibrium_of_zero_potential(scenes):
+    for name, scene in scenes.items():
+        _unloaded(scene)
+        s = scene.solid
+        potential = assemble_global(scene.potential, MPI.COMM_WORLD)
+        assert potential == pytest.approx(0.0, abs=1e-12), name
+        R = fem_petsc.assemble_vector(fem.form(ufl.derivative(scene.potential, s.w, s.dw)))
+        R.ghostUpdate()
+        assert R.norm() < 1e-10, name
+        R.destroy()
+        probes = scene.probes()
+        assert probes and all(math.isfinite(v) for v in probes.values()), name
+
+
+def test_a_path_scenes_load_does_the_work_minus_load_times_response(scenes):
+    for name in ("dome", "dome_ring", "sphere", "dome_3d", "bulge"):
+        scene = scenes[name]
+        _unloaded(scene)
+        scene.load.value = 1.0
+        # any state will do (a linear identity in λ); a small one keeps every element valid
+        scene.solid.w.x.array[:] = 1e-4 * np.random.default_rng(3).standard_normal(scene.solid.w.x.array.size)
+        work = assemble_global(scene.potential, MPI.COMM_WORLD) - assemble_global(scene.solid.stored_energy,
+                                                                                   MPI.COMM_WORLD)
+        response = assemble_global(scene.response, MPI.COMM_WORLD)
+        assert response != 0.0 and work == pytest.approx(-response, rel=1e-12), name
+        assert scene.load_scale > 0.0
+        _unloaded(scene)
+
+
+def test_a_dynamic_scenes_inertia_weighs_its_mass(scenes):
+    """A rigid translation v = e_z: kinetic energy ½ ρ V (the section's volume, revolved). The
+    dome's Cartesian components hold e_z exactly; the shell's spherical ones (cos Θ, −sin Θ) are
+    their P2 interpolant, 3e-5 off on this coarse mesh."""
+    for name, rho, tol in (("shell", scenes["shell"].params.rho, 1e-4),
+                           ("dynamic_dome", scenes["dynamic_dome"].density, 1e-10)):
+        scene = scenes[name]
+        s = scene.solid
+        v = fem.Function(s.space)
+        if name == "shell":      # spherical basis (u_R, u_Θ): e_z = cos Θ e_R − sin Θ e_Θ
+            v.interpolate(lambda x: np.vstack([x[1], -x[0]]) / np.hypot(x[0], x[1]))
+        else:
+            v.sub(0).interpolate(lambda x: np.vstack([0.0 * x[0], 1.0 + 0.0 * x[0]]))
+        twice_kinetic = 2.0 * scene.kinetic(v) if name == "shell" else scene.inertia(v, v)   # ∫ ρ v·v
+        mass = assemble_global(twice_kinetic, MPI.COMM_WORLD)
+        volume = assemble_global(s.volume_weight * s.dx, MPI.COMM_WORLD)
+        assert mass == pytest.approx(rho * volume, rel=tol), name
+
+
+def test_a_new_scene_runs_through_the_generic_path_cli(tmp_path):
+    """examples/bulge_scene.py (README, "Adding a scene"): its few-line CLI traces the sheet
+    through its pressure maximum and beyond, into one result set of its own."""
+    import os
+    import subprocess
+    import sys
+
+    from workflows.run.output import read_csv, read_json
+
+    out = tmp_path / "bulge"
+    env = {k: v for k, v in os.environ.items() if k != "SOFTSHELL_CONTAINER"}   # (tmp_path is the test's own)
+    subprocess.run([sys.executable, "-m", "examples.bulge", "--n-radial", "20", "--out", str(out), "--quiet"],
+                   check=True, capture_output=True, env=env)
+    summary, rows = read_json(out / "summary.json"), read_csv(out / "path.csv")
+    maxima = [e for e in summary["extrema"] if e["of"] == "load" and e["kind"] == "max"]
+    assert summary["status"] == "complete" and summary["ended"] == "pole_height_reached" and len(maxima) == 1
+    p_max = maxima[0]["load"]
+    assert max(r["load"] for r in rows) <= p_max * (1 + 1e-6) and rows[-1]["load"] < 0.99 * p_max   # past it
+    assert (out / "meta.json").exists() and (out / "manifest.json").exists()
