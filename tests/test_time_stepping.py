@@ -16,9 +16,10 @@ from scenes.shell import ShellParams
 from solvers.generalized_alpha import CentralDifference, Scheme, StepControl, TimeStepper
 from solvers.snes import SolverError
 from solvers.time_series import first_crossing
-from workflows.studies.stepper_verification import (SDOF, adaptive_sdof_run, amplification_matrix, breathing_run,
-                                            exact_breathing_omega, local_error_check, observed_orders, sdof_run,
-                                            sdof_stepper, thin_shell_breathing_omega)
+from workflows.studies.stepper_verification import (SDOF, adaptive_sdof_run, amplification_matrix,
+                                                    breathing_run, exact_breathing_omega, local_error_check,
+                                                    observed_orders, sdof_run, sdof_stepper,
+                                                    thin_shell_breathing_omega)
 
 OMEGA = math.sqrt(SDOF["k"] / SDOF["m"])
 PERIOD = 2 * math.pi / OMEGA

@@ -28,8 +28,9 @@ from scenes.dome_path import LEFT_BRANCH, SnapBranchCheck, checked_energy
 from solvers.continuation import ContinuationStopped
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
-from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget, check_interrupt,
-                           energy_params_from, given_settings, petsc_identity, run_cli, say, validate_out)
+from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
+                               check_interrupt, energy_params_from, given_settings, petsc_identity, run_cli,
+                               say, validate_out)
 from workflows.run.fields import FIELD_FORMATS, FieldOutput, path_time
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
@@ -45,6 +46,32 @@ def dome_identity(params: DomeParams, write_fields: bool = True, petsc: dict | N
     """What a dome run's numbers and files depend on (workflows.run.identity)."""
     return RunIdentity("snap_through", {"dome": asdict(params), "outputs": {"fields": bool(write_fields)},
                                         "petsc": petsc_identity(petsc or {})})
+
+
+def path_row(scene: DomeScene, record: dict) -> dict:
+    """A row of path.csv: the follower's record of an accepted state in the dome's units, with
+    the poles, the pole's depth and the smallest det F."""
+    uz, uz_in = scene.pole_displacement()
+    return {"step": record["step"], "s": record["s"], "dV_ml": (record["response"] - scene.V0) * ML,
+            "p_kPa": record["load"] * KPA, "pole_uz_mm": uz, "inner_pole_uz_mm": uz_in,
+            "pole_depth": scene.pole_depth(uz), "negative_pivots": record["negative_pivots"],
+            "extra_pivots": record["extra_pivots"], "newton_its": record["newton_its"],
+            "step_size": record["step_size"], "rejected_attempts": record["rejected_attempts"],
+            "min_J": scene.solid.min_J(), "dp_ds_kPa": record["dload_ds"] * KPA,
+            "dV_ds_ml": record["dresponse_ds"] * ML, "predictor_error": record["predictor_error"],
+            "turn_deg": record["turn_deg"]}
+
+
+def path_summary(case: str, params: DomeParams, scene: DomeScene, follower, crit: dict, energy, complete: bool,
+                 wall: float, status: str) -> dict:
+    """The headline of a traced path: the specimen, its critical points, the energy a snap
+    releases, and what the path cost."""
+    return {"case": case, "A_mm": params.A, "B_mm": params.B, "t_mm": params.t, "theta_deg": params.theta,
+            **{k: crit[k] for k in ("p_cr_kPa", "dV_cr_ml", "snap_back", "dV_volume_max_ml", "p_min_after_snap_kPa")},
+            "energy_released_mJ": energy, "energy_complete": complete, "dofs": scene.num_dofs(),
+            "wall_s": round(wall, 3), "steps": follower.state.step, "newton_its": follower.state.newton_its,
+            "factorisations": follower.factorisations, "rejected_steps": follower.state.rejected,
+            "control": params.control, "ring": params.ring, "energy": params.energy, "status": status}
 
 
 def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None, resume: bool = False,
@@ -73,19 +100,8 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
                           stress_unit=("kPa", KPA), constants=("p_kPa", "dV_ml"), comm=comm)
               if write_fields else None)
 
-    def scene_row(record: dict) -> dict:
-        uz, uz_in = scene.pole_displacement()
-        return {"step": record["step"], "s": record["s"], "dV_ml": (record["response"] - scene.V0) * ML,
-                "p_kPa": record["load"] * KPA, "pole_uz_mm": uz, "inner_pole_uz_mm": uz_in,
-                "pole_depth": scene.pole_depth(uz), "negative_pivots": record["negative_pivots"],
-                "extra_pivots": record["extra_pivots"], "newton_its": record["newton_its"],
-                "step_size": record["step_size"], "rejected_attempts": record["rejected_attempts"],
-                "min_J": scene.solid.min_J(), "dp_ds_kPa": record["dload_ds"] * KPA,
-                "dV_ds_ml": record["dresponse_ds"] * ML, "predictor_error": record["predictor_error"],
-                "turn_deg": record["turn_deg"]}
-
     def on_accept(record: dict) -> None:
-        row = scene_row(record)
+        row = path_row(scene, record)
         rows.append(row)
         meridians.record()
         if fields is not None:
@@ -131,13 +147,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     crit = critical_points(follower.state.history, scene.V0, follower.state.extrema if follower.cfg.locate_extrema else None)
     energy, complete, energy_note = checked_energy(*energy_released(rows, crit))
     status, diagnosis = _status(params, ended, failure, branch.diagnosis, energy_note)
-    summary = {"case": case, "A_mm": params.A, "B_mm": params.B, "t_mm": params.t, "theta_deg": params.theta,
-               **{k: crit[k] for k in ("p_cr_kPa", "dV_cr_ml", "snap_back", "dV_volume_max_ml",
-                                       "p_min_after_snap_kPa")},
-               "energy_released_mJ": energy, "energy_complete": complete, "dofs": scene.num_dofs(),
-               "wall_s": round(wall, 3), "steps": follower.state.step, "newton_its": follower.state.newton_its,
-               "factorisations": follower.factorisations, "rejected_steps": follower.state.rejected,
-               "control": params.control, "ring": params.ring, "energy": params.energy, "status": status}
+    summary = path_summary(case, params, scene, follower, crit, energy, complete, wall, status)
     write_csv(out / "path.csv", rows, PATH_COLUMNS, comm)
     if comm.rank == 0:
         with atomic_write(out / "meridians.npz", "wb") as fh:

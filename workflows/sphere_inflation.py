@@ -26,8 +26,8 @@ from solvers.continuation import ContinuationSettings, PathFollower, locate_extr
 from solvers.snes import NonlinearProblem, SolverError
 from workflows.models import closed_forms
 from workflows.run.cases import folder_for
-from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt, given_settings,
-                           integer_list, petsc_identity, run_cli, validate_out)
+from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
+                               given_settings, integer_list, petsc_identity, run_cli, validate_out)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, write_csv
 from workflows.run.provenance import write_meta

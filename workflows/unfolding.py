@@ -40,8 +40,9 @@ from solvers.snes import NonlinearProblem, SolverError
 from solvers.time_series import first_crossing, fft_periods
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
-from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt, energy_params_from,
-                           given_settings, interrupt_requested, petsc_identity, run_cli, say, validate_out)
+from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
+                               energy_params_from, given_settings, interrupt_requested, petsc_identity,
+                               run_cli, say, validate_out)
 from workflows.run.fields import FIELD_FORMATS, FieldOutput
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
@@ -165,6 +166,112 @@ def shell_identity(params: ShellParams, settings: CollapseSettings, modes: int =
                                      "newton": newton or {}, "petsc": petsc_identity(petsc or {})})
 
 
+def natural_mode_rows(scene: ShellScene, u_forward: np.ndarray, modes: int) -> list[dict]:
+    """The shell's lowest `modes` natural modes about the reference state and the forward state's
+    modal content (its participation and energy share in each); leaves the state at u_forward."""
+    s = scene.solid
+    uf = s.w.copy()
+    s.w.x.array[:] = 0.0
+    scene.rim_load.value = 0.0
+    pairs = natural_modes(scene.residual, s.w, scene.inertia, scene.bcs, n=modes, prefix="modes_")
+    coeffs = modal_participation(uf, pairs, scene.inertia)
+    norm2 = ScalarFunctional(scene.inertia(uf, uf), scene.comm)()
+    s.w.x.array[:] = u_forward
+    return [{"mode": i, "omega": om, "period": 2 * math.pi / om if om > 0 else 0.0,
+             "participation": c, "energy_share": c**2 / norm2} for i, ((om, _), c) in enumerate(zip(pairs, coeffs))]
+
+
+def collapse_stepper(scene: ShellScene, settings: CollapseSettings, newton: dict | None = None) -> TimeStepper:
+    """The time stepper of the collapse, from the settings (scheme, fixed or adaptive step)."""
+    options = {**NEWTON, **({} if settings.adaptive else NEWTON_FIXED_STEP), **(newton or {})}
+    return TimeStepper(scene.solid.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(),
+                       settings.dt, stored_energy=scene.stored_energy, prefix="collapse_", options=options,
+                       reuse_tangent=settings.reuse_tangent, control=settings.make_control())
+
+
+class CollapseSeries:
+    """The collapse's record: a row per step (time, step, the rim signals and their rates, the
+    energies, Newton's work) and the surfaces at up to `frames` times; with the stepper's state it
+    is what a checkpoint holds."""
+
+    COUNTS = ("newton_its", "rejected")
+
+    def __init__(self, scene: ShellScene, stepper: TimeStepper, frames: int):
+        self.stepper = stepper
+        self.signals = RimSignals(scene, stepper.v)
+        self.rows: list[dict] = []
+        self.frames = SurfaceRecorder(scene, frames) if frames else None
+
+    def record(self, report) -> None:
+        st = self.stepper
+        e = st.energies()
+        self.rows.append({"t": st.t, "dt": report.dt if report else 0.0, **self.signals(), "kinetic": e["kinetic"],
+                          "strain": e["strain"], "total": e["total"],
+                          "newton_its": report.iterations if report else 0,
+                          "rejected": report.rejected if report else 0})
+        if self.frames is not None:
+            self.frames.record(st.step_count, st.t)
+
+    def snapshot(self) -> tuple[dict, dict]:
+        arrays, state = self.stepper.snapshot()
+        series = np.array([[r[c] for c in TIMESERIES_COLUMNS] for r in self.rows], dtype=float)
+        return ({**arrays, "series": series, **(self.frames.arrays() if self.frames is not None else {})},
+                {"t": self.stepper.t, "step": self.stepper.step_count, "stepper": state})
+
+    def restore(self, arrays: dict, saved: dict) -> None:
+        self.stepper.restore(arrays, saved["stepper"])
+        self.rows.extend({c: (int(x) if c in self.COUNTS else float(x)) for c, x in zip(TIMESERIES_COLUMNS, r)}
+                         for r in arrays["series"])
+        if self.frames is not None:
+            self.frames.restore(arrays)
+
+    def destroy(self) -> None:
+        self.signals.destroy()
+
+
+class CollapseEnd:
+    """When the collapse has run far enough: at t_end if given, else 10 % past the later of the
+    two first crossings (the rim's meridional and radial displacement through zero), and at t_max
+    at the latest. The crossings are looked for on each new segment of the series."""
+
+    SIGNALS = ("rim_u_theta", "rim_u_R_inner")
+
+    def __init__(self, settings: CollapseSettings, rows: list[dict]):
+        self.settings = settings
+        self.crossing = {k: series_crossing(rows, k) for k in self.SIGNALS}   # (a resumed series)
+        self.t_found: float | None = None
+
+    def reached(self, t: float, rows: list[dict]) -> bool:
+        for k in self.crossing:
+            if self.crossing[k] is None:
+                self.crossing[k] = series_crossing(rows[-2:], k)
+        tp, tr = self.crossing["rim_u_theta"], self.crossing["rim_u_R_inner"]
+        if self.settings.t_end is not None:
+            if t >= self.settings.t_end - 1e-12:
+                return True
+        elif tp is not None and tr is not None:
+            self.t_found = self.t_found or 1.1 * max(tp, tr)
+            if t >= self.t_found:
+                return True
+        return t >= self.settings.t_max - 1e-12
+
+
+def run_description(params: ShellParams, settings: CollapseSettings, scene: ShellScene, stepper: TimeStepper,
+                    rows: list[dict], wall: float, cpu: float) -> dict:
+    """How the run was made and what it cost, for its summary (the measures aside)."""
+    steps = rows[1:]
+    return {"support": params.support, "dt": settings.dt, "tol": settings.error_tol if settings.adaptive else None,
+            "rho_inf": settings.rho_inf, "scheme": settings.scheme, "reuse_tangent": settings.reuse_tangent,
+            "mesh": {"n_thickness": params.n_thickness, "n_meridian": params.n_meridian,
+                     "n_support": params.n_support, "grading": params.grading, "bump": params.bump},
+            "dofs": scene.num_dofs(), "steps": stepper.step_count, "rejected_steps": stepper.rejections,
+            "tangent_assemblies": stepper.tangent_assemblies,
+            "dt_range": [min(r["dt"] for r in steps), max(r["dt"] for r in steps)] if steps else None,
+            "t_simulated": stepper.t, "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+            "newton_its_total": int(sum(r["newton_its"] for r in rows)),
+            "newton_its_mean": float(np.mean([r["newton_its"] for r in steps])) if steps else 0.0}
+
+
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
         resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 100,
         newton: dict | None = None, field_format: str = "vtx", identity: RunIdentity | None = None) -> dict:
@@ -180,52 +287,20 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     s = scene.solid
     forward_row = {"rim_u_theta": scene.rim_meridional(), "rim_u_R_mean": scene.rim_radial_mean(),
                    **scene.probes(), "newton_its": fwd["iterations"]}
-    # natural modes about the reference state and the forward state's modal content
-    mode_rows = []
-    if modes:
-        uf = s.w.copy()
-        s.w.x.array[:] = 0.0
-        scene.rim_load.value = 0.0
-        pairs = natural_modes(scene.residual, s.w, scene.inertia, scene.bcs, n=modes, prefix="modes_")
-        coeffs = modal_participation(uf, pairs, scene.inertia)
-        norm2 = ScalarFunctional(scene.inertia(uf, uf), comm)()
-        mode_rows = [{"mode": i, "omega": om, "period": 2 * math.pi / om if om > 0 else 0.0,
-                      "participation": c, "energy_share": c**2 / norm2} for i, ((om, _), c) in
-                     enumerate(zip(pairs, coeffs))]
-        s.w.x.array[:] = u_forward
+    mode_rows = natural_mode_rows(scene, u_forward, modes) if modes else []
     # collapse: traction removed, from rest
     scene.rim_load.value = 0.0
-    stepper = TimeStepper(s.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(), settings.dt,
-                          stored_energy=scene.stored_energy, prefix="collapse_",
-                          options={**NEWTON, **({} if settings.adaptive else NEWTON_FIXED_STEP), **(newton or {})},
-                          reuse_tangent=settings.reuse_tangent, control=settings.make_control())
-    signals = RimSignals(scene, stepper.v)
-    rows: list[dict] = []
-    frames = SurfaceRecorder(scene, settings.frames) if settings.frames else None
-
-    def record(report) -> None:
-        e = stepper.energies()
-        rows.append({"t": stepper.t, "dt": report.dt if report else 0.0, **signals(), "kinetic": e["kinetic"],
-                     "strain": e["strain"], "total": e["total"], "newton_its": report.iterations if report else 0,
-                     "rejected": report.rejected if report else 0})
-        if frames is not None:
-            frames.record(stepper.step_count, stepper.t)
+    stepper = collapse_stepper(scene, settings, newton)
+    series = CollapseSeries(scene, stepper, settings.frames)
+    rows, frames, record = series.rows, series.frames, series.record
+    ckpt = Checkpoint(out / "checkpoints", s.space, comm, identity)
 
     def save_checkpoint() -> None:
-        arrays, state = stepper.snapshot()
-        series = np.array([[r[c] for c in TIMESERIES_COLUMNS] for r in rows], dtype=float)
-        ckpt.save({**arrays, "series": series, **(frames.arrays() if frames is not None else {})},
-                  {"t": stepper.t, "step": stepper.step_count, "stepper": state})
+        arrays, scalars = series.snapshot()
+        ckpt.save(arrays, scalars)
 
-    ckpt = Checkpoint(out / "checkpoints", s.space, comm, identity)
     if resume:
-        arrays, saved = ckpt.load()
-        stepper.restore(arrays, saved["stepper"])
-        counts = ("newton_its", "rejected")
-        rows.extend({c: (int(x) if c in counts else float(x)) for c, x in zip(TIMESERIES_COLUMNS, r)}
-                    for r in arrays["series"])
-        if frames is not None:
-            frames.restore(arrays)
+        series.restore(*ckpt.load())
         teller(quiet, comm)(f"resumed {case} at t = {stepper.t:.4f} (step {stepper.step_count})")
     else:
         stepper.set_initial_state(u_forward, None, acceleration="solve")
@@ -240,22 +315,8 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     tell(f"unfolding {case}: {scene.num_dofs()} dofs, {settings.scheme} ρ∞ = {settings.rho_inf:g}, "
          f"{settings.describe_step()}; forward rim u_Θ = {forward_row['rim_u_theta']:.4e}")
     # first crossings, found on each new segment (and on the restored series after a resume)
-    crossing = {k: series_crossing(rows, k) for k in ("rim_u_theta", "rim_u_R_inner")}
-    t_found = None
-    while True:
-        for k in crossing:
-            if crossing[k] is None:
-                crossing[k] = series_crossing(rows[-2:], k)
-        tp, tr = crossing["rim_u_theta"], crossing["rim_u_R_inner"]
-        if settings.t_end is not None:
-            if stepper.t >= settings.t_end - 1e-12:
-                break
-        elif tp is not None and tr is not None:
-            t_found = t_found or 1.1 * max(tp, tr)
-            if stepper.t >= t_found:
-                break
-        if stepper.t >= settings.t_max - 1e-12:
-            break
+    end = CollapseEnd(settings, rows)
+    while not end.reached(stepper.t, rows):
         try:
             report = stepper.step()
         except SolverError as exc:
@@ -271,8 +332,8 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
             save_checkpoint()
         check_interrupt()
         r = rows[-1]
-        if t_found is not None:
-            progress.set_total(t_found)   # the ETA is an upper bound (t_max) until both crossings are found
+        if end.t_found is not None:
+            progress.set_total(end.t_found)   # the ETA is an upper bound (t_max) until both crossings are found
         progress.update(r["t"], None if stepper.step_count % 100 else
                         f"  t = {r['t']:8.3f}  Δt = {r['dt']:.2e}  rim u_Θ = {r['rim_u_theta']: .4e}  "
                         f"rim u_R = {r['rim_u_R_inner']: .4e}  E = {r['total']:.6e}  its {r['newton_its']}",
@@ -282,20 +343,10 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     if fields is not None:
         fields.close()
     stepper.destroy()
-    signals.destroy()
+    series.destroy()
     wall, cpu = time.perf_counter() - t_start, time.process_time() - cpu_start
-    summary = measures(rows, forward_row, mode_rows)
-    summary.update({"case": case, "support": params.support, "dt": settings.dt, "tol": settings.error_tol
-                    if settings.adaptive else None, "rho_inf": settings.rho_inf,
-                    "scheme": settings.scheme, "reuse_tangent": settings.reuse_tangent,
-                    "mesh": {"n_thickness": params.n_thickness, "n_meridian": params.n_meridian,
-                             "n_support": params.n_support, "grading": params.grading, "bump": params.bump},
-                    "dofs": scene.num_dofs(), "steps": stepper.step_count, "rejected_steps": stepper.rejections,
-                    "tangent_assemblies": stepper.tangent_assemblies,
-                    "dt_range": [min(r["dt"] for r in rows[1:]), max(r["dt"] for r in rows[1:])] if len(rows) > 1 else None,
-                    "t_simulated": stepper.t, "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
-                    "newton_its_total": int(sum(r["newton_its"] for r in rows)),
-                    "newton_its_mean": float(np.mean([r["newton_its"] for r in rows[1:]])) if len(rows) > 1 else 0.0})
+    summary = {**measures(rows, forward_row, mode_rows), "case": case,
+               **run_description(params, settings, scene, stepper, rows, wall, cpu)}
     write_csv(out / "timeseries.csv", rows, TIMESERIES_COLUMNS, comm)
     write_csv(out / "forward.csv", [forward_row], comm=comm)
     if mode_rows:

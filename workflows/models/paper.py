@@ -36,7 +36,7 @@ from parameters import ParameterError, Range, check, check_choice, check_field_t
 from parameters.published import EXPERIMENT, PAPER
 from workflows.run.cases import folder_for
 from workflows.run.cli import (Parser, check_interrupt, integer, integer_list, real, run_cli, say,
-                           validate_out, with_unit)
+                               validate_out, with_unit)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, write_csv, write_json
 from workflows.run.provenance import write_meta

@@ -21,8 +21,8 @@ from scenes.dome import DomeParams, check_specimen
 from scenes.dome_3d import Dome3DScene
 from scenes.dome import KPA, ML
 from workflows.run.cases import folder_for
-from workflows.run.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer, petsc_identity, real,
-                           run_cli, say, validate_out, with_unit)
+from workflows.run.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer,
+                               petsc_identity, real, run_cli, say, validate_out, with_unit)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, read_csv, result_path, write_csv, write_json
 from workflows.run.provenance import write_meta

@@ -36,8 +36,8 @@ from solvers.modes import natural_modes
 from solvers.snes import SolverError
 from solvers.time_series import first_crossing
 from workflows.run.cases import folder_for
-from workflows.run.cli import (Parser, apply_petsc_options, check_interrupt, petsc_identity, real, run_cli, say,
-                           validate_out, with_unit)
+from workflows.run.cli import (Parser, apply_petsc_options, check_interrupt, petsc_identity, real, run_cli,
+                               say, validate_out, with_unit)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, write_csv, write_json
 from workflows.run.provenance import write_meta
