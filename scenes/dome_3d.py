@@ -14,8 +14,7 @@ from forms.loads import enclosed_volume
 from forms.solid import Solid
 from geometry.dome import DomeMarker, dome_3d
 from scenes.base import LoadedScene
-from scenes.dome import KPA, ML, DomeParams
-from solvers.continuation import ContinuationSettings
+from scenes.dome import KPA, ML, DomeParams, DomeScene
 
 
 class Dome3DScene(LoadedScene):
@@ -32,13 +31,9 @@ class Dome3DScene(LoadedScene):
         self.cavity_volume = ScalarFunctional(self.response, comm)
         self.V0 = self.cavity_volume()
 
-    def continuation(self) -> ContinuationSettings:
-        return self.params.continuation()
-
-    @property
-    def load_scale(self) -> float:
-        """μ (t/A)², as for the axisymmetric dome."""
-        return self.params.mu * (self.params.t / self.params.A) ** 2
+    # the axisymmetric dome's path settings and pressure scale μ (t/A)²
+    continuation = DomeScene.continuation
+    load_scale = DomeScene.load_scale
 
     def probes(self) -> dict[str, float]:
         return {"p_kPa": float(self.load.value) * KPA, "dV_ml": (self.cavity_volume() - self.V0) * ML,
