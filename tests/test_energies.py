@@ -263,8 +263,9 @@ def test_the_readme_recipe_makes_a_law_every_scene_can_use():
 
     namespace = {"math": math, "dataclass": dataclass, "register": register, "StrainEnergy": StrainEnergy,
                  "parameter": parameter, "Range": Range}
-    exec(_readme_recipe(), namespace)
+    yours = base.REGISTRY.pop("my_law", None)    # a reader who followed the recipe has a my_law of their own
     try:
+        exec(_readme_recipe(), namespace)
         law = make_energy("my_law", shear_modulus=48e3)
         assert law.shear_modulus() == pytest.approx(48e3)
         two = make_energy("my_law", shear_modulus=48e3, mu=1.0, c=0.2)
@@ -277,3 +278,5 @@ def test_the_readme_recipe_makes_a_law_every_scene_can_use():
         DomeParams(energy="my_law", energy_params={"mu": 1.0, "c": 0.2})
     finally:
         base.REGISTRY.pop("my_law", None)
+        if yours is not None:
+            base.REGISTRY["my_law"] = yours
