@@ -72,7 +72,7 @@ test-mpi:
 	$(RUN) $(MPIRUN) python3 -m pytest -q -m mpi -p no:cacheprovider
 
 lint:
-	$(PY) -m pyflakes parameters forms geometry solvers workflows tests
+	$(PY) -m pyflakes parameters forms geometry solvers scenes workflows tests examples
 
 # --- verification ---------------------------------------------------------------------------
 VERIF := results/verification

@@ -9,6 +9,7 @@ from workflows.run.cli import run_cli
 from workflows.run.trace import path_cli
 
 main = path_cli("examples.bulge", __doc__, BulgeParams, BulgeScene)
+plan, build_parser = main.plan, main.build_parser    # what the command-line tests call
 
 if __name__ == "__main__":
     run_cli(main)

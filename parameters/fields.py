@@ -16,7 +16,7 @@ from parameters.ranges import ParameterError
 
 # annotation text (the dataclasses use `from __future__ import annotations`) → (test, allowed)
 _KINDS = {
-    "float": (lambda v: isinstance(v, Real) and not isinstance(v, bool), "a finite number"),
+    "float": (lambda v: isinstance(v, Real) and not isinstance(v, bool) and math.isfinite(v), "a finite number"),
     "int": (lambda v: ((isinstance(v, Integral) and not isinstance(v, bool))
                        or (isinstance(v, float) and math.isfinite(v) and v.is_integer())) and abs(v) <= 2**53,
             "an integer of at most 2**53"),

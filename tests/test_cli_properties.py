@@ -16,12 +16,10 @@ from hypothesis import strategies as st
 from parameters import ParameterError
 from scenes.dome import DomeParams
 from scenes.shell import ShellParams
+from tests.test_cli import CLIS          # one list of the command lines
 from workflows.run import output
 from workflows.unfolding import CollapseSettings
 
-CLIS = ["snap_through", "unfolding", "sphere_inflation", "studies.harmonic_stability", "studies.dynamic_snap", "studies.dome_3d",
-        "studies.pcr_methods", "models.paper", "benchmarks.peer_benchmark", "studies.continuation", "studies.cross_scene", "studies.unfolding", "studies.snap_through",
-        "studies.stepper_verification", "models.thesis", "benchmarks.bench", "plot"]
 NAMED = re.compile(r"parameter '[^'\n]+' = .* is invalid; allowed: ")
 
 numbers = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),

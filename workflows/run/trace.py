@@ -97,7 +97,7 @@ def path_cli(module: str, doc: str, params_class, scene_class):
         add_settings(parser, params_class)
         add_settings(parser, ContinuationSettings, skip=own)
         parser.add_argument("--out", help=f"output folder (default results/{name}/<case>)")
-        parser.add_argument("--quiet", action="store_true")
+        parser.add_argument("--quiet", action="store_true", help="print only the result line")
         return parser
 
     def plan(argv=None) -> PathPlan:
@@ -117,7 +117,8 @@ def path_cli(module: str, doc: str, params_class, scene_class):
         summary = trace(scene, p.settings, p.folder.path, p.identity, prefix, p.args.quiet)
         extrema = ", ".join(f"{e['kind']} of the {e['of']} at {scene.load_name} = {e['load']:.6g}"
                             for e in summary["extrema"]) or "no extremum"
-        say(MPI.COMM_WORLD, f"{name}: {summary['status']} ({summary['ended']}), {summary['steps']} steps, "
+        ended = "" if summary["ended"] == summary["status"] else f" ({summary['ended']})"
+        say(MPI.COMM_WORLD, f"{name}: {summary['status']}{ended}, {summary['steps']} steps, "
                             f"{extrema}; {summary['wall_s']:.1f} s → {summary['folder']}")
         if summary["status"] == "failed":
             said = "; ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}"
