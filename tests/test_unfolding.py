@@ -149,6 +149,21 @@ def test_the_shell_accepts_another_compressible_energy(tmp_path):
     assert a is not None and b == pytest.approx(a, rel=2e-3)
 
 
+def test_a_nearly_incompressible_shell_finds_its_forward_picture():
+    """At the penalty law's default κ/μ = 1000 the residual's round-off floor lies above
+    rtol × ‖R(0)‖: the forward solve converges on its step, and the rim moves as the paper's law
+    with the same small-strain moduli (ν = (3κ/μ − 2) / (2 (3κ/μ + 1)) = 0.4995) moves it."""
+    kappa_over_mu = 1000.0
+    nu = (3 * kappa_over_mu - 2) / (2 * (3 * kappa_over_mu + 1))
+    rims = []
+    for energy, moduli in (("neo_hookean_nearly_incompressible", {}), ("neo_hookean", {"nu": nu})):
+        scene = ShellScene(ShellParams(energy=energy, **moduli, **SMALL))
+        scene.rim_load.value = 1.0
+        forward(scene)
+        rims.append(scene.rim_meridional())
+    assert rims[0] > 0 and rims[0] == pytest.approx(rims[1], rel=2e-3)
+
+
 def test_an_incompressible_energy_is_refused_by_the_shell():
     with pytest.raises(ParameterError) as info:
         ShellParams(energy="neo_hookean_incompressible")

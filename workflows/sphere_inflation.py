@@ -116,8 +116,7 @@ PETSC_PREFIXES = ("sphere_",)
 
 def build_parser() -> Parser:
     parser = Parser("python -m workflows.sphere_inflation", __doc__, PETSC_PREFIXES, budget=True,
-                    epilog=energy_help("μ (the sphere's unit of stress)").replace(
-                        "strain energies (", "strain energies (incompressible ones only; "))
+                    epilog=energy_help("μ (the sphere's unit of stress)", incompressible=True))
     add_settings(parser, InflationParams)
     parser.add_argument("--refine", default="1,2,4,8",
                         help="mesh factors f of the refinement study (n_thickness = f, n_meridian = 4 f) [1] "

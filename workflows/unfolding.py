@@ -58,7 +58,9 @@ TIMESERIES_COLUMNS = ["t", "dt", "rim_u_theta", "rim_v_theta", "rim_u_theta_elas
 NEWTON = {"snes_max_it": 10}
 NEWTON_FIXED_STEP = {"snes_rtol": 1e-7}
 # the forward (static) solve: from zero to the loaded state, the released load's residual ~1e-6
-FORWARD_NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-13, "snes_max_it": 10}
+# stol: a nearly incompressible energy's residual floor (round-off of the bulk term) lies above
+# rtol × ‖R(0)‖; Newton has converged when its step no longer moves the state
+FORWARD_NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-13, "snes_stol": 1e-10, "snes_max_it": 10}
 # the adaptive step's defaults (chosen by `unfolding_studies convergence`, see README)
 DEFAULT_TOL = 1e-3
 DEFAULT_DT_INITIAL = 1e-3
@@ -405,8 +407,7 @@ def measures(rows: list[dict], forward_row: dict, mode_rows: list[dict]) -> dict
 PETSC_PREFIXES = ("fwd_", "collapse_", "modes_")   # forward solve, time steps, natural modes
 def build_parser() -> Parser:
     parser = Parser("python -m workflows.unfolding", __doc__, PETSC_PREFIXES, budget=True,
-                    epilog=energy_help("μ0 (the scene's unit of stress)").replace(
-                        "strain energies (", "strain energies (compressible ones only; "))
+                    epilog=energy_help("μ0 (the scene's unit of stress)", incompressible=False))
     parser.add_argument("--params", help="a .json/.toml file with [shell] and/or [collapse] tables (nothing else)")
     add_settings(parser, ShellParams)
     parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",

@@ -198,13 +198,18 @@ def _expand_terms(cls, params: dict) -> dict:
     return out
 
 
-def energy_help(stress_unit: str) -> str:
-    """The registered energies, their parameters, ranges and units, for a workflow's --help."""
-    lines = [f"strain energies (--energy NAME; --energy-param NAME=VALUE or NAME=V1,V2 for one value per term). "
-             f"Units: stress = {stress_unit}; the moduli are weights scaled together so that the small-strain shear "
-             f"modulus is the scene's (a law with one modulus takes it from the scene only):"]
+def energy_help(stress_unit: str, incompressible: bool | None = None) -> str:
+    """The registered energies, their parameters, ranges and units, for a workflow's --help;
+    `incompressible` True/False lists only the (mixed) incompressible or the compressible ones,
+    for a scene whose formulation takes only that kind."""
+    only = {None: "", True: "incompressible ones only; ", False: "compressible ones only; "}[incompressible]
+    lines = [f"strain energies ({only}--energy NAME; --energy-param NAME=VALUE or NAME=V1,V2 for one value per "
+             f"term). Units: stress = {stress_unit}; the moduli are weights scaled together so that the small-strain "
+             f"shear modulus is the scene's (a law with one modulus takes it from the scene only):"]
     for name in sorted(REGISTRY):
         cls = REGISTRY[name]
+        if incompressible is not None and cls.incompressible != incompressible:
+            continue
         kind = "incompressible (mixed u-p)" if cls.incompressible else "compressible (displacement)"
         lines.append(f"  {name}: {cls.description}; {kind}")
         for pname, text, allowed, unit in cls.parameter_table():
