@@ -54,6 +54,12 @@ OURS_FRONT = {
     "extrema by Hermite only": {"locate_extrema": False},
     "quick look: Hermite only, path tolerance 0.4, steps ≤ 8, Newton 1e-4":
         {"locate_extrema": False, "path_tolerance": 0.4, "step_max": 8.0, "tolerance": 1e-4},
+    # the sketches: the accuracy of the peers' coarsest steps (1e-3 on P_cr), at the fewest iterations
+    "sketch: Hermite only, path tolerance 0.8, steps ≤ 12, Newton 1e-3":
+        {"locate_extrema": False, "path_tolerance": 0.8, "step_max": 12.0, "tolerance": 1e-3},
+    "sketch, turns ≤ 35°: Hermite only, path tolerance 0.6, steps ≤ 12, Newton 1e-3":
+        {"locate_extrema": False, "path_tolerance": 0.6, "step_max": 12.0, "tolerance": 1e-3, "turn_deg": 35.0,
+         "max_turn_deg": 60.0},
 }
 ERRORS = ("p_cr_kPa", "dV_cr_ml")
 
