@@ -199,6 +199,23 @@ def test_every_energy_is_built_the_way_the_scenes_build_it(name):
         assert shell.make_energy().shear_modulus() == pytest.approx(shell.mu_r)
 
 
+@pytest.mark.parametrize("name", sorted(n for n in REGISTRY if not REGISTRY[n].incompressible))
+def test_every_compressible_energy_finds_the_opened_shells_forward_picture(name):
+    """Scene U takes any registered compressible law: its static forward solve converges (a law
+    whose residual floor defeats the solver's tolerances fails here, not in a user's run) and
+    the rim moves toward the south pole."""
+    from scenes.shell import ShellParams, ShellScene
+    from workflows.unfolding import forward
+
+    params = scene_parameters(name)
+    nu = params.pop("nu", ShellParams.nu)
+    scene = ShellScene(ShellParams(energy=name, energy_params=params, nu=nu, n_thickness=1, n_meridian=32,
+                                   n_support=4))
+    scene.rim_load.value = 1.0
+    report = forward(scene)
+    assert report["iterations"] <= 10 and scene.rim_meridional() > 0
+
+
 def test_a_law_without_declared_moduli_cannot_be_used_by_a_scene():
     from dataclasses import dataclass
 
