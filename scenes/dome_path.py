@@ -114,11 +114,14 @@ def critical_points(history: list[dict], V0: float, located: list[dict] | None =
     return out
 
 
-def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
+def energy_released(rows: list[dict], crit: dict, stop_depth: float | None = None) -> tuple[float | None, bool]:
     """Energy a pressure-controlled snap at P_cr releases: ∫ (P_cr − p) dV along the path from
     the limit point to where the path regains P_cr (the equal-pressure state on the far branch),
     i.e. the drop of U − P_cr·V between the two states, in mJ. Returns (value, complete); when the
-    traced path ends before regaining P_cr the value is the part traced (a lower bound).
+    traced path ends before regaining P_cr the value is a lower bound: the part up to where the
+    pole reaches `stop_depth` (rows' `pole_depth`, linear in s within the step that crosses it),
+    or, without a stop depth, the whole traced part. (The last step overshoots the stop depth by
+    as much as a step: cutting there keeps the bound from depending on the step size.)
 
     Between accepted steps p(s) and ΔV(s) are the cubic Hermite interpolants of the values and
     the path tangents (dp/ds, dΔV/ds) at both ends, so the integral is exact to O(Δs⁴) however
@@ -134,6 +137,9 @@ def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
         coef_p = (a["p_kPa"], b["p_kPa"], h * a["dp_ds_kPa"], h * b["dp_ds_kPa"])
         coef_v = (a["dV_ml"], b["dV_ml"], h * a["dV_ds_ml"], h * b["dV_ds_ml"])
         lo, hi = (max(a["s"], s_cr) - a["s"]) / h, 1.0
+        cut = stop_depth is not None and a["pole_depth"] < stop_depth <= b["pole_depth"]
+        if cut:
+            hi = max(lo, (stop_depth - a["pole_depth"]) / (b["pole_depth"] - a["pole_depth"]))
         # where p comes back up to P_cr inside this step (after having been below it)
         grid = np.linspace(lo, hi, 33)
         over = [hermite(*coef_p, t) >= pcr for t in grid]
@@ -147,6 +153,6 @@ def energy_released(rows: list[dict], crit: dict) -> tuple[float | None, bool]:
         t = lo + (hi - lo) * (x + 1) / 2
         integrand = [(pcr - hermite(*coef_p, ti)) * hermite_slope(*coef_v, ti) for ti in t]
         total += (hi - lo) / 2 * float(np.dot(w, integrand))
-        if complete:
+        if complete or cut:
             break
     return total, complete      # kPa · ml = 1e3 Pa · 1e-6 m³ = 1 mJ

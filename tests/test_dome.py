@@ -111,6 +111,12 @@ def test_energy_release_integrates_the_area_above_the_path():
     assert complete and e == pytest.approx(exact, rel=1e-3)
     part, complete = energy_released(rows[:6], crit)        # ends at s = 3.5: a lower bound
     assert not complete and part == pytest.approx(quad(lambda x: p(s_cr) - p(x), s_cr, 3.5)[0], rel=1e-3)
+    # a path stopped at a pole depth: the bound is cut where the depth (linear in s) reaches it,
+    # inside the last step, not at the step's end (which would make it depend on the step)
+    for r in rows:
+        r["pole_depth"] = r["s"] / 10
+    cut, complete = energy_released(rows[:6], crit, stop_depth=0.33)
+    assert not complete and cut == pytest.approx(quad(lambda x: p(s_cr) - p(x), s_cr, 3.3)[0], rel=1e-3)
     assert critical_points([], 0.0)["p_cr_kPa"] is None
 
 
