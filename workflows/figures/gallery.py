@@ -47,7 +47,8 @@ GALLERY = [
      "See: its three curves coincide; our P_cr converges at order < 1 (the clamped corner), "
      "the default mesh (star) close to the finest", "thesis Fig B.2"),
     ("snap_through/energy_released.png", "energy a pressure-held snap releases: the area between P_cr and the path "
-     "after it. See: it grows with B; every bar is a lower bound, the area up to the stop depth (the paths end there, before regaining P_cr), the same to 0.1 % at an eighth of the step",
+     "after it. See: it grows with B; every bar is a lower bound, the area up to the stop depth (the paths end "
+     "there, before regaining P_cr), the same to 0.1 % at an eighth of the step",
      "thesis §3.2.2"),
     ("snap_through/ring_vs_clamped.png", "the thesis' ring (tied under the cap, or held above and below) against the "
      "clamped base. See: the support moves P_cr by up to a factor 3 (B = 26); the sandwich paths turn back after "
