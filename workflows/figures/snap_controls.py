@@ -8,7 +8,7 @@ results/snap_through/controls_B26.png.
 
 from __future__ import annotations
 
-from workflows.figures.snap_paths import load
+from workflows.figures.snap_paths import dense_path, load
 from workflows.figures.style import figure_cli, plt, save
 from workflows.run.output import RESULTS
 
@@ -17,7 +17,8 @@ def main(case: str = "B26") -> None:
     fig, ax = plt.subplots(figsize=(7.6, 5.0))
     rows, s, d = load(case)
     sources = [d / "path.csv"]
-    ax.plot([0] + [r["dV_ml"] for r in rows], [0] + [r["p_kPa"] for r in rows], "-", color="0.55", lw=2.5,
+    path = dense_path(rows)
+    ax.plot(path["dV_ml"], path["p_kPa"], "-", color="0.55", lw=2.5,
             label="arc length: the whole path", zorder=1)
     styles = {"pressure": ("C3", "o", "pressure control"), "volume": ("C0", "s", "volume control")}
     for control, (col, mk, label) in styles.items():

@@ -1,7 +1,7 @@
 """Figure: the energy a pressure-held snap releases, ∫ (P_cr − p) dV from the limit point along
 the path until it regains P_cr (the drop of U − P_cr V between the two equal-pressure states), for
 each specimen; where the traced path ends first (the pole below the base plane), the bar is the
-part traced — a lower bound — and is hatched.
+part up to the stop depth — a lower bound — and is hatched.
 
 Reads results/snap_through/{B18,B22,B26}/; writes results/snap_through/energy_released.png.
 """
@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from parameters.published import SPECIMENS
-from workflows.figures.snap_paths import COLORS, load
+from workflows.figures.snap_paths import COLORS, dense_path, load
 from workflows.figures.style import figure_cli, plt, save
-from workflows.run.output import RESULTS
+from workflows.run.output import RESULTS, read_json
 
 
 def main() -> None:
@@ -22,16 +22,21 @@ def main() -> None:
     energies = []
     for case in SPECIMENS:
         rows, s, d = load(case)
-        sources.append(d / "summary.json")
+        sources += [d / "summary.json", d / "path.csv", d / "meta.json"]
         cp = s["critical_points"]
-        V = np.array([r["dV_ml"] for r in rows])
-        P = np.array([r["p_kPa"] for r in rows])
+        stop_depth = read_json(d / "meta.json")["parameters"]["stop_depth"]
+        path = dense_path(rows)
+        V, P = path["dV_ml"], path["p_kPa"]
         ax.plot(V, P, "-", color=COLORS[case], lw=1.4, label=case.replace("B", "B = ") + " mm")
-        after = np.array([r["s"] for r in rows]) > cp["s_cr"]
+        # the area the bar measures: from P_cr to where p regains it, or to the stop depth
+        after = path["s"] > cp["s_cr"]
         Va = np.concatenate([[cp["dV_cr_ml"]], V[after]])
         Pa = np.concatenate([[cp["p_cr_kPa"]], P[after]])
-        upto = np.flatnonzero(Pa >= cp["p_cr_kPa"])
-        stop = upto[1] + 1 if len(upto) > 1 else len(Va)
+        deep = np.concatenate([[False], path["pole_depth"][after] >= stop_depth])
+        regained = np.flatnonzero(Pa >= cp["p_cr_kPa"])
+        ends = [regained[1] + 1] if len(regained) > 1 else []
+        ends += [int(np.argmax(deep)) + 1] if deep.any() else []
+        stop = min(ends, default=len(Va))
         # the region between the path and the line p = P_cr, closed along that line: its signed area is
         # ∫ (P_cr − p) dV (a snap-back loop, traversed back in ΔV, counts negative: it is not filled twice)
         ax.fill(np.concatenate([Va[:stop], [Va[stop - 1]]]), np.concatenate([Pa[:stop], [cp["p_cr_kPa"]]]),
@@ -50,7 +55,7 @@ def main() -> None:
         bx.text(i, e[1], f"{e[1]:.1f}{'' if e[2] else ' (≥)'}", ha="center", va="bottom", fontsize=8)
     bx.set_xticks(x, [e[0].replace("B", "B = ") for e in energies])
     bx.set_ylabel("energy released at a pressure-held snap (mJ)")
-    bx.set_title("hatched: the path ends before regaining P$_{cr}$ (lower bound)")
+    bx.set_title("hatched: up to the stop depth, before regaining P$_{cr}$ (lower bound)")
     save(fig, RESULTS / "snap_through" / "energy_released.png", sources)
 
 

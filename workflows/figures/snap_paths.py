@@ -7,6 +7,9 @@ results/snap_through/pv_paths.png.
 
 from __future__ import annotations
 
+import numpy as np
+from scipy.interpolate import PchipInterpolator
+
 from parameters.published import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.style import figure_cli, plt, save
 from workflows.run.output import RESULTS, read_csv, read_json
@@ -19,6 +22,29 @@ def load(case: str):
     return read_csv(d / "path.csv"), read_json(d / "summary.json"), d
 
 
+def dense_path(rows: list[dict], per_step: int = 24) -> dict[str, np.ndarray]:
+    """The path between its accepted states as the follower has it, from the unloaded state:
+    p and ΔV cubic Hermite in s through the recorded tangents (the curve on which P_cr, the
+    volume maximum and the released energy are located — a long step drawn as a straight line
+    would pass below its own P_cr), the pole displacement and depth shape-preserving cubics in s
+    (their tangents are not recorded). The first step starts from the origin on the secant."""
+    s = np.array([0.0] + [r["s"] for r in rows])
+    out = {"s": np.concatenate([np.linspace(a, b, per_step, endpoint=False) for a, b in zip(s, s[1:])] + [s[-1:]])}
+    for key, slope in (("p_kPa", "dp_ds_kPa"), ("dV_ml", "dV_ds_ml")):
+        y = np.array([0.0] + [r[key] for r in rows])
+        dy = np.array([y[1] / s[1]] + [r[slope] for r in rows])
+        k = np.clip(np.searchsorted(s, out["s"], side="right") - 1, 0, len(s) - 2)
+        h = s[k + 1] - s[k]
+        t = (out["s"] - s[k]) / h
+        h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2
+        out[key] = h00 * y[k] + h10 * h * dy[k] + h01 * y[k + 1] + h11 * h * dy[k + 1]
+    # unloaded: no displacement, the pole one dome height above the base plane (depth −1)
+    for key, unloaded in (("pole_uz_mm", 0.0), ("pole_depth", -1.0)):
+        y = np.array([unloaded] + [r[key] for r in rows])
+        out[key] = PchipInterpolator(s, y)(out["s"])
+    return out
+
+
 def main() -> None:
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
     sources = []
@@ -26,10 +52,10 @@ def main() -> None:
         rows, s, d = load(case)
         sources += [d / "path.csv", d / "summary.json"]
         c = COLORS[case]
-        V = [0.0] + [r["dV_ml"] for r in rows]
-        P = [0.0] + [r["p_kPa"] for r in rows]
+        path = dense_path(rows)
+        V, P = path["dV_ml"], path["p_kPa"]
         ax.plot(V, P, "-", color=c, lw=1.6, label=f"{case.replace('B', 'B = ')} mm")
-        bx.plot([0.0] + [-r["pole_uz_mm"] for r in rows], P, "-", color=c, lw=1.6)
+        bx.plot(-path["pole_uz_mm"], P, "-", color=c, lw=1.6)
         cp = s["critical_points"]
         ax.plot(cp["dV_cr_ml"], cp["p_cr_kPa"], "o", color="crimson", ms=5, zorder=5)
         ax.annotate(f"{cp['p_cr_kPa']:.2f}", (cp["dV_cr_ml"], cp["p_cr_kPa"]), textcoords="offset points",

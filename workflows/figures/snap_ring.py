@@ -11,7 +11,7 @@ writes results/snap_through/ring_vs_clamped.png.
 from __future__ import annotations
 
 from parameters.published import SPECIMENS, THESIS_P_CR_KPA
-from workflows.figures.snap_paths import load
+from workflows.figures.snap_paths import dense_path, load
 from workflows.figures.style import figure_cli, plt, save
 from workflows.run.output import RESULTS
 
@@ -31,7 +31,8 @@ def main() -> None:
                 continue
             sources.append(d / "path.csv")
             cp = s["critical_points"]
-            V, P = [0] + [r["dV_ml"] for r in rows], [0] + [r["p_kPa"] for r in rows]
+            path = dense_path(rows)
+            V, P = path["dV_ml"], path["p_kPa"]
             ax.plot(V, P, ls, color=col, lw=lw,
                     label=f"{label}: P$_{{cr}}$ = {cp['p_cr_kPa']:.2f} kPa" if cp["p_cr_kPa"] else label)
             if cp["p_cr_kPa"]:
