@@ -89,11 +89,15 @@ def test_n0_turns_where_the_path_inertia_turns(b22):
 
 def test_b26_breaks_symmetry_at_n2_before_its_limit_point():
     """Regression of the study's headline (results/studies/harmonic_stability): on the default
-    mesh n = 2 bifurcates at 5.58 kPa, ΔV = 1.96 ml, far below the axisymmetric P_cr of 10.0 kPa
-    (a mesh twice as fine moves it by less than the tolerance, see crossings.csv)."""
+    mesh, sampled at the study's step (HARMONIC_STEP_MAX), n = 2 bifurcates at 5.58 kPa, far below
+    the axisymmetric P_cr of 10.0 kPa. Against independently refined runs: 5.5818 kPa at half the
+    step, 5.579 kPa on a mesh twice as fine; at the path's default step_max (4) the linear zero
+    between samples is 1.6 % low (5.493), outside the tolerance of 0.2 %."""
+    from workflows.studies.harmonic_stability import HARMONIC_STEP_MAX
+
     scene = DomeScene(DomeParams(**SPECIMENS["B26"]))
     hs = _stability(scene)
-    follower = scene.path_follower("test_hpath26_")
+    follower = scene.path_follower("test_hpath26_", step_max=HARMONIC_STEP_MAX, step=0.5)
     rows = []
 
     def on_accept(rec):
@@ -108,7 +112,7 @@ def test_b26_breaks_symmetry_at_n2_before_its_limit_point():
     follower.destroy()
     c = first_instability(rows)
     assert c is not None and c["path_unstable"] == 0          # still axisymmetrically stable
-    assert c["p"] * 1e-3 == pytest.approx(5.58, rel=0.02)
+    assert c["p"] * 1e-3 == pytest.approx(5.58, rel=2e-3)
 
 
 @pytest.fixture(scope="module")

@@ -43,10 +43,11 @@ VARIANTS = {
     "ring_sandwich": {"ring": True, "ring_support": "sandwich", "n_thickness": 4, "n_meridian": 48, "max_steps": 150},
 }
 STOPS = ("path", "all_crossed", "limit_point")
+HARMONIC_STEP_MAX = 1.0    # the path step the harmonic check samples at (see trace)
 
 
 def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, variant: str = "default", stop_at: str = "path",
-          quiet: bool = True) -> tuple[list[dict], dict]:
+          quiet: bool = True, step_max: float | None = None) -> tuple[list[dict], dict]:
     """The specimen's path with the harmonic analysis at every accepted state (and the unloaded
     one), for a model `variant`; `stop_at`: the whole path (to the scene's stop depth), until
     every harmonic has turned unstable (a mesh check needs no more), or just past the pressure
@@ -57,7 +58,11 @@ def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, variant: str = "d
     scene = DomeScene(params, comm)
     hs = HarmonicStability(scene.solid, [(scene.pressure, scene.solid.ds(int(DomeMarker.OUTER)), -1.0)],
                            clamped=scene.clamped, axis=DomeMarker.AXIS, prefix="hstab_")
-    follower = scene.path_follower("hpath_")
+    # the harmonics' eigenvalues are sampled at the accepted states and their zeros found between
+    # them linearly: the path's own step control does not see them (B26's n = 2 zero: 5.493 kPa at
+    # the default step_max 4, 5.580 at 1, 5.582 at 0.5)
+    step_max = HARMONIC_STEP_MAX if step_max is None else step_max
+    follower = scene.path_follower("hpath_", step_max=step_max, step=min(params.step, step_max))
     rows: list[dict] = []
     reference: dict[int, float] = {}
     timing = {"analysis_s": 0.0}
@@ -97,7 +102,7 @@ def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, variant: str = "d
         return "pole_below_base" if rows[-1]["pole_depth"] >= params.stop_depth else None
 
     ended, failure = follower.run(stop)
-    crit = critical_points(follower.state.history, scene.V0)
+    crit = critical_points(follower.state.history, scene.V0, follower.state.extrema if follower.cfg.locate_extrema else None)
     info = {"specimen": specimen, "model": variant, "ended": ended, "failure": None if failure is None else str(failure),
             "p_cr_kPa": crit["p_cr_kPa"], "dV_cr_ml": crit["dV_cr_ml"], "s_cr": crit["s_cr"], "steps": follower.state.step,
             "dofs_path": scene.num_dofs(), "dofs_harmonic": hs.space.dofmap.index_map.size_global
