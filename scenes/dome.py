@@ -167,6 +167,11 @@ class DomeParams:
         return ContinuationSettings(control=self.control, step=step, step_max=self.step_max,
                                     step_min=min(1e-4, step), max_steps=self.max_steps, psi=self.psi)
 
+    @property
+    def load_scale(self) -> float:
+        """μ (t/A)²: the order of the critical pressure of a shallow cap (Pa)."""
+        return self.mu * (self.t / self.A) ** 2
+
     def as_dict(self) -> dict:
         return asdict(self)
 
@@ -206,8 +211,7 @@ class DomeScene(LoadedScene):
 
     @property
     def load_scale(self) -> float:
-        """μ (t/A)²: the order of the critical pressure of a shallow cap (Pa)."""
-        return self.params.mu * (self.params.t / self.params.A) ** 2
+        return self.params.load_scale
 
     def pole_displacement(self) -> tuple[float, float]:
         """u_z at the outer and the inner pole (mm)."""

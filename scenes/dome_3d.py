@@ -14,7 +14,8 @@ from forms.loads import enclosed_volume
 from forms.solid import Solid
 from geometry.dome import DomeMarker, dome_3d
 from scenes.base import LoadedScene
-from scenes.dome import KPA, ML, DomeParams, DomeScene
+from scenes.dome import KPA, ML, DomeParams
+from solvers.continuation import ContinuationSettings
 
 
 class Dome3DScene(LoadedScene):
@@ -32,8 +33,12 @@ class Dome3DScene(LoadedScene):
         self.V0 = self.cavity_volume()
 
     # the axisymmetric dome's path settings and pressure scale μ (t/A)²
-    continuation = DomeScene.continuation
-    load_scale = DomeScene.load_scale
+    def continuation(self) -> ContinuationSettings:
+        return self.params.continuation()
+
+    @property
+    def load_scale(self) -> float:
+        return self.params.load_scale
 
     def probes(self) -> dict[str, float]:
         return {"p_kPa": float(self.load.value) * KPA, "dV_ml": (self.cavity_volume() - self.V0) * ML,
