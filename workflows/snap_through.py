@@ -76,9 +76,15 @@ def path_summary(case: str, params: DomeParams, scene: DomeScene, follower, crit
 
 def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None, resume: bool = False,
         quiet: bool = False, write_fields: bool = True, checkpoint: bool = True, field_format: str = "vtx",
-        identity: RunIdentity | None = None) -> dict:
+        identity: RunIdentity | None = None, observer=None) -> dict:
     """Trace one dome's path; write its result files into `out` (default: the case's folder,
-    workflows.run.cases) as one result set; return the summary."""
+    workflows.run.cases) as one result set; return the summary.
+
+    `observer` (optional, e.g. the design atlas' harmonic check, workflows.studies.atlas_case):
+    `observer.accepted(scene, row)` is called at every accepted state, and
+    `observer.finish(scene, out, summary)` once the path's files are written, before the result set
+    is committed (it may add files of its own to `out`, the staging folder). It changes nothing
+    the run computes or writes."""
     t_start = time.perf_counter()
     identity = identity or dome_identity(params, write_fields)
     folder = Path(out) if out is not None else folder_for("snap_through", identity).path
@@ -103,6 +109,8 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     def on_accept(record: dict) -> None:
         row = path_row(scene, record)
         rows.append(row)
+        if observer is not None:
+            observer.accepted(scene, row)
         meridians.record()
         if fields is not None:
             fields.write(path_time(params.control, row), p_kPa=row["p_kPa"], dV_ml=row["dV_ml"])
@@ -156,6 +164,8 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
                                       "ended": ended, "diagnosis": diagnosis}, comm)
     write_meta(out, params.as_dict(), wall, comm, mesh=scene.domain.description, dofs=scene.num_dofs(),
                results=summary)
+    if observer is not None:
+        observer.finish(scene, out, {**summary, "critical_points": crit, "diagnosis": diagnosis})
     result_set.commit()
     tell(summary_line(summary, crit, wall, folder))
     follower.destroy()
