@@ -25,7 +25,7 @@ ifeq ($(wildcard .scratch/.mtimes-restored),)
 $(shell container/restore-mtimes >/dev/null 2>&1 && mkdir -p .scratch && touch .scratch/.mtimes-restored)
 endif
 
-.PHONY: all env test test-serial test-mpi figures report verification snap-through unfolding unfolding-reference studies \
+.PHONY: all env test test-serial test-mpi figures report verification snap-through unfolding unfolding-reference studies atlas atlas-figures \
         bench peer check-3d examples lint clean help
 comma := ,
 space := $(empty) $(empty)
@@ -45,6 +45,7 @@ help:
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
 	'  make bench       speed benchmarks and the dolfiny peer -> results/benchmarks/ (~2 min)' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
+	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (~12 min on 2 cores; resumes; not in figures)' \
 	'  make unfolding-reference   the unfolding headlines'"'"' converged reference (6-11 min; not in figures)' \
 	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
 	'  make lint        pyflakes over the code' \
@@ -226,6 +227,19 @@ check-3d: $(STUDY)/dome_3d_check/summary.json
 $(STUDY)/dome_3d_check/summary.json: $(STUDY)/harmonic_stability/summary.json $(DEPS_workflows.studies.dome_3d)
 	$(PY) -m workflows.studies.dome_3d --quiet
 
+# --- the design atlas of the domes (workflows.studies.atlas, on Dask) ---------------------------
+# `make atlas` runs the sweep (not part of figures: ~12 min on this 2-core machine; a rerun skips
+# every finished case, so an interrupted sweep resumes); `make figures` redraws its figures from the
+# committed table results/atlas/atlas.csv
+ATLAS := results/atlas
+ATLAS_FIGS := pcr snap_back phase energy models design
+ATLAS_FIG := $(foreach f,$(ATLAS_FIGS),$(ATLAS)/atlas_$(f).png)
+atlas:
+	$(PY) -m workflows.studies.atlas
+atlas-figures: $(ATLAS_FIG)
+$(foreach f,$(ATLAS_FIGS),$(eval $(ATLAS)/atlas_$(f).png: $(ATLAS)/atlas.csv $$(DEPS_workflows.figures.atlas_$(f)) ; \
+    $$(PY) -m workflows.figures.atlas_$(f)))
+
 # --- the report -----------------------------------------------------------------------------
 # `figures` counts the commands a dry run of `report` would run, then runs them, each announcing
 # itself as [k/N] (container/make-step), on every core the machine has (JOBS=…, or make's own -j,
@@ -238,9 +252,9 @@ figures:
 	total=$$($(MAKE) --no-print-directory -n report | grep -c '^container/make-step '); \
 	echo "make figures: $$total steps"; \
 	SOFTSHELL_STEPS_FILE=$(CURDIR)/$(STEPS_FILE) SOFTSHELL_STEPS_TOTAL=$$total $(MAKE) --no-print-directory $(PARALLEL) report
-report: verification snap-through unfolding studies results/README.md
+report: verification snap-through unfolding studies atlas-figures results/README.md
 
-results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(UNF)/summary.json $(DEPS_workflows.figures.gallery)
+results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(ATLAS_FIG) $(UNF)/summary.json $(DEPS_workflows.figures.gallery)
 	$(PY) -m workflows.figures.gallery
 
 bench: results/benchmarks/bench.png peer

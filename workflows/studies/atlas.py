@@ -35,7 +35,7 @@ from parameters.published import SPECIMENS, THESIS, THESIS_MU0_PA, THESIS_NU
 from scenes.dome import DomeParams
 from workflows.run.cli import Parser, integer, real, run_cli, say, validate_out
 from workflows.run.identity import RunIdentity
-from workflows.run.output import MANIFEST, RESULTS, read_json, write_csv, write_json
+from workflows.run.output import MANIFEST, read_json, result_path, write_csv, write_json
 from workflows.run.provenance import write_meta
 from workflows.studies.atlas_case import CHECK_DEFAULTS, case_identity, run_case
 
@@ -173,7 +173,7 @@ def table(specs: list[dict], root: Path, failures: dict) -> tuple[list[dict], di
         elif finished(root / "cases" / spec["case"], spec["fingerprint"]):
             row.update(case_row(spec, root))
         elif spec["case"] in failures:
-            row.update(status="failed", message=failures[spec["case"]])
+            row.update(status="failed", message="the task raised " + failures[spec["case"]])
         else:
             row.update(status="pending", message="not run yet (the sweep was interrupted)")
         rows.append(row)
@@ -183,7 +183,7 @@ def table(specs: list[dict], root: Path, failures: dict) -> tuple[list[dict], di
 
 
 def headline(rows: list[dict], fits: dict, wall_s: float, workers: int) -> dict:
-    run = [r for r in rows if r["status"] not in ("rejected", "failed", "pending")]
+    run = [r for r in rows if r.get("dofs") not in (None, "")]          # traced (whatever their status)
     with_pcr = [r for r in run if r.get("p_cr_kPa") not in (None, "")]
     bif = [r for r in run if r.get("first") == "bifurcation"]
 
@@ -195,7 +195,7 @@ def headline(rows: list[dict], fits: dict, wall_s: float, workers: int) -> dict:
         return {"median": e[len(e) // 2], "max": e[-1], "share_within_20pc": sum(x <= 0.2 for x in e) / len(e)}
 
     return {"cases": len(rows), "run": len(run), "rejected": sum(r["status"] == "rejected" for r in rows),
-            "failed": sum(r["status"] == "failed" for r in rows), "pending": sum(r["status"] == "pending" for r in rows),
+            "failed": sum(r["status"] == "failed" and r not in run for r in rows), "pending": sum(r["status"] == "pending" for r in rows),
             "statuses": {s: sum(r["status"] == s for r in rows) for s in sorted({r["status"] for r in rows})},
             "with_p_cr": len(with_pcr), "snap_back": sum(bool(r.get("snap_back")) for r in run),
             "bifurcation_first": len(bif), "bifurcation_first_share": len(bif) / len(run) if run else None,
@@ -399,7 +399,7 @@ def plan(argv=None):
     check = {"harmonics": _harmonics(args.harmonics), "margin": args.margin, "coarse_states": args.coarse_states,
              "post_states": args.post_states}
     specs = plan_cases(grid, args.A, settings, check)
-    root = validate_out(args.out) or RESULTS / "atlas"
+    root = validate_out(args.out) or result_path("atlas")
     parameters = {"A_mm": args.A, "grid": grid, "settings": settings, "check": check,
                   "dome_defaults": DomeParams(**settings).as_dict()}
     return args, specs, root, parameters
