@@ -33,18 +33,19 @@ from geometry.dome_shape import assembly_points
 from parameters import ParameterError
 from parameters.published import SPECIMENS, THESIS, THESIS_MU0_PA, THESIS_NU
 from scenes.dome import DomeParams
-from workflows.run.cli import Parser, integer, real, run_cli, say, validate_out
+from workflows.run.cli import Parser, integer, interrupt_requested, real, run_cli, say, validate_out
 from workflows.run.identity import RunIdentity
 from workflows.run.output import MANIFEST, read_json, result_path, write_csv, write_json
 from workflows.run.provenance import write_meta
 from workflows.studies.atlas_case import CHECK_DEFAULTS, case_identity, run_case
 
 A_MM = 22.0
-# the grid: B/A 0.64…1.36 (9), t/A 0.080…0.239 (5), θ 45…85° (7, every 6⅔°); the thesis' specimens (B = 18, 22, 26 mm,
+# the grid: B/A 0.64…1.36 (9), t/A 0.080…0.239 (5), θ 45…85° (5): 225 domes, 31 of which the thesis'
+# constraints reject; the thesis' specimens (B = 18, 22, 26 mm,
 # t = 3.5 mm, θ = 65°) are grid points
 GRID = {"B": [14.0, 16.0, 18.0, 20.0, 22.0, 24.0, 26.0, 28.0, 30.0],
         "t": [1.75, 2.625, 3.5, 4.375, 5.25],
-        "theta": [45.0 + 20.0 * k / 3.0 for k in range(7)]}
+        "theta": [45.0, 55.0, 65.0, 75.0, 85.0]}
 
 COLUMNS = ["case", "specimen", "A_mm", "B_mm", "t_mm", "theta_deg", "B_over_A", "t_over_A", "status", "message",
            "p_cr_kPa", "p_cr_over_mu", "dV_cr_ml", "snap_back", "dV_volume_max_ml", "p_min_after_snap_kPa",
@@ -279,6 +280,8 @@ def sweep(specs: list[dict], root: Path, scheduler: str | None = None, workers: 
                         bar.set_postfix_str(f"{case}: {r['status']}, P_cr {_kpa(r['p_cr_kPa'])}, first {r['first']}",
                                             refresh=False)
                     bar.update(1)
+                    if interrupt_requested(_self_comm()):     # SIGINT/SIGTERM: stop at this case
+                        raise KeyboardInterrupt
             except KeyboardInterrupt:
                 interrupted = True
             finally:
@@ -418,6 +421,12 @@ def _comm():
     from mpi4py import MPI
 
     return MPI.COMM_WORLD
+
+
+def _self_comm():
+    from mpi4py import MPI
+
+    return MPI.COMM_SELF
 
 
 if __name__ == "__main__":
