@@ -88,6 +88,27 @@ GALLERY = [
      "iterations of the three domes' paths and the worst error of any critical point against fine references. "
      "See: the defaults sit at the fewest iterations among settings that keep every critical point within 1e-5; "
      "Hermite interpolation without the extremum solve is cheaper but ~1e-3 off", "speed and accuracy (no seed)"),
+    ("atlas/atlas_pcr.png", "the design atlas (225 domes on Dask, A = 22 mm, clamped, μ = 48 kPa): P_cr/μ over B/A "
+     "and t/A, one map per opening angle θ. See: P_cr grows steeply with t/A and with B/A (deeper, more curved "
+     "caps), so a designer moves P_cr most cheaply with the wall thickness; a thick, shallow dome has no pressure "
+     "maximum at all (red ○: it inverts without snapping)", "thesis §1 'automatic simulation environment' (the scan "
+     "it built for and never ran)"),
+    ("atlas/atlas_snap_back.png", "the kind of path across the atlas and the pressure minimum after the snap. See: "
+     "where a dome snaps back (the volume turns back after P_cr: a volume-controlled test jumps) and where the "
+     "pressure falls below zero after the snap (the dome stays inverted unless sucked back)", "thesis §3.2 (snap-back)"),
+    ("atlas/atlas_phase.png", "phase diagram: along the axisymmetric path, does the limit point come first or a "
+     "non-axisymmetric harmonic n (digit), and at what fraction of P_cr. See: the share of the family where the "
+     "axisymmetric model's P_cr is not the dome's (it buckles into n lobes first, like B = 26): there a designer "
+     "must not trust an axisymmetric P_cr", "model adequacy; thesis §6.2 (B = 26 snapped early)"),
+    ("atlas/atlas_energy.png", "energy a pressure-held snap releases across the atlas, and relative to P_cr ΔV_cr. "
+     "See: which domes give the largest release per snap (an actuator's stroke energy); dots mark lower bounds",
+     "thesis §3.2.2 (energy), over the family"),
+    ("atlas/atlas_models.png", "the thesis' empirical law (fitted on specimens 1–2) and Zoelly on the equivalent "
+     "circle as error maps against the atlas. See: where a closed form may stand in for the FE (inside ±20 %) and "
+     "how far off it is elsewhere (median errors on the panels)", "thesis eq. 6.3, eqs 5.8–5.10, Table 6.6"),
+    ("atlas/atlas_design.png", "design chart: contours of P_cr (kPa) over B and t in mm for each θ, with snap-back, "
+     "early non-axisymmetric buckling, no snap and rejected geometry hatched. See: pick the contour of the target "
+     "P_cr and read (B, t, θ) on it outside the hatching (P_cr scales with μ)", "design use of the thesis' model"),
     ("benchmarks/bench.png", "the dome paths and the unfolding run against their targets, each path's iterations "
      "and factorisations, the time per Newton iteration against one assembly + LU of the same system, and where "
      "one B = 22 path spends its time", "speed (no seed)"),
@@ -124,6 +145,14 @@ def headline() -> list[str]:
                      f"the paper's t̂* = {u['paper_reported']['t_star_polar']} (polar), ≈ {u['paper_reported']['t_star_radial']} "
                      f"(radial); its model re-implemented: printed reading {u['paper_model']['t_star_polar']:.4f} at N = 200 "
                      f"(grid-dependent), linear reading {u['paper_model']['t_star_polar_linear_reading']:.4f}.")
+        a = _load("atlas/summary.json")
+        e, z = a["error_empirical"], a["error_zoelly"]
+        lines.append(f"- Design atlas: {a['cases']} domes, {a['run']} traced, {a['rejected']} rejected by the thesis' "
+                     f"constraints, {a['failed']} failed to run; a non-axisymmetric mode or a local instability comes "
+                     f"before P_cr in {a['bifurcation_first'] + a['local_first']} of {a['run']} "
+                     f"({100 * a['instability_first_share']:.0f} %); the empirical law fitted on B18/B22 is off by "
+                     f"{100 * e['median']:.0f} % (median; max {100 * e['max']:.0f} %), Zoelly by {100 * z['median']:.0f} %; "
+                     f"the sweep took {a['sweep_wall_s'] / 60:.1f} min on {a['workers']} Dask workers.")
     except (FileNotFoundError, KeyError, TypeError) as exc:
         lines.append(f"- (headline numbers incomplete: {exc})")
     return lines

@@ -114,7 +114,8 @@ def case_row(spec: dict, root: Path) -> dict:
     s = read_json(folder / "summary.json")
     h = read_json(folder / "harmonic.json")
     diag = s.get("diagnosis") or {}
-    message = "" if s["status"] == "complete" else str(diag.get("meaning") or diag.get("last_reason") or s["status"])
+    parts = [str(diag[k]) for k in ("meaning", "last_reason", "rule") if diag.get(k)]
+    message = "" if s["status"] == "complete" else ("; ".join(parts) or s["status"])[:400]
     row = {k: s[k] for k in SUMMARY_KEYS}
     row.update(message=message, first=h["first"], bif_n=h["bif_n"], bif_p_kPa=h["bif_p_kPa"], bif_dV_ml=h["bif_dV_ml"],
                bif_tied=" ".join(str(n) for n in h["bif_tied"]), bif_min_J=h["bif_min_J"],
@@ -199,7 +200,10 @@ def headline(rows: list[dict], fits: dict, wall_s: float, workers: int) -> dict:
             "failed": sum(r["status"] == "failed" and r not in run for r in rows), "pending": sum(r["status"] == "pending" for r in rows),
             "statuses": {s: sum(r["status"] == s for r in rows) for s in sorted({r["status"] for r in rows})},
             "with_p_cr": len(with_pcr), "snap_back": sum(bool(r.get("snap_back")) for r in run),
+            "no_limit_point": sum(r.get("p_cr_kPa") in (None, "") for r in run),
             "bifurcation_first": len(bif), "bifurcation_first_share": len(bif) / len(run) if run else None,
+            "local_first": sum(r.get("first") == "local" for r in run),
+            "instability_first_share": (len(bif) + sum(r.get("first") == "local" for r in run)) / len(run) if run else None,
             "bifurcation_first_n": {str(n): sum(r["bif_n"] == n for r in bif) for n in sorted({r["bif_n"] for r in bif})},
             "empirical_fit": fits, "error_empirical": err("p_empirical_kPa"),
             "error_empirical_thesis_constants": err("p_empirical_thesis_kPa"), "error_zoelly": err("p_zoelly_kPa"),
@@ -413,7 +417,8 @@ def main(argv=None) -> None:
     summary = sweep(specs, root, args.scheduler, args.workers, args.retries, args.quiet, parameters=parameters)
     say(_comm(), f"atlas: {summary['cases']} cases ({summary['run']} run, {summary['rejected']} rejected, "
                  f"{summary['failed']} failed; {summary['ran']} ran now, {summary['skipped']} were finished) in "
-                 f"{summary['sweep_wall_s']:.0f} s; a non-axisymmetric mode comes first in {summary['bifurcation_first']} "
+                 f"{summary['sweep_wall_s']:.0f} s; a non-axisymmetric mode comes first in {summary['bifurcation_first']}, "
+                 f"a local instability in {summary['local_first']} "
                  f"→ {root / 'atlas.csv'}")
 
 

@@ -1,0 +1,94 @@
+"""Shared plumbing of the atlas figures (workflows/figures/atlas_*.py): the table, its grid, and one
+map panel per opening angle θ over (B/A, t/A), with the thesis' specimens starred and the domes
+the thesis' constraints reject greyed out. Reads only results/atlas/atlas.csv."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from workflows.figures.style import SMALL, plt
+from workflows.run.output import RESULTS, read_csv
+
+REJECTED_COLOR = "0.85"
+
+
+def table_path():
+    return RESULTS / "atlas" / "atlas.csv"
+
+
+def load() -> tuple[list[dict], dict]:
+    """The atlas rows and the grid: sorted B/A, t/A and θ values."""
+    rows = read_csv(table_path())
+    grid = {k: sorted({float(r[k]) for r in rows}) for k in ("B_over_A", "t_over_A", "theta_deg")}
+    return rows, grid
+
+
+def value(row: dict, key: str) -> float:
+    v = row.get(key, "")
+    return float("nan") if v in ("", None) or isinstance(v, str) else float(v)
+
+
+def traced(row: dict) -> bool:
+    return row.get("dofs") not in ("", None)
+
+
+def field(rows: list[dict], grid: dict, theta: float, fn) -> np.ndarray:
+    """fn(row) on the (t/A, B/A) grid at opening angle θ (NaN where there is no row)."""
+    out = np.full((len(grid["t_over_A"]), len(grid["B_over_A"])), np.nan)
+    for r in rows:
+        if float(r["theta_deg"]) == theta:
+            i, j = grid["t_over_A"].index(float(r["t_over_A"])), grid["B_over_A"].index(float(r["B_over_A"]))
+            out[i, j] = fn(r)
+    return out
+
+
+def edges(centres: list[float]) -> np.ndarray:
+    c = np.asarray(centres, float)
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+
+
+def panels(grid: dict, rows_of_panels: int = 1, height: float = 3.1, title: bool = True):
+    """A figure with one column per θ (and `rows_of_panels` rows), shared axes."""
+    n = len(grid["theta_deg"])
+    fig, axes = plt.subplots(rows_of_panels, n, figsize=(2.75 * n + 1.2, height * rows_of_panels), sharex=True,
+                             sharey=True, squeeze=False)
+    for k, th in enumerate(grid["theta_deg"]):
+        if title:
+            axes[0, k].set_title(f"θ = {th:g}°")
+        for ax in axes[:, k]:
+            ax.grid(False)
+        axes[-1, k].set_xlabel("B/A")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("t/A")
+    return fig, axes
+
+
+def mark(ax, rows: list[dict], grid: dict, theta: float) -> None:
+    """Grey cells for rejected domes (× the thesis' constraints), a star on each specimen, a cross
+    on a case that failed to run."""
+    bx, ty = edges(grid["B_over_A"]), edges(grid["t_over_A"])
+    for r in rows:
+        if float(r["theta_deg"]) != theta:
+            continue
+        j, i = grid["B_over_A"].index(float(r["B_over_A"])), grid["t_over_A"].index(float(r["t_over_A"]))
+        x, y = float(r["B_over_A"]), float(r["t_over_A"])
+        if r["status"] == "rejected":
+            ax.add_patch(plt.Rectangle((bx[j], ty[i]), bx[j + 1] - bx[j], ty[i + 1] - ty[i], facecolor=REJECTED_COLOR,
+                                       edgecolor="0.6", hatch="xx", lw=0))
+        elif not traced(r):
+            ax.plot(x, y, "kx", ms=7, mew=1.5)
+        if r.get("specimen"):
+            ax.plot(x, y, "*", color="w", ms=13, mec="k", mew=0.8, zorder=5)
+            ax.annotate(r["specimen"], (x, y), xytext=(0, 7), textcoords="offset points", ha="center",
+                        fontsize=SMALL, zorder=6)
+    ax.set_xlim(bx[0], bx[-1])
+    ax.set_ylim(ty[0], ty[-1])
+
+
+def cell_mesh(ax, grid: dict, values: np.ndarray, **kw):
+    return ax.pcolormesh(edges(grid["B_over_A"]), edges(grid["t_over_A"]), np.ma.masked_invalid(values), **kw)
+
+
+def legend_note() -> str:
+    return "grey ×: rejected by the thesis' constraints (A.27, base plane); ★: the thesis' specimens"

@@ -1,0 +1,48 @@
+"""Figure: the atlas' critical pressure P_cr/μ over (B/A, t/A), one map per opening angle θ, with
+contours of P_cr in kPa at μ = 48 kPa.
+
+Reads results/atlas/atlas.csv; writes results/atlas/atlas_pcr.png.
+"""
+
+from __future__ import annotations
+
+import matplotlib.colors as mcolors
+import numpy as np
+
+from workflows.figures import atlas_maps as am
+from workflows.figures.style import figure_cli, plt, save
+from workflows.run.output import RESULTS
+
+
+def main() -> None:
+    rows, grid = am.load()
+    vals = [am.value(r, "p_cr_over_mu") for r in rows]
+    finite = [v for v in vals if np.isfinite(v) and v > 0]
+    norm = mcolors.LogNorm(min(finite), max(finite))
+    fig, axes = am.panels(grid)
+    mu_kpa = next(am.value(r, "p_cr_kPa") / am.value(r, "p_cr_over_mu") for r in rows
+                  if np.isfinite(am.value(r, "p_cr_over_mu")))
+    for k, th in enumerate(grid["theta_deg"]):
+        ax = axes[0, k]
+        z = am.field(rows, grid, th, lambda r: am.value(r, "p_cr_over_mu"))
+        mesh = am.cell_mesh(ax, grid, z, cmap="viridis", norm=norm)
+        kpa = z * mu_kpa
+        if np.isfinite(kpa).sum() >= 4:
+            levels = [lv for lv in (0.5, 1, 2, 4, 8, 16, 32) if np.nanmin(kpa) < lv < np.nanmax(kpa)]
+            cs = ax.contour(grid["B_over_A"], grid["t_over_A"], np.ma.masked_invalid(kpa), levels=levels,
+                            colors="w", linewidths=0.8)
+            ax.clabel(cs, fmt="%g kPa", fontsize=am.SMALL)
+        # no limit point at all (the pressure rises until the pole passes the base plane)
+        for r in rows:
+            if float(r["theta_deg"]) == th and am.traced(r) and not np.isfinite(am.value(r, "p_cr_kPa")):
+                ax.plot(float(r["B_over_A"]), float(r["t_over_A"]), "o", mfc="none", mec="r", ms=8, mew=1.2)
+        am.mark(ax, rows, grid, th)
+    fig.colorbar(mesh, ax=axes[0, -1], label="P$_{cr}$ / μ")
+    fig.suptitle("Critical pressure of the clamped neo-Hookean domes (A = 22 mm, μ = 48 kPa): P$_{cr}$/μ, "
+                 "contours in kPa; red ○: no pressure maximum (no snap-through); " + am.legend_note(),
+                 fontsize=am.SMALL + 1)
+    save(fig, RESULTS / "atlas" / "atlas_pcr.png", [am.table_path()])
+
+
+if __name__ == "__main__":
+    figure_cli(main, __doc__)

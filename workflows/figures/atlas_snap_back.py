@@ -1,0 +1,53 @@
+"""Figure: where the atlas' domes snap back, and how deep the pressure falls after the snap: per
+opening angle θ, the kind of path over (B/A, t/A) (snap-back: the volume turns back after P_cr;
+snap-through without it; no pressure maximum at all) and the pressure minimum after the snap
+relative to P_cr.
+
+Reads results/atlas/atlas.csv; writes results/atlas/atlas_snap_back.png.
+"""
+
+from __future__ import annotations
+
+import matplotlib.colors as mcolors
+import numpy as np
+from matplotlib.patches import Patch
+
+from workflows.figures import atlas_maps as am
+from workflows.figures.style import figure_cli, save
+from workflows.run.output import RESULTS
+
+KINDS = [("no pressure maximum (no snap)", "#bdd7e7"), ("snaps, no snap-back", "#6baed6"),
+         ("snaps with snap-back", "#de2d26")]
+
+
+def kind(r: dict) -> float:
+    if not am.traced(r):
+        return np.nan
+    if not np.isfinite(am.value(r, "p_cr_kPa")):
+        return 0
+    return 2 if r["snap_back"] is True else 1
+
+
+def main() -> None:
+    rows, grid = am.load()
+    fig, axes = am.panels(grid, rows_of_panels=2, height=2.9)
+    cmap = mcolors.ListedColormap([c for _, c in KINDS])
+    norm = mcolors.BoundaryNorm([-0.5, 0.5, 1.5, 2.5], cmap.N)
+    ratio_norm = mcolors.TwoSlopeNorm(vmin=-0.5, vcenter=0.0, vmax=1.0)
+    for k, th in enumerate(grid["theta_deg"]):
+        am.cell_mesh(axes[0, k], grid, am.field(rows, grid, th, kind), cmap=cmap, norm=norm)
+        am.mark(axes[0, k], rows, grid, th)
+        ratio = am.field(rows, grid, th, lambda r: am.value(r, "p_min_after_snap_kPa") / am.value(r, "p_cr_kPa"))
+        mesh = am.cell_mesh(axes[1, k], grid, ratio, cmap="RdBu_r", norm=ratio_norm)
+        am.mark(axes[1, k], rows, grid, th)
+    axes[0, 0].legend(handles=[Patch(color=c, label=t) for t, c in KINDS], loc="upper left",
+                      bbox_to_anchor=(0.0, -0.02), fontsize=am.SMALL)
+    fig.colorbar(mesh, ax=axes[1, -1], label="p$_{min}$ after the snap / P$_{cr}$")
+    axes[0, 0].figure.suptitle("Snap-back (top: the kind of path) and the pressure minimum after the snap "
+                               "(bottom; < 0: the dome must be sucked back to release it; blank: no minimum on "
+                               "the traced path)\n" + am.legend_note(), fontsize=am.SMALL + 1)
+    save(fig, RESULTS / "atlas" / "atlas_snap_back.png", [am.table_path()])
+
+
+if __name__ == "__main__":
+    figure_cli(main, __doc__)
