@@ -10,7 +10,7 @@ import matplotlib.colors as mcolors
 import numpy as np
 
 from workflows.figures import atlas_maps as am
-from workflows.figures.style import figure_cli, plt, save
+from workflows.figures.style import figure_cli, save
 from workflows.run.output import RESULTS
 
 
