@@ -234,11 +234,21 @@ $(STUDY)/dome_3d_check/summary.json: $(STUDY)/harmonic_stability/summary.json $(
 ATLAS := results/atlas
 ATLAS_FIGS := pcr snap_back phase energy models design
 ATLAS_FIG := $(foreach f,$(ATLAS_FIGS),$(ATLAS)/atlas_$(f).png)
-atlas:
+atlas: $(DEPS_workflows.studies.atlas)
 	$(PY) -m workflows.studies.atlas
 atlas-figures: $(ATLAS_FIG)
-$(foreach f,$(ATLAS_FIGS),$(eval $(ATLAS)/atlas_$(f).png: $(ATLAS)/atlas.csv $$(DEPS_workflows.figures.atlas_$(f)) ; \
-    $$(PY) -m workflows.figures.atlas_$(f)))
+$(ATLAS)/atlas_pcr.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_pcr)
+	$(PY) -m workflows.figures.atlas_pcr
+$(ATLAS)/atlas_snap_back.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_snap_back)
+	$(PY) -m workflows.figures.atlas_snap_back
+$(ATLAS)/atlas_phase.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_phase)
+	$(PY) -m workflows.figures.atlas_phase
+$(ATLAS)/atlas_energy.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_energy)
+	$(PY) -m workflows.figures.atlas_energy
+$(ATLAS)/atlas_models.png: $(ATLAS)/atlas.csv $(ATLAS)/summary.json $(DEPS_workflows.figures.atlas_models)
+	$(PY) -m workflows.figures.atlas_models
+$(ATLAS)/atlas_design.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_design)
+	$(PY) -m workflows.figures.atlas_design
 
 # --- the report -----------------------------------------------------------------------------
 # `figures` counts the commands a dry run of `report` would run, then runs them, each announcing
