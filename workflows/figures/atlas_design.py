@@ -39,18 +39,18 @@ def main() -> None:
             j, i = grid["B_over_A"].index(float(r["B_over_A"])), grid["t_over_A"].index(float(r["t_over_A"]))
             cell = dict(xy=(bx[j], ty[i]), width=bx[j + 1] - bx[j], height=ty[i + 1] - ty[i], lw=0)
             if r.get("first") in ("bifurcation", "local"):
-                ax.add_patch(plt.Rectangle(**cell, facecolor="none", edgecolor="#762a83", hatch="\\\\\\"))
+                ax.add_patch(plt.Rectangle(**cell, facecolor="none", edgecolor="0.15", hatch="\\\\\\"))
             if r["snap_back"] is True:
                 ax.add_patch(plt.Rectangle(**cell, facecolor="none", edgecolor="#de2d26", hatch="///"))
-            if not np.isfinite(am.value(r, "p_cr_kPa")):
+            if not am.has_pcr(r):
                 ax.add_patch(plt.Rectangle(**cell, facecolor="#deebf7", edgecolor="none"))
-        am.mark(ax, rows, grid, th)
+        am.mark(ax, rows, grid, th, paths=False)
         sec = ax.secondary_xaxis("top", functions=(lambda x: x * A, lambda b: b / A))
         sec.set_xlabel("B (mm)", fontsize=am.SMALL)
         ax.set_title(f"θ = {th:g}°", pad=24)
     axes[0, -1].secondary_yaxis("right", functions=(lambda y: y * A, lambda t: t / A)).set_ylabel("t (mm)")
     handles = [Patch(facecolor="none", edgecolor="#de2d26", hatch="///", label="snap-back"),
-               Patch(facecolor="none", edgecolor="#762a83", hatch="\\\\\\", label="non-axisymmetric or local "
+               Patch(facecolor="none", edgecolor="0.15", hatch="\\\\\\", label="non-axisymmetric or local "
                      "instability before P$_{cr}$"),
                Patch(facecolor="#deebf7", label="no pressure maximum (no snap)"),
                Patch(facecolor=am.REJECTED_COLOR, hatch="xx", edgecolor="0.6", label="rejected by the thesis"),

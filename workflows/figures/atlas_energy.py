@@ -20,27 +20,28 @@ def main() -> None:
     rows, grid = am.load()
     e = [am.value(r, "energy_released_mJ") for r in rows]
     finite = [v for v in e if np.isfinite(v) and v > 0]
-    norm = mcolors.LogNorm(min(finite), max(finite))
+    # from a thousandth of a millijoule up (smaller releases, down to 1e-10 mJ, are drawn at its colour)
+    norm = mcolors.LogNorm(max(min(finite), 1e-3), max(finite))
     fig, axes = am.panels(grid, rows_of_panels=2, height=2.9)
     for k, th in enumerate(grid["theta_deg"]):
         ax = axes[0, k]
-        mesh = am.cell_mesh(ax, grid, am.field(rows, grid, th, lambda r: am.value(r, "energy_released_mJ")),
-                            cmap="inferno", norm=norm)
+        energy = am.field(rows, grid, th, lambda r: am.value(r, "energy_released_mJ"))
+        mesh = am.cell_mesh(ax, grid, np.clip(energy, norm.vmin, None), cmap="inferno", norm=norm)
         for r in rows:
             if float(r["theta_deg"]) == th and np.isfinite(am.value(r, "energy_released_mJ")) \
                     and r["energy_complete"] is not True:
                 ax.plot(float(r["B_over_A"]), float(r["t_over_A"]), "o", color="c", ms=4)
-        am.mark(ax, rows, grid, th)
+        am.mark(ax, rows, grid, th, paths=False)
         # the released energy over P_cr ΔV_cr (mJ = kPa · ml): how much of the work done up to P_cr comes back
         share = am.field(rows, grid, th, lambda r: am.value(r, "energy_released_mJ")
                          / (am.value(r, "p_cr_kPa") * am.value(r, "dV_cr_ml")))
         mesh2 = am.cell_mesh(axes[1, k], grid, share, cmap="cividis", vmin=0.0)
-        am.mark(axes[1, k], rows, grid, th)
-    fig.colorbar(mesh, ax=axes[0, -1], label="energy released (mJ)")
+        am.mark(axes[1, k], rows, grid, th, paths=False)
+    fig.colorbar(mesh, ax=axes[0, -1], label="energy released (mJ)", extend="min")
     fig.colorbar(mesh2, ax=axes[1, -1], label="energy released / (P$_{cr}$ ΔV$_{cr}$)")
     fig.suptitle("Energy a pressure-held snap releases (top; cyan dot: a lower bound, the path ends before the "
                  "pressure regains P$_{cr}$; blank: no snap or no energy below the limit point's potential) and "
-                 "relative to P$_{cr}$ ΔV$_{cr}$ (bottom)\n" + am.legend_note(), fontsize=am.SMALL + 1)
+                 "relative to P$_{cr}$ ΔV$_{cr}$ (bottom)\n" + am.legend_note(paths=False), fontsize=am.SMALL + 1)
     save(fig, RESULTS / "atlas" / "atlas_energy.png", [am.table_path()])
 
 

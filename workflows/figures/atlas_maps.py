@@ -64,9 +64,16 @@ def panels(grid: dict, rows_of_panels: int = 1, height: float = 3.1, title: bool
     return fig, axes
 
 
-def mark(ax, rows: list[dict], grid: dict, theta: float) -> None:
+def has_pcr(row: dict) -> bool:
+    """A pressure maximum was located on the path."""
+    return np.isfinite(value(row, "p_cr_kPa"))
+
+
+def mark(ax, rows: list[dict], grid: dict, theta: float, paths: bool = True) -> None:
     """Grey cells for rejected domes (× the thesis' constraints), a star on each specimen, a cross
-    on a case that failed to run."""
+    on a case that failed to run, a small ring where the path turned back after its pressure
+    maximum (left_snap_branch: the path was cut there) and a small triangle where the path
+    failed after P_cr (its post-snap numbers are partial); `paths=False` leaves those two out."""
     bx, ty = edges(grid["B_over_A"]), edges(grid["t_over_A"])
     for r in rows:
         if float(r["theta_deg"]) != theta:
@@ -78,6 +85,10 @@ def mark(ax, rows: list[dict], grid: dict, theta: float) -> None:
                                        edgecolor="0.6", hatch="xx", lw=0))
         elif not traced(r):
             ax.plot(x, y, "kx", ms=7, mew=1.5)
+        elif paths and r["status"] == "left_snap_branch":
+            ax.plot(x, y, "o", mfc="none", mec="k", ms=4, mew=0.8, zorder=4)
+        elif paths and r["status"] == "failed":
+            ax.plot(x, y, "v", mfc="none", mec="k", ms=4, mew=0.8, zorder=4)
         if r.get("specimen"):
             ax.plot(x, y, "*", color="w", ms=13, mec="k", mew=0.8, zorder=5)
             ax.annotate(r["specimen"], (x, y), xytext=(0, 7), textcoords="offset points", ha="center",
@@ -90,5 +101,9 @@ def cell_mesh(ax, grid: dict, values: np.ndarray, **kw):
     return ax.pcolormesh(edges(grid["B_over_A"]), edges(grid["t_over_A"]), np.ma.masked_invalid(values), **kw)
 
 
-def legend_note() -> str:
-    return "grey ×: rejected by the thesis' constraints (A.27, base plane); ★: the thesis' specimens"
+def legend_note(paths: bool = True) -> str:
+    note = "grey ×: rejected by the thesis' constraints (A.27, base plane); ★: the thesis' specimens"
+    if not paths:
+        return note
+    return (note + "; small ○: the path was cut where it turned back after P$_{cr}$ (left_snap_branch); "
+            "small ▽: the path failed after P$_{cr}$")

@@ -15,8 +15,8 @@ from workflows.figures import atlas_maps as am
 from workflows.figures.style import figure_cli, save
 from workflows.run.output import RESULTS, read_json
 
-MODELS = [("p_empirical_kPa", "empirical law (6.3), C1, C2 fitted on the atlas' B18, B22"),
-          ("p_zoelly_kPa", "Zoelly on the equivalent circle, E = 3μ")]
+MODELS = [("p_empirical_kPa", "empirical law (6.3),\nfitted on the atlas' B18, B22"),
+          ("p_zoelly_kPa", "Zoelly on the\nequivalent circle, E = 3μ")]
 
 
 def main() -> None:
@@ -35,12 +35,11 @@ def main() -> None:
                 ax.clabel(cs, fmt=lambda v: f"{100 * v:+.0f} %", fontsize=am.SMALL)
             am.mark(ax, rows, grid, th)
         e = summary.get("error_empirical" if key == "p_empirical_kPa" else "error_zoelly") or {}
-        axes[m, 0].annotate(f"{label}\nmedian |error| {100 * e.get('median', np.nan):.0f} %, "
-                            f"within ±20 %: {100 * e.get('share_within_20pc', np.nan):.0f} % of the domes",
-                            (0.0, 1.0), xycoords="axes fraction", xytext=(0, 22 if m == 0 else 6),
-                            textcoords="offset points", fontsize=am.SMALL, va="bottom")
+        axes[m, 0].set_ylabel(f"{label}\nmedian |error| {100 * e.get('median', np.nan):.0f} %, ±20 %: "
+                              f"{100 * e.get('share_within_20pc', np.nan):.0f} %\nt/A", fontsize=am.SMALL)
     fig.colorbar(mesh, ax=axes[:, -1], label="estimate / atlas P$_{cr}$ − 1 (clipped to [−1, 2])")
-    fig.suptitle("The thesis' closed forms against the atlas (dashed/solid: −20 %/+20 %)\n" + am.legend_note(),
+    fig.suptitle("The thesis' closed forms against the atlas' P$_{cr}$ (dashed/solid: −20 %/+20 %; statistics over "
+                 "every dome with a P$_{cr}$)\n" + am.legend_note(),
                  fontsize=am.SMALL + 1)
     save(fig, RESULTS / "atlas" / "atlas_models.png", [am.table_path(), RESULTS / "atlas" / "summary.json"])
 

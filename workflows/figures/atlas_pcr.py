@@ -16,17 +16,16 @@ from workflows.run.output import RESULTS
 
 def main() -> None:
     rows, grid = am.load()
-    vals = [am.value(r, "p_cr_over_mu") for r in rows]
-    finite = [v for v in vals if np.isfinite(v) and v > 0]
-    norm = mcolors.LogNorm(min(finite), max(finite))
+    # the colour scale spans the 1st to 99th percentile (one path, B14_t4.375_th45, turns at its start:
+    # its "P_cr" of 241 kPa at ΔV ≈ 0 is off the scale, marked ○ as cut)
+    finite = [am.value(r, "p_cr_over_mu") for r in rows if am.has_pcr(r)]
+    norm = mcolors.LogNorm(*np.percentile(finite, [1, 99]))
     fig, axes = am.panels(grid)
-    mu_kpa = next(am.value(r, "p_cr_kPa") / am.value(r, "p_cr_over_mu") for r in rows
-                  if np.isfinite(am.value(r, "p_cr_over_mu")))
     for k, th in enumerate(grid["theta_deg"]):
         ax = axes[0, k]
         z = am.field(rows, grid, th, lambda r: am.value(r, "p_cr_over_mu"))
         mesh = am.cell_mesh(ax, grid, z, cmap="viridis", norm=norm)
-        kpa = z * mu_kpa
+        kpa = am.field(rows, grid, th, lambda r: am.value(r, "p_cr_kPa"))
         if np.isfinite(kpa).sum() >= 4:
             levels = [lv for lv in (0.5, 1, 2, 4, 8, 16, 32) if np.nanmin(kpa) < lv < np.nanmax(kpa)]
             cs = ax.contour(grid["B_over_A"], grid["t_over_A"], np.ma.masked_invalid(kpa), levels=levels,
@@ -37,9 +36,9 @@ def main() -> None:
             if float(r["theta_deg"]) == th and am.traced(r) and not np.isfinite(am.value(r, "p_cr_kPa")):
                 ax.plot(float(r["B_over_A"]), float(r["t_over_A"]), "o", mfc="none", mec="r", ms=8, mew=1.2)
         am.mark(ax, rows, grid, th)
-    fig.colorbar(mesh, ax=axes[0, -1], label="P$_{cr}$ / μ")
-    fig.suptitle("Critical pressure of the clamped neo-Hookean domes (A = 22 mm, μ = 48 kPa): P$_{cr}$/μ, "
-                 "contours in kPa; red ○: no pressure maximum (no snap-through); " + am.legend_note(),
+    fig.colorbar(mesh, ax=axes[0, -1], label="P$_{cr}$ / μ", extend="both")
+    fig.suptitle("Critical pressure of the clamped neo-Hookean domes (A = 22 mm, μ = 48 kPa): P$_{cr}$/μ, contours "
+                 "in kPa; red ○: no pressure maximum (no snap-through)\n" + am.legend_note(),
                  fontsize=am.SMALL + 1)
     save(fig, RESULTS / "atlas" / "atlas_pcr.png", [am.table_path()])
 

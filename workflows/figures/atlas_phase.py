@@ -43,7 +43,7 @@ def main() -> None:
             if float(r["theta_deg"]) == th and r.get("first") == "bifurcation":
                 ax.text(float(r["B_over_A"]), float(r["t_over_A"]), f"{r['bif_n']}", ha="center", va="center",
                         fontsize=am.SMALL, color="w" if int(r["bif_n"]) in (3, 4, 5) else "k")
-        am.mark(ax, rows, grid, th)
+        am.mark(ax, rows, grid, th, paths=False)
 
         def ratio(r):
             if r.get("first") not in ("bifurcation", "local"):
@@ -51,16 +51,16 @@ def main() -> None:
             p_cr = am.value(r, "p_cr_kPa")
             return am.value(r, "bif_p_kPa") / p_cr if np.isfinite(p_cr) else np.nan
         mesh = am.cell_mesh(axes[1, k], grid, am.field(rows, grid, th, ratio), cmap="magma", vmin=0.0, vmax=1.0)
-        am.mark(axes[1, k], rows, grid, th)
+        am.mark(axes[1, k], rows, grid, th, paths=False)
     present = sorted({int(code(r)) for r in rows if np.isfinite(code(r))})
     labels = {0: "limit point first (axisymmetric snap)", 9: "local instability first (all n at once)",
               10: "neither on the checked path"}
     handles = [Patch(color=COLORS[c], label=labels.get(c, f"harmonic n = {c} first")) for c in present]
-    axes[0, 0].legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, -0.02), fontsize=am.SMALL, ncol=2)
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=am.SMALL + 0.5)
     fig.colorbar(mesh, ax=axes[1, -1], label="p at the bifurcation / P$_{cr}$")
     fig.suptitle("What comes first along the axisymmetric path (top; the digit: the wave number n of the first "
                  "unstable harmonic) and how early (bottom: its pressure over P$_{cr}$; blank: the limit point "
-                 "comes first)\n" + am.legend_note(), fontsize=am.SMALL + 1)
+                 "comes first)\n" + am.legend_note(paths=False), fontsize=am.SMALL + 1)
     save(fig, RESULTS / "atlas" / "atlas_phase.png", [am.table_path()])
 
 

@@ -36,16 +36,15 @@ def main() -> None:
     ratio_norm = mcolors.TwoSlopeNorm(vmin=-0.5, vcenter=0.0, vmax=1.0)
     for k, th in enumerate(grid["theta_deg"]):
         am.cell_mesh(axes[0, k], grid, am.field(rows, grid, th, kind), cmap=cmap, norm=norm)
-        am.mark(axes[0, k], rows, grid, th)
+        am.mark(axes[0, k], rows, grid, th, paths=False)
         ratio = am.field(rows, grid, th, lambda r: am.value(r, "p_min_after_snap_kPa") / am.value(r, "p_cr_kPa"))
         mesh = am.cell_mesh(axes[1, k], grid, ratio, cmap="RdBu_r", norm=ratio_norm)
-        am.mark(axes[1, k], rows, grid, th)
-    axes[0, 0].legend(handles=[Patch(color=c, label=t) for t, c in KINDS], loc="upper left",
-                      bbox_to_anchor=(0.0, -0.02), fontsize=am.SMALL)
+        am.mark(axes[1, k], rows, grid, th, paths=False)
+    fig.legend(handles=[Patch(color=c, label=t) for t, c in KINDS], loc="outside lower center", ncol=4, fontsize=am.SMALL + 0.5)
     fig.colorbar(mesh, ax=axes[1, -1], label="p$_{min}$ after the snap / P$_{cr}$")
     axes[0, 0].figure.suptitle("Snap-back (top: the kind of path) and the pressure minimum after the snap "
                                "(bottom; < 0: the dome must be sucked back to release it; blank: no minimum on "
-                               "the traced path)\n" + am.legend_note(), fontsize=am.SMALL + 1)
+                               "the traced path)\n" + am.legend_note(paths=False), fontsize=am.SMALL + 1)
     save(fig, RESULTS / "atlas" / "atlas_snap_back.png", [am.table_path()])
 
 

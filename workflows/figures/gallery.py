@@ -152,7 +152,10 @@ def headline() -> list[str]:
                      f"before P_cr in {a['bifurcation_first'] + a['local_first']} of {a['run']} "
                      f"({100 * a['instability_first_share']:.0f} %); the empirical law fitted on B18/B22 is off by "
                      f"{100 * e['median']:.0f} % (median; max {100 * e['max']:.0f} %), Zoelly by {100 * z['median']:.0f} %; "
-                     f"the sweep took {a['sweep_wall_s'] / 60:.1f} min on {a['workers']} Dask workers.")
+                     + (f"the sweep from nothing took {a['sweeps']['from_nothing']['wall_s'] / 60:.1f} min on "
+                        f"{a['sweeps']['from_nothing']['workers']} Dask workers "
+                        if a["sweeps"]["from_nothing"] else "")
+                     + f"({a['case_wall_s_sum'] / 60:.0f} min of case time).")
     except (FileNotFoundError, KeyError, TypeError) as exc:
         lines.append(f"- (headline numbers incomplete: {exc})")
     return lines

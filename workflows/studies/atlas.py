@@ -230,6 +230,25 @@ def write_table(root: Path, rows: list[dict], summary: dict, parameters: dict) -
     write_meta(root, parameters, summary["sweep_wall_s"], results=summary, identity=identity.as_dict())
 
 
+SWEEP_COLUMNS = ["utc", "cases", "ran", "skipped", "failed", "interrupted", "wall_s", "workers", "scheduler"]
+
+
+def log_sweep(root: Path, entry: dict) -> dict:
+    """Append this invocation to results/atlas/sweeps.csv (what each sweep ran and what it took: a
+    rerun that only reassembles the table keeps the record of the one that traced the cases);
+    returns the last sweep that ran every traced case from nothing, and the count."""
+    import csv
+
+    path = root / "sweeps.csv"
+    log = list(csv.DictReader(path.open())) if path.exists() else []
+    log.append(entry)
+    write_csv(path, log, SWEEP_COLUMNS)
+    full = [r for r in log if int(r["skipped"]) == 0 and int(r["ran"]) > 0 and str(r["interrupted"]) in ("False", "false")]
+    last = full[-1] if full else None
+    return {"count": len(log), "from_nothing": None if last is None else
+            {"utc": last["utc"], "ran": int(last["ran"]), "wall_s": float(last["wall_s"]), "workers": int(last["workers"])}}
+
+
 # --- the sweep ------------------------------------------------------------------------------------
 def make_client(scheduler: str | None, workers: int):
     """A Dask client: on the running cluster at `scheduler`, or on a LocalCluster of `workers`
@@ -297,6 +316,11 @@ def sweep(specs: list[dict], root: Path, scheduler: str | None = None, workers: 
     rows, fits = table(specs, root, failures)
     summary = headline(rows, fits, time.perf_counter() - t0, workers)
     summary.update(ran=ran, skipped=len(runnable) - len(todo), interrupted=interrupted)
+    summary["sweeps"] = log_sweep(root, {"utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                                         "cases": len(specs), "ran": ran, "skipped": summary["skipped"],
+                                         "failed": len(failures), "interrupted": interrupted,
+                                         "wall_s": summary["sweep_wall_s"], "workers": workers,
+                                         "scheduler": scheduler or "LocalCluster"})
     write_table(root, rows, summary, parameters or {"cases": [s["case"] for s in specs]})
     if interrupted:
         raise KeyboardInterrupt(f"the atlas was interrupted after {ran} cases; a rerun resumes")
