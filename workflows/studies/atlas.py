@@ -234,15 +234,17 @@ SWEEP_COLUMNS = ["utc", "cases", "ran", "skipped", "failed", "interrupted", "wal
 
 
 def log_sweep(root: Path, entry: dict) -> dict:
-    """Append this invocation to results/atlas/sweeps.csv (what each sweep ran and what it took: a
-    rerun that only reassembles the table keeps the record of the one that traced the cases);
-    returns the last sweep that ran every traced case from nothing, and the count."""
+    """Append a sweep that ran cases (`entry`; None for one that only reassembled the table) to
+    results/atlas/sweeps.csv: what each ran and what it took, so that the table's reassembly keeps
+    the record of the sweep that traced the cases; returns the last sweep that ran every traced
+    case from nothing, and the count."""
     import csv
 
     path = root / "sweeps.csv"
     log = list(csv.DictReader(path.open())) if path.exists() else []
-    log.append(entry)
-    write_csv(path, log, SWEEP_COLUMNS)
+    if entry is not None:
+        log.append(entry)
+        write_csv(path, log, SWEEP_COLUMNS)
     full = [r for r in log if int(r["skipped"]) == 0 and int(r["ran"]) > 0 and str(r["interrupted"]) in ("False", "false")]
     last = full[-1] if full else None
     return {"count": len(log), "from_nothing": None if last is None else
@@ -316,7 +318,7 @@ def sweep(specs: list[dict], root: Path, scheduler: str | None = None, workers: 
     rows, fits = table(specs, root, failures)
     summary = headline(rows, fits, time.perf_counter() - t0, workers)
     summary.update(ran=ran, skipped=len(runnable) - len(todo), interrupted=interrupted)
-    summary["sweeps"] = log_sweep(root, {"utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    summary["sweeps"] = log_sweep(root, None if not todo else {"utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                                          "cases": len(specs), "ran": ran, "skipped": summary["skipped"],
                                          "failed": len(failures), "interrupted": interrupted,
                                          "wall_s": summary["sweep_wall_s"], "workers": workers,
