@@ -117,13 +117,27 @@ def case_row(spec: dict, root: Path) -> dict:
     parts = [str(diag[k]) for k in ("meaning", "last_reason", "rule") if diag.get(k)]
     message = "" if s["status"] == "complete" else ("; ".join(parts) or s["status"])[:400]
     row = {k: s[k] for k in SUMMARY_KEYS}
-    row.update(message=message, first=h["first"], bif_n=h["bif_n"], bif_p_kPa=h["bif_p_kPa"], bif_dV_ml=h["bif_dV_ml"],
+    row.update(message=message, first=which_first(h, s), bif_n=h["bif_n"], bif_p_kPa=h["bif_p_kPa"], bif_dV_ml=h["bif_dV_ml"],
                bif_tied=" ".join(str(n) for n in h["bif_tied"]), bif_min_J=h["bif_min_J"],
                harmonic_to_dV_ml=h["harmonic_to_dV_ml"],
                harmonic_wall_s=h["harmonic_wall_s"], factorisations=h["factorisations"])
     mu = spec["params"]["mu"]
     row["p_cr_over_mu"] = None if s["p_cr_kPa"] is None else s["p_cr_kPa"] * 1e3 / mu
     return row
+
+
+# a bifurcation found within this fraction of P_cr below it, between the two accepted states that
+# bracket the limit point, is not resolved from the limit point by the path: "with_limit_point"
+WITH_LIMIT = 0.01
+
+
+def which_first(h: dict, s: dict) -> str:
+    """The harmonic check's verdict (limit_point, bifurcation, local, none), with a bifurcation less
+    than WITH_LIMIT below P_cr called with_limit_point: it and the limit point coincide at the path's
+    resolution (the n = 1 crossings of the thick domes lie within 0.1 % of P_cr)."""
+    if h["first"] == "bifurcation" and s["p_cr_kPa"] is not None and h["bif_p_kPa"] >= (1 - WITH_LIMIT) * s["p_cr_kPa"]:
+        return "with_limit_point"
+    return h["first"]
 
 
 def base_row(spec: dict) -> dict:
@@ -203,6 +217,7 @@ def headline(rows: list[dict], fits: dict, wall_s: float, workers: int) -> dict:
             "no_limit_point": sum(r.get("p_cr_kPa") in (None, "") for r in run),
             "bifurcation_first": len(bif), "bifurcation_first_share": len(bif) / len(run) if run else None,
             "local_first": sum(r.get("first") == "local" for r in run),
+            "with_limit_point": sum(r.get("first") == "with_limit_point" for r in run),
             "instability_first_share": (len(bif) + sum(r.get("first") == "local" for r in run)) / len(run) if run else None,
             "bifurcation_first_n": {str(n): sum(r["bif_n"] == n for r in bif) for n in sorted({r["bif_n"] for r in bif})},
             "empirical_fit": fits, "error_empirical": err("p_empirical_kPa"),
