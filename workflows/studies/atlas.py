@@ -302,8 +302,10 @@ def sweep(specs: list[dict], root: Path, scheduler: str | None = None, workers: 
     if todo:
         client, cluster = make_client(scheduler, workers)
         try:
+            # the largest meshes first (Dask's priorities): the sweep does not end waiting on one long case
             futures = [client.submit(task, {k: s[k] for k in ("case", "params", "check")}, str(root), retries=retries,
-                                     key=f"atlas-{s['case']}-{s['fingerprint'][:12]}", pure=False) for s in todo]
+                                     key=f"atlas-{s['case']}-{s['fingerprint'][:12]}", pure=False,
+                                     priority=int(DomeParams(**s["params"]).estimated_dofs())) for s in todo]
             names = {f.key: s["case"] for f, s in zip(futures, todo)}
             bar = tqdm(total=len(futures), desc="atlas", unit="case", disable=quiet, file=sys.stderr,
                        mininterval=1.0 if sys.stderr.isatty() else 30.0, smoothing=0.1)
