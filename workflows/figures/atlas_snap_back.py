@@ -43,7 +43,7 @@ def main() -> None:
     fig.legend(handles=[Patch(color=c, label=t) for t, c in KINDS], loc="outside lower center", ncol=4, fontsize=am.SMALL + 0.5)
     fig.colorbar(mesh, ax=axes[1, -1], label="p$_{min}$ after the snap / P$_{cr}$")
     axes[0, 0].figure.suptitle("Snap-back (top: the kind of path) and the pressure minimum after the snap "
-                               "(bottom; < 0: the dome must be sucked back to release it; blank: no minimum on "
+                               "(bottom: 1, the pressure barely dips; 0, it falls to zero; blank: no minimum on "
                                "the traced path)\n" + am.legend_note(paths=False), fontsize=am.SMALL + 1)
     save(fig, RESULTS / "atlas" / "atlas_snap_back.png", [am.table_path()])
 

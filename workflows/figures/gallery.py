@@ -95,7 +95,8 @@ GALLERY = [
      "it built for and never ran)"),
     ("atlas/atlas_snap_back.png", "the kind of path across the atlas and the pressure minimum after the snap. See: "
      "where a dome snaps back (the volume turns back after P_cr: a volume-controlled test jumps) and where the "
-     "pressure falls below zero after the snap (the dome stays inverted unless sucked back)", "thesis §3.2 (snap-back)"),
+     "pressure falls after the snap, relative to P_cr (it stays above zero on every traced path; deepest, to 0.15 P_cr, "
+     "for the deep thin domes that snap back)", "thesis §3.2 (snap-back)"),
     ("atlas/atlas_phase.png", "phase diagram: along the axisymmetric path, does the limit point come first or a "
      "non-axisymmetric harmonic n (digit), and at what fraction of P_cr. See: the share of the family where the "
      "axisymmetric model's P_cr is not the dome's (it buckles into n lobes first, like B = 26): there a designer "
