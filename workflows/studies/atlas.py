@@ -301,6 +301,8 @@ def sweep(specs: list[dict], root: Path, scheduler: str | None = None, workers: 
     interrupted = False
     if todo:
         client, cluster = make_client(scheduler, workers)
+        if scheduler:          # a running cluster: its own workers (as many as it has now)
+            workers = len(client.scheduler_info().get("workers", {})) or workers
         try:
             # the largest meshes first (Dask's priorities): the sweep does not end waiting on one long case
             futures = [client.submit(task, {k: s[k] for k in ("case", "params", "check")}, str(root), retries=retries,
