@@ -314,9 +314,10 @@ def sweep(specs: list[dict], root: Path, scheduler: str | None = None, workers: 
             try:
                 for future in as_completed(futures):
                     case = names[future.key]
-                    if future.status == "error":
-                        exc = future.exception()
-                        failures[case] = f"{type(exc).__name__}: {exc}".splitlines()[0][:500]
+                    if future.status != "finished":      # raised (after its retries), or cancelled
+                        exc = future.exception() if future.status == "error" else None
+                        text = f"{type(exc).__name__}: {exc}" if exc is not None else f"the task was {future.status}"
+                        failures[case] = (text.splitlines() or [text])[0][:500]
                         bar.write(f"atlas: {case} failed: {failures[case]}")
                     else:
                         r = future.result()

@@ -23,10 +23,10 @@ those states is unstable against a non-axisymmetric perturbation:
    that is a short-wave, local instability where det F collapses at the clamped corner, reported
    as `first = local` at the first unstable state.
 
-A harmonic that turns unstable and stable again on the way up to P_cr, or between two coarse states
-past it, is missed (the price of
-the budget: 8 + 16 factorisations for a dome with no bifurcation, instead of 8 per path step); the atlas
-says up to which ΔV the check looked (`harmonic_to_dV_ml`).
+A harmonic that turns unstable and stable again on the way up to P_cr, or between two coarse
+states past it, is missed: the price of the budget (8 + 16 factorisations for a dome with no
+bifurcation, instead of 8 per accepted state). The atlas says up to which ΔV the check looked
+(`harmonic_to_dV_ml`).
 Adds harmonic.json and harmonic_checks.csv to the case's result set.
 """
 
@@ -37,7 +37,6 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from parameters import ParameterError
 from scenes.dome import DomeParams
 from workflows.run.identity import RunIdentity
 from workflows.run.output import write_csv, write_json
@@ -262,8 +261,6 @@ def run_case(spec: dict, root: str) -> dict:
     params = DomeParams(**spec["params"])
     check = {**CHECK_DEFAULTS, **spec.get("check", {})}
     identity = case_identity(params, check)
-    if spec.get("fail"):              # the tests' way to make a case fail inside its worker
-        raise ParameterError("fail", spec["fail"], "a case that runs (set by the caller to test failures)")
     observer = HarmonicCheck(check["harmonics"], check["margin"], check["coarse_states"], check["post_states"])
     folder = Path(root) / "cases" / spec["case"]
     summary = run(params, MPI.COMM_SELF, out=folder, quiet=True, write_fields=False, checkpoint=False,
