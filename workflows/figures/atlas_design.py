@@ -13,8 +13,7 @@ import numpy as np
 from matplotlib.patches import Patch
 
 from workflows.figures import atlas_maps as am
-from workflows.figures.style import figure_cli, plt, save
-from workflows.run.output import RESULTS
+from workflows.figures.style import figure_cli, plt
 
 LEVELS = [0.5, 1, 1.5, 2, 3, 4, 6, 8, 12, 16, 24, 32]
 
@@ -56,9 +55,8 @@ def main() -> None:
                Patch(facecolor=am.REJECTED_COLOR, hatch="xx", edgecolor="0.6", label="rejected by the thesis"),
                plt.Line2D([], [], color="C0", label="P$_{cr}$ (kPa), μ = 48 kPa (scales with μ)")]
     fig.legend(handles=handles, loc="outside lower center", ncol=5, fontsize=am.SMALL + 0.5)
-    fig.suptitle(f"Design chart (A = {A:g} mm): pick the contour of your target P$_{{cr}}$, read (B, t) on it outside "
-                 "the hatching, for the θ of the panel", fontsize=am.SMALL + 1)
-    save(fig, RESULTS / "atlas" / "atlas_design.png", [am.table_path()])
+    am.finish(fig, "atlas_design", f"Design chart (A = {A:g} mm): pick the contour of your target P$_{{cr}}$, read (B, t) on it outside "
+                 "the hatching, for the θ of the panel", paths=None)
 
 
 if __name__ == "__main__":

@@ -12,8 +12,7 @@ import matplotlib.colors as mcolors
 import numpy as np
 
 from workflows.figures import atlas_maps as am
-from workflows.figures.style import figure_cli, save
-from workflows.run.output import RESULTS
+from workflows.figures.style import figure_cli
 
 
 def main() -> None:
@@ -39,10 +38,9 @@ def main() -> None:
         am.mark(axes[1, k], rows, grid, th, paths=False)
     fig.colorbar(mesh, ax=axes[0, -1], label="energy released (mJ)", extend="min")
     fig.colorbar(mesh2, ax=axes[1, -1], label="energy released / (P$_{cr}$ ΔV$_{cr}$)")
-    fig.suptitle("Energy a pressure-held snap releases (top; cyan dot: a lower bound, the path ends before the "
+    am.finish(fig, "atlas_energy", "Energy a pressure-held snap releases (top; cyan dot: a lower bound, the path ends before the "
                  "pressure regains P$_{cr}$; blank: no snap or no energy below the limit point's potential) and "
-                 "relative to P$_{cr}$ ΔV$_{cr}$ (bottom)\n" + am.legend_note(paths=False), fontsize=am.SMALL + 1)
-    save(fig, RESULTS / "atlas" / "atlas_energy.png", [am.table_path()])
+                 "relative to P$_{cr}$ ΔV$_{cr}$ (bottom)", paths=False)
 
 
 if __name__ == "__main__":

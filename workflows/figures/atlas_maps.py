@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from workflows.figures.style import SMALL, plt
+from workflows.figures.style import SMALL, plt, save
 from workflows.run.output import RESULTS, read_csv
 
 REJECTED_COLOR = "0.85"
@@ -107,3 +107,10 @@ def legend_note(paths: bool = True) -> str:
         return note
     return (note + "; small ○: the path was cut where it turned back after P$_{cr}$ (left_snap_branch); "
             "small ▽: the path failed after P$_{cr}$")
+
+
+def finish(fig, name: str, title: str, paths: bool | None = True, sources: tuple = ()) -> None:
+    """Title the figure (with the key of the marks; paths as in `mark`, None: no key) and save it
+    as results/atlas/<name>.png, naming the table (and `sources`) as its data."""
+    fig.suptitle(title + ("" if paths is None else "\n" + legend_note(paths)), fontsize=SMALL + 1)
+    save(fig, RESULTS / "atlas" / f"{name}.png", [table_path(), *sources])

@@ -12,7 +12,7 @@ import matplotlib.colors as mcolors
 import numpy as np
 
 from workflows.figures import atlas_maps as am
-from workflows.figures.style import figure_cli, save
+from workflows.figures.style import figure_cli
 from workflows.run.output import RESULTS, read_json
 
 MODELS = [("p_empirical_kPa", "empirical law (6.3),\nfitted on the atlas' B18, B22"),
@@ -38,10 +38,8 @@ def main() -> None:
         axes[m, 0].set_ylabel(f"{label}\nmedian |error| {100 * e.get('median', np.nan):.0f} %, ±20 %: "
                               f"{100 * e.get('share_within_20pc', np.nan):.0f} %\nt/A", fontsize=am.SMALL)
     fig.colorbar(mesh, ax=axes[:, -1], label="estimate / atlas P$_{cr}$ − 1 (clipped to [−1, 2])")
-    fig.suptitle("The thesis' closed forms against the atlas' P$_{cr}$ (dashed/solid: −20 %/+20 %; statistics over "
-                 "every dome with a P$_{cr}$)\n" + am.legend_note(),
-                 fontsize=am.SMALL + 1)
-    save(fig, RESULTS / "atlas" / "atlas_models.png", [am.table_path(), RESULTS / "atlas" / "summary.json"])
+    am.finish(fig, "atlas_models", "The thesis' closed forms against the atlas' P$_{cr}$ (dashed/solid: −20 %/+20 %; statistics over "
+                 "every dome with a P$_{cr}$)", paths=True, sources=(RESULTS / "atlas" / "summary.json",))
 
 
 if __name__ == "__main__":

@@ -10,8 +10,7 @@ import matplotlib.colors as mcolors
 import numpy as np
 
 from workflows.figures import atlas_maps as am
-from workflows.figures.style import figure_cli, save
-from workflows.run.output import RESULTS
+from workflows.figures.style import figure_cli
 
 
 def main() -> None:
@@ -37,10 +36,8 @@ def main() -> None:
                 ax.plot(float(r["B_over_A"]), float(r["t_over_A"]), "o", mfc="none", mec="r", ms=8, mew=1.2)
         am.mark(ax, rows, grid, th)
     fig.colorbar(mesh, ax=axes[0, -1], label="P$_{cr}$ / μ", extend="both")
-    fig.suptitle("Critical pressure of the clamped neo-Hookean domes (A = 22 mm, μ = 48 kPa): P$_{cr}$/μ, contours "
-                 "in kPa; red ○: no pressure maximum (no snap-through)\n" + am.legend_note(),
-                 fontsize=am.SMALL + 1)
-    save(fig, RESULTS / "atlas" / "atlas_pcr.png", [am.table_path()])
+    am.finish(fig, "atlas_pcr", "Critical pressure of the clamped neo-Hookean domes (A = 22 mm, μ = 48 kPa): P$_{cr}$/μ, contours "
+                 "in kPa; red ○: no pressure maximum (no snap-through)", paths=True)
 
 
 if __name__ == "__main__":

@@ -14,8 +14,7 @@ import numpy as np
 from matplotlib.patches import Patch
 
 from workflows.figures import atlas_maps as am
-from workflows.figures.style import figure_cli, save
-from workflows.run.output import RESULTS
+from workflows.figures.style import figure_cli
 
 # 0: limit point first, 1…8: harmonic n first, 9: local, 10: neither within the checked path,
 # 11: a harmonic together with the limit point (within 1 % of P_cr: not resolved by the path)
@@ -59,10 +58,9 @@ def main() -> None:
     handles = [Patch(color=COLORS[c], label=labels.get(c, f"harmonic n = {c} first")) for c in present]
     fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=am.SMALL + 0.5)
     fig.colorbar(mesh, ax=axes[1, -1], label="p at the bifurcation / P$_{cr}$")
-    fig.suptitle("What comes first along the axisymmetric path (top; the digit: the wave number n of the first "
+    am.finish(fig, "atlas_phase", "What comes first along the axisymmetric path (top; the digit: the wave number n of the first "
                  "unstable harmonic) and how early (bottom: its pressure over P$_{cr}$; blank: the limit point "
-                 "comes first)\n" + am.legend_note(paths=False), fontsize=am.SMALL + 1)
-    save(fig, RESULTS / "atlas" / "atlas_phase.png", [am.table_path()])
+                 "comes first)", paths=False)
 
 
 if __name__ == "__main__":

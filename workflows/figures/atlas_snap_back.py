@@ -13,8 +13,7 @@ import numpy as np
 from matplotlib.patches import Patch
 
 from workflows.figures import atlas_maps as am
-from workflows.figures.style import figure_cli, save
-from workflows.run.output import RESULTS
+from workflows.figures.style import figure_cli
 
 KINDS = [("no pressure maximum (no snap)", "#bdd7e7"), ("snaps, no snap-back", "#6baed6"),
          ("snaps with snap-back", "#de2d26")]
@@ -42,10 +41,9 @@ def main() -> None:
         am.mark(axes[1, k], rows, grid, th, paths=False)
     fig.legend(handles=[Patch(color=c, label=t) for t, c in KINDS], loc="outside lower center", ncol=4, fontsize=am.SMALL + 0.5)
     fig.colorbar(mesh, ax=axes[1, -1], label="p$_{min}$ after the snap / P$_{cr}$")
-    axes[0, 0].figure.suptitle("Snap-back (top: the kind of path) and the pressure minimum after the snap "
+    am.finish(fig, "atlas_snap_back", "Snap-back (top: the kind of path) and the pressure minimum after the snap "
                                "(bottom: 1, the pressure barely dips; 0, it falls to zero; blank: no minimum on "
-                               "the traced path)\n" + am.legend_note(paths=False), fontsize=am.SMALL + 1)
-    save(fig, RESULTS / "atlas" / "atlas_snap_back.png", [am.table_path()])
+                               "the traced path)", paths=False)
 
 
 if __name__ == "__main__":
