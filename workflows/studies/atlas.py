@@ -6,8 +6,8 @@ P_cr, snap-back, the energy a snap releases and whether a non-axisymmetric mode 
     python -m workflows.studies.atlas --scheduler tcp://host:8786   # a running Dask cluster
     python -m workflows.studies.atlas --B 18,22 --t 3.5 --theta 65 --set n_meridian=12 --out runs/a
 
-Every case is one Dask task (workflows.studies.atlas_case.run_case) in a worker process of its
-own, with dolfinx on MPI.COMM_SELF: the axisymmetric path of workflows.snap_through (the Scene S
+Every case is one Dask task (workflows.studies.atlas_case.run_case), run in one of the cluster's
+worker processes (one thread each: never beside another case), with dolfinx on MPI.COMM_SELF: the axisymmetric path of workflows.snap_through (the Scene S
 defaults, no fields, no checkpoints) and the harmonic check n = 1…8 up to just past P_cr. A case
 writes results/atlas/cases/<case>/ (summary.json, path.csv, harmonic.json, harmonic_checks.csv,
 meta.json, manifest.json) as one result set whose manifest carries the case's run identity; a
@@ -15,8 +15,10 @@ rerun skips every case whose folder holds its own identity, so a killed sweep re
 stopped. A case that raises is recorded (status failed, its message) and the sweep goes on; Dask
 retries it (`--retries`) and restarts a worker that dies. Geometry the thesis' constraints reject
 (the dome's validation, A.27 and the ring's thickness limit, geometry.dome_shape) is recorded as
-rejected with the reason, not run. Writes results/atlas/{atlas.csv, summary.json, meta.json}
-(and atlas.parquet where pyarrow is installed; Debian 13 does not package it).
+rejected with the reason, not run. Writes results/atlas/{atlas.csv, summary.json, meta.json,
+sweeps.csv} (and atlas.parquet where pyarrow is installed; Debian 13 does not package it).
+SIGINT/SIGTERM stop the sweep at the next finished case (exit 130, the table written with the
+cases still to run as `pending`).
 """
 
 from __future__ import annotations
