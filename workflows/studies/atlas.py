@@ -11,8 +11,9 @@ worker processes (one thread each: never beside another case), with dolfinx on M
 defaults, no fields, no checkpoints) and the harmonic check n = 1…8 up to just past P_cr. A case
 writes results/atlas/cases/<case>/ (summary.json, path.csv, harmonic.json, harmonic_checks.csv,
 meta.json, manifest.json) as one result set whose manifest carries the case's run identity; a
-rerun skips every case whose folder holds its own identity, so a killed sweep resumes where it
-stopped. A case that raises is recorded (status failed, its message) and the sweep goes on; Dask
+rerun skips every case whose folder holds its own identity computed by the same code (code.json:
+the hashes of the modules it ran and the library versions), so a killed sweep resumes where it
+stopped and a change of the solvers reruns what it touches. A case that raises is recorded (status failed, its message) and the sweep goes on; Dask
 retries it (`--retries`) and restarts a worker that dies. Geometry the thesis' constraints reject
 (the dome's validation, A.27 and the ring's thickness limit, geometry.dome_shape) is recorded as
 rejected with the reason, not run. Writes results/atlas/{atlas.csv, summary.json, meta.json,
@@ -36,7 +37,7 @@ from parameters import ParameterError
 from parameters.published import SPECIMENS, THESIS, THESIS_MU0_PA, THESIS_NU
 from scenes.dome import DomeParams
 from workflows.run.cli import Parser, integer, interrupt_requested, real, run_cli, say, validate_out
-from workflows.run.identity import RunIdentity
+from workflows.run.identity import RunIdentity, code_difference
 from workflows.run.output import MANIFEST, read_json, result_path, write_csv, write_json
 from workflows.run.provenance import write_meta
 from workflows.studies.atlas_case import CHECK_DEFAULTS, case_identity, run_case
@@ -106,7 +107,12 @@ def finished(folder: Path, fingerprint: str) -> bool:
         manifest = json.loads((folder / MANIFEST).read_text())
     except (OSError, ValueError):
         return False
-    return manifest.get("fingerprint") == fingerprint and "harmonic.json" in manifest.get("files", {})
+    files = set(manifest.get("files", {}))
+    if manifest.get("fingerprint") != fingerprint or not {"harmonic.json", "code.json"} <= files:
+        return False
+    # the same parameters computed by other code are stale, not finished (the fingerprint
+    # holds the parameters only)
+    return code_difference(json.loads((folder / "code.json").read_text())) is None
 
 
 # --- the table ------------------------------------------------------------------------------------

@@ -27,7 +27,7 @@ A harmonic that turns unstable and stable again on the way up to P_cr, or betwee
 states past it, is missed: the price of the budget (8 + 16 factorisations for a dome with no
 bifurcation, instead of 8 per accepted state). The atlas says up to which ΔV the check looked
 (`harmonic_to_dV_ml`).
-Adds harmonic.json and harmonic_checks.csv to the case's result set.
+Adds harmonic.json, harmonic_checks.csv and code.json (the code it ran with) to the case's result set.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from scenes.dome import DomeParams
-from workflows.run.identity import RunIdentity
+from workflows.run.identity import RunIdentity, code_identity
 from workflows.run.output import write_csv, write_json
 
 HARMONICS = tuple(range(1, 9))
@@ -86,6 +86,8 @@ class HarmonicCheck:
         self.result["harmonic_wall_s"] = round(time.perf_counter() - t0, 3)
         write_csv(out / "harmonic_checks.csv", self.checks, CHECK_COLUMNS, scene.comm)
         write_json(out / "harmonic.json", self.result, scene.comm)
+        # the modules and libraries the case ran with: a rerun after they change runs it again
+        write_json(out / "code.json", code_identity(), scene.comm)
 
     def _search(self, scene, summary: dict) -> dict:
         from geometry.dome import DomeMarker
