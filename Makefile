@@ -45,6 +45,7 @@ help:
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
 	'  make bench       speed benchmarks and the dolfiny peer -> results/benchmarks/ (~2 min)' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
+	'  make b26         issue 14: B = 26 P_cr under refinement, the pump at 400 ml/min, measured vs modelled (~15 min; not in figures)' \
 	'  make unfolding-reference   the unfolding headlines'"'"' converged reference (6-11 min; not in figures)' \
 	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
 	'  make lint        pyflakes over the code' \
@@ -190,7 +191,7 @@ $(UNF)/model_only.png: $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.
 # --- cross-scene studies ---------------------------------------------------------------------
 STUDY := results/studies
 STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_stability.png dynamic_snap.png pcr_methods.png \
-             continuation.png)
+             continuation.png b26.png)
 studies: $(STUDY_FIG)
 $(STUDY)/stability/series.csv: $(DEPS_workflows.studies.cross_scene)
 	$(PY) -m workflows.studies.cross_scene stability
@@ -220,6 +221,18 @@ $(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(UNF)/convergence/study.csv $(
 	$(PY) -m workflows.figures.study_pareto
 $(STUDY)/ogden.png: $(STUDY)/ogden/table.csv $(DEPS_workflows.figures.study_ogden)
 	$(PY) -m workflows.figures.study_ogden
+
+# issue 14 (parts 1, 4, 5): B = 26 under refinement, the pump at 400 ml/min, measured against modelled
+# (too long for the report: ~7 + 8 min on one core); `make figures` redraws b26.png from the committed
+# results/studies/b26/ (no rule makes them there: run `make b26`)
+.PHONY: b26
+b26:
+	$(PY) -m workflows.studies.b26 levels --quiet
+	$(PY) -m workflows.studies.b26 loading --quiet
+	$(PY) -m workflows.studies.b26 table
+	$(PY) -m workflows.figures.study_b26
+$(STUDY)/b26.png: $(STUDY)/b26/summary.json $(STUDY)/b26/measured_vs_model.csv $(DEPS_workflows.figures.study_b26)
+	$(PY) -m workflows.figures.study_b26
 
 # the 3D check of the harmonic study (too long for the report: ~8 min on one core)
 check-3d: $(STUDY)/dome_3d_check/summary.json

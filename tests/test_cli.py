@@ -19,7 +19,7 @@ from workflows.run.output import read_csv
 
 REPO = Path(__file__).resolve().parent.parent
 CLIS = ["snap_through", "unfolding", "sphere_inflation", "studies.harmonic_stability", "studies.dynamic_snap", "studies.dome_3d",
-        "studies.pcr_methods", "models.paper", "benchmarks.peer_benchmark", "studies.continuation", "studies.cross_scene", "studies.unfolding", "studies.snap_through",
+        "studies.pcr_methods", "studies.b26", "models.paper", "benchmarks.peer_benchmark", "studies.continuation", "studies.cross_scene", "studies.unfolding", "studies.snap_through",
         "studies.stepper_verification", "models.thesis", "benchmarks.bench", "plot"]
 SMALL_DOME = ["--specimen", "B22", "--n-thickness", "1", "--n-meridian", "12", "--corner-refinement", "4",
               "--no-fields", "--quiet"]

@@ -79,6 +79,13 @@ GALLERY = [
     ("studies/harmonic_stability.png", "non-axisymmetric stability along the axisymmetric paths: the lowest "
      "eigenvalue of each Fourier harmonic n. See: B = 18 and 22 stay stable for n ≥ 1; for B = 26 n = 2 crosses "
      "zero long before its axisymmetric P_cr", "model adequacy; thesis §6.2 (B = 26 snapped early)"),
+    ("studies/b26.png", "the B = 26 dome (`make b26`, not in figures): axisymmetric P_cr under refinement for each "
+     "corner model, P_cr against the corner element alone, the pump at the thesis' 400 ml/min, and the six measured "
+     "critical pressures beside the thesis' FE and ours. See: with the corner elements held at t/32 the rest of the "
+     "mesh converges P_cr (six levels within 0.02 %), while refining the clamped corner itself raises P_cr a little "
+     "with every halving until, with corner elements of a few hundredths of a millimetre, the path fails before "
+     "P_cr; the pump reaches every pressure maximum quasi-statically; the table says what stays unexplained "
+     "(whether B = 26 snaps at its n = 2 bifurcation is not traced)", "thesis Tables 6.2–6.4, §6.1.2"),
     ("studies/dynamic_snap.png", "dynamic snap-through of B = 22 under a pressure ramp (two rates) and a pump flow. "
      "See: the ramps snap (the pole falls to the base plane within about one dry period), the pump passes "
      "the pressure maximum with ringing but no snap", "thesis §7 future work"),
