@@ -48,17 +48,30 @@ def main() -> None:
                             (r["dofs"], 9.93), textcoords="offset points", xytext=(-60, 8), fontsize=SMALL, color=f"C{i}")
             elif r["p_extra_pivot_before_p_cr_kPa"] not in ("", None):
                 a1.annotate(f"extra pivot at {r['p_extra_pivot_before_p_cr_kPa']:.2f} kPa", (r["dofs"], r["p_cr_kPa"]),
-                            textcoords="offset points", xytext=(-70, 8), fontsize=SMALL, color=f"C{i}")
+                            textcoords="offset points", xytext=(-95, -4), fontsize=SMALL, color=f"C{i}")
     if conv.get("p_cr_finest_kPa"):
         p = conv["p_cr_finest_kPa"]
         tol = summary["tolerance"]
         a1.axhspan(p * (1 - tol), p * (1 + tol), color="0.88", zorder=0,
                    label=f"±{100 * tol:g} % about the reported value ({conv['model']}, {p:.3f} kPa)")
+    ring, levels_named, all_incomplete = [], "", True
+    for model, name in (("ring_cap", "ring under the cap"), ("ring_sandwich", "ring above and below")):
+        fam = sorted((r for r in rows if r["specimen"] == "B26" and r["model"] == model and r["series"] == "refinement"),
+                     key=lambda r: r["dofs"])
+        if fam:
+            ring.append(f"{name}: " + ", ".join("—" if r["p_cr_kPa"] in ("", None) else f"{r['p_cr_kPa']:.3f}"
+                                              for r in fam) + " kPa")
+            levels_named = ", ".join(f"{r['n_thickness']}×{r['n_meridian']}" for r in fam)
+            all_incomplete = all_incomplete and all(r["status"] != "complete" for r in fam)
+    if ring:
+        note = f"({levels_named}{'; none reaches the stop depth' if all_incomplete else ''})"
+        a1.text(0.02, 0.02, "the thesis' ring instead of the clamp, P$_{cr}$ off scale:\n" + "\n".join(ring) + "\n" + note,
+                transform=a1.transAxes, fontsize=6.5, va="bottom", color="0.3")
     a1.set_xlabel("dofs")
     a1.set_ylabel("axisymmetric P$_{cr}$ (kPa)")
-    a1.set_ylim(9.9, 10.1)
+    a1.set_ylim(9.86, 10.1)
     a1.set_title("B = 26, clamped: P$_{cr}$ under refinement (n × 12n)", fontsize=9)
-    a1.legend(fontsize=7.5, loc="upper left")
+    a1.legend(fontsize=7, loc="upper left")
 
     # (b) the corner element alone, at 4 × 48
     sweep = sorted((r for r in rows if r["series"] == "corner_sweep"), key=lambda r: r["h_corner_mm"])
@@ -85,7 +98,7 @@ def main() -> None:
 
     # (c) the pump at 400 ml/min
     runs = summary["loading_rate"]
-    names = [f"{r['specimen']} {r['n_thickness']}×{r['n_meridian']}\nΔt {r['dt_s'] * 1e3:g} ms" for r in runs]
+    names = [f"{r['specimen']}\n{r['n_thickness']}×{r['n_meridian']}\n{r['dt_s'] * 1e3:g} ms" for r in runs]
     x = np.arange(len(runs))
     series = [("p_max_over_p_cr", lambda v: abs(v - 1), "o", "C0", "|peak p / static P$_{cr}$ − 1|"),
               ("kinetic_to_p_max_over_strain", abs, "s", "C2", "max E$_{kin}$ up to the pressure maximum / E$_{strain}$(P$_{cr}$)"),

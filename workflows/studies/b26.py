@@ -15,7 +15,10 @@ together (n_thickness = n, n_meridian = 12 n: the element size min(t/n, meridian
               corners, so the corner elements shrink with the mesh;
   uniform     corner_refinement = 1: one element size everywhere;
   corner_t32  the corner elements held at ℓ = t/32 (0.11 mm) while everything else is refined;
-  corner_t16  the same with ℓ = t/16,
+  corner_t16  the same with ℓ = t/16;
+  ring_cap, ring_sandwich   the thesis' ring instead of the clamped cut (held under the cap; also
+              from below): the specimen's own support, to see whether it converges where the clamp
+              does not (its mesh is uniform: h everywhere),
 
 plus, at 4 × 48, a sweep of the corner refinement alone (1 … 32), and a step check (step_max and
 path_tolerance halved) on three levels. Every path records P_cr (the located pressure maximum),
@@ -71,12 +74,15 @@ PIVOT_MARGIN = 0.005        # an extra pivot this far below P_cr is not the limi
 TOLERANCE = 0.005            # the issue's 0.5 % on P_cr across refinement levels
 # model → how its corner elements are set: a fixed corner_refinement (h / h_corner), or a fixed
 # corner element size ℓ_c = t / k ("corner_t32": ℓ_c = t/32) while the rest of the mesh is refined
+# ring_cap / ring_sandwich: the thesis' ring instead of the clamped cut (scenes.dome, ring = true;
+# its mesh is uniform), held under the cap, or under the cap and from below
 MODELS = {"corner_t32": ("length", 32.0), "corner_t16": ("length", 16.0), "graded": ("ratio", 8.0),
-          "uniform": ("ratio", 1.0)}
+          "uniform": ("ratio", 1.0), "ring_cap": ("ring", "cap"), "ring_sandwich": ("ring", "sandwich")}
 PREFERRED = ("corner_t32", "corner_t16", "uniform", "graded")   # the table's P_cr: the first that converged
 # (specimen, model) → refinement levels n (n_thickness = n, n_meridian = 12 n)
 LEVELS = {("B26", "corner_t32"): (2, 3, 4, 6, 8, 12), ("B26", "corner_t16"): (2, 4, 8),
           ("B26", "graded"): (2, 3, 4, 6, 8), ("B26", "uniform"): (2, 4, 6, 8, 12),
+          ("B26", "ring_cap"): (2, 4, 8), ("B26", "ring_sandwich"): (2, 4, 8),
           ("B22", "corner_t32"): (2, 4, 8), ("B22", "graded"): (2, 4), ("B22", "uniform"): (4, 8),
           ("B18", "corner_t32"): (2, 4, 8), ("B18", "graded"): (2, 4), ("B18", "uniform"): (4, 8)}
 CORNER_SWEEP = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0)     # at 4 × 48, B = 26
@@ -101,6 +107,9 @@ def dome_params(specimen: str, model: str, n: int, corner_refinement: float | No
     t = SPECIMENS[specimen]["t"]
     h = min(t / n, geometry.meridian_length() / (12 * n))       # the scene's element size (scenes.dome)
     kind, value = MODELS[model]
+    if kind == "ring":
+        return DomeParams(**SPECIMENS[specimen], n_thickness=n, n_meridian=12 * n, corner_refinement=1.0, ring=True,
+                          ring_support=value, step_max=step_max, stop_depth=STOP_DEPTH)
     cr = corner_refinement if corner_refinement is not None else (value if kind == "ratio" else h / (t / value))
     return DomeParams(**SPECIMENS[specimen], n_thickness=n, n_meridian=12 * n, corner_refinement=max(1.0, cr),
                       step_max=step_max, stop_depth=STOP_DEPTH)
