@@ -223,7 +223,7 @@ $(STUDY)/ogden.png: $(STUDY)/ogden/table.csv $(DEPS_workflows.figures.study_ogde
 	$(PY) -m workflows.figures.study_ogden
 
 # issue 14 (parts 1, 4, 5): B = 26 under refinement, the pump at 400 ml/min, measured against modelled
-# (too long for the report: ~7 + 8 min on one core); `make figures` redraws b26.png from the committed
+# (too long for the report: ~9 + 8 min on one core); `make figures` redraws b26.png from the committed
 # results/studies/b26/ (no rule makes them there: run `make b26`)
 .PHONY: b26
 b26:

@@ -2,7 +2,7 @@
 loading rate of the thesis' volume-controlled tests, and the measured critical pressures against
 the models.
 
-    python -m workflows.studies.b26 levels    # results/studies/b26_levels/   (~6 min on one core)
+    python -m workflows.studies.b26 levels    # results/studies/b26_levels/   (~9 min on one core)
     python -m workflows.studies.b26 loading   # results/studies/b26_loading/  (~8 min on one core)
     python -m workflows.studies.b26 table     # results/studies/b26/ (seconds: reads the two above and
                                               #   results/studies/harmonic_stability)
