@@ -36,9 +36,15 @@ def _code(main, argv) -> int:
 
 
 def test_every_workflow_with_a_main_is_covered():
-    found = sorted(".".join(p.relative_to(REPO / "workflows").with_suffix("").parts)
-                   for p in (REPO / "workflows").rglob("*.py")
-                   if "figures" not in p.parts and '\nif __name__ == "__main__":' in p.read_text())
+    """Every module that runs as a script (`if __name__ == "__main__"`) and every package that
+    does (a __main__.py) is in CLIS, and nothing else is."""
+    def name(p: Path) -> str:
+        parts = p.relative_to(REPO / "workflows").with_suffix("").parts
+        return ".".join(parts[:-1] if parts[-1] == "__main__" else parts)
+
+    found = sorted(name(p) for p in (REPO / "workflows").rglob("*.py")
+                   if "figures" not in p.parts and (p.name == "__main__.py"
+                                                    or '\nif __name__ == "__main__":' in p.read_text()))
     assert found == sorted(CLIS)
 
 
