@@ -45,7 +45,7 @@ help:
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
 	'  make bench       speed benchmarks and the dolfiny peer -> results/benchmarks/ (~2 min)' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
-	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (20 min on the shared 2-core machine; resumes; not in figures)' \
+	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (8.5 min on 2 idle cores; resumes; not in figures)' \
 	'  make b26         issue 14: B = 26 P_cr under refinement, the pump at 400 ml/min, measured vs modelled (~15 min; not in figures)' \
 	'  make unfolding-reference   the unfolding headlines'"'"' converged reference (6-11 min; not in figures)' \
 	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
@@ -241,7 +241,7 @@ $(STUDY)/dome_3d_check/summary.json: $(STUDY)/harmonic_stability/summary.json $(
 	$(PY) -m workflows.studies.dome_3d --quiet
 
 # --- the design atlas of the domes (workflows.studies.atlas, on Dask) ---------------------------
-# `make atlas` runs the sweep (not part of figures: 20 min on this shared 2-core machine; a rerun skips
+# `make atlas` runs the sweep (not part of figures: 8.5 min on this 2-core machine idle; a rerun skips
 # every finished case, so an interrupted sweep resumes); `make figures` redraws its figures from the
 # committed table results/atlas/atlas.csv
 ATLAS := results/atlas

@@ -191,3 +191,19 @@ def test_docker_runs_as_the_calling_user_with_a_home_of_theirs(tmp_path):
     assert args[args.index("--user") + 1] == f"{os.getuid()}:{os.getgid()}"
     assert f"HOME={tmp_path / 'cache' / 'docker-home'}" in args
     assert "SOFTSHELL_CONTAINER=docker" in args and f"SOFTSHELL_PERSISTENT={REPO}" in args
+
+
+def test_a_run_that_returns_with_its_set_uncommitted_fails_loudly(tmp_path, capsys):
+    """The files of a set never committed stay in the hidden staging folder while readers see
+    the previous set (the peer benchmark once lost its results so): run_cli says so, exit 1."""
+    from workflows.run.cli import run_cli
+
+    def main(argv):
+        rs = ResultSet(tmp_path / "case", None)
+        write_json(rs.path / "summary.json", {"x": 1.0})
+
+    with pytest.raises(SystemExit) as info:
+        run_cli(main, [])
+    assert info.value.code == 1
+    assert "never committed" in capsys.readouterr().err and not (tmp_path / "case").exists()
+    output.release_open_sets()

@@ -243,6 +243,7 @@ def main(argv=None) -> None:
     headline = {c: {p: d[p]["min_ratio"] for p in ("dolfiny Crisfield", "PETSc SNESNEWTONAL")} for c, d in domes.items()}
     write_meta(out, {"specimens": {s: SPECIMENS[s] for s in specimens}, "h": steps_h, "repeat": args.repeat,
                      "ours_front": OURS_FRONT, "reference": REFERENCE}, wall, comm, results=headline)
+    out = result_set.commit()
     say(comm, f"peer benchmark: {wall:.1f} s → {out}; smallest peer/ours ratio per dome: {headline}")
 
 

@@ -437,6 +437,18 @@ def _one_line(text: str, limit: int = 2000) -> str:
     return text if len(text) <= limit else text[:limit] + "…"
 
 
+def _check_sets_committed() -> None:
+    """A run that returns with a result set still staged has lost it (its files sit in the
+    hidden staging folder, and the readers see the previous set): a bug of the workflow, said
+    loudly rather than found later in a stale figure."""
+    from workflows.run import output
+
+    staged = [str(rs.final) for rs in output._OPEN_SETS.values()]
+    if staged:
+        raise RuntimeError(f"result set(s) written but never committed: {', '.join(staged)} "
+                           "(the workflow must call ResultSet.commit())")
+
+
 def run_cli(main, argv=None) -> None:
     """Run a workflow's main(argv) and turn known failures into messages and exit codes."""
     _interrupt["signal"] = None
@@ -445,6 +457,7 @@ def run_cli(main, argv=None) -> None:
     rank = MPI.COMM_WORLD.rank
     try:
         main(argv)
+        _check_sets_committed()
     except ParameterError as exc:
         if rank == 0:
             print(f"error: {_one_line(exc)}", file=sys.stderr, flush=True)
