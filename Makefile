@@ -40,10 +40,10 @@ help:
 	'' \
 	'  make figures     the whole report: every figure and table under results/, and results/README.md;' \
 	'                   remakes only what is out of date, says [step/of] as it goes' \
-	'                   (from a clean results/: 58 steps, ~14 min of one core; 29 min wall on this shared machine)' \
+	'                   (from a clean results/: 61 steps, ~14 min of CPU; 25 min wall on this shared machine)' \
 	'  make test        the physics tests, serially and under mpirun -n 2 (~4 min)' \
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
-	'  make bench       speed benchmarks and the dolfiny peer -> results/benchmarks/ (~2 min)' \
+	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (~12 min)' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
 	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (8.5 min on 2 idle cores; resumes; not in figures)' \
 	'  make b26         issue 14: B = 26 P_cr under refinement, the pump at 400 ml/min, measured vs modelled (~15 min; not in figures)' \

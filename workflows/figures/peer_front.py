@@ -68,7 +68,7 @@ def main() -> None:
         d = summary["domes"][case]
         ratios = ", ".join(f"{p.split()[-1]} ≥ {d[p]['min_ratio']:.1f}×" if d[p]["min_ratio"] else f"{p.split()[-1]}: —"
                            for p in ("dolfiny Crisfield", "PETSc SNESNEWTONAL"))
-        axes[0, j].set_title(f"{case}: peer's fastest / ours at its accuracy: {ratios}", fontsize=9)
+        axes[0, j].set_title(f"{case}: peer's fastest / ours at its accuracy\n{ratios}", fontsize=9)
         _paths(axes[0, j], paths, case)
         for i, key in enumerate(ERRORS, start=1):
             _front(axes[i, j], rows, case, key)
