@@ -40,8 +40,8 @@ help:
 	'' \
 	'  make figures     the whole report: every figure and table under results/, and results/README.md;' \
 	'                   remakes only what is out of date, says [step/of] as it goes' \
-	'                   (from a clean results/: 61 steps, ~14 min of CPU; 25 min wall on this shared machine)' \
-	'  make test        the physics tests, serially and under mpirun -n 2 (~4 min)' \
+	'                   (every step remade: 66 steps, 12.5 min wall on 2 idle cores)' \
+	'  make test        the physics tests, serially and under mpirun -n 2 (~10 min)' \
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
 	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (~12 min)' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
