@@ -16,7 +16,7 @@ export OMP_NUM_THREADS ?= 1
 # imports, directly or not. .deps.mk is remade whenever a Python file changes.
 PY_FILES := $(shell find parameters geometry forms solvers scenes workflows examples -name '*.py' 2>/dev/null)
 .deps.mk: $(PY_FILES) container/make-deps
-	@container/make-deps > $@.part && mv $@.part $@
+	@container/make-deps > $@.$$$$.part && mv $@.$$$$.part $@    # one temporary per make: two makes may race here
 include .deps.mk
 # A fresh clone's files all carry the time of the checkout, so make would take every result for
 # older than its code: before the first build, each tracked file gets the time of its last commit

@@ -47,6 +47,7 @@ class HarmonicStability:
         self._bcs: dict[tuple, list] = {}
         self.H = fem_petsc.create_matrix(self.H_form)
         self._M: dict[tuple, PETSc.Mat] = {}   # the mass is state- and n-independent: one per set of conditions
+        self._inertia_ksp: PETSc.KSP | None = None
         self.prefix = unique_prefix(prefix)
 
     def _component_bc(self, marker: int, component: int) -> fem.DirichletBC:
@@ -71,14 +72,34 @@ class HarmonicStability:
             self._M[key] = M
         return self._M[key]
 
+    def _assemble_hessian(self, n: int) -> None:
+        self.n.value = float(n)
+        self.H.zeroEntries()
+        fem_petsc.assemble_matrix(self.H, self.H_form, bcs=self.bcs(n), diagonal=1.0)
+        self.H.assemble()
+
+    def unstable_count(self, n: int) -> int:
+        """The number of unstable harmonic-n modes at the solid's current state from the inertia of
+        one MUMPS LDLᵀ of H alone (no eigenvalues: a fraction of `analyse`'s cost)."""
+        self._assemble_hessian(n)
+        if self._inertia_ksp is None:
+            self._inertia_ksp = ksp = PETSc.KSP().create(self.solid.mesh.comm)
+            ksp.setType("preonly")
+            ksp.getPC().setType("cholesky")
+            ksp.getPC().setFactorSolverType("mumps")
+        ksp = self._inertia_ksp
+        ksp.setOperators(self.H)
+        pc = ksp.getPC()
+        pc.setFactorSetUpSolverType()
+        F = pc.getFactorMatrix()
+        F.setMumpsIcntl(13, 1)      # no ScaLAPACK on the root front: its inertia would be missing
+        pc.setUp()
+        return int(F.getMumpsInfog(12)) - self.n_pressure
+
     def analyse(self, n: int, nev: int = 2) -> dict:
         """{'unstable': number of unstable harmonic-n modes, 'eigenvalues': the `nev` eigenvalues
         λ of H φ = λ M φ nearest zero, ascending} at the solid's current state."""
-        self.n.value = float(n)
-        bcs = self.bcs(n)
-        self.H.zeroEntries()
-        fem_petsc.assemble_matrix(self.H, self.H_form, bcs=bcs, diagonal=1.0)
-        self.H.assemble()
+        self._assemble_hessian(n)
         M = self.mass(n)
         eps = SLEPc.EPS().create(self.solid.mesh.comm)
         set_options(self.prefix, {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0,
@@ -100,6 +121,8 @@ class HarmonicStability:
         return {"unstable": negative - self.n_pressure, "negative_pivots": negative, "eigenvalues": values}
 
     def destroy(self) -> None:
+        if self._inertia_ksp is not None:
+            self._inertia_ksp.destroy()
         self.H.destroy()
         for M in self._M.values():
             M.destroy()

@@ -38,8 +38,9 @@ def main() -> None:
         am.mark(axes[1, k], rows, grid, th, paths=False)
     fig.colorbar(mesh, ax=axes[0, -1], label="energy released (mJ)", extend="min")
     fig.colorbar(mesh2, ax=axes[1, -1], label="energy released / (P$_{cr}$ ΔV$_{cr}$)")
-    am.finish(fig, "atlas_energy", "Energy a pressure-held snap releases (top; cyan dot: a lower bound, the path ends before the "
-                 "pressure regains P$_{cr}$; blank: no snap or no energy below the limit point's potential) and "
+    am.finish(fig, "atlas_energy", "Energy a pressure-held snap releases (top; cyan dot: a lower bound, the area up to the stop depth, "
+                 "reached before the pressure regains P$_{cr}$; blank: no snap or no energy below the limit point's "
+                 "potential) and "
                  "relative to P$_{cr}$ ΔV$_{cr}$ (bottom)", paths=False)
 
 

@@ -24,7 +24,7 @@ def main() -> None:
     walls = [r["path_s"] for r in rows] + [unf["wall_s"]]
     ax.bar(x, walls, color=["C0"] * len(rows) + ["C1"])
     ax.plot([-0.4, len(rows) - 0.6], [targets["B22_path_s"]] * 2, "C0:", label=f"B22 path target {targets['B22_path_s']} s")
-    ax.plot([len(rows) - 0.4, len(rows) + 0.4], [targets["unfolding_s"]] * 2, "C1:",
+    ax.plot([len(rows) - 0.4, len(rows) + 0.4], [targets["unfolding_s"]] * 2, "k:", zorder=3,   # over its bar
             label=f"unfolding target {targets['unfolding_s']} s")
     for i, w in enumerate(walls):
         ax.text(i, w, f"{w:.2f} s", ha="center", va="bottom", fontsize=8)

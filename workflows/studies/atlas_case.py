@@ -104,16 +104,21 @@ class HarmonicCheck:
             return {**base, **_first(summary, None)}
         hs = HarmonicStability(scene.solid, [(scene.pressure, scene.solid.ds(int(DomeMarker.OUTER)), -1.0)],
                                clamped=scene.clamped, axis=DomeMarker.AXIS, prefix="atlas_h_")
-        inertia = _Inertia(hs)
         w = scene.solid.w
         saved_w, saved_load = w.x.array.copy(), float(scene.pressure.value)
 
-        def unstable(i: int, n: int, phase: str) -> int:
+        def restore(i: int) -> dict:
+            """Put the solid back in kept state i (its displacement and pressure)."""
             st = self.states[i]
             w.x.array[:] = st["w"]
             w.x.scatter_forward()
             scene.pressure.value = st["load"]
-            count = inertia(n)
+            return st
+
+        def unstable(i: int, n: int, phase: str) -> int:
+            st = restore(i)
+            count = hs.unstable_count(n)
+            base["factorisations"] += 1
             self.checks.append({"state": i, "step": st["step"], "p_kPa": st["p_kPa"], "dV_ml": st["dV_ml"],
                                 "s": st["s"], "n": n, "unstable": count, "phase": phase})
             return count
@@ -180,10 +185,7 @@ class HarmonicCheck:
                 for n in tied:
                     pair = []
                     for i in ([earliest - 1, earliest] if earliest > 0 else [earliest]):
-                        sti = self.states[i]
-                        w.x.array[:] = sti["w"]
-                        w.x.scatter_forward()
-                        scene.pressure.value = sti["load"]
+                        sti = restore(i)
                         r = hs.analyse(n)
                         base["eigen_solves"] += 1
                         pair.append({"s": float(sti["s"]), "p_kPa": float(sti["p_kPa"]), "dV_ml": float(sti["dV_ml"]),
@@ -198,11 +200,9 @@ class HarmonicCheck:
                          "bif_tied": [n for _, n, _ in candidates[1:]], "local": False}
             found["bif_min_J"] = st["min_J"]
             found["bif_extra_pivots"] = st["extra_pivots"]
-        base["factorisations"] = inertia.count
         w.x.array[:] = saved_w
         w.x.scatter_forward()
         scene.pressure.value = saved_load
-        inertia.destroy()
         hs.destroy()
         return {**base, **(found or {}), **_first(summary, found)}
 
@@ -215,42 +215,6 @@ def _first(summary: dict, found: dict | None) -> dict:
     if s_cr is None or found["bif_s"] < s_cr:
         return {"first": "local" if found["local"] else "bifurcation"}
     return {"first": "limit_point"}
-
-
-class _Inertia:
-    """The number of unstable harmonic-n modes at the solid's current state: the negative pivots of
-    one MUMPS LDLᵀ of the harmonic Hessian less its pressure dofs (solvers.harmonic_stability)."""
-
-    def __init__(self, hs):
-        from petsc4py import PETSc
-
-        self.hs = hs
-        self.count = 0
-        self.ksp = PETSc.KSP().create(hs.solid.mesh.comm)
-        self.ksp.setType("preonly")
-        pc = self.ksp.getPC()
-        pc.setType("cholesky")
-        pc.setFactorSolverType("mumps")
-
-    def __call__(self, n: int) -> int:
-        from dolfinx.fem import petsc as fem_petsc
-
-        hs = self.hs
-        hs.n.value = float(n)
-        hs.H.zeroEntries()
-        fem_petsc.assemble_matrix(hs.H, hs.H_form, bcs=hs.bcs(n), diagonal=1.0)
-        hs.H.assemble()
-        self.ksp.setOperators(hs.H)
-        pc = self.ksp.getPC()
-        pc.setFactorSetUpSolverType()
-        F = pc.getFactorMatrix()
-        F.setMumpsIcntl(13, 1)      # no ScaLAPACK on the root front: its inertia would be missing
-        pc.setUp()
-        self.count += 1
-        return int(F.getMumpsInfog(12)) - hs.n_pressure
-
-    def destroy(self) -> None:
-        self.ksp.destroy()
 
 
 def run_case(spec: dict, root: str) -> dict:
