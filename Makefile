@@ -46,7 +46,7 @@ help:
 	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (~12 min)' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
 	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (8.5 min on 2 idle cores; resumes; not in figures)' \
-	'  make b26         issue 14: B = 26 P_cr under refinement, the pump at 400 ml/min, measured vs modelled (~15 min; not in figures)' \
+	'  make b26         issue 14: B = 26 P_cr under refinement, the pump, the n = 2 branch, imperfections, measured vs modelled (~45 min; not in figures)' \
 	'  make unfolding-reference   the unfolding headlines'"'"' converged reference (6-11 min; not in figures)' \
 	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
 	'  make lint        pyflakes over the code' \
@@ -192,7 +192,7 @@ $(UNF)/model_only.png: $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.
 # --- cross-scene studies ---------------------------------------------------------------------
 STUDY := results/studies
 STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_stability.png dynamic_snap.png pcr_methods.png \
-             continuation.png b26.png)
+             continuation.png b26.png b26_branch.png b26_branch_render.png)
 studies: $(STUDY_FIG)
 $(STUDY)/stability/series.csv: $(DEPS_workflows.studies.cross_scene)
 	$(PY) -m workflows.studies.cross_scene stability
@@ -223,17 +223,27 @@ $(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(UNF)/convergence/study.csv $(
 $(STUDY)/ogden.png: $(STUDY)/ogden/table.csv $(DEPS_workflows.figures.study_ogden)
 	$(PY) -m workflows.figures.study_ogden
 
-# issue 14 (parts 1, 4, 5): B = 26 under refinement, the pump at 400 ml/min, measured against modelled
-# (too long for the report: ~9 + 8 min on one core); `make figures` redraws b26.png from the committed
-# results/studies/b26/ (no rule makes them there: run `make b26`)
+# issue 14: B = 26 under refinement, the pump at 400 ml/min, the n = 2 branch and the imperfection
+# sensitivity (coupled harmonics), the branch's 3D check, measured against modelled (too long for the
+# report: ~9 + 8 + 12 + 4 + 10 min on one core); `make figures` redraws b26.png, b26_branch.png and
+# b26_branch_render.png from the committed results/studies/b26*/ (no rule makes them there: run `make b26`)
 .PHONY: b26
 b26:
 	$(PY) -m workflows.studies.b26 levels --quiet
 	$(PY) -m workflows.studies.b26 loading --quiet
+	$(PY) -m workflows.studies.b26_branch branch --quiet
+	$(PY) -m workflows.studies.b26_branch imperfection --quiet
+	$(PY) -m workflows.studies.b26_branch check3d --quiet
 	$(PY) -m workflows.studies.b26 table
 	$(PY) -m workflows.figures.study_b26
+	$(PY) -m workflows.figures.study_b26_branch
+	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.b26_branch_render
 $(STUDY)/b26.png: $(STUDY)/b26/summary.json $(STUDY)/b26/measured_vs_model.csv $(DEPS_workflows.figures.study_b26)
 	$(PY) -m workflows.figures.study_b26
+$(STUDY)/b26_branch.png: $(STUDY)/b26_branch/summary.json $(STUDY)/b26_imperfection/summary.json $(DEPS_workflows.figures.study_b26_branch)
+	$(PY) -m workflows.figures.study_b26_branch
+$(STUDY)/b26_branch_render.png: $(STUDY)/b26_branch/summary.json $(DEPS_workflows.figures.b26_branch_render)
+	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.b26_branch_render
 
 # the 3D check of the harmonic study (too long for the report: ~8 min on one core)
 check-3d: $(STUDY)/dome_3d_check/summary.json

@@ -48,8 +48,9 @@ against the strain energy stored at the limit point.
 converged axisymmetric P_cr and our n = 2 bifurcation (read from the committed harmonic study),
 the PID set-point rule of the pressure-controlled tests (120 % of the lowest predicted critical
 pressure: of its FE and its volume-controlled measurement), and the mechanism our evidence
-assigns. The post-bifurcation branch (issue 14 part 2) and imperfection sensitivity (part 3) are
-not traced here: summary.json says so (`branch.traced = false`).
+assigns. The post-bifurcation branch (issue 14 part 2) and the imperfection sensitivity (part 3)
+come from workflows.studies.b26_branch (results/studies/b26_branch, b26_imperfection,
+b26_branch_3d), read here when present; summary.json says `branch.traced = false` when not.
 """
 
 from __future__ import annotations
@@ -382,7 +383,37 @@ def converged_p_cr(levels: dict, specimen: str) -> dict:
     return {"p_cr_finest_kPa": None, "model": None, "spread": None, "levels": []}
 
 
-def table_rows(levels: dict, loading: dict, harmonic: dict) -> list[dict]:
+def post_buckling() -> dict:
+    """The committed results of workflows.studies.b26_branch (None where a part was not run)."""
+    out = {}
+    for key, folder in (("branch", "b26_branch"), ("imperfection", "b26_imperfection"), ("check3d", "b26_branch_3d")):
+        path = result_path("studies", folder, "summary.json")
+        out[key] = read_json(path) if path.exists() else None
+    return out
+
+
+def branch_summary(post: dict) -> dict:
+    """summary.json's `branch`: the default coupled-harmonics branch, its checks and the 3D points."""
+    if post["branch"] is None:
+        return {"traced": False, "subcritical": None, "p_snap_kPa": None, "dV_snap_ml": None, "model": None,
+                "validated_against_3d": [], "reason": "results/studies/b26_branch is missing: run "
+                "`python -m workflows.studies.b26_branch branch`"}
+    run = next(r for r in post["branch"]["runs"] if r["variant"] == "default")
+    br = run["branch"]
+    return {"traced": True, "subcritical": br["subcritical"], "model": post["branch"]["model"],
+            # under pressure control a subcritical bifurcation is where the dome snaps
+            "p_snap_kPa": run["bifurcation"]["p_kPa"] if br["subcritical"] else None,
+            "dV_snap_ml": run["bifurcation"]["dV_ml"] if br["subcritical"] else None,
+            "volume_control": {"stable_on_branch": br["first_volume_unstable"] is None and br["volume_max"] is None,
+                               "p_min_kPa": br["p_min_kPa"], "dV_at_p_min_ml": br["dV_at_p_min_ml"],
+                               "first_volume_unstable": br["first_volume_unstable"], "volume_max": br["volume_max"]},
+            "ended": run["ended"], "failure": run["failure"], "pole_depth_reached": br["pole_depth_reached"],
+            "checks": post["branch"]["checks"],
+            "validated_against_3d": [] if post["check3d"] is None else post["check3d"]["points"]}
+
+
+def table_rows(levels: dict, loading: dict, harmonic: dict, post: dict | None = None) -> list[dict]:
+    post = post or {"branch": None, "imperfection": None, "check3d": None}
     rows = []
     for specimen in SPECIMENS:
         fam = converged_p_cr(levels, specimen)
@@ -402,12 +433,15 @@ def table_rows(levels: dict, loading: dict, harmonic: dict) -> list[dict]:
                    "ours_first_instability_kPa": first,
                    "pump_p_max_over_p_cr": None if dyn is None else dyn["p_max_over_p_cr"],
                    "pid_setpoint_kPa": None, "measured_over_setpoint": None}
+            branch = branch_summary(post) if specimen == "B26" else None
             if control == "volume":
                 if bif is None:
                     mech = "axisymmetric limit point (no n >= 1 mode before it)"
-                else:
+                elif branch is None or not branch["traced"]:
                     mech = (f"n = {bif['n']} bifurcation at {bif['p_kPa']:.2f} kPa, before the axisymmetric limit; "
                             "the post-buckled branch is not traced (snap there or later: unknown)")
+                else:
+                    mech = volume_mechanism(bif, branch, post["imperfection"])
                 if dyn is not None:
                     mech += f"; 400 ml/min pump: quasi-static (peak p / P_cr = {dyn['p_max_over_p_cr']:.4f})"
                 row["mechanism"] = mech
@@ -420,13 +454,28 @@ def table_rows(levels: dict, loading: dict, harmonic: dict) -> list[dict]:
                                     f"(the set-point lies {'above' if sp > first else 'below'} our first instability, {first:.2f} kPa)")
             row["difference_to_first_instability"] = (measured - first) / first
             row["difference_to_thesis_fe"] = (measured - fe) / fe
-            row["unexplained"] = unexplained(specimen, control, row, bif)
+            row["unexplained"] = unexplained(specimen, control, row, bif, branch, post["imperfection"])
             rows.append(row)
     return rows
 
 
-def unexplained(specimen: str, control: str, row: dict, bif: dict | None) -> str:
+def volume_mechanism(bif: dict, branch: dict, imperfection: dict | None) -> str:
+    vc = branch["volume_control"]
+    text = (f"n = {bif['n']} bifurcation at {bif['p_kPa']:.2f} kPa, "
+            f"{'subcritical' if branch['subcritical'] else 'stable (supercritical)'}; at fixed volume the buckled "
+            f"dome is {'held' if vc['stable_on_branch'] else 'not held'} while p falls to {vc['p_min_kPa']:.2f} kPa "
+            f"(ΔV = {vc['dV_at_p_min_ml']:.2f} ml)")
+    if imperfection is not None and imperfection.get("amplitude_for_measured"):
+        text += (f"; an n = 2 imperfection of {imperfection['amplitude_for_measured']:.3f} t lowers the pump's "
+                 f"pressure maximum to the measured value")
+    return text
+
+
+def unexplained(specimen: str, control: str, row: dict, bif: dict | None, branch: dict | None = None,
+                imperfection: dict | None = None) -> str:
     first = row["ours_first_instability_kPa"]
+    if branch is not None and branch["traced"] and bif is not None:
+        return post_buckled_unexplained(control, row, bif, branch, imperfection)
     d = 100 * row["difference_to_first_instability"]
     if control == "volume":
         rate = ("" if row["pump_p_max_over_p_cr"] is None else
@@ -448,6 +497,25 @@ def unexplained(specimen: str, control: str, row: dict, bif: dict | None) -> str
             f"{first:.2f} kPa, which is consistent with a snap at or after the bifurcation but does not locate it")
 
 
+def post_buckled_unexplained(control: str, row: dict, bif: dict, branch: dict, imperfection: dict | None) -> str:
+    """What the traced branch and the imperfection study leave unexplained for B = 26."""
+    measured = row["measured_kPa"]
+    if control == "volume":
+        a = None if imperfection is None else imperfection.get("amplitude_for_measured")
+        if a is None:
+            return (f"{100 * row['difference_to_first_instability']:+.1f} % from the bifurcation; no traced "
+                    "imperfection amplitude gives the measured maximum")
+        t = SPECIMENS["B26"]["t"]
+        return (f"explained only if the moulded shell carries an n = 2 shape deviation of about {a * t:.2f} mm "
+                f"({a:.3f} t): not measured in the thesis, so the amplitude is inferred, not confirmed; other "
+                "non-axisymmetric imperfections (thickness, odd harmonics) are not modelled")
+    sp = row["pid_setpoint_kPa"]
+    return (f"the perfect dome snaps at the subcritical bifurcation ({bif['p_kPa']:.2f} kPa) under pressure "
+            f"control; the recorded {measured:.3f} kPa is {100 * (measured / bif['p_kPa'] - 1):+.1f} % above it and "
+            f"{100 * (measured / sp - 1):+.1f} % from the PID set-point {sp:.3f} kPa: a controller overshoot past the "
+            "snap, which bounds the shell's critical pressure from above only")
+
+
 def run_table(comm: MPI.Comm) -> None:
     t0 = time.perf_counter()
     sources = {"levels": result_path("studies", "b26_levels", "summary.json"),
@@ -460,7 +528,8 @@ def run_table(comm: MPI.Comm) -> None:
                                  f"`python -m workflows.studies.b26 {'levels' if 'levels' in name else name}` first)")
     levels, loading, harmonic = (read_json(sources[k]) for k in ("levels", "loading", "harmonic"))
     level_rows = read_csv(sources["levels_csv"])
-    rows = table_rows(levels, loading, harmonic)
+    post = post_buckling()
+    rows = table_rows(levels, loading, harmonic, post)
     b26 = converged_p_cr(levels, "B26")
     bif = first_bifurcation(harmonic, "B26")
     summary = {
@@ -477,11 +546,10 @@ def run_table(comm: MPI.Comm) -> None:
                          for r in level_rows if r["series"] == "corner_sweep"],
         "bifurcation": None if bif is None else {"n": bif["n"], "p_kPa": bif["p_kPa"], "dV_ml": bif["dV_ml"],
                                                  "source": "results/studies/harmonic_stability/summary.json"},
-        "branch": {"traced": False, "subcritical": None, "p_snap_kPa": None, "dV_snap_ml": None, "model": None,
-                   "validated_against_3d": [],
-                   "reason": "not in this slice of issue 14: branch switching onto the n = 2 branch (part 2) and "
-                             "imperfection sensitivity (part 3) were not attempted; no number is claimed for them"},
-        "imperfection": [],
+        "branch": branch_summary(post),
+        "imperfection": [] if post["imperfection"] is None else post["imperfection"]["imperfection"],
+        "imperfection_summary": None if post["imperfection"] is None else
+        {k: v for k, v in post["imperfection"].items() if k != "imperfection"},
         "loading_rate": loading["runs"],
         "measured_vs_model": rows,
     }

@@ -1,0 +1,98 @@
+"""Leaving a path at a bifurcation: the critical mode, the switch onto the bifurcated branch,
+and a state solved for at a fixed response (a pump's volume) from a given guess.
+
+A symmetric state can lose stability to a mode that breaks its symmetry while the load still
+rises: the tangent K gains a negative pivot without a limit point (the follower records it). The
+critical mode is the eigenvector of K φ = ω² M φ whose eigenvalue is nearest zero (M a mass:
+pressure dofs have none, so a mixed saddle's constraint modes go to infinity). The bifurcated
+branch leaves the bifurcation tangent to φ (for a symmetric pitchfork, at constant load to first
+order), so the follower is pointed along φ: its next arc-length step is centred at the current
+state, the predictor is the state plus h φ, and the corrector lands on the sphere of radius h
+where it meets the bifurcated branch rather than the symmetric path (which leaves along the old
+tangent, orthogonal to φ).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+from slepc4py import SLEPc
+
+from solvers.continuation.path import PathPoint
+from solvers.snes import set_options, unique_prefix
+
+
+def eigenpairs_nearest_zero(K_form, M_form, bcs, nev: int = 2, prefix: str = "crit_") -> list[tuple[float, PETSc.Vec]]:
+    """The `nev` eigenpairs (ω², φ) of K φ = ω² M φ nearest zero at the current state, ascending
+    in |ω²|; φ normalised to φᵀ M φ = 1."""
+    K = fem_petsc.assemble_matrix(K_form, bcs=bcs, diagonal=1.0)
+    K.assemble()
+    M = fem_petsc.assemble_matrix(M_form, bcs=bcs, diagonal=0.0)
+    M.assemble()
+    eps = SLEPc.EPS().create(K.getComm())
+    pfx = unique_prefix(prefix)
+    set_options(pfx, {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0,
+                      "eps_target_magnitude": None, "eps_tol": 1e-10, "st_ksp_type": "preonly",
+                      "st_pc_type": "cholesky", "st_pc_factor_mat_solver_type": "mumps",
+                      "st_mat_mumps_icntl_13": 1})
+    eps.setOptionsPrefix(pfx)
+    eps.setOperators(K, M)
+    eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
+    eps.setDimensions(nev)
+    eps.setFromOptions()
+    eps.solve()
+    pairs = []
+    for i in range(min(nev, eps.getConverged())):
+        v = K.createVecRight()
+        value = float(eps.getEigenpair(i, v).real)
+        pairs.append((value, v))
+    eps.destroy()
+    K.destroy()
+    M.destroy()
+    if len(pairs) < nev:
+        raise RuntimeError(f"SLEPc converged {len(pairs)} of {nev} eigenpairs nearest zero")
+    return sorted(pairs, key=lambda p: abs(p[0]))
+
+
+def switch_branch(follower, direction: PETSc.Vec, step: float) -> None:
+    """Point the follower's next step along `direction` (e.g. the critical mode at a bifurcation,
+    with no load or response change): the current point keeps its state, its tangent becomes the
+    unit `direction` in the path's metric (which must weigh the displacement: ψ > 0), and the
+    next step is `step` long with the tangent predictor."""
+    metric = follower.metric
+    if not metric.psi:
+        raise ValueError("switching branches needs an arc length that weighs the displacement (psi > 0)")
+    p = follower.point
+    t_w = direction.copy()
+    t_w.scale(1.0 / metric.norm(t_w, 0.0, 0.0))
+    if follower.previous is not None:
+        follower.previous.destroy()
+    follower.previous = None
+    follower.point = PathPoint(p.w.copy(), p.lam, p.r, p.s, t_w, 0.0, 0.0, p.step, p.pivots)
+    p.destroy()
+    follower.state.step_size = step
+
+
+class FixedResponse:
+    """The constraint r(w) = target (a pump holding the volume), for PathFollower.correct."""
+
+    def __init__(self, target: float, r_ref: float):
+        self.target, self.r_ref = float(target), float(r_ref)
+
+    def value(self, lam: float, r: float, dw) -> float:
+        return (r - self.target) / self.r_ref
+
+    def set_gradient(self, tangent, lam: float, r: float, dw) -> None:
+        tangent.set_gradient(1.0 / self.r_ref, 0.0)
+
+
+def owned_array(v: PETSc.Vec) -> np.ndarray:
+    return v.getArray(readonly=True).copy()
+
+
+def set_function(f: fem.Function, values: np.ndarray) -> None:
+    """This rank's owned values into `f`, ghosts updated."""
+    f.x.petsc_vec.getArray()[: values.size] = values
+    f.x.scatter_forward()
