@@ -86,7 +86,17 @@ GALLERY = [
      "mesh converges P_cr (six levels within 0.02 %), while refining the clamped corner itself raises P_cr a little "
      "with every halving until, with corner elements of a few hundredths of a millimetre, the path fails before "
      "P_cr; the pump reaches every pressure maximum quasi-statically; the table says what stays unexplained "
-     "(whether B = 26 snaps at its n = 2 bifurcation is not traced)", "thesis Tables 6.2–6.4, §6.1.2"),
+     "(the n = 2 branch and the imperfections: b26_branch.png)", "thesis Tables 6.2–6.4, §6.1.2"),
+    ("studies/b26_branch.png", "the B = 26 dome past its n = 2 bifurcation (`make b26`, not in figures), on the "
+     "coupled-harmonics model (n = 0, 2, 4 at 8 angles): the pressure–volume path of the branch beside the "
+     "axisymmetric one and the imperfect domes, the harmonic amplitudes and the stability along the branch, and "
+     "the knock-down by an n = 2 imperfection. See: the bifurcation is subcritical (the pressure falls as the n = 2 "
+     "buckle grows) and a pump holds the buckled dome; the knock-down follows Koiter's 2/3 power at small "
+     "amplitudes; the branch stops where det F collapses at the clamped corner", "thesis §6.1.2, Tables 6.3–6.4"),
+    ("studies/b26_branch_render.png", "pyvista render of the buckled B = 26 dome (the last traced state of the "
+     "n = 2 branch), coloured by the outer surface's distance from the axis against its mean over the turn, beside "
+     "the branch and the axisymmetric path. See: two lobes pushed in, two pushed out, the pole hardly moved",
+     "thesis §6.1.2"),
     ("studies/dynamic_snap.png", "dynamic snap-through of B = 22 under a pressure ramp (two rates) and a pump flow. "
      "See: the ramps snap (the pole falls to the base plane within about one dry period), the pump passes "
      "the pressure maximum with ringing but no snap", "thesis §7 future work"),

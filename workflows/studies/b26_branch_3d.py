@@ -6,7 +6,9 @@ is solved by Newton from each (the follower's bordered corrector with the volume
 mapping evaluates every harmonic's meridional field at (R, Y) = (√(x² + z²), y) of each 3D dof and
 sums the series at that dof's angle Θ = atan2(−z, x) (the section was revolved about +y). A
 branch state counts as reproduced when Newton converges near it: the 3D pressure beside the
-branch's, and the relative change of the displacement from the mapped guess.
+branch's, and the n = 2 amplitude of u_r around the ring where the buckle is largest (a measure
+blind to a turn of the buckle about the axis, which costs nothing in 3D: the whole displacement's
+change from the mapped guess is reported too, but it includes any such turn).
 """
 
 from __future__ import annotations
@@ -28,11 +30,41 @@ from workflows.run.provenance import write_meta
 from workflows.studies.b26_branch import H3D, SPECIMEN, trace_branch
 
 FRACTIONS = (0.4, 1.0)     # the checked states: this fraction of the way in ΔV from the bifurcation to p_min
+RING_ANGLES = 72           # samples of the 3D state around the ring where the n = 2 buckle is largest
 
 
-def evaluate_2d(f, points: np.ndarray) -> np.ndarray:
-    """Values of a meridional Function at (n, 3) points; a point just outside the curved P2
-    boundary (the 3D mesh's faces are its own approximation of it) is evaluated in the nearest cell."""
+def buckle_station(scene2d) -> tuple[float, float]:
+    """(R, Y) of the outer-surface node where the state's n = 2 radial amplitude is largest."""
+    from forms.functionals import BoundaryValues
+    from geometry.dome import DomeMarker
+
+    f = scene2d.solid.w.sub(2).collapse()
+    bv = BoundaryValues(f.function_space, scene2d.domain.facet_tags, DomeMarker.OUTER)
+    ur = 0.5 * np.abs(bv(f)[:, 0] + bv(f)[:, 2])
+    k = int(np.argmax(ur))
+    return float(bv.coordinates[k, 0]), float(bv.coordinates[k, 1])
+
+
+def n2_amplitude_2d(scene2d, R: float, Y: float) -> float:
+    """|U_r| of the n = 2 harmonic at (R, Y)."""
+    v = evaluate_at(scene2d.solid.w.sub(2).collapse(), np.array([[R, Y, 0.0]]))[0]
+    return abs(0.5 * (v[0] + v[2]))
+
+
+def n2_amplitude_3d(scene3d, R: float, Y: float) -> float:
+    """The amplitude of the cos 2Θ / sin 2Θ part of u_r around the ring (R, Y) of the 3D state:
+    invariant under a turn about the axis (the 3D branch is a circle of turned copies)."""
+    th = np.linspace(0.0, 2 * np.pi, RING_ANGLES, endpoint=False)
+    pts = np.column_stack([R * np.cos(th), np.full_like(th, Y), -R * np.sin(th)])
+    u = evaluate_at(scene3d.solid.w.sub(0).collapse(), pts)
+    ur = u[:, 0] * np.cos(th) - u[:, 2] * np.sin(th)
+    c, sn = 2 * np.mean(ur * np.cos(2 * th)), 2 * np.mean(ur * np.sin(2 * th))
+    return float(np.hypot(c, sn))
+
+
+def evaluate_at(f, points: np.ndarray) -> np.ndarray:
+    """Values of a Function at (n, 3) points; a point just outside a curved P2 boundary (the 2D
+    and the 3D mesh approximate it differently) is evaluated in the nearest cell."""
     mesh = f.function_space.mesh
     tdim = mesh.topology.dim
     tree = geometry.bb_tree(mesh, tdim)
@@ -57,9 +89,9 @@ def series_at(scene2d, coords: np.ndarray, pressure: bool):
     for i, n in enumerate(s.wave_numbers):
         c, sn = np.cos(n * theta), np.sin(n * theta)
         if pressure:
-            q += c * evaluate_2d(scene2d.solid.w.sub(2 * i + 1).collapse(), pts)[:, 0]
+            q += c * evaluate_at(scene2d.solid.w.sub(2 * i + 1).collapse(), pts)[:, 0]
             continue
-        v = evaluate_2d(scene2d.solid.w.sub(2 * i).collapse(), pts)
+        v = evaluate_at(scene2d.solid.w.sub(2 * i).collapse(), pts)
         if n == 0:
             ur += c * v[:, 0]
             uz += c * v[:, 1]
@@ -109,18 +141,24 @@ def run_check3d(comm: MPI.Comm, quiet: bool = False) -> None:
                                   row["p_kPa"] / KPA)
         solved = scene3d.solid.w.x.petsc_vec.getArray(readonly=True)[disp]
         pr = scene3d.probes()
+        R, Y = buckle_station(scene2d)
+        a2d, a3d = n2_amplitude_2d(scene2d, R, Y), n2_amplitude_3d(scene3d, R, Y)
         points.append({"p_branch_kPa": row["p_kPa"], "dV_ml": row["dV_ml"], "amp2_mm": row["amp2_mm"],
                        "converged": result.converged, "reason": result.reason or "", "newton_its": result.iterations,
                        "p_3d_kPa": pr["p_kPa"], "dV_3d_ml": pr["dV_ml"], "min_J_3d": pr["min_J"],
                        "rel_diff_p": (pr["p_kPa"] - row["p_kPa"]) / row["p_kPa"],
+                       "station_R_mm": R, "station_Y_mm": Y, "n2_ur_2d_mm": a2d, "n2_ur_3d_mm": a3d,
+                       "rel_diff_n2": (a3d - a2d) / a2d,
+                       # includes any turn of the buckle about the axis (free in 3D)
                        "rel_change_from_mapped": float(np.linalg.norm(solved - mapped) / np.linalg.norm(mapped)),
                        "wall_s": round(time.perf_counter() - t1, 1)})
         guess.destroy()
         if not quiet:
             say(comm, f"  branch state p = {row['p_kPa']:.4f} kPa, ΔV = {row['dV_ml']:.4f} ml: 3D "
                       f"{'converged' if result.converged else 'FAILED ' + str(result.reason)} in {result.iterations} "
-                      f"its, p = {pr['p_kPa']:.4f} kPa ({100 * points[-1]['rel_diff_p']:+.2f} %), moved "
-                      f"{100 * points[-1]['rel_change_from_mapped']:.2f} % from the mapped state")
+                      f"its, p = {pr['p_kPa']:.4f} kPa ({100 * points[-1]['rel_diff_p']:+.2f} %), n = 2 u_r "
+                      f"{a3d:.3f} against {a2d:.3f} mm, moved {100 * points[-1]['rel_change_from_mapped']:.2f} % "
+                      "from the mapped state")
     out = rs.path
     write_json(out / "summary.json", {"specimen": SPECIMEN, "h_mm": H3D, "dofs_3d": scene3d.num_dofs(),
                                       "dofs_2d": scene2d.num_dofs(), "points": points}, comm)
