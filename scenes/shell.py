@@ -170,6 +170,8 @@ class ShellScene(SolidScene):
 
     def residual_at(self, w_alpha, w_end):
         """The static residual with the state replaced (displacement formulation: one level)."""
+        if w_alpha is self.solid.w:    # the residual itself (a replace of this form costs ~50 ms)
+            return self.residual
         return ufl.replace(self.residual, {self.solid.w: w_alpha})
 
     def stored_energy(self, w):
@@ -180,7 +182,7 @@ class ShellScene(SolidScene):
         if self._reported_energy is None:
             density = small_strain_safe_density(s.energy, s.F, axisymmetric=True)
             self._reported_energy = density * self.weight * s.dx
-        return ufl.replace(self._reported_energy, {s.w: w})
+        return self._reported_energy if w is s.w else ufl.replace(self._reported_energy, {s.w: w})
 
     def kinetic(self, v):
         return kinetic_energy(self.params.rho, v, 2, self.weight, self.solid.dx)
@@ -299,6 +301,8 @@ class RimSignals:
         for i, k in enumerate(self.nodes):
             if k >= 0:
                 local[i] = arr[k * self.bs:(k + 1) * self.bs]
+        if self.comm.size == 1:
+            return local
         out = np.zeros_like(local)
         self.comm.Allreduce(local, out, op=MPI.SUM)
         return out

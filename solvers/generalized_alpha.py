@@ -197,6 +197,7 @@ class NewmarkState:
         self.w_n, self.v_n, self.a_n = (fem.Function(V, name=n) for n in ("u_n", "v_n", "a_n"))
         self.v, self.a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
         self.c = {k: fem.Constant(V.mesh, PETSc.ScalarType(v)) for k, v in scheme.coefficients(dt).items()}
+        self._c = {k: float(c.value) for k, c in self.c.items()}   # their values, for the numpy updates
         self.t, self.step_count, self.external_work = 0.0, 0, 0.0
 
     def snapshot(self) -> tuple[dict[str, np.ndarray], dict]:
@@ -225,13 +226,15 @@ class NewmarkState:
         self.dt = check("dt", dt, Range.positive(), self._owner)
         for k, v in self.scheme.coefficients(dt).items():
             self.c[k].value = v
+            self._c[k] = float(self.c[k].value)
 
     def _new_rates(self) -> tuple[np.ndarray, np.ndarray]:
         """(v_{n+1}, a_{n+1}) of the scheme from the solved w = u_{n+1} (local arrays)."""
-        c = {k: float(v.value) for k, v in self.c.items()}
+        c = self._c
+        v_n, a_n = self.v_n.x.array, self.a_n.x.array
         du = self.w.x.array - self.w_n.x.array
-        a_new = c["c_au"] * du + c["c_av"] * self.v_n.x.array + c["c_aa"] * self.a_n.x.array
-        v_new = c["c_vu"] * du + c["c_vv"] * self.v_n.x.array + c["c_va"] * self.a_n.x.array
+        a_new = c["c_au"] * du + c["c_av"] * v_n + c["c_aa"] * a_n
+        v_new = c["c_vu"] * du + c["c_vv"] * v_n + c["c_va"] * a_n
         return v_new, a_new
 
     def _advance(self, rates: tuple[np.ndarray, np.ndarray] | None = None) -> None:
@@ -289,7 +292,8 @@ def _zero_dirichlet_values(form, bcs) -> bool:
 
 
 def _max_abs(comm: MPI.Comm, x: np.ndarray) -> float:
-    return comm.allreduce(float(np.max(np.abs(x))) if x.size else 0.0, op=MPI.MAX)
+    local = float(np.max(np.abs(x))) if x.size else 0.0
+    return comm.allreduce(local, op=MPI.MAX) if comm.size > 1 else local
 
 
 class TimeStepper(NewmarkState, EnergyBookkeeping):

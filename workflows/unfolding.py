@@ -37,7 +37,7 @@ from scenes.shell import RimSignals, ShellParams, ShellScene, SurfaceRecorder
 from solvers.generalized_alpha import ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
-from solvers.time_series import first_crossing, fft_periods
+from solvers.time_series import fft_periods, first_crossing, hermite_root
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
@@ -185,7 +185,8 @@ def natural_mode_rows(scene: ShellScene, u_forward: np.ndarray, modes: int) -> l
 
 def collapse_stepper(scene: ShellScene, settings: CollapseSettings, newton: dict | None = None) -> TimeStepper:
     """The time stepper of the collapse, from the settings (scheme, fixed or adaptive step)."""
-    options = {**NEWTON, **({} if settings.adaptive else NEWTON_FIXED_STEP), **(newton or {})}
+    options = {**NEWTON, **({} if settings.adaptive else NEWTON_FIXED_STEP),
+               **(newton or {})}
     return TimeStepper(scene.solid.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(),
                        settings.dt, stored_energy=scene.stored_energy, prefix="collapse_", options=options,
                        reuse_tangent=settings.reuse_tangent, control=settings.make_control())
@@ -246,7 +247,7 @@ class CollapseEnd:
     def reached(self, t: float, rows: list[dict]) -> bool:
         for k in self.crossing:
             if self.crossing[k] is None:
-                self.crossing[k] = series_crossing(rows[-2:], k)
+                self.crossing[k] = segment_crossing(rows, k)
         tp, tr = self.crossing["rim_u_theta"], self.crossing["rim_u_R_inner"]
         if self.settings.t_end is not None:
             if t >= self.settings.t_end - 1e-12:
@@ -379,6 +380,19 @@ def series_crossing(rows: list[dict], key: str, level: float = 0.0) -> float | N
     rate = RATES.get(key)
     v = np.array([r[rate] for r in rows]) if rate and rate in rows[0] else None
     return first_crossing(t, y, level, v)
+
+
+def segment_crossing(rows: list[dict], key: str, level: float = 0.0) -> float | None:
+    """series_crossing of the last two rows (the same number: the Hermite root of their one
+    interval, or the linear crossing without rates), without building arrays (it runs every step)."""
+    if len(rows) < 2:
+        return None
+    r0, r1 = rows[-2], rows[-1]
+    rate = RATES.get(key)
+    if rate is None or rate not in r0:
+        return series_crossing(rows[-2:], key, level)
+    return hermite_root(float(r0["t"]), float(r1["t"]), float(r0[key]) - level, float(r1[key]) - level,
+                        float(r0[rate]), float(r1[rate]))
 
 
 def _f(v):
