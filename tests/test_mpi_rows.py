@@ -52,14 +52,19 @@ def test_every_column_of_every_row_is_the_same_on_1_2_and_3_ranks(workflow, tmp_
     serial = _run(workflow, 1, tmp_path / "n1")
     assert len(serial) > 3
     columns = list(serial[0])
-    scale = {c: max(abs(r[c]) for r in serial) or 1.0 for c in columns if isinstance(serial[0][c], (int, float))}
+    # (a cell may be empty: the unfolding's energies are evaluated at every 10th step)
+    scale = {c: max(abs(r[c]) for r in serial if _number(r[c])) or 1.0 for c in columns if _number(serial[0][c])}
     for ranks in (2, 3):
         rows = _run(workflow, ranks, tmp_path / f"n{ranks}")
         assert len(rows) == len(serial) and list(rows[0]) == columns
         for a, b in zip(serial, rows):
             for c in columns:
-                if c in scale:
+                if c in scale and _number(a[c]):
                     tol = RATE_RTOL if c in RATE_COLUMNS else RTOL
-                    assert abs(b[c] - a[c]) <= tol * scale[c], (ranks, c, a[c], b[c])
+                    assert _number(b[c]) and abs(b[c] - a[c]) <= tol * scale[c], (ranks, c, a[c], b[c])
                 else:
                     assert b[c] == a[c], (ranks, c)
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float))

@@ -178,6 +178,29 @@ def test_a_small_fixed_step_converges(tmp_path):
     assert s["steps"] == 5 and s["newton_its_mean"] <= 2
 
 
+def test_the_energies_are_recorded_every_tenth_step_and_at_the_last(tmp_path):
+    """The time series' energies at the released state, every ENERGY_EVERY-th step and the last
+    (the cells between are empty); the balance E_kin + E_strain loses energy (no load does work
+    after the release, generalized-α with ρ∞ < 1 dissipates), and the drift is over those rows."""
+    from workflows.run.output import read_csv
+    from workflows.unfolding import ENERGY_EVERY
+
+    s = run(ShellParams(**SMALL), CollapseSettings(dt=0.01, t_end=0.25, fields_every=0), MPI.COMM_WORLD, tmp_path,
+            quiet=True, modes=0)
+    rows = read_csv(tmp_path / "timeseries.csv")
+    assert len(rows) == s["steps"] + 1 > 2 * ENERGY_EVERY
+    recorded = [k for k, r in enumerate(rows) if r["total"] != ""]
+    assert recorded == sorted({*range(0, len(rows), ENERGY_EVERY), len(rows) - 1})
+    assert all(rows[k]["kinetic"] == "" and rows[k]["strain"] == "" for k in range(len(rows)) if k not in recorded)
+    E = np.array([rows[k]["total"] for k in recorded])
+    for k in recorded:
+        assert rows[k]["total"] == pytest.approx(rows[k]["kinetic"] + rows[k]["strain"], rel=1e-12)
+        assert rows[k]["kinetic"] >= 0.0 and rows[k]["strain"] > 0.0
+    assert rows[recorded[1]]["kinetic"] > 0.1 * E[0]      # released: strain energy turned into motion
+    assert E[-1] < E[0]
+    assert s["energy_drift"] == float(np.max(np.abs(E - E[0])) / abs(E[0]))
+
+
 def test_the_frozen_tangent_follows_a_changing_step():
     """The kept tangent depends on Δt (c_au = 1/(βΔt²)): with Δt changed twice (down by 3, up
     by 10) it is re-assembled at each change, Newton still converges in ≤ 2 iterations, and the

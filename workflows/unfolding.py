@@ -52,6 +52,14 @@ from workflows.run.provenance import write_meta
 TIMESERIES_COLUMNS = ["t", "dt", "rim_u_theta", "rim_v_theta", "rim_u_theta_elastic", "rim_v_theta_elastic",
                       "rim_u_R_inner", "rim_v_R_inner", "rim_u_R_outer", "pole_u_z", "kinetic", "strain", "total",
                       "newton_its", "rejected"]
+# the energies of the time series (kinetic, strain and their balance: the stepper's bookkeeping)
+# are evaluated at every ENERGY_EVERY-th step, at the released state and at the last step; the
+# rows between leave the three cells empty. The reported strain energy (evaluated without
+# cancellation, forms.energy_evaluation) costs as much as a residual, a fifth of a step at every
+# step; the balance is smooth on this scale (generalized-α's dissipation, ~1e-4 per step), and the
+# drift, max |E − E_0| / |E_0|, is reached at the last step (the balance decays)
+ENERGY_COLUMNS = ("kinetic", "strain", "total")
+ENERGY_EVERY = 10
 # Newton on ~1e-4 strains: the residual of μF − μJ^(−2β)F^(−T) has a floor near 1e-8 relative to
 # the released load, so rtol 1e-7 at a fixed step (the stepper sets atol = 1e-7 × that load's
 # residual norm; an adaptive step sets its own rtol, see solvers.generalized_alpha)
@@ -185,8 +193,7 @@ def natural_mode_rows(scene: ShellScene, u_forward: np.ndarray, modes: int) -> l
 
 def collapse_stepper(scene: ShellScene, settings: CollapseSettings, newton: dict | None = None) -> TimeStepper:
     """The time stepper of the collapse, from the settings (scheme, fixed or adaptive step)."""
-    options = {**NEWTON, **({} if settings.adaptive else NEWTON_FIXED_STEP),
-               **(newton or {})}
+    options = {**NEWTON, **({} if settings.adaptive else NEWTON_FIXED_STEP), **(newton or {})}
     return TimeStepper(scene.solid.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(),
                        settings.dt, stored_energy=scene.stored_energy, prefix="collapse_", options=options,
                        reuse_tangent=settings.reuse_tangent, control=settings.make_control())
@@ -194,8 +201,8 @@ def collapse_stepper(scene: ShellScene, settings: CollapseSettings, newton: dict
 
 class CollapseSeries:
     """The collapse's record: a row per step (time, step, the rim signals and their rates, the
-    energies, Newton's work) and the surfaces at up to `frames` times; with the stepper's state it
-    is what a checkpoint holds."""
+    energies at every ENERGY_EVERY-th step and at the first and last, Newton's work) and the
+    surfaces at up to `frames` times; with the stepper's state it is what a checkpoint holds."""
 
     COUNTS = ("newton_its", "rejected")
 
@@ -207,24 +214,33 @@ class CollapseSeries:
 
     def record(self, report) -> None:
         st = self.stepper
-        e = st.energies()
-        self.rows.append({"t": st.t, "dt": report.dt if report else 0.0, **self.signals(), "kinetic": e["kinetic"],
-                          "strain": e["strain"], "total": e["total"],
-                          "newton_its": report.iterations if report else 0,
-                          "rejected": report.rejected if report else 0})
+        row = {"t": st.t, "dt": report.dt if report else 0.0, **self.signals(),
+               "newton_its": report.iterations if report else 0, "rejected": report.rejected if report else 0}
+        self.rows.append(row)
+        if report is None or st.step_count % ENERGY_EVERY == 0:
+            self._add_energies(row)
         if self.frames is not None:
             self.frames.record(st.step_count, st.t)
 
+    def _add_energies(self, row: dict) -> None:
+        e = self.stepper.energies()
+        row.update({c: e[c] for c in ENERGY_COLUMNS})
+
+    def finish(self) -> None:
+        """The energies of the last row (the stepper's current state) when its step had none."""
+        if self.rows and "total" not in self.rows[-1]:
+            self._add_energies(self.rows[-1])
+
     def snapshot(self) -> tuple[dict, dict]:
         arrays, state = self.stepper.snapshot()
-        series = np.array([[r[c] for c in TIMESERIES_COLUMNS] for r in self.rows], dtype=float)
+        series = np.array([[r.get(c, math.nan) for c in TIMESERIES_COLUMNS] for r in self.rows], dtype=float)
         return ({**arrays, "series": series, **(self.frames.arrays() if self.frames is not None else {})},
                 {"t": self.stepper.t, "step": self.stepper.step_count, "stepper": state})
 
     def restore(self, arrays: dict, saved: dict) -> None:
         self.stepper.restore(arrays, saved["stepper"])
-        self.rows.extend({c: (int(x) if c in self.COUNTS else float(x)) for c, x in zip(TIMESERIES_COLUMNS, r)}
-                         for r in arrays["series"])
+        self.rows.extend({c: (int(x) if c in self.COUNTS else float(x)) for c, x in zip(TIMESERIES_COLUMNS, r)
+                          if not (c in ENERGY_COLUMNS and math.isnan(x))} for r in arrays["series"])
         if self.frames is not None:
             self.frames.restore(arrays)
 
@@ -339,9 +355,11 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
             progress.set_total(end.t_found)   # the ETA is an upper bound (t_max) until both crossings are found
         progress.update(r["t"], None if stepper.step_count % 100 else
                         f"  t = {r['t']:8.3f}  Δt = {r['dt']:.2e}  rim u_Θ = {r['rim_u_theta']: .4e}  "
-                        f"rim u_R = {r['rim_u_R_inner']: .4e}  E = {r['total']:.6e}  its {r['newton_its']}",
+                        f"rim u_R = {r['rim_u_R_inner']: .4e}  E = {r.get('total', math.nan):.6e}  "
+                        f"its {r['newton_its']}",
                         t=f"{r['t']:.3f}")
     progress.close()
+    series.finish()
     save_checkpoint()     # the final state too: a later --resume with a larger t_end continues from it
     if fields is not None:
         fields.close()
@@ -404,7 +422,7 @@ def measures(rows: list[dict], forward_row: dict, mode_rows: list[dict]) -> dict
     t = np.array([r["t"] for r in rows])
     u_th = np.array([r["rim_u_theta"] for r in rows])
     u_r = np.array([r["rim_u_R_inner"] for r in rows])
-    E = np.array([r["total"] for r in rows])
+    E = np.array([r["total"] for r in rows if "total" in r])
     out = {"t_star_polar": series_crossing(rows, "rim_u_theta"), "t_star_radial": series_crossing(rows, "rim_u_R_inner"),
            "t_star_polar_elastic": series_crossing(rows, "rim_u_theta_elastic"),
            "relaxation_half_time": series_crossing(rows, "rim_u_theta", 0.5 * u_th[0]) if len(t) > 1 else None,
