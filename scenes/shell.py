@@ -274,6 +274,7 @@ class RimSignals:
         if s.u_components is not s.w:
             raise ValueError("RimSignals reads the unknown's components: a displacement formulation is required")
         self.scene, self.w, self.velocity = scene, s.w, velocity
+        self._arrays = (s.w.x.array, velocity.x.array)   # views of the local arrays
         self.comm = scene.comm
         ds_rim = s.ds(int(ShellMarker.RIM))
         area = ScalarFunctional(1.0 * scene.weight * ds_rim, self.comm)()
@@ -294,10 +295,9 @@ class RimSignals:
             self.nodes.append(k if here else -1)
         self.sin_op = math.sin(scene.params.theta_op)
 
-    def _nodal(self, f) -> np.ndarray:
-        """(u_R, u_Θ) at the probe nodes; each owned by one rank (the others add zero)."""
+    def _nodal(self, arr: np.ndarray) -> np.ndarray:
+        """(u_R, u_Θ) at the probe nodes of a local array; each owned by one rank (the others add zero)."""
         local = np.zeros((len(self.nodes), self.bs))
-        arr = f.x.array
         for i, k in enumerate(self.nodes):
             if k >= 0:
                 local[i] = arr[k * self.bs:(k + 1) * self.bs]
@@ -308,7 +308,7 @@ class RimSignals:
         return out
 
     def __call__(self) -> dict:
-        u_pt, v_pt = self._nodal(self.w), self._nodal(self.velocity)
+        u_pt, v_pt = self._nodal(self._arrays[0]), self._nodal(self._arrays[1])
         u_theta, v_theta = self.rim_mean.dot(self.w.x.petsc_vec), self.rim_mean.dot(self.velocity.x.petsc_vec)
         # the rim's meridional displacement without the axial translation u_z(pole) e_z
         # (e_z·e_Θ = −sin Θ at the rim; e_R = e_z at the pole) that the small polar support allows

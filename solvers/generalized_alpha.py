@@ -198,6 +198,9 @@ class NewmarkState:
         self.v, self.a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
         self.c = {k: fem.Constant(V.mesh, PETSc.ScalarType(v)) for k, v in scheme.coefficients(dt).items()}
         self._c = {k: float(c.value) for k, c in self.c.items()}   # their values, for the numpy updates
+        # the local arrays (views, valid as long as the Functions: the updates of every step use them)
+        self._x = {"w": w.x.array, "w_n": self.w_n.x.array, "v_n": self.v_n.x.array, "a_n": self.a_n.x.array,
+                   "v": self.v.x.array, "a": self.a.x.array}
         self.t, self.step_count, self.external_work = 0.0, 0, 0.0
 
     def snapshot(self) -> tuple[dict[str, np.ndarray], dict]:
@@ -230,9 +233,9 @@ class NewmarkState:
 
     def _new_rates(self) -> tuple[np.ndarray, np.ndarray]:
         """(v_{n+1}, a_{n+1}) of the scheme from the solved w = u_{n+1} (local arrays)."""
-        c = self._c
-        v_n, a_n = self.v_n.x.array, self.a_n.x.array
-        du = self.w.x.array - self.w_n.x.array
+        c, x = self._c, self._x
+        v_n, a_n = x["v_n"], x["a_n"]
+        du = x["w"] - x["w_n"]
         a_new = c["c_au"] * du + c["c_av"] * v_n + c["c_aa"] * a_n
         v_new = c["c_vu"] * du + c["c_vv"] * v_n + c["c_va"] * a_n
         return v_new, a_new
@@ -240,11 +243,12 @@ class NewmarkState:
     def _advance(self, rates: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         """After a converged solve: the new v and a from the scheme, and (u, v, a)_n ← (u, v, a)_{n+1}."""
         v_new, a_new = rates if rates is not None else self._new_rates()
-        self.a.x.array[:] = a_new
-        self.v.x.array[:] = v_new
-        self.w_n.x.array[:] = self.w.x.array
-        self.v_n.x.array[:] = v_new
-        self.a_n.x.array[:] = a_new
+        x = self._x
+        x["a"][:] = a_new
+        x["v"][:] = v_new
+        x["w_n"][:] = x["w"]
+        x["v_n"][:] = v_new
+        x["a_n"][:] = a_new
         self.t += self.dt
         self.step_count += 1
 
@@ -421,10 +425,11 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
         if self.reuse_tangent and self._tangent_dt != self.dt:
             self._assemble_tangent(self.w_n.x.array)
         dt = self.dt
+        x = self._x
         if self.control is None:
-            self.w.x.array[:] = self.w_n.x.array
+            x["w"][:] = x["w_n"]
         else:
-            self.w.x.array[:] = self.w_n.x.array + dt * self.v_n.x.array + 0.5 * dt**2 * self.a_n.x.array
+            x["w"][:] = x["w_n"] + dt * x["v_n"] + 0.5 * dt**2 * x["a_n"]
         self.w.x.scatter_forward()
         return self.problem.solve()
 
@@ -487,7 +492,7 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
 
     def _error(self, a_new: np.ndarray) -> float:
         """‖C Δt² (a_{n+1} − a_n)‖ / (tol × scale)."""
-        e = abs(self.scheme.error_constant) * self.dt**2 * self._norm(a_new - self.a_n.x.array)
+        e = abs(self.scheme.error_constant) * self.dt**2 * self._norm(a_new - self._x["a_n"])
         return e / (self.control.tol * self.error_scale)
 
     def _reject(self, factor: float, failure: SolverError | None) -> None:

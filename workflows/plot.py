@@ -101,8 +101,9 @@ def draw(runs: list[Run]):
         x = kind[0]
         for i, run in enumerate(r for r in runs if r.kind == kind):
             c = f"C{i % 10}"
-            xs = [row[x] for row in run.rows]
-            vs = [row[y] for row in run.rows]
+            # (the unfolding's energies are in every 10th row: the empty cells between are skipped)
+            xs = [row[x] for row in run.rows if row[x] != "" and row[y] != ""]
+            vs = [row[y] for row in run.rows if row[x] != "" and row[y] != ""]
             if x == "dV_ml" and y == "p_kPa":   # paths start at the unloaded state
                 xs, vs = [0.0] + xs, [0.0] + vs
             ax.plot(xs, vs, "-", color=c, lw=1.4, label=run.label)

@@ -210,6 +210,7 @@ class CollapseSeries:
         self.stepper = stepper
         self.signals = RimSignals(scene, stepper.v)
         self.rows: list[dict] = []
+        self._packed: list[list[float]] = []   # the rows as the checkpoint's table, kept between saves
         self.frames = SurfaceRecorder(scene, frames) if frames else None
 
     def record(self, report) -> None:
@@ -231,9 +232,18 @@ class CollapseSeries:
         if self.rows and "total" not in self.rows[-1]:
             self._add_energies(self.rows[-1])
 
+    @staticmethod
+    def _pack(row: dict) -> list[float]:
+        """A row of the checkpoint's table (NaN: no energies at this step)."""
+        return [row.get(c, math.nan) for c in TIMESERIES_COLUMNS]
+
     def snapshot(self) -> tuple[dict, dict]:
         arrays, state = self.stepper.snapshot()
-        series = np.array([[r.get(c, math.nan) for c in TIMESERIES_COLUMNS] for r in self.rows], dtype=float)
+        packed = self._packed
+        if packed:   # the last row packed may have been given its energies since (`finish`)
+            packed[-1] = self._pack(self.rows[len(packed) - 1])
+        packed.extend(self._pack(r) for r in self.rows[len(packed):])
+        series = np.array(packed, dtype=float)
         return ({**arrays, "series": series, **(self.frames.arrays() if self.frames is not None else {})},
                 {"t": self.stepper.t, "step": self.stepper.step_count, "stepper": state})
 
