@@ -60,6 +60,9 @@ TIMESERIES_COLUMNS = ["t", "dt", "rim_u_theta", "rim_v_theta", "rim_u_theta_elas
 # drift, max |E − E_0| / |E_0|, is reached at the last step (the balance decays)
 ENERGY_COLUMNS = ("kinetic", "strain", "total")
 ENERGY_EVERY = 10
+# a checkpoint every CHECKPOINT_EVERY steps (~0.7 s of the default run: each costs ~10 ms of
+# writes and syncs), at a stop (SIGINT/SIGTERM: the step reached) and at the end
+CHECKPOINT_EVERY = 250
 # Newton on ~1e-4 strains: the residual of μF − μJ^(−2β)F^(−T) has a floor near 1e-8 relative to
 # the released load, so rtol 1e-7 at a fixed step (the stepper sets atol = 1e-7 × that load's
 # residual norm; an adaptive step sets its own rtol, see solvers.generalized_alpha)
@@ -302,7 +305,7 @@ def run_description(params: ShellParams, settings: CollapseSettings, scene: Shel
 
 
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
-        resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 100,
+        resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = CHECKPOINT_EVERY,
         newton: dict | None = None, field_format: str = "vtx", identity: RunIdentity | None = None) -> dict:
     t_start, cpu_start = time.perf_counter(), time.process_time()
     identity = identity or shell_identity(params, settings, modes, newton)
