@@ -15,6 +15,7 @@ p̂ μ e_Θ (tension) in the forward picture.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import asdict, dataclass
 
@@ -159,10 +160,19 @@ class ShellScene(SolidScene):
             self.rim_points = PointEvaluator(msh, np.array([[p.R_I * math.sin(ti), p.R_I * math.cos(ti)],
                                                             [p.R_O * math.sin(ti), p.R_O * math.cos(ti)],
                                                             [0.0, p.R_I]]))
-        volume = ScalarFunctional(1.0 * self.weight * s.dx, comm)()
-        self.mean_radial = ScalarFunctional(s.u_components[0] / volume * self.weight * s.dx, comm)
-        self.mass_measure = ScalarFunctional(self.weight * s.dx, comm)   # reference volume
         self._reported_energy = None
+
+    @functools.cached_property
+    def mass_measure(self) -> ScalarFunctional:
+        """The reference volume (compiled on first use, as `mean_radial`: the unfolding uses neither)."""
+        return ScalarFunctional(self.weight * self.solid.dx, self.comm)
+
+    @functools.cached_property
+    def mean_radial(self) -> ScalarFunctional:
+        """The mean radial displacement over the volume."""
+        s = self.solid
+        volume = ScalarFunctional(1.0 * self.weight * s.dx, self.comm)()
+        return ScalarFunctional(s.u_components[0] / volume * self.weight * s.dx, self.comm)
 
     # --- dynamics -------------------------------------------------------------------------
     def inertia(self, a, dw):
