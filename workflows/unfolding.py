@@ -55,12 +55,12 @@ TIMESERIES_COLUMNS = ["t", "dt", "rim_u_theta", "rim_v_theta", "rim_u_theta_elas
 # the energies of the time series (kinetic, strain and their balance: the stepper's bookkeeping)
 # are evaluated at every ENERGY_EVERY-th step, at the released state and at the last step; the
 # rows between leave the three cells empty. The reported strain energy (evaluated without
-# cancellation, forms.energy_evaluation) costs as much as a residual, a fifth of a step at every
-# step; the balance is smooth on this scale (generalized-α's dissipation, ~1e-4 per step), and the
-# drift, max |E − E_0| / |E_0|, is reached at the last step (the balance decays)
+# cancellation, forms.energy_evaluation) costs as much as a residual: at every step it was a fifth
+# of the default run. Its balance decays (generalized-α's dissipation, ~1e-4 of it per step), so
+# the drift max |E − E_0| / |E_0| is that of the last row: the same number as over every step
 ENERGY_COLUMNS = ("kinetic", "strain", "total")
 ENERGY_EVERY = 10
-# a checkpoint every CHECKPOINT_EVERY steps (~0.7 s of the default run: each costs ~10 ms of
+# a checkpoint every CHECKPOINT_EVERY steps (~0.6 s of the default run; each costs ~10 ms of
 # writes and syncs), at a stop (SIGINT/SIGTERM: the step reached) and at the end
 CHECKPOINT_EVERY = 250
 # Newton on ~1e-4 strains: the residual of μF − μJ^(−2β)F^(−T) has a floor near 1e-8 relative to
