@@ -15,6 +15,7 @@ p̂ μ e_Θ (tension) in the forward picture.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import asdict, dataclass
 
@@ -159,10 +160,19 @@ class ShellScene(SolidScene):
             self.rim_points = PointEvaluator(msh, np.array([[p.R_I * math.sin(ti), p.R_I * math.cos(ti)],
                                                             [p.R_O * math.sin(ti), p.R_O * math.cos(ti)],
                                                             [0.0, p.R_I]]))
-        volume = ScalarFunctional(1.0 * self.weight * s.dx, comm)()
-        self.mean_radial = ScalarFunctional(s.u_components[0] / volume * self.weight * s.dx, comm)
-        self.mass_measure = ScalarFunctional(self.weight * s.dx, comm)   # reference volume
         self._reported_energy = None
+
+    @functools.cached_property
+    def mass_measure(self) -> ScalarFunctional:
+        """The reference volume (compiled on first use, as `mean_radial`: the unfolding uses neither)."""
+        return ScalarFunctional(self.weight * self.solid.dx, self.comm)
+
+    @functools.cached_property
+    def mean_radial(self) -> ScalarFunctional:
+        """The mean radial displacement over the volume."""
+        s = self.solid
+        volume = ScalarFunctional(1.0 * self.weight * s.dx, self.comm)()
+        return ScalarFunctional(s.u_components[0] / volume * self.weight * s.dx, self.comm)
 
     # --- dynamics -------------------------------------------------------------------------
     def inertia(self, a, dw):
@@ -170,6 +180,8 @@ class ShellScene(SolidScene):
 
     def residual_at(self, w_alpha, w_end):
         """The static residual with the state replaced (displacement formulation: one level)."""
+        if w_alpha is self.solid.w:    # the residual itself (a replace of this form costs ~50 ms)
+            return self.residual
         return ufl.replace(self.residual, {self.solid.w: w_alpha})
 
     def stored_energy(self, w):
@@ -180,7 +192,7 @@ class ShellScene(SolidScene):
         if self._reported_energy is None:
             density = small_strain_safe_density(s.energy, s.F, axisymmetric=True)
             self._reported_energy = density * self.weight * s.dx
-        return ufl.replace(self._reported_energy, {s.w: w})
+        return self._reported_energy if w is s.w else ufl.replace(self._reported_energy, {s.w: w})
 
     def kinetic(self, v):
         return kinetic_energy(self.params.rho, v, 2, self.weight, self.solid.dx)
@@ -272,6 +284,7 @@ class RimSignals:
         if s.u_components is not s.w:
             raise ValueError("RimSignals reads the unknown's components: a displacement formulation is required")
         self.scene, self.w, self.velocity = scene, s.w, velocity
+        self._arrays = (s.w.x.array, velocity.x.array)   # views of the local arrays
         self.comm = scene.comm
         ds_rim = s.ds(int(ShellMarker.RIM))
         area = ScalarFunctional(1.0 * scene.weight * ds_rim, self.comm)()
@@ -292,19 +305,20 @@ class RimSignals:
             self.nodes.append(k if here else -1)
         self.sin_op = math.sin(scene.params.theta_op)
 
-    def _nodal(self, f) -> np.ndarray:
-        """(u_R, u_Θ) at the probe nodes; each owned by one rank (the others add zero)."""
+    def _nodal(self, arr: np.ndarray) -> np.ndarray:
+        """(u_R, u_Θ) at the probe nodes of a local array; each owned by one rank (the others add zero)."""
         local = np.zeros((len(self.nodes), self.bs))
-        arr = f.x.array
         for i, k in enumerate(self.nodes):
             if k >= 0:
                 local[i] = arr[k * self.bs:(k + 1) * self.bs]
+        if self.comm.size == 1:
+            return local
         out = np.zeros_like(local)
         self.comm.Allreduce(local, out, op=MPI.SUM)
         return out
 
     def __call__(self) -> dict:
-        u_pt, v_pt = self._nodal(self.w), self._nodal(self.velocity)
+        u_pt, v_pt = self._nodal(self._arrays[0]), self._nodal(self._arrays[1])
         u_theta, v_theta = self.rim_mean.dot(self.w.x.petsc_vec), self.rim_mean.dot(self.velocity.x.petsc_vec)
         # the rim's meridional displacement without the axial translation u_z(pole) e_z
         # (e_z·e_Θ = −sin Θ at the rim; e_R = e_z at the pole) that the small polar support allows

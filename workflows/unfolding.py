@@ -37,7 +37,7 @@ from scenes.shell import RimSignals, ShellParams, ShellScene, SurfaceRecorder
 from solvers.generalized_alpha import ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
-from solvers.time_series import first_crossing, fft_periods
+from solvers.time_series import fft_periods, first_crossing, hermite_root
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
@@ -52,6 +52,17 @@ from workflows.run.provenance import write_meta
 TIMESERIES_COLUMNS = ["t", "dt", "rim_u_theta", "rim_v_theta", "rim_u_theta_elastic", "rim_v_theta_elastic",
                       "rim_u_R_inner", "rim_v_R_inner", "rim_u_R_outer", "pole_u_z", "kinetic", "strain", "total",
                       "newton_its", "rejected"]
+# the energies of the time series (kinetic, strain and their balance: the stepper's bookkeeping)
+# are evaluated at every ENERGY_EVERY-th step, at the released state and at the last step; the
+# rows between leave the three cells empty. The reported strain energy (evaluated without
+# cancellation, forms.energy_evaluation) costs as much as a residual: at every step it was a fifth
+# of the default run. Its balance decays (generalized-α's dissipation, ~1e-4 of it per step), so
+# the drift max |E − E_0| / |E_0| is that of the last row: the same number as over every step
+ENERGY_COLUMNS = ("kinetic", "strain", "total")
+ENERGY_EVERY = 10
+# a checkpoint every CHECKPOINT_EVERY steps (~0.6 s of the default run; each costs ~10 ms of
+# writes and syncs), at a stop (SIGINT/SIGTERM: the step reached) and at the end
+CHECKPOINT_EVERY = 250
 # Newton on ~1e-4 strains: the residual of μF − μJ^(−2β)F^(−T) has a floor near 1e-8 relative to
 # the released load, so rtol 1e-7 at a fixed step (the stepper sets atol = 1e-7 × that load's
 # residual norm; an adaptive step sets its own rtol, see solvers.generalized_alpha)
@@ -193,8 +204,8 @@ def collapse_stepper(scene: ShellScene, settings: CollapseSettings, newton: dict
 
 class CollapseSeries:
     """The collapse's record: a row per step (time, step, the rim signals and their rates, the
-    energies, Newton's work) and the surfaces at up to `frames` times; with the stepper's state it
-    is what a checkpoint holds."""
+    energies at every ENERGY_EVERY-th step and at the first and last, Newton's work) and the
+    surfaces at up to `frames` times; with the stepper's state it is what a checkpoint holds."""
 
     COUNTS = ("newton_its", "rejected")
 
@@ -202,28 +213,47 @@ class CollapseSeries:
         self.stepper = stepper
         self.signals = RimSignals(scene, stepper.v)
         self.rows: list[dict] = []
+        self._packed: list[list[float]] = []   # the rows as the checkpoint's table, kept between saves
         self.frames = SurfaceRecorder(scene, frames) if frames else None
 
     def record(self, report) -> None:
         st = self.stepper
-        e = st.energies()
-        self.rows.append({"t": st.t, "dt": report.dt if report else 0.0, **self.signals(), "kinetic": e["kinetic"],
-                          "strain": e["strain"], "total": e["total"],
-                          "newton_its": report.iterations if report else 0,
-                          "rejected": report.rejected if report else 0})
+        row = {"t": st.t, "dt": report.dt if report else 0.0, **self.signals(),
+               "newton_its": report.iterations if report else 0, "rejected": report.rejected if report else 0}
+        self.rows.append(row)
+        if report is None or st.step_count % ENERGY_EVERY == 0:
+            self._add_energies(row)
         if self.frames is not None:
             self.frames.record(st.step_count, st.t)
 
+    def _add_energies(self, row: dict) -> None:
+        e = self.stepper.energies()
+        row.update({c: e[c] for c in ENERGY_COLUMNS})
+
+    def finish(self) -> None:
+        """The energies of the last row (the stepper's current state) when its step had none."""
+        if self.rows and "total" not in self.rows[-1]:
+            self._add_energies(self.rows[-1])
+
+    @staticmethod
+    def _pack(row: dict) -> list[float]:
+        """A row of the checkpoint's table (NaN: no energies at this step)."""
+        return [row.get(c, math.nan) for c in TIMESERIES_COLUMNS]
+
     def snapshot(self) -> tuple[dict, dict]:
         arrays, state = self.stepper.snapshot()
-        series = np.array([[r[c] for c in TIMESERIES_COLUMNS] for r in self.rows], dtype=float)
+        packed = self._packed
+        if packed:   # the last row packed may have been given its energies since (`finish`)
+            packed[-1] = self._pack(self.rows[len(packed) - 1])
+        packed.extend(self._pack(r) for r in self.rows[len(packed):])
+        series = np.array(packed, dtype=float)
         return ({**arrays, "series": series, **(self.frames.arrays() if self.frames is not None else {})},
                 {"t": self.stepper.t, "step": self.stepper.step_count, "stepper": state})
 
     def restore(self, arrays: dict, saved: dict) -> None:
         self.stepper.restore(arrays, saved["stepper"])
-        self.rows.extend({c: (int(x) if c in self.COUNTS else float(x)) for c, x in zip(TIMESERIES_COLUMNS, r)}
-                         for r in arrays["series"])
+        self.rows.extend({c: (int(x) if c in self.COUNTS else float(x)) for c, x in zip(TIMESERIES_COLUMNS, r)
+                          if not (c in ENERGY_COLUMNS and math.isnan(x))} for r in arrays["series"])
         if self.frames is not None:
             self.frames.restore(arrays)
 
@@ -246,7 +276,7 @@ class CollapseEnd:
     def reached(self, t: float, rows: list[dict]) -> bool:
         for k in self.crossing:
             if self.crossing[k] is None:
-                self.crossing[k] = series_crossing(rows[-2:], k)
+                self.crossing[k] = segment_crossing(rows, k)
         tp, tr = self.crossing["rim_u_theta"], self.crossing["rim_u_R_inner"]
         if self.settings.t_end is not None:
             if t >= self.settings.t_end - 1e-12:
@@ -275,7 +305,7 @@ def run_description(params: ShellParams, settings: CollapseSettings, scene: Shel
 
 
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
-        resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = 100,
+        resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = CHECKPOINT_EVERY,
         newton: dict | None = None, field_format: str = "vtx", identity: RunIdentity | None = None) -> dict:
     t_start, cpu_start = time.perf_counter(), time.process_time()
     identity = identity or shell_identity(params, settings, modes, newton)
@@ -338,9 +368,11 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
             progress.set_total(end.t_found)   # the ETA is an upper bound (t_max) until both crossings are found
         progress.update(r["t"], None if stepper.step_count % 100 else
                         f"  t = {r['t']:8.3f}  Δt = {r['dt']:.2e}  rim u_Θ = {r['rim_u_theta']: .4e}  "
-                        f"rim u_R = {r['rim_u_R_inner']: .4e}  E = {r['total']:.6e}  its {r['newton_its']}",
+                        f"rim u_R = {r['rim_u_R_inner']: .4e}  E = {r.get('total', math.nan):.6e}  "
+                        f"its {r['newton_its']}",
                         t=f"{r['t']:.3f}")
     progress.close()
+    series.finish()
     save_checkpoint()     # the final state too: a later --resume with a larger t_end continues from it
     if fields is not None:
         fields.close()
@@ -381,6 +413,19 @@ def series_crossing(rows: list[dict], key: str, level: float = 0.0) -> float | N
     return first_crossing(t, y, level, v)
 
 
+def segment_crossing(rows: list[dict], key: str, level: float = 0.0) -> float | None:
+    """series_crossing of the last two rows (the same number: the Hermite root of their one
+    interval, or the linear crossing without rates), without building arrays (it runs every step)."""
+    if len(rows) < 2:
+        return None
+    r0, r1 = rows[-2], rows[-1]
+    rate = RATES.get(key)
+    if rate is None or rate not in r0:
+        return series_crossing(rows[-2:], key, level)
+    return hermite_root(float(r0["t"]), float(r1["t"]), float(r0[key]) - level, float(r1[key]) - level,
+                        float(r0[rate]), float(r1[rate]))
+
+
 def _f(v):
     return "not reached" if v is None else f"{v:.5g}"
 
@@ -390,7 +435,7 @@ def measures(rows: list[dict], forward_row: dict, mode_rows: list[dict]) -> dict
     t = np.array([r["t"] for r in rows])
     u_th = np.array([r["rim_u_theta"] for r in rows])
     u_r = np.array([r["rim_u_R_inner"] for r in rows])
-    E = np.array([r["total"] for r in rows])
+    E = np.array([r["total"] for r in rows if "total" in r])
     out = {"t_star_polar": series_crossing(rows, "rim_u_theta"), "t_star_radial": series_crossing(rows, "rim_u_R_inner"),
            "t_star_polar_elastic": series_crossing(rows, "rim_u_theta_elastic"),
            "relaxation_half_time": series_crossing(rows, "rim_u_theta", 0.5 * u_th[0]) if len(t) > 1 else None,
