@@ -69,6 +69,7 @@ VARIANTS = {"default": {}, "mesh_x2": {"params": {"n_thickness": 4, "n_meridian"
 AMPLITUDES = (0.005, 0.01, 0.02, 0.05, 0.1, 0.2)        # a / t
 KOITER_FIT = 3                                          # the smallest amplitudes in the Koiter fit
 KNOCKDOWN_CHECK = {"amplitude": 0.05, "variant": "mesh_x2"}   # one amplitude redone on the refined mesh
+TRUNCATION_CHECK = {"amplitudes": (0.1, 0.2), "variant": "harmonics_0_6"}   # the two about the measured value
 ROW_COLUMNS = ["variant", "phase", "step", "s", "p_kPa", "dV_ml", "amp2_mm", "amp4_mm", "pole_depth", "extra_pivots",
                "volume_unstable", "dp_ds", "dV_ds", "newton_its", "min_J"]
 H3D = 1.75              # mm, t/2: the committed 3D check's element size
@@ -418,14 +419,15 @@ def run_imperfection(comm: MPI.Comm, quiet: bool = False) -> None:
     t = SPECIMENS[SPECIMEN]["t"]
     table, paths = [], []
     mode_info = {}
-    for variant in ("default", KNOCKDOWN_CHECK["variant"]):
+    runs = {"default": AMPLITUDES, KNOCKDOWN_CHECK["variant"]: (KNOCKDOWN_CHECK["amplitude"],),
+            TRUNCATION_CHECK["variant"]: TRUNCATION_CHECK["amplitudes"]}
+    for variant, amps in runs.items():
         scene, step_max = build(variant, comm, imperfect=True)
         tr = Trace(scene, step_max, variant)
         bif = tr.to_bifurcation()
         shape = mode_shape(scene, bif.pop("mode"))
         tr.destroy()
         mode_info[variant] = bif
-        amps = AMPLITUDES if variant == "default" else (KNOCKDOWN_CHECK["amplitude"],)
         for a in amps:
             scene.set_imperfection(shape, a * t)
             res = imperfect_peak(scene, step_max, variant)
@@ -439,7 +441,8 @@ def run_imperfection(comm: MPI.Comm, quiet: bool = False) -> None:
                           f"{res['p_max_volume_kPa']} (volume), {res['ended']} {res['failure']}")
     default = [r for r in table if r["variant"] == "default"]
     p_c = mode_info["default"]["p_kPa"]
-    check = next(r for r in table if r["variant"] != "default")
+    check = next(r for r in table if r["variant"] == KNOCKDOWN_CHECK["variant"])
+    truncated = [r for r in table if r["variant"] == TRUNCATION_CHECK["variant"]]
     same = next(r for r in default if r["amplitude_over_t"] == KNOCKDOWN_CHECK["amplitude"])
     measured = THESIS["measured_volume"][SPECIMEN]
     summary = {"specimen": SPECIMEN, "p_bifurcation_kPa": p_c, "bifurcation": mode_info,
@@ -452,7 +455,15 @@ def run_imperfection(comm: MPI.Comm, quiet: bool = False) -> None:
                                    "p_max_kPa": check["p_max_pressure_kPa"], "default_p_max_kPa": same["p_max_pressure_kPa"],
                                    "rel_diff": (check["p_max_pressure_kPa"] - same["p_max_pressure_kPa"])
                                    / same["p_max_pressure_kPa"]},
+               "truncation_check": {"variant": TRUNCATION_CHECK["variant"], "rows": [
+                   {"amplitude_over_t": r["amplitude_over_t"], "p_max_kPa": r["p_max_pressure_kPa"],
+                    "default_p_max_kPa": next(d["p_max_pressure_kPa"] for d in default
+                                              if d["amplitude_over_t"] == r["amplitude_over_t"]),
+                    "p_max_volume_kPa": r["p_max_volume_kPa"]} for r in truncated],
+                   "amplitude_for_measured": amplitude_for(truncated, "p_max_volume_kPa", measured)},
                "other_specimens": [near_misses(s) for s in ("B18", "B22")]}
+    for r in summary["truncation_check"]["rows"]:
+        r["rel_diff"] = (r["p_max_kPa"] - r["default_p_max_kPa"]) / r["default_p_max_kPa"]
     out = rs.path
     write_csv(out / "peaks.csv", table, ["variant", "amplitude_over_t", "amplitude_mm", "p_max_pressure_kPa",
                                          "p_max_volume_kPa", "p_highest_held_kPa", "held_to_end", "dV_at_p_max_ml", "knockdown_pressure", "ended", "failure",
@@ -460,6 +471,7 @@ def run_imperfection(comm: MPI.Comm, quiet: bool = False) -> None:
     write_csv(out / "paths.csv", paths, ["amplitude_over_t"] + ROW_COLUMNS, comm)
     write_json(out / "summary.json", summary, comm)
     write_meta(out, {"amplitudes": list(AMPLITUDES), "koiter_fit": KOITER_FIT, "knockdown_check": KNOCKDOWN_CHECK,
+                     "truncation_check": {**TRUNCATION_CHECK, "amplitudes": list(TRUNCATION_CHECK["amplitudes"])},
                      "waves": list(WAVES), "angles": ANGLES, "step_max": STEP_MAX}, time.perf_counter() - t0, comm)
     rs.commit()
 
