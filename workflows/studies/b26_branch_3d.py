@@ -47,7 +47,7 @@ def buckle_station(scene2d) -> tuple[float, float]:
 
 def n2_amplitude_2d(scene2d, R: float, Y: float) -> float:
     """|U_r| of the n = 2 harmonic at (R, Y)."""
-    v = evaluate_at(scene2d.solid.w.sub(2).collapse(), np.array([[R, Y, 0.0]]))[0]
+    v = evaluate_at(scene2d.solid.w.sub(2).collapse(), np.array([[R, Y, 0.0]])).reshape(-1)
     return abs(0.5 * (v[0] + v[2]))
 
 
@@ -76,7 +76,7 @@ def evaluate_at(f, points: np.ndarray) -> np.ndarray:
         n_cells = mesh.topology.index_map(tdim).size_local
         mid = geometry.create_midpoint_tree(mesh, tdim, np.arange(n_cells, dtype=np.int32))
         cells[missing] = geometry.compute_closest_entity(tree, mid, mesh, points[missing])
-    return f.eval(points, cells)
+    return f.eval(points, cells).reshape(len(points), -1)
 
 
 def series_at(scene2d, coords: np.ndarray, pressure: bool):
