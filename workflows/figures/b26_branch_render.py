@@ -46,9 +46,11 @@ def main() -> None:
     plotter.set_background("white")
     plotter.add_mesh(outer, scalars=FIELD, cmap="coolwarm", clim=clim, smooth_shading=True, show_scalar_bar=False,
                      specular=0.2, ambient=0.35, diffuse=0.75)
-    plotter.add_mesh(inner, color="0.75", smooth_shading=True, opacity=1.0)
+    plotter.add_mesh(inner, color=(0.75, 0.75, 0.75), smooth_shading=True)
     plotter.enable_parallel_projection()
-    plotter.camera_position = [(70, -85, 60), (0, 0, 8), (0, 0, 1)]
+    centre = np.asarray(outer.center)
+    plotter.camera_position = [tuple(centre + np.array([120.0, -150.0, 110.0])), tuple(centre), (0, 0, 1)]
+    plotter.camera.parallel_scale = 0.62 * float(np.ptp(np.asarray(outer.points)[:, 0]))
     image = np.asarray(plotter.screenshot(return_img=True))
     plotter.close()
 
@@ -78,7 +80,6 @@ def main() -> None:
     a2.set_ylabel("cavity pressure p (kPa)")
     a2.legend(fontsize=SMALL)
     a2.set_title("the branch beside the axisymmetric path")
-    fig.tight_layout()
     save(fig, RESULTS / "studies" / "b26_branch_render.png", files)
 
 

@@ -50,9 +50,7 @@ def main() -> None:
         rr = [r for r in imp if r["amplitude_over_t"] == a and r["variant"] == "default"]
         a1.plot([r["dV_ml"] for r in rr], [r["p_kPa"] for r in rr], "-", color=cmap(k / max(1, len(amps) - 1)), lw=1,
                 label=f"imperfect, a = {a:g} t")
-    a1.axhline(measured, color="C1", ls="--", lw=1)
-    a1.annotate(f"measured, volume control: {measured:.3f} kPa", (0.2, measured), textcoords="offset points",
-                xytext=(0, 4), fontsize=SMALL, color="C1")
+    a1.axhline(measured, color="C1", ls="--", lw=1, label=f"measured, volume control: {measured:.3f} kPa")
     if default["ended"] == "failed":
         last = on[-1]
         a1.plot(last["dV_ml"], last["p_kPa"], "x", color="C3", ms=10, mew=2)
@@ -64,7 +62,7 @@ def main() -> None:
     a1.set_xlabel("cavity volume change ΔV (ml)")
     a1.set_ylabel("cavity pressure p (kPa)")
     a1.set_title("B = 26: the axisymmetric path, the n = 2 branch and imperfect domes")
-    a1.legend(fontsize=SMALL, loc="upper right")
+    a1.legend(fontsize=SMALL, loc="upper left")
 
     # (b) amplitudes along the branch
     a2.plot([r["dV_ml"] for r in on], [r["amp2_mm"] for r in on], "o-", color="C3", ms=3.5, label="n = 2")
@@ -102,7 +100,6 @@ def main() -> None:
     a3.set_ylabel("maximum pressure (kPa)")
     a3.set_title("imperfection sensitivity")
     a3.legend(fontsize=SMALL, loc="lower left")
-    fig.tight_layout()
     save(fig, SRC / "b26_branch.png", list(files.values()))
 
 
