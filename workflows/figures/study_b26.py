@@ -132,7 +132,9 @@ def main() -> None:
     bif = summary.get("bifurcation") or {}
     a4.set_title("measured critical pressures (kPa; thesis Tables 6.2–6.4) beside ours. "
                  + (f"B = 26: n = {bif['n']} bifurcation at {bif['p_kPa']:.2f} kPa (harmonic study); " if bif else "")
-                 + "the branch after it is not traced, so whether the dome snaps there is unknown", fontsize=9)
+                 + ("the branch after it is subcritical (b26_branch.png)" if (summary.get("branch") or {}).get("traced")
+                    and summary["branch"].get("subcritical") else
+                    "the branch after it is not traced, so whether the dome snaps there is unknown"), fontsize=9)
     fig.suptitle("the B = 26 dome: P$_{cr}$ under refinement, the loading rate, measured against modelled", fontsize=10)
     save(fig, RESULTS / "studies" / "b26.png", [levels_csv, summary_json, table_csv])
 

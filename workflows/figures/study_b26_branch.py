@@ -94,6 +94,10 @@ def main() -> None:
     chk = isum["knockdown_check"]
     a3.plot(chk["amplitude_over_t"], chk["p_max_kPa"], "x", color="k", ms=9, mew=2,
             label=f"mesh ×2 at a = {chk['amplitude_over_t']:g} t ({100 * chk['rel_diff']:+.2f} %)")
+    tr = isum.get("truncation_check")
+    if tr:
+        a3.plot([r["amplitude_over_t"] for r in tr["rows"]], [r["p_max_kPa"] for r in tr["rows"]], "^", color="C4", ms=8,
+                label="harmonics 0–6 (" + ", ".join(f"{100 * r['rel_diff']:+.1f} %" for r in tr["rows"]) + ")")
     if isum.get("amplitude_for_measured"):
         a3.axvline(isum["amplitude_for_measured"], color="C1", lw=0.8, ls=":")
     a3.set_xlabel("n = 2 imperfection amplitude a / t")

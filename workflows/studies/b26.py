@@ -510,10 +510,15 @@ def post_buckled_unexplained(control: str, row: dict, bif: dict, branch: dict, i
                 f"({a:.3f} t): not measured in the thesis, so the amplitude is inferred, not confirmed; other "
                 "non-axisymmetric imperfections (thickness, odd harmonics) are not modelled")
     sp = row["pid_setpoint_kPa"]
+    imperfect = ("" if imperfection is None or not imperfection.get("amplitude_for_measured") else
+                 f"; with the imperfection that matches the volume-controlled test the dome would snap at "
+                 f"{THESIS['measured_volume']['B26']:.3f} kPa, below the set-point, so the loop drives it past the "
+                 "snap either way")
     return (f"the perfect dome snaps at the subcritical bifurcation ({bif['p_kPa']:.2f} kPa) under pressure "
             f"control; the recorded {measured:.3f} kPa is {100 * (measured / bif['p_kPa'] - 1):+.1f} % above it and "
             f"{100 * (measured / sp - 1):+.1f} % from the PID set-point {sp:.3f} kPa: a controller overshoot past the "
-            "snap, which bounds the shell's critical pressure from above only")
+            f"snap, which bounds the shell's critical pressure from above only{imperfect}; the size of the "
+            "overshoot is not modelled")
 
 
 def run_table(comm: MPI.Comm) -> None:
