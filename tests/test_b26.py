@@ -82,7 +82,7 @@ def test_the_table_reads_the_numbers_it_cites(committed):
                for r in b26_rows)
     assert all(r["ours_bifurcation_kPa"] in ("", None) for r in rows if r["specimen"] != "B26")
     # the committed table is what the code makes of the committed inputs
-    again = b26.table_rows(committed["levels"], committed["loading"], committed["harmonic"])
+    again = b26.table_rows(committed["levels"], committed["loading"], committed["harmonic"], b26.post_buckling())
     for a, b in zip(again, rows):
         for k, v in a.items():
             if isinstance(v, float):
@@ -91,10 +91,18 @@ def test_the_table_reads_the_numbers_it_cites(committed):
                 assert b[k] == v, k
 
 
-def test_summary_claims_no_branch_and_cites_the_bifurcation(committed):
+def test_summary_cites_the_branch_and_the_bifurcation(committed):
+    """summary.json's branch and imperfection entries are the committed b26_branch studies'."""
     s = committed["summary"]
-    assert s["branch"]["traced"] is False and s["branch"]["reason"]
-    assert s["imperfection"] == []
+    post = b26.post_buckling()
+    run = next(r for r in post["branch"]["runs"] if r["variant"] == "default")
+    assert s["branch"]["traced"] is True and s["branch"]["subcritical"] is run["branch"]["subcritical"]
+    assert s["branch"]["p_snap_kPa"] == pytest.approx(run["bifurcation"]["p_kPa"], rel=1e-12)
+    assert len(s["branch"]["validated_against_3d"]) >= 2
+    assert [r["amplitude_over_t"] for r in s["imperfection"]] == [r["amplitude_over_t"] for r in
+                                                                 post["imperfection"]["imperfection"]]
+    assert len(s["imperfection"]) >= 4
+    assert {"amplitude_over_t", "p_max_volume_kPa", "p_max_pressure_kPa"} <= set(s["imperfection"][0])
     assert s["bifurcation"]["n"] == 2
     assert s["bifurcation"]["p_kPa"] == pytest.approx(b26.first_bifurcation(committed["harmonic"], "B26")["p_kPa"])
     levels = s["p_cr_levels"]
