@@ -233,7 +233,7 @@ b26:
 	$(PY) -m workflows.studies.b26 loading --quiet
 	$(PY) -m workflows.studies.b26_branch branch --quiet
 	$(PY) -m workflows.studies.b26_branch imperfection --quiet
-	$(PY) -m workflows.studies.b26_branch check3d --quiet
+	$(PY) -m workflows.studies.b26_branch_3d --quiet
 	$(PY) -m workflows.studies.b26 table
 	$(PY) -m workflows.figures.study_b26
 	$(PY) -m workflows.figures.study_b26_branch

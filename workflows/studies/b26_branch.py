@@ -4,7 +4,7 @@ symmetry class, the default dome mesh and element, the clamped base).
 
     python -m workflows.studies.b26_branch branch        # results/studies/b26_branch/  (~6 min once compiled)
     python -m workflows.studies.b26_branch imperfection  # results/studies/b26_imperfection/
-    python -m workflows.studies.b26_branch check3d       # results/studies/b26_branch_3d/ (serial, ~10 min)
+    python -m workflows.studies.b26_branch_3d            # results/studies/b26_branch_3d/ (serial, ~10 min)
 
 `branch` traces the axisymmetric path with the arc-length follower until the tangent gains a
 negative pivot with the pressure still rising (the bifurcation), locates it by the zero of the
@@ -28,7 +28,7 @@ amplitudes and interpolates the amplitude that gives the thesis' volume-controll
 For B = 18 and B = 22 it reads how close any n ≥ 1 harmonic comes to their limit points from the
 committed harmonic study (the lowest λ_n/λ_n(0) at the last state before P_cr).
 
-`check3d` maps two states of the default branch into the 3D solid (scenes.dome_3d, quadratic
+workflows.studies.b26_branch_3d maps two states of the default branch into the 3D solid (scenes.dome_3d, quadratic
 tetrahedra of size h = t/2, Taylor–Hood) and solves the 3D equilibrium at the same cavity volume
 from them: the 3D pressure beside the branch's, and how far the 3D state moved from the mapped one.
 """
@@ -42,7 +42,6 @@ import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 
-from parameters import ParameterError
 from parameters.published import SPECIMENS, THESIS
 from scenes.dome import KPA, ML, DomeParams
 from scenes.dome_harmonics import DomeHarmonicsScene
@@ -52,7 +51,7 @@ from workflows.run.identity import RunIdentity
 from workflows.run.output import begin_set, read_csv, result_path, write_csv, write_json
 from workflows.run.provenance import write_meta
 
-PARTS = ("branch", "imperfection", "check3d")
+PARTS = ("branch", "imperfection")
 SPECIMEN = "B26"
 WAVES = (0, 2, 4)
 ANGLES = 8
@@ -480,7 +479,7 @@ def run_imperfection(comm: MPI.Comm, quiet: bool = False) -> None:
 
 def build_parser() -> Parser:
     parser = Parser("python -m workflows.studies.b26_branch", __doc__)
-    parser.add_argument("part", choices=PARTS, help="branch (part 2), imperfection (part 3) or check3d")
+    parser.add_argument("part", choices=PARTS, help="branch (part 2) or imperfection (part 3)")
     parser.add_argument("--quiet", action="store_true")
     return parser
 
@@ -495,14 +494,8 @@ def main(argv=None) -> None:
     comm = MPI.COMM_WORLD
     if args.part == "branch":
         run_branch(comm, args.quiet)
-    elif args.part == "imperfection":
-        run_imperfection(comm, args.quiet)
     else:
-        from workflows.studies.b26_branch_3d import run_check3d
-
-        if comm.size != 1:
-            raise ParameterError("ranks", comm.size, "1 (the 3D check maps states point by point in serial)")
-        run_check3d(comm, args.quiet)
+        run_imperfection(comm, args.quiet)
 
 
 if __name__ == "__main__":

@@ -1,4 +1,6 @@
-"""The 3D check of the coupled-harmonics branch (workflows.studies.b26_branch check3d).
+"""The 3D check of the coupled-harmonics branch of workflows.studies.b26_branch.
+
+    python -m workflows.studies.b26_branch_3d [--quiet]     # results/studies/b26_branch_3d/ (serial, ~10 min)
 
 Two states of the default n = 2 branch are mapped into the whole dome in 3D (scenes.dome_3d:
 quadratic tetrahedra of size H3D, Taylor–Hood), and the 3D equilibrium at the same cavity volume
@@ -23,7 +25,8 @@ from parameters.published import SPECIMENS
 from scenes.dome import KPA, ML, DomeParams
 from scenes.dome_3d import Dome3DScene
 from solvers.continuation.branch import FixedResponse
-from workflows.run.cli import say
+from parameters import ParameterError
+from workflows.run.cli import Parser, run_cli, say
 from workflows.run.identity import RunIdentity
 from workflows.run.output import begin_set, write_json
 from workflows.run.provenance import write_meta
@@ -166,3 +169,26 @@ def run_check3d(comm: MPI.Comm, quiet: bool = False) -> None:
     follower.destroy()
     tr.destroy()
     rs.commit()
+
+
+def build_parser() -> Parser:
+    parser = Parser("python -m workflows.studies.b26_branch_3d", __doc__)
+    parser.add_argument("--quiet", action="store_true")
+    return parser
+
+
+def plan(argv=None):
+    """The validated command line (nothing written)."""
+    return build_parser().parse(argv)
+
+
+def main(argv=None) -> None:
+    args = plan(argv)
+    comm = MPI.COMM_WORLD
+    if comm.size != 1:
+        raise ParameterError("ranks", comm.size, "1 (the 3D check maps states point by point in serial)")
+    run_check3d(comm, args.quiet)
+
+
+if __name__ == "__main__":
+    run_cli(main)
