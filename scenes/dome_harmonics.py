@@ -3,7 +3,8 @@ coupled Fourier harmonics (forms.coupled_harmonics) instead of one axisymmetric 
 
 Same mesh, element, material, clamped base and cavity load as scenes.dome for the same
 DomeParams; the unknown carries the harmonics n = 0, m, 2m, … of one symmetry class. On the
-axisymmetric path every n ≥ 1 amplitude stays exactly zero (the residual has no component there),
+axisymmetric path every n ≥ 1 amplitude stays zero to rounding (the residual has no component
+there; B = 26 reaches 1e−14 mm before its bifurcation),
 and the tangent is block diagonal with the blocks of forms.harmonic: the inertia of the path
 counts the unstable harmonics, so the bifurcation the harmonic study found is a rise of the
 negative pivots here — the check that the two models agree. With `imperfect`, the reference
