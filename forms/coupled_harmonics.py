@@ -73,7 +73,7 @@ class CoupledHarmonics:
         self.space = Z = fem.functionspace(msh, basix.ufl.mixed_element(elements))
         self.w = fem.Function(Z, name="harmonics")
         self.dw = ufl.TestFunction(Z)
-        self.formulation = "mixed"
+        self._dofs: dict = {}      # collapsed sub-space dof maps, built once (a collapse builds a dofmap)
         parts = ufl.split(self.w)
         self.u_parts = parts[0::2]          # per harmonic: (U_r, U_z) for n = 0, ζ = (s, U_z, d) for n ≥ 1
         self.q_parts = parts[1::2]
@@ -151,21 +151,29 @@ class CoupledHarmonics:
         imap = self.space.dofmap.index_map
         return imap.size_global * self.space.dofmap.index_map_bs
 
+    def _owned_sub_dofs(self, *path: int) -> np.ndarray:
+        """This rank's owned dofs of the sub-space at `path` (e.g. (2, 1): harmonic 1's U_z), in
+        the collapsed space's order; cached."""
+        if path not in self._dofs:
+            V = self.space
+            for i in path:
+                V = V.sub(i)
+            dofs = np.asarray(V.collapse()[1], dtype=np.int32)
+            self._dofs[path] = dofs
+        return self._dofs[path]
+
     def harmonic_dofs(self, index: int, pressure: bool = False) -> np.ndarray:
         """This rank's owned dofs of harmonic number `index` (its displacement, or its pressure)."""
         n_owned = self.space.dofmap.index_map.size_local * self.space.dofmap.index_map_bs
-        dofs = np.asarray(self.space.sub(2 * index + int(pressure)).collapse()[1], dtype=np.int32)
+        dofs = self._owned_sub_dofs(2 * index + int(pressure))
         return np.sort(dofs[dofs < n_owned])
 
     def component_dofs(self, index: int) -> list[np.ndarray]:
         """Per displacement component of harmonic number `index`, this rank's owned dofs, node by
         node in the same order for every component."""
         n_owned = self.space.dofmap.index_map.size_local * self.space.dofmap.index_map_bs
-        V = self.space.sub(2 * index)
-        out = []
-        for c in range(V.num_sub_spaces):
-            dofs = np.asarray(V.sub(c).collapse()[1], dtype=np.int32)
-            out.append(dofs)
+        ncomp = 2 if self.wave_numbers[index] == 0 else 3
+        out = [self._owned_sub_dofs(2 * index, c) for c in range(ncomp)]
         owned = np.all([d < n_owned for d in out], axis=0)
         return [d[owned] for d in out]
 

@@ -52,6 +52,10 @@ class DomeHarmonicsScene(LoadedScene):
         self.cavity_volume = ScalarFunctional(self.volume_form, comm)
         self.V0 = self.cavity_volume()
         self._pole = PointEvaluator(self.domain.mesh, np.array([g.pole_outer]))
+        # the axisymmetric part (n = 0) as a plain Function for the pole's point value, its dof
+        # map built once
+        V0, self._n0_dofs = s.space.sub(0).collapse()
+        self._n0 = fem.Function(V0)
 
     def _conditions(self) -> list:
         """Clamped base for every harmonic; on the axis the regularity of each wave number
@@ -86,11 +90,11 @@ class DomeHarmonicsScene(LoadedScene):
     def load_scale(self) -> float:
         return self.params.load_scale
 
-    def harmonic_amplitude(self, index: int, field: fem.Function | None = None) -> float:
+    def harmonic_amplitude(self, index: int, values: np.ndarray | None = None) -> float:
         """max over the nodes of |U^n| = |(U_r, U_z, U_θ)| of harmonic number `index` (mm), of the
-        state or of `field` (e.g. the imperfection): how far it is from axisymmetric there."""
+        state or of `values` (an array of w's layout, e.g. a mode): how far it is from axisymmetric there."""
         s = self.solid
-        x = (s.w if field is None else field).x.array
+        x = s.w.x.array if values is None else values
         comps = s.component_dofs(index)
         if s.wave_numbers[index] == 0:
             ur, uz, ut = x[comps[0]], x[comps[1]], 0.0
@@ -103,8 +107,8 @@ class DomeHarmonicsScene(LoadedScene):
         """The pressure (kPa), the cavity volume change (ml), the pole's u_z (mm; only n = 0 moves
         the axis) and depth below the base plane, each harmonic's amplitude and the smallest det F."""
         s = self.solid
-        u0 = s.w.sub(0).collapse()
-        uz = float(self._pole(u0)[0, 1])
+        self._n0.x.array[:] = s.w.x.array[self._n0_dofs]
+        uz = float(self._pole(self._n0)[0, 1])
         g = self.geometry
         out = {"p_kPa": float(self.pressure.value) * KPA, "dV_ml": (self.cavity_volume() - self.V0) * ML,
                "pole_uz_mm": uz, "pole_depth": (g.y_base - (g.pole_outer[1] + uz)) / g.height}

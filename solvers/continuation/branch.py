@@ -14,45 +14,16 @@ tangent, orthogonal to φ).
 
 from __future__ import annotations
 
-import numpy as np
-from dolfinx import fem
-from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
-from slepc4py import SLEPc
 
 from solvers.continuation.path import PathPoint
-from solvers.snes import set_options, unique_prefix
+from solvers.modes import eigenpairs_nearest_zero
 
 
-def eigenpairs_nearest_zero(K_form, M_form, bcs, nev: int = 2, prefix: str = "crit_") -> list[tuple[float, PETSc.Vec]]:
+def critical_pairs(K_form, M_form, bcs, nev: int = 2, prefix: str = "crit_") -> list[tuple[float, PETSc.Vec]]:
     """The `nev` eigenpairs (ω², φ) of K φ = ω² M φ nearest zero at the current state, ascending
-    in |ω²|; φ normalised to φᵀ M φ = 1."""
-    K = fem_petsc.assemble_matrix(K_form, bcs=bcs, diagonal=1.0)
-    K.assemble()
-    M = fem_petsc.assemble_matrix(M_form, bcs=bcs, diagonal=0.0)
-    M.assemble()
-    eps = SLEPc.EPS().create(K.getComm())
-    pfx = unique_prefix(prefix)
-    set_options(pfx, {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0,
-                      "eps_target_magnitude": None, "eps_tol": 1e-10, "st_ksp_type": "preonly",
-                      "st_pc_type": "cholesky", "st_pc_factor_mat_solver_type": "mumps",
-                      "st_mat_mumps_icntl_13": 1})
-    eps.setOptionsPrefix(pfx)
-    eps.setOperators(K, M)
-    eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
-    eps.setDimensions(nev)
-    eps.setFromOptions()
-    eps.solve()
-    pairs = []
-    for i in range(min(nev, eps.getConverged())):
-        v = K.createVecRight()
-        value = float(eps.getEigenpair(i, v).real)
-        pairs.append((value, v))
-    eps.destroy()
-    K.destroy()
-    M.destroy()
-    if len(pairs) < nev:
-        raise RuntimeError(f"SLEPc converged {len(pairs)} of {nev} eigenpairs nearest zero")
+    in |ω²| (K an indefinite mixed saddle: LDLᵀ)."""
+    pairs = eigenpairs_nearest_zero(K_form, M_form, bcs, nev, prefix, factor="cholesky", require=True)
     return sorted(pairs, key=lambda p: abs(p[0]))
 
 
@@ -86,13 +57,3 @@ class FixedResponse:
 
     def set_gradient(self, tangent, lam: float, r: float, dw) -> None:
         tangent.set_gradient(1.0 / self.r_ref, 0.0)
-
-
-def owned_array(v: PETSc.Vec) -> np.ndarray:
-    return v.getArray(readonly=True).copy()
-
-
-def set_function(f: fem.Function, values: np.ndarray) -> None:
-    """This rank's owned values into `f`, ghosts updated."""
-    f.x.petsc_vec.getArray()[: values.size] = values
-    f.x.scatter_forward()

@@ -415,7 +415,9 @@ def branch_summary(post: dict) -> dict:
 def table_rows(levels: dict, loading: dict, harmonic: dict, post: dict | None = None) -> list[dict]:
     post = post or {"branch": None, "imperfection": None, "check3d": None}
     rows = []
+    b26_branch = branch_summary(post)
     for specimen in SPECIMENS:
+        branch = b26_branch if specimen == "B26" else None
         fam = converged_p_cr(levels, specimen)
         axis = fam["p_cr_finest_kPa"]
         bif = first_bifurcation(harmonic, specimen)
@@ -433,7 +435,6 @@ def table_rows(levels: dict, loading: dict, harmonic: dict, post: dict | None = 
                    "ours_first_instability_kPa": first,
                    "pump_p_max_over_p_cr": None if dyn is None else dyn["p_max_over_p_cr"],
                    "pid_setpoint_kPa": None, "measured_over_setpoint": None}
-            branch = branch_summary(post) if specimen == "B26" else None
             if control == "volume":
                 if bif is None:
                     mech = "axisymmetric limit point (no n >= 1 mode before it)"

@@ -45,7 +45,8 @@ from mpi4py import MPI
 from parameters.published import SPECIMENS, THESIS
 from scenes.dome import KPA, ML, DomeParams
 from scenes.dome_harmonics import DomeHarmonicsScene
-from solvers.continuation.branch import eigenpairs_nearest_zero, switch_branch
+from solvers.continuation import ContinuationStopped
+from solvers.continuation.branch import critical_pairs, switch_branch
 from workflows.run.cli import Parser, check_interrupt, run_cli, say
 from workflows.run.identity import RunIdentity
 from workflows.run.output import begin_set, read_csv, result_path, write_csv, write_json
@@ -95,7 +96,7 @@ class Trace:
         self.scene, self.variant = scene, variant
         self.follower = f = scene.path_follower("branch_", step_max=step_max, step=min(0.5, step_max),
                                                 max_steps=MAX_STEPS)
-        self.M_form = fem.form(scene.solid.mass())
+        self._M_form = None         # the mass of the critical-mode problem, compiled when first needed
         self.rows: list[dict] = []
         self.states: list[np.ndarray] = []
         self.keep_states = keep_states
@@ -121,7 +122,9 @@ class Trace:
     def critical(self) -> tuple[float, np.ndarray, object]:
         """(ω², the mode's share in each harmonic, the mode as a PETSc Vec) nearest zero here."""
         sc = self.scene
-        value, vec = eigenpairs_nearest_zero(self.follower.sys.K, self.M_form, sc.bcs, nev=2)[0]
+        if self._M_form is None:
+            self._M_form = fem.form(sc.solid.mass())
+        value, vec = critical_pairs(self.follower.sys.K, self._M_form, sc.bcs, nev=2)[0]
         arr = vec.getArray(readonly=True)
         share = np.array([sc.comm.allreduce(float(np.sum(arr[sc.solid.harmonic_dofs(i)] ** 2)))
                           for i in range(len(sc.solid.wave_numbers))])
@@ -134,8 +137,8 @@ class Trace:
         while True:
             try:
                 record = f.step()
-            except Exception as exc:      # the follower's ContinuationStopped, or a solver error
-                raise RuntimeError(f"{self.variant}: the axisymmetric path failed before the bifurcation: {exc}")
+            except ContinuationStopped as exc:
+                raise RuntimeError(f"{self.variant}: the axisymmetric path failed before the bifurcation: {exc}") from exc
             if record["dload_ds"] <= 0:
                 return None
             if record["extra_pivots"] >= 1:
@@ -167,7 +170,7 @@ class Trace:
         self.follower.destroy()
 
 
-def branch_features(rows: list[dict], bif: dict, extrema: list[dict], s_switch: float) -> dict:
+def branch_features(rows: list[dict], bif: dict, extrema: list[dict], s_switch: float, V0: float) -> dict:
     """What the branch does: subcritical or not, where a pump (volume control) loses it."""
     br = [r for r in rows if r["phase"] == "branch"]
     if len(br) < 2:
@@ -182,7 +185,8 @@ def branch_features(rows: list[dict], bif: dict, extrema: list[dict], s_switch: 
             "p_first_branch_kPa": br[0]["p_kPa"], "amp2_first_branch_mm": br[0]["amp2_mm"],
             "volume_stable_on_branch_start": br[0]["volume_unstable"] == 0,
             "first_volume_unstable": None if unstable_v is None else {k: unstable_v[k] for k in ("p_kPa", "dV_ml", "amp2_mm")},
-            "volume_max": None if vmax is None else {"p_kPa": vmax["load"] * KPA, "dV_ml": None, "s": vmax["s"]},
+            "volume_max": None if vmax is None else {"p_kPa": vmax["load"] * KPA, "dV_ml": (vmax["response"] - V0) * ML,
+                                                     "s": vmax["s"]},
             "p_min_kPa": pmin["p_kPa"], "dV_at_p_min_ml": pmin["dV_ml"], "amp2_max_mm": max(r["amp2_mm"] for r in br),
             "pole_depth_reached": max(r["pole_depth"] for r in br)}
 
@@ -198,12 +202,7 @@ def trace_branch(variant: str, comm: MPI.Comm, keep_states: bool = False):
     s_switch = tr.follower.point.s
     n_axis = len(tr.rows)
     ended, failure = tr.follow_branch(bif.pop("mode"))
-    V0 = scene.V0
-    extrema = [dict(e) for e in tr.follower.state.extrema]
-    feats = branch_features(tr.rows, bif, extrema, s_switch)
-    if feats.get("volume_max"):
-        vm = next(e for e in extrema if e["s"] == feats["volume_max"]["s"])
-        feats["volume_max"]["dV_ml"] = (vm["response"] - V0) * ML
+    feats = branch_features(tr.rows, bif, tr.follower.state.extrema, s_switch, scene.V0)
     out = {"variant": variant, "dofs": scene.num_dofs(), "wave_numbers": list(scene.solid.wave_numbers),
            "n_angles": scene.solid.n_angles, "step_max": step_max, "bifurcation": bif, "branch": feats,
            "ended": ended, "failure": failure, "axisymmetric_steps": n_axis, "branch_steps": len(tr.rows) - n_axis,
@@ -330,8 +329,7 @@ def mode_shape(scene: DomeHarmonicsScene, mode_vec) -> np.ndarray:
     keep = scene.solid.displacement_dofs()
     shape = np.zeros_like(arr)
     shape[keep] = arr[keep]
-    scene.imperfection.x.array[:] = shape
-    amp = max(scene.harmonic_amplitude(i, scene.imperfection) for i in range(len(scene.solid.wave_numbers)))
+    amp = max(scene.harmonic_amplitude(i, shape) for i in range(len(scene.solid.wave_numbers)))
     return shape / amp
 
 

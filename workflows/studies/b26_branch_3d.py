@@ -43,7 +43,8 @@ def buckle_station(scene2d) -> tuple[float, float]:
 
     f = scene2d.solid.w.sub(2).collapse()
     bv = BoundaryValues(f.function_space, scene2d.domain.facet_tags, DomeMarker.OUTER)
-    ur = 0.5 * np.abs(bv(f)[:, 0] + bv(f)[:, 2])
+    zeta = bv(f)
+    ur = 0.5 * np.abs(zeta[:, 0] + zeta[:, 2])
     k = int(np.argmax(ur))
     return float(bv.coordinates[k, 0]), float(bv.coordinates[k, 1])
 
