@@ -281,10 +281,11 @@ STEPS_FILE := .scratch/make-steps
 JOBS ?= $(shell nproc 2>/dev/null || echo 1)
 PARALLEL = $(if $(findstring -j,$(MAKEFLAGS))$(findstring jobserver,$(MAKEFLAGS)),,-j$(JOBS))
 figures:
-	@mkdir -p .scratch && rm -f $(STEPS_FILE); \
+	@mkdir -p .scratch && rm -f $(STEPS_FILE) $(STEPS_FILE).times; start=$$(date +%s); \
 	total=$$($(MAKE) --no-print-directory -n report | grep -c '^container/make-step '); \
 	echo "make figures: $$total steps"; \
-	SOFTSHELL_STEPS_FILE=$(CURDIR)/$(STEPS_FILE) SOFTSHELL_STEPS_TOTAL=$$total $(MAKE) --no-print-directory $(PARALLEL) report
+	SOFTSHELL_STEPS_FILE=$(CURDIR)/$(STEPS_FILE) SOFTSHELL_STEPS_TOTAL=$$total $(MAKE) --no-print-directory $(PARALLEL) report && \
+	echo "make figures: $$total steps in $$(( $$(date +%s) - start )) s wall (each step's time: $(STEPS_FILE).times)"
 report: verification snap-through unfolding studies atlas-figures results/README.md
 
 results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(ATLAS_FIG) $(UNF)/summary.json $(DEPS_workflows.figures.gallery)

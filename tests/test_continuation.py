@@ -61,3 +61,20 @@ def test_the_step_controller_aims_at_its_targets():
     load = StepController(ContinuationSettings(control="pressure"))
     assert load.assess(1.0, 0.9, 80.0, 2, order=3).reject is None
     assert load.assess(1.0, 0.0, 0.0, 16, order=3).next_step == pytest.approx(0.5)
+
+
+
+def test_an_extremum_inside_the_first_step_is_not_lost():
+    """Hermite-only critical points run through the starting point too. On B = 18 a first step of
+    7 (the benchmark's coarse sketch) lands past the pressure maximum, so P_cr lies between the
+    unloaded state and step 1; without the start the path would report no P_cr at all."""
+    bench = DomeBench("B18", MPI.COMM_WORLD)
+    located = bench.trace()
+    rows: list = []
+    run = bench.trace(path=rows, locate_extrema=False, step=7.0, step_max=10.0, path_tolerance=0.9,
+                      turn_deg=25.0, max_turn_deg=56.25, tolerance=1e-2)
+    assert run["ended"] == "pole_below_base"
+    assert rows[1]["dV_ml"] > located["dV_cr_ml"]           # step 1 is past the limit point
+    # one Hermite cubic over a step of 7 (the benchmark measures 1.0e-2 on P_cr, 7e-2 on ΔV_cr)
+    assert run["p_cr_kPa"] == pytest.approx(located["p_cr_kPa"], rel=2e-2)
+    assert run["dV_cr_ml"] == pytest.approx(located["dV_cr_ml"], rel=0.15)

@@ -152,7 +152,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     if fields is not None:
         fields.close()
     wall = time.perf_counter() - t_start
-    crit = critical_points(follower.state.history, scene.V0, follower.state.extrema if follower.cfg.locate_extrema else None)
+    crit = critical_points(follower.records(), scene.V0, follower.state.extrema if follower.cfg.locate_extrema else None)
     energy, complete, energy_note = checked_energy(*energy_released(rows, crit, params.stop_depth))
     status, diagnosis = _status(params, ended, failure, branch.diagnosis, energy_note)
     summary = path_summary(case, params, scene, follower, crit, energy, complete, wall, status)

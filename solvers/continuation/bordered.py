@@ -79,6 +79,17 @@ class BorderedTangent:
         out_w.axpy(-x_lam, self._b)
         return x_lam
 
+    def solve_unloaded(self, rhs_lam: float, out_w: PETSc.Vec) -> float:
+        """`solve` with rhs_w = 0 (the path's tangent): one back-substitution, x_w = −x_λ K⁻¹R_λ."""
+        self.ksp.solve(self.R_load, self._b)
+        denom = self.c_lam - self.c_w.dot(self._b)
+        if denom == 0.0 or not math.isfinite(denom):
+            raise SolverError("singular bordered system", 0, "DIVERGED_BORDER", [])
+        x_lam = rhs_lam / denom
+        self._b.copy(out_w)
+        out_w.scale(-x_lam)
+        return x_lam
+
     def destroy(self) -> None:
         for obj in (self.ksp, self.K, self.R_load, self.r_w, self.c_w, self._a, self._b):
             obj.destroy()

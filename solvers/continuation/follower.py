@@ -115,7 +115,7 @@ class PathFollower:
         self.prefix = unique_prefix(prefix)
         self.tangent = BorderedTangent(system, self.prefix + "k_")
         self.b = fem_petsc.create_vector(system.R)
-        self._work = [self.b.duplicate() for _ in range(3)]   # predictor, Δw, tangent scratch
+        self._work = [self.b.duplicate() for _ in range(2)]   # predictor, Δw
         self.z = PETSc.Vec().createMPI((self.n_local + extra, self.n_global + 1), comm=comm)
         self.fz = self.z.duplicate()
 
@@ -150,6 +150,7 @@ class PathFollower:
         self.constraint = None                     # the constraint being solved
         self.f_ref = 1.0
         self.start_pivots = self.last_pivots = -1
+        self.origin: dict | None = None            # the starting point as a history record
         self._fresh_factors = True      # K's factors are those of the current state's last iterate
 
     # --- z ↔ (w, λ) ------------------------------------------------------------------------
@@ -239,9 +240,7 @@ class PathFollower:
         psi_coefficient = m.psi**2 / m.w_ref**2 if m.psi else 0.0
         T.set_gradient(prev.t_r / m.r_ref**2, prev.t_lam / m.lam_ref**2,
                        m.restrict(prev.t_w, self._work[1]) if psi_coefficient else None, psi_coefficient)
-        zero = self._work[2]
-        zero.zeroEntries()
-        t_lam = T.solve(zero, 1.0, out_w)
+        t_lam = T.solve_unloaded(1.0, out_w)
         t_r = T.r_w.dot(out_w)
         norm = m.norm(out_w, t_r, t_lam)
         out_w.scale(1.0 / norm)
@@ -302,6 +301,8 @@ class PathFollower:
                                self.start_pivots)
         self.previous = None
         self.state.load, self.state.response, self.state.tangent_load = lam, r, self.point.t_lam
+        self.origin = {"step": 0, "s": 0.0, "load": lam, "response": r, "dload_ds": self.point.t_lam,
+                       "dresponse_ds": self.point.t_r, "negative_pivots": self.start_pivots, "extra_pivots": 0}
 
     def step(self) -> dict:
         """One accepted step (with rollbacks and smaller steps); returns its record."""
@@ -433,6 +434,11 @@ class PathFollower:
                 return why, None
         return "max_steps", None
 
+    def records(self) -> list[dict]:
+        """The starting point and every accepted step: the path the Hermite interpolant runs through
+        (an extremum inside the first step lies between the first two)."""
+        return ([self.origin] if self.origin is not None else []) + self.state.history
+
     def negative_pivots(self) -> int:
         return self.tangent.negative_pivots()
 
@@ -449,7 +455,7 @@ class PathFollower:
         scalars = {"state": self.state.scalars(), "history": self.state.history, "extrema": self.state.extrema,
                    "point": _point_scalars(self.point), "f_ref": self.f_ref, "r_ref": self.r_ref,
                    "w_ref": self.metric.w_ref, "start_pivots": self.start_pivots, "last_pivots": self.last_pivots,
-                   "previous": None}
+                   "origin": self.origin, "previous": None}
         if self.previous is not None:
             arrays.update(previous_w=self.previous.w.getArray(readonly=True)[:n].copy(),
                           previous_tangent=self.previous.t_w.getArray(readonly=True)[:n].copy())
@@ -463,6 +469,7 @@ class PathFollower:
         self.f_ref, self.r_ref = scalars["f_ref"], scalars["r_ref"]
         self.metric = Metric(self.lam_ref, self.r_ref, self.cfg.psi, scalars["w_ref"], self.sys.metric_dofs, self.comm)
         self.start_pivots, self.last_pivots = scalars["start_pivots"], scalars["last_pivots"]
+        self.origin = scalars.get("origin")       # absent from snapshots written before it was kept
 
         def point(prefix: str, key: str) -> PathPoint:
             w, t = self.b.duplicate(), self.b.duplicate()

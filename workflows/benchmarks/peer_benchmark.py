@@ -60,6 +60,12 @@ OURS_FRONT = {
     "sketch, turns ≤ 35°: Hermite only, path tolerance 0.6, steps ≤ 12, Newton 1e-3":
         {"locate_extrema": False, "path_tolerance": 0.6, "step_max": 12.0, "tolerance": 1e-3, "turn_deg": 35.0,
          "max_turn_deg": 60.0},
+    # the accuracy of the peers' coarsest step (1e-2 on P_cr) in the fewest factorisations: the first
+    # step long (7, past B = 18's limit point), Newton loose (each step costs 2-3 iterations however
+    # tight: the predictor's distance, not the tolerance, sets the count)
+    "coarse sketch: Hermite only, first step 7, path tolerance 0.9, turns ≤ 25°, steps ≤ 10, Newton 1e-2":
+        {"locate_extrema": False, "step": 7.0, "step_max": 10.0, "path_tolerance": 0.9, "turn_deg": 25.0,
+         "max_turn_deg": 56.25, "tolerance": 1e-2},
 }
 ERRORS = ("p_cr_kPa", "dV_cr_ml")
 

@@ -90,7 +90,7 @@ class DomeBench:
             path += [{"step": 0, "dV_ml": 0.0, "p_kPa": 0.0}] + [
                 {"step": h["step"], "dV_ml": (h["response"] - sc.V0) * 1e-3, "p_kPa": h["load"] * 1e-3}
                 for h in pf.state.history]
-        crit = critical_points(pf.state.history, sc.V0, pf.state.extrema if cfg.locate_extrema else None)
+        crit = critical_points(pf.records(), sc.V0, pf.state.extrema if cfg.locate_extrema else None)
         out = {"ended": ended, "failure": None if failure is None else failure.diagnosis["last_reason"],
                "steps": pf.state.step, "newton_its": pf.state.newton_its, "factorisations": pf.factorisations,
                "rejected": pf.state.rejected, "path_wall_s": wall,
