@@ -179,7 +179,21 @@ class DomeParams:
 CELLS_PER_AREA = 2.6     # gmsh's triangles per h² of area at Mesh.MeshSizeMax = h (calibrated)
 
 
-class DomeScene(LoadedScene):
+class DomeParamsScene(LoadedScene):
+    """A scene of one dome's `params` (axisymmetric, Fourier-coupled or 3D): its path settings and
+    its pressure scale μ (t/A)² are the parameters'."""
+
+    params: DomeParams
+
+    def continuation(self) -> ContinuationSettings:
+        return self.params.continuation()
+
+    @property
+    def load_scale(self) -> float:
+        return self.params.load_scale
+
+
+class DomeScene(DomeParamsScene):
     """Mesh, solid, boundary conditions, cavity load and outputs of one dome: the load is the
     cavity pressure, its conjugate the cavity volume."""
 
@@ -205,13 +219,6 @@ class DomeScene(LoadedScene):
         self.cavity_volume = ScalarFunctional(self.volume_form, comm)
         self.V0 = self.cavity_volume()
         self.poles = PointEvaluator(self.domain.mesh, np.array([g.pole_outer, (0.0, p.B - p.t / 2)]))
-
-    def continuation(self) -> ContinuationSettings:
-        return self.params.continuation()
-
-    @property
-    def load_scale(self) -> float:
-        return self.params.load_scale
 
     def pole_displacement(self) -> tuple[float, float]:
         """u_z at the outer and the inner pole (mm)."""

@@ -13,12 +13,10 @@ from forms.functionals import ScalarFunctional
 from forms.loads import enclosed_volume
 from forms.solid import Solid
 from geometry.dome import DomeMarker, dome_3d
-from scenes.base import LoadedScene
-from scenes.dome import KPA, ML, DomeParams
-from solvers.continuation import ContinuationSettings
+from scenes.dome import KPA, ML, DomeParams, DomeParamsScene
 
 
-class Dome3DScene(LoadedScene):
+class Dome3DScene(DomeParamsScene):
     load_name = "pressure"
 
     def __init__(self, params: DomeParams, h: float, comm: MPI.Comm = MPI.COMM_WORLD):
@@ -31,14 +29,6 @@ class Dome3DScene(LoadedScene):
         self.response = enclosed_volume(s.u, s.F, s.ds(int(DomeMarker.OUTER)), False, normal_sign=-1.0)
         self.cavity_volume = ScalarFunctional(self.response, comm)
         self.V0 = self.cavity_volume()
-
-    # the axisymmetric dome's path settings and pressure scale μ (t/A)²
-    def continuation(self) -> ContinuationSettings:
-        return self.params.continuation()
-
-    @property
-    def load_scale(self) -> float:
-        return self.params.load_scale
 
     def probes(self) -> dict[str, float]:
         return {"p_kPa": float(self.load.value) * KPA, "dV_ml": (self.cavity_volume() - self.V0) * ML,

@@ -22,12 +22,10 @@ from forms.coupled_harmonics import CoupledHarmonics
 from forms.fourier import axis_conditions
 from forms.functionals import PointEvaluator, ScalarFunctional
 from geometry.dome import DomeMarker, dome
-from scenes.base import LoadedScene
-from scenes.dome import KPA, ML, DomeParams
-from solvers.continuation import ContinuationSettings
+from scenes.dome import KPA, ML, DomeParams, DomeParamsScene
 
 
-class DomeHarmonicsScene(LoadedScene):
+class DomeHarmonicsScene(DomeParamsScene):
     """The cavity pressure as the load, the cavity volume as its conjugate; `solid` is the
     CoupledHarmonics model (the same duck type as forms.solid.Solid for the path follower)."""
 
@@ -82,13 +80,6 @@ class DomeHarmonicsScene(LoadedScene):
         self.imperfection.x.scatter_forward()
         self.reset()
         self.V0 = self.cavity_volume()
-
-    def continuation(self) -> ContinuationSettings:
-        return self.params.continuation()
-
-    @property
-    def load_scale(self) -> float:
-        return self.params.load_scale
 
     def harmonic_amplitude(self, index: int, values: np.ndarray | None = None) -> float:
         """max over the nodes of |U^n| = |(U_r, U_z, U_θ)| of harmonic number `index` (mm), of the

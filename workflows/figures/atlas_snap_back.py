@@ -32,12 +32,19 @@ def main() -> None:
     fig, axes = am.panels(grid, rows_of_panels=2, height=2.9)
     cmap = mcolors.ListedColormap([c for _, c in KINDS])
     norm = mcolors.BoundaryNorm([-0.5, 0.5, 1.5, 2.5], cmap.N)
-    ratio_norm = mcolors.TwoSlopeNorm(vmin=-0.5, vcenter=0.0, vmax=1.0)
+    ratios = {th: am.field(rows, grid, th, lambda r: am.value(r, "p_min_after_snap_kPa") / am.value(r, "p_cr_kPa"))
+              for th in grid["theta_deg"]}
+    lowest = np.nanmin([np.nanmin(f) if np.isfinite(f).any() else 1.0 for f in ratios.values()])
+    # p_min > 0 on every traced dome so far: 0 (falls to zero) white to 1 (barely dips) dark; a
+    # minimum below zero (suction) would get the blue half of a diverging scale
+    if lowest < 0.0:
+        ratio_cmap, ratio_norm = "RdBu_r", mcolors.TwoSlopeNorm(vmin=lowest, vcenter=0.0, vmax=1.0)
+    else:
+        ratio_cmap, ratio_norm = "Reds", mcolors.Normalize(vmin=0.0, vmax=1.0)
     for k, th in enumerate(grid["theta_deg"]):
         am.cell_mesh(axes[0, k], grid, am.field(rows, grid, th, kind), cmap=cmap, norm=norm)
         am.mark(axes[0, k], rows, grid, th, paths=False)
-        ratio = am.field(rows, grid, th, lambda r: am.value(r, "p_min_after_snap_kPa") / am.value(r, "p_cr_kPa"))
-        mesh = am.cell_mesh(axes[1, k], grid, ratio, cmap="RdBu_r", norm=ratio_norm)
+        mesh = am.cell_mesh(axes[1, k], grid, ratios[th], cmap=ratio_cmap, norm=ratio_norm)
         am.mark(axes[1, k], rows, grid, th, paths=False)
     fig.legend(handles=[Patch(color=c, label=t) for t, c in KINDS], loc="outside lower center", ncol=4, fontsize=am.SMALL + 0.5)
     fig.colorbar(mesh, ax=axes[1, -1], label="p$_{min}$ after the snap / P$_{cr}$")
