@@ -95,7 +95,7 @@ def run_continuation(params: InflationParams, control: str, comm: MPI.Comm = MPI
 
     ended, failure = follower.run(stop)
     # the located maximum: λ_a at the maximum from the half volume interpolated there
-    extrema = locate_extrema(follower.state.history, "load", "dload_ds", {"response": ("response", "dresponse_ds")})
+    extrema = locate_extrema(follower.records(), "load", "dload_ds", {"response": ("response", "dresponse_ds")})
     maxima = [e for e in extrema if e["kind"] == "max"]
     located = None
     if maxima:

@@ -100,7 +100,7 @@ def quasi_static_limit(scene: DomeScene) -> dict:
     follower.on_accept = on_accept
     follower.start()
     follower.run(lambda rec: "past" if len(rows) > 3 and rows[-1]["p"] < 0.9 * max(r["p"] for r in rows) else None)
-    crit = critical_points(follower.state.history, scene.V0)
+    crit = critical_points(follower.records(), scene.V0)
     follower.destroy()
     s_cr = crit["s_cr"]
     uz_cr = float(np.interp(s_cr, [r["s"] for r in rows], [r["uz"] for r in rows]))
