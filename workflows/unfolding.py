@@ -213,7 +213,6 @@ class CollapseSeries:
         self.stepper = stepper
         self.signals = RimSignals(scene, stepper.v)
         self.rows: list[dict] = []
-        self._packed: list[list[float]] = []   # the rows as the checkpoint's table, kept between saves
         self.frames = SurfaceRecorder(scene, frames) if frames else None
 
     def record(self, report) -> None:
@@ -242,11 +241,7 @@ class CollapseSeries:
 
     def snapshot(self) -> tuple[dict, dict]:
         arrays, state = self.stepper.snapshot()
-        packed = self._packed
-        if packed:   # the last row packed may have been given its energies since (`finish`)
-            packed[-1] = self._pack(self.rows[len(packed) - 1])
-        packed.extend(self._pack(r) for r in self.rows[len(packed):])
-        series = np.array(packed, dtype=float)
+        series = np.array([self._pack(r) for r in self.rows], dtype=float)
         return ({**arrays, "series": series, **(self.frames.arrays() if self.frames is not None else {})},
                 {"t": self.stepper.t, "step": self.stepper.step_count, "stepper": state})
 

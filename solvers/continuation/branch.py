@@ -16,7 +16,8 @@ from __future__ import annotations
 
 from petsc4py import PETSc
 
-from solvers.continuation.path import PathPoint
+from solvers.continuation.controls import ResponseTarget
+from solvers.continuation.path import Metric, PathPoint
 from solvers.modes import eigenpairs_nearest_zero
 
 
@@ -46,14 +47,9 @@ def switch_branch(follower, direction: PETSc.Vec, step: float) -> None:
     follower.state.step_size = step
 
 
-class FixedResponse:
-    """The constraint r(w) = target (a pump holding the volume), for PathFollower.correct."""
+class FixedResponse(ResponseTarget):
+    """Volume control's constraint at a given target, r(w) = target (a pump holding the volume),
+    for PathFollower.correct: not a step from a path point."""
 
-    def __init__(self, target: float, r_ref: float):
-        self.target, self.r_ref = float(target), float(r_ref)
-
-    def value(self, lam: float, r: float, dw) -> float:
-        return (r - self.target) / self.r_ref
-
-    def set_gradient(self, tangent, lam: float, r: float, dw) -> None:
-        tangent.set_gradient(1.0 / self.r_ref, 0.0)
+    def __init__(self, target: float, metric: Metric):
+        self.metric, self.target, self.length = metric, float(target), 0.0

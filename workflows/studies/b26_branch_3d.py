@@ -141,7 +141,7 @@ def run_check3d(comm: MPI.Comm, quiet: bool = False) -> None:
         map_to_3d(scene2d, scene3d)
         guess = scene3d.solid.w.x.petsc_vec.copy()
         mapped = guess.getArray(readonly=True)[disp].copy()
-        result = follower.correct(FixedResponse(scene3d.V0 + row["dV_ml"] / ML, follower.r_ref), guess,
+        result = follower.correct(FixedResponse(scene3d.V0 + row["dV_ml"] / ML, follower.metric), guess,
                                   row["p_kPa"] / KPA)
         solved = scene3d.solid.w.x.petsc_vec.getArray(readonly=True)[disp]
         pr = scene3d.probes()
