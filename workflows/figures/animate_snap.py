@@ -6,55 +6,25 @@ steps; the animation pauses at P_cr and at the end.
     python -m workflows.figures.animate_snap [B22]
 
 Reads results/snap_through/B22/{meridians.npz,path.csv,summary.json}; writes
-results/snap_through/snap_B22.gif. Also the GIF plumbing of workflows.figures.animate_unfolding
-(canvas_frame, save_gif).
+results/snap_through/snap_B22.gif (through workflows.figures.gif).
 """
 
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
+from workflows.figures.gif import Blit, save_gif
 from workflows.figures.snap_paths import COLORS, load
 from workflows.figures.snap_render import section_outline
-from workflows.figures.style import figure_cli, output_path, plt, provenance_text
-from workflows.run.output import RESULTS, atomic_write, read_npz
-from workflows.run.provenance import relative
+from workflows.figures.style import figure_cli, plt
+from workflows.run.output import RESULTS, read_npz
 
 FRAMES = 110             # interpolated frames along the path (plus the state at P_cr)
 FRAME_MS = 60            # display time of a frame; the frame at P_cr and the last one are held longer
 HOLD_MS = 1200
 DPI = 100
-
-
-def canvas_frame(fig) -> np.ndarray:
-    """The figure as drawn, an (h, w, 3) uint8 RGB array."""
-    fig.canvas.draw()
-    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
-
-
-def freeze_layout(fig) -> None:
-    """Draw once with the style's constrained layout, then keep those axes positions for every
-    frame (so the panels do not jitter as the labels change and drawing is faster)."""
-    fig.canvas.draw()
-    fig.set_layout_engine("none")
-
-
-def save_gif(frames: list[np.ndarray], path: Path, sources: list[Path], durations_ms) -> None:
-    """Write `frames` as a looping GIF atomically (or where -o says); its comment names the data
-    files and the git revisions (like the PNG metadata of workflows.figures.style.save)."""
-    import imageio.v3 as iio
-
-    meta = provenance_text(sources)
-    comment = f"{meta['Software']}; source: {meta['Source']}; {meta['Comment']}"
-    data = iio.imwrite("<bytes>", np.stack(frames), extension=".gif", duration=list(durations_ms), loop=0,
-                       comment=comment)
-    path = output_path(path)
-    with atomic_write(Path(path), "wb") as fh:
-        fh.write(data)
-    print(f"wrote {relative(path)} ({len(frames)} frames, {len(data) / 1e6:.2f} MB)")
 
 
 def interpolate(s_nodes: np.ndarray, values: np.ndarray, s: float) -> np.ndarray:
@@ -110,7 +80,7 @@ def main(case: str = "B22") -> None:
     bx.set_ylabel("pressure p (kPa)")
     bx.set_title("arc-length path (neo-Hookean μ = 48 kPa)", fontsize=8)
     label = bx.text(0.97, 0.04, "", transform=bx.transAxes, ha="right", va="bottom", fontsize=8)
-    freeze_layout(fig)
+    blit = Blit(fig, [*halves, traced, marker, label])
 
     frames, durations = [], []
     for s in samples:
@@ -128,7 +98,7 @@ def main(case: str = "B22") -> None:
         marker.set_data([v], [p])
         marker.set_color("crimson" if at_cr else color)
         label.set_text(("at P$_{cr}$: " if at_cr else "") + f"p = {p:.2f} kPa, ΔV = {v:.2f} ml")
-        frames.append(canvas_frame(fig))
+        frames.append(blit.frame())
         durations.append(HOLD_MS if at_cr or s == samples[-1] else FRAME_MS)
     plt.close(fig)
     save_gif(frames, RESULTS / "snap_through" / f"snap_{case}.gif",

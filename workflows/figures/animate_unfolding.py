@@ -16,7 +16,8 @@ import time
 
 import numpy as np
 
-from workflows.figures.animate_snap import DPI, canvas_frame, freeze_layout, save_gif
+from workflows.figures.animate_snap import DPI
+from workflows.figures.gif import Blit, save_gif
 from workflows.figures.snap_render import section_outline
 from workflows.figures.style import figure_cli, plt
 from workflows.figures.unfold_collapse import load
@@ -80,7 +81,7 @@ def main(case: str = "paper") -> None:
     bx.set_title(f"rim displacements ({case} support, generalized-α ρ$_∞$ = {summary['rho_inf']:g})",
                  fontsize=8)
     bx.legend(fontsize=8, loc="upper right", bbox_to_anchor=(1.0, 0.9))
-    freeze_layout(fig)
+    blit = Blit(fig, [*halves, *(line for line, _ in markers.values()), cursor, clock])
 
     frames, durations = [], []
     for k, tk in enumerate(t_frames):
@@ -91,7 +92,7 @@ def main(case: str = "paper") -> None:
             line.set_data([tk], [np.interp(tk, t, y)])
         cursor.set_xdata([tk, tk])
         clock.set_text(f"t = {tk:5.2f} γ")
-        frames.append(canvas_frame(fig))
+        frames.append(blit.frame())
         durations.append(HOLD_MS if k in (0, len(t_frames) - 1) else FRAME_MS)
     plt.close(fig)
     save_gif(frames, RESULTS / "unfolding" / "unfolding.gif",
