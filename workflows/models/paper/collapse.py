@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -59,6 +60,30 @@ class PolarGrid:
     def inner(self) -> np.ndarray:
         return self.theta[1:]
 
+    # the operator's trigonometric factors at the unknown nodes, computed once per grid: a run
+    # evaluates the operator ~10^4 times on a few hundred nodes, where numpy's per-call cost rules
+    @cached_property
+    def sin(self) -> np.ndarray:
+        return np.sin(self.inner)
+
+    @cached_property
+    def cos(self) -> np.ndarray:
+        return np.cos(self.inner)
+
+    @cached_property
+    def tan(self) -> np.ndarray:
+        return np.tan(self.inner)
+
+    @cached_property
+    def sin_sq(self) -> np.ndarray:
+        return self.sin**2
+
+    @cached_property
+    def h_curvature(self) -> np.ndarray:
+        """The factor of u in h'' = (u/sin Θ)''."""
+        s, c = self.sin, self.cos
+        return 1 / s + 2 * c**2 / s**3
+
 
 def polar_grid(shell: PaperShell, n_theta: int) -> PolarGrid:
     n = check_positive_int("n_theta", n_theta, OWNER, minimum=4)
@@ -69,16 +94,17 @@ def polar_grid(shell: PaperShell, n_theta: int) -> PolarGrid:
 def _u_derivatives(u, delta):
     """Central u', u'' at the unknown nodes: u_0 = 0 (167) and the ghost u_{N+1} = u_{N−1}, since
     (166) h' + h cot Θ = (h sin Θ)'/sin Θ = 0 is u' = 0 at Θ_op."""
-    padded = np.concatenate([[0.0], u, [u[-2]]])
+    padded = np.empty(len(u) + 2)
+    padded[0], padded[1:-1], padded[-1] = 0.0, u, u[-2]
     return (padded[2:] - padded[:-2]) / (2 * delta), (padded[2:] - 2 * u + padded[:-2]) / delta**2
 
 
-def _h_from_u(u, du, d2u, theta):
+def _h_from_u(u, du, d2u, grid: PolarGrid):
     """h = u/sin Θ and its first two derivatives by the product rule (exact given u, u', u'')."""
-    s, c = np.sin(theta), np.cos(theta)
+    s, c, s_sq = grid.sin, grid.cos, grid.sin_sq
     h = u / s
-    dh = du / s - u * c / s**2
-    d2h = d2u / s - 2 * du * c / s**2 + u * (1 / s + 2 * c**2 / s**3)
+    dh = du / s - u * c / s_sq
+    d2h = d2u / s - 2 * du * c / s_sq + u * grid.h_curvature
     return h, dh, d2h
 
 
@@ -96,11 +122,10 @@ def polar_acceleration(u, grid: PolarGrid, reading: str, c_sq: float):
     dominates: central differences in h are still 4 % low on the linear t̂* at N = 1600 (in u: 1e-5).
     """
     du, d2u = _u_derivatives(u, grid.delta)
-    theta = grid.inner
     if reading == "linear":
-        return c_sq * (d2u - du / np.tan(theta))
-    h, dh, d2h = _h_from_u(u, du, d2u, theta)
-    return -c_sq * np.sin(theta) * (np.abs(d2h) + np.abs(dh / np.tan(theta)) + h / np.sin(theta) ** 2)
+        return c_sq * (d2u - du / grid.tan)
+    h, dh, d2h = _h_from_u(u, du, d2u, grid)
+    return -c_sq * grid.sin * (np.abs(d2h) + np.abs(dh / grid.tan) + h / grid.sin_sq)
 
 
 def polar_time_step(grid: PolarGrid, c_sq: float, cfl: float) -> float:
