@@ -8,7 +8,6 @@ results/snap_through/pv_paths.png.
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from parameters.published import SPECIMENS, THESIS_P_CR_KPA
 from workflows.figures.style import figure_cli, plt, save
@@ -38,6 +37,8 @@ def dense_path(rows: list[dict], per_step: int = 24) -> dict[str, np.ndarray]:
         t = (out["s"] - s[k]) / h
         h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2
         out[key] = h00 * y[k] + h10 * h * dy[k] + h01 * y[k + 1] + h11 * h * dy[k + 1]
+    from scipy.interpolate import PchipInterpolator   # here: six figures import this module for COLORS/load
+
     # unloaded: no displacement, the pole one dome height above the base plane (depth −1)
     for key, unloaded in (("pole_uz_mm", 0.0), ("pole_depth", -1.0)):
         y = np.array([unloaded] + [r[key] for r in rows])
