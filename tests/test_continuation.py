@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from mpi4py import MPI
+from petsc4py import PETSc
 
-from solvers.continuation import ContinuationSettings
+from solvers.continuation import ContinuationSettings, PathFollower
 from solvers.continuation.step_control import GROW_MAX, StepController
+from solvers.snes import assemble_load_vector, assemble_residual
 from workflows.studies.continuation import REFERENCE, DomeBench
 
 # The coarse B = 22 mesh of the tests (1 × 12): its pressure maximum is sharp in the arc length.
@@ -78,3 +81,49 @@ def test_an_extremum_inside_the_first_step_is_not_lost():
     # one Hermite cubic over a step of 7 (the benchmark measures 1.0e-2 on P_cr, 7e-2 on ΔV_cr)
     assert run["p_cr_kPa"] == pytest.approx(located["p_cr_kPa"], rel=2e-2)
     assert run["dV_cr_ml"] == pytest.approx(located["dV_cr_ml"], rel=0.15)
+
+
+def test_the_shortcuts_of_a_newton_iteration_change_nothing():
+    """The follower's residual drops the Dirichlet lifting, its borders copy r_w = −R_λ and its
+    bordered solve takes both right-hand sides at once: at a loaded state each equals the full
+    assembly or the two solves it replaces. Where w violates a Dirichlet condition the lifting is
+    not zero (a residual without it would be wrong) and the follower's residual keeps it."""
+    bench = DomeBench(CASE, MPI.COMM_WORLD)
+    bench.trace(max_steps=2)                       # leaves w and the load at a loaded state
+    s = bench.system
+    pf = PathFollower(s, ContinuationSettings(), load_scale=bench.scene.load_scale, prefix="test_shortcuts_")
+    w, full = s.w.x.petsc_vec, pf.b.duplicate()
+
+    def residuals():
+        pf._assemble_residual()
+        assemble_residual(full, s.R, s.K, s.bcs, w)
+        return pf.b.getArray().copy(), full.getArray().copy()
+
+    ours, reference = residuals()
+    assert np.array_equal(ours, reference) and np.abs(reference).max() > 0
+    assert pf._bc_rows.size > 0
+    w.getArray()[pf._bc_rows[0]] += 1e-3           # off a support
+    s.w.x.scatter_forward()
+    ours, reference = residuals()
+    assert np.array_equal(ours, reference)
+    plain = assemble_load_vector(s.R, [])          # R without the lifting (and no Dirichlet rows)
+    free = np.setdiff1d(np.arange(plain.getLocalSize()), pf._bc_rows)
+    assert not np.allclose(plain.getArray()[free], reference[free], rtol=0, atol=1e-12 * np.abs(reference).max())
+    w.getArray()[pf._bc_rows[0]] -= 1e-3
+    s.w.x.scatter_forward()
+
+    T = pf.tangent
+    T.factorize()
+    T.assemble_borders()
+    assert np.array_equal(T.r_w.getArray(), assemble_load_vector(s.r_w, s.bcs).getArray())
+    rhs, x_pair = full.duplicate(), full.duplicate()
+    rhs.setRandom(PETSc.Random().create(MPI.COMM_WORLD))
+    T.set_gradient(1.0, 0.5)
+    x_lam = T.solve(rhs, 0.25, x_pair)
+    a, b = rhs.duplicate(), rhs.duplicate()
+    T.ksp.solve(rhs, a)
+    T.ksp.solve(T.R_load, b)
+    assert np.allclose(T._a.getArray(), a.getArray(), rtol=0, atol=1e-13 * np.abs(a.getArray()).max())
+    assert np.allclose(T._b.getArray(), b.getArray(), rtol=0, atol=1e-13 * np.abs(b.getArray()).max())
+    assert x_lam == pytest.approx((0.25 - T.c_w.dot(a)) / (0.5 - T.c_w.dot(b)), rel=1e-12)
+    pf.destroy()

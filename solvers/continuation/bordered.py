@@ -33,6 +33,7 @@ class BorderedTangent:
         self.c_w = self.r_w.duplicate()
         self.c_lam = 0.0
         self._a, self._b = self.r_w.duplicate(), self.r_w.duplicate()
+        self._rhs = self._sol = None       # dense pairs of right-hand sides and solutions
         set_options(prefix, {"ksp_type": "preonly", "pc_type": "cholesky", "pc_factor_mat_solver_type": "mumps",
                              "mat_mumps_icntl_13": 1})
         self.ksp = PETSc.KSP().create(system.w.function_space.mesh.comm)
@@ -49,9 +50,14 @@ class BorderedTangent:
         self.factorisations += 1
 
     def assemble_borders(self) -> None:
-        """R_λ and r_w at the current w (zero on Dirichlet dofs): cheap vector assemblies."""
+        """R_λ and r_w at the current w (zero on Dirichlet dofs): cheap vector assemblies (one
+        when the response is the load functional)."""
         assemble_load_vector(self.sys.R_load, self.sys.bcs, self.R_load)
-        assemble_load_vector(self.sys.r_w, self.sys.bcs, self.r_w)
+        if self.sys.response_is_load:      # r = L: r_w = ∂L/∂w = −R_λ, no second assembly
+            self.R_load.copy(self.r_w)
+            self.r_w.scale(-1.0)
+        else:
+            assemble_load_vector(self.sys.r_w, self.sys.bcs, self.r_w)
 
     def negative_pivots(self) -> int:
         """Negative pivots of the last factorisation of K (MUMPS INFOG(12))."""
@@ -69,8 +75,7 @@ class BorderedTangent:
 
     def solve(self, rhs_w: PETSc.Vec, rhs_lam: float, out_w: PETSc.Vec) -> float:
         """x_w (into out_w) and x_λ (returned) of the bordered system with right-hand side [rhs_w; rhs_λ]."""
-        self.ksp.solve(rhs_w, self._a)
-        self.ksp.solve(self.R_load, self._b)
+        self._solve_pair(rhs_w)
         denom = self.c_lam - self.c_w.dot(self._b)
         if denom == 0.0 or not math.isfinite(denom):
             raise SolverError("singular bordered system", 0, "DIVERGED_BORDER", [])
@@ -78,6 +83,24 @@ class BorderedTangent:
         self._a.copy(out_w)
         out_w.axpy(-x_lam, self._b)
         return x_lam
+
+    def _solve_pair(self, rhs_w: PETSc.Vec) -> None:
+        """a = K⁻¹ rhs_w and b = K⁻¹ R_λ in one back-substitution with two right-hand sides
+        (MatMatSolve: the factors are traversed once)."""
+        if self._rhs is None:
+            m, n = self.R_load.getSizes()
+            self._rhs = PETSc.Mat().createDense(((m, n), (None, 2)), comm=self.K.comm)
+            self._rhs.setUp()
+            self._sol = self._rhs.duplicate()
+        for j, v in enumerate((rhs_w, self.R_load)):
+            col = self._rhs.getDenseColumnVec(j, "w")
+            v.copy(col)
+            self._rhs.restoreDenseColumnVec(j, "w")
+        self.ksp.getPC().getFactorMatrix().matSolve(self._rhs, self._sol)
+        for j, v in enumerate((self._a, self._b)):
+            col = self._sol.getDenseColumnVec(j, "r")
+            col.copy(v)
+            self._sol.restoreDenseColumnVec(j, "r")
 
     def solve_unloaded(self, rhs_lam: float, out_w: PETSc.Vec) -> float:
         """`solve` with rhs_w = 0 (the path's tangent): one back-substitution, x_w = −x_λ K⁻¹R_λ."""
@@ -91,5 +114,6 @@ class BorderedTangent:
         return x_lam
 
     def destroy(self) -> None:
-        for obj in (self.ksp, self.K, self.R_load, self.r_w, self.c_w, self._a, self._b):
-            obj.destroy()
+        for obj in (self.ksp, self.K, self.R_load, self.r_w, self.c_w, self._a, self._b, self._rhs, self._sol):
+            if obj is not None:
+                obj.destroy()

@@ -29,6 +29,8 @@ class LoadedSystem:
         self.R = fem.form(R)
         self.K = fem.form(ufl.derivative(R, w, du))
         self.R_load = fem.form(-ufl.derivative(load_functional, w, dw))   # ∂R/∂λ
+        # r = L (the default): its gradient is −R_λ, which the bordered tangent copies
+        self.response_is_load = response is None
         response = load_functional if response is None else response
         self.r = ScalarFunctional(response, w.function_space.mesh.comm)
         self.r_w = fem.form(ufl.derivative(response, w, dw))
