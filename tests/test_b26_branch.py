@@ -61,7 +61,7 @@ def test_bifurcation_is_subcritical_and_lands_on_the_refined_value(scene, commit
     # the committed mesh error of p_bif (default mesh against twice as fine), with a margin of 2
     mesh_error = abs(fine["p_bifurcation_kPa"] - default["p_bifurcation_kPa"]) / fine["p_bifurcation_kPa"]
     assert abs(bif["p_kPa"] - fine["p_bifurcation_kPa"]) / fine["p_bifurcation_kPa"] <= 2 * mesh_error + 1e-4
-    study.switch_branch(tr.follower, mode, study.SWITCH_STEP)
+    tr.follower.turn_along(mode, study.SWITCH_STEP)
     tr.phase = "branch"
     for _ in range(4):
         tr.follower.step()

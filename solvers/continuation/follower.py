@@ -21,7 +21,9 @@ exact inverse, a shell preconditioner, borders one LDLᵀ factorisation of K per
    length from the step's start, each point a corrector from the Hermite interpolant of the step.
 
 The follower owns its state: `snapshot()` gives every array and scalar needed to continue
-exactly where it stopped, `restore(snapshot)` continues from one.
+exactly where it stopped, `restore(snapshot)` continues from one; `restore_point(point)` puts the
+system in an accepted point's state, `turn_along(direction, step)` points the next step along a
+direction (a switch of branch at a bifurcation, solvers.continuation.branch).
 """
 
 from __future__ import annotations
@@ -367,7 +369,7 @@ class PathFollower:
                     why = self._inertia_mismatch(candidate)
             if why is None and cfg.locate_extrema:
                 located = extrema_mod.locate_between(self, self.point, candidate)
-                self._restore_point(candidate)
+                self.restore_point(candidate)
                 if len(failures) < 3 and any(e["method"] != "fold solve" for e in located):
                     # the Hermite interpolant of the step is too poor a model of the path there
                     why = "the extremum in the step could not be solved for from the step's interpolant"
@@ -377,7 +379,7 @@ class PathFollower:
             st.rejected += 1
             if candidate is not None:
                 candidate.destroy()
-            self._restore_point()
+            self.restore_point()
             # the controller's step for a step it rejected; half the step for any other rejection
             next_h = assessment.next_step if assessment is not None and assessment.reject else \
                 self.controller.after_failure(h)
@@ -437,12 +439,33 @@ class PathFollower:
             self.on_accept(record)
         return record
 
-    def _restore_point(self, point: PathPoint | None = None) -> None:
-        """Back to the last accepted (w, λ), or to `point`; K is re-assembled by the next corrector."""
+    def restore_point(self, point: PathPoint | None = None) -> None:
+        """Put the system back in the last accepted state (w, λ), or in `point`'s (e.g.
+        `previous`, to evaluate something there); the follower's own points and bookkeeping are
+        untouched, and K is re-assembled by the next corrector."""
         point = point or self.point
         point.w.copy(self.sys.w.x.petsc_vec)
         self.sys.w.x.scatter_forward()
         self.sys.load.value = point.lam
+
+    def turn_along(self, direction: PETSc.Vec, step: float) -> None:
+        """Point the next step along `direction` (e.g. the critical mode at a bifurcation, with
+        no load or response change): the last accepted point keeps its state, its tangent becomes
+        the unit `direction` in the path's metric (which must weigh the displacement: ψ > 0), the
+        point before it is forgotten (so the next predictor is the tangent's), and the next step
+        is `step` long."""
+        metric = self.metric
+        if not metric.psi:
+            raise ValueError("switching branches needs an arc length that weighs the displacement (psi > 0)")
+        p = self.point
+        t_w = direction.copy()
+        t_w.scale(1.0 / metric.norm(t_w, 0.0, 0.0))
+        if self.previous is not None:
+            self.previous.destroy()
+        self.previous = None
+        self.point = PathPoint(p.w.copy(), p.lam, p.r, p.s, t_w, 0.0, 0.0, p.step, p.pivots)
+        p.destroy()
+        self.state.step_size = step
 
     def run(self, stop: Callable[[dict], str | None]) -> tuple[str, ContinuationStopped | None]:
         """Step until `stop(record)` returns a reason, the step budget is spent, or the path
@@ -502,7 +525,7 @@ class PathFollower:
 
         self.point = point("", "point")
         self.previous = point("previous_", "previous") if scalars["previous"] is not None else None
-        self._restore_point()
+        self.restore_point()
 
     def destroy(self) -> None:
         for p in (self.point, self.previous):

@@ -46,7 +46,7 @@ from parameters.published import SPECIMENS, THESIS
 from scenes.dome import KPA, ML, DomeParams
 from scenes.dome_harmonics import DomeHarmonicsScene
 from solvers.continuation import ContinuationStopped
-from solvers.continuation.branch import critical_pairs, switch_branch
+from solvers.continuation.branch import critical_pairs
 from workflows.run.cli import Parser, check_interrupt, run_cli, say
 from workflows.run.identity import RunIdentity
 from workflows.run.output import begin_set, read_csv, result_path, write_csv, write_json
@@ -145,9 +145,9 @@ class Trace:
                 break
         a, b = f.previous, f.point
         value_b, share_b, mode = self.critical()
-        f._restore_point(a)
+        f.restore_point(a)
         value_a, share_a, _ = self.critical()
-        f._restore_point(b)
+        f.restore_point(b)
         frac = value_a / (value_a - value_b) if value_a > 0 > value_b else 1.0
         row_a, row_b = self.rows[-2], self.rows[-1]
         sc = self.scene
@@ -161,7 +161,7 @@ class Trace:
     def follow_branch(self, mode, step: float = SWITCH_STEP) -> tuple[str, str]:
         """Switch along `mode` and follow the branch to STOP_DEPTH: (how it ended, failure text)."""
         self.phase = "branch"
-        switch_branch(self.follower, mode, step)
+        self.follower.turn_along(mode, step)
         ended, failure = self.follower.run(lambda r: "pole_below_base" if self.rows[-1]["pole_depth"] >= STOP_DEPTH
                                            else None)
         return ended, ("" if failure is None else f"{failure}: {failure.diagnosis.get('last_reason', '')}")
