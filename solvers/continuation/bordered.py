@@ -76,13 +76,18 @@ class BorderedTangent:
     def solve(self, rhs_w: PETSc.Vec, rhs_lam: float, out_w: PETSc.Vec) -> float:
         """x_w (into out_w) and x_λ (returned) of the bordered system with right-hand side [rhs_w; rhs_λ]."""
         self._solve_pair(rhs_w)
-        denom = self.c_lam - self.c_w.dot(self._b)
-        if denom == 0.0 or not math.isfinite(denom):
-            raise SolverError("singular bordered system", 0, "DIVERGED_BORDER", [])
+        denom = self._denominator()
         x_lam = (rhs_lam - self.c_w.dot(self._a)) / denom
         self._a.copy(out_w)
         out_w.axpy(-x_lam, self._b)
         return x_lam
+
+    def _denominator(self) -> float:
+        """c_λ − c_w·b with b = K⁻¹ R_λ (in `_b`); zero or not finite: the bordered system is singular."""
+        denom = self.c_lam - self.c_w.dot(self._b)
+        if denom == 0.0 or not math.isfinite(denom):
+            raise SolverError("singular bordered system", 0, "DIVERGED_BORDER", [])
+        return denom
 
     def _solve_pair(self, rhs_w: PETSc.Vec) -> None:
         """a = K⁻¹ rhs_w and b = K⁻¹ R_λ in one back-substitution with two right-hand sides
@@ -105,10 +110,7 @@ class BorderedTangent:
     def solve_unloaded(self, rhs_lam: float, out_w: PETSc.Vec) -> float:
         """`solve` with rhs_w = 0 (the path's tangent): one back-substitution, x_w = −x_λ K⁻¹R_λ."""
         self.ksp.solve(self.R_load, self._b)
-        denom = self.c_lam - self.c_w.dot(self._b)
-        if denom == 0.0 or not math.isfinite(denom):
-            raise SolverError("singular bordered system", 0, "DIVERGED_BORDER", [])
-        x_lam = rhs_lam / denom
+        x_lam = rhs_lam / self._denominator()
         self._b.copy(out_w)
         out_w.scale(-x_lam)
         return x_lam
