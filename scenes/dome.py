@@ -181,7 +181,8 @@ CELLS_PER_AREA = 2.6     # gmsh's triangles per h² of area at Mesh.MeshSizeMax 
 
 class DomeParamsScene(LoadedScene):
     """A scene of one dome's `params` (axisymmetric, Fourier-coupled or 3D): its path settings and
-    its pressure scale μ (t/A)² are the parameters'."""
+    its pressure scale μ (t/A)² are the parameters'; the meridian section's mesh and the pole's
+    depth are the section scenes' (axisymmetric and Fourier-coupled, which set `geometry`)."""
 
     params: DomeParams
 
@@ -191,6 +192,20 @@ class DomeParamsScene(LoadedScene):
     @property
     def load_scale(self) -> float:
         return self.params.load_scale
+
+    def section_mesh(self):
+        """The meridian section of `params` on `comm` (quadratic geometry; with params.ring, the
+        ring tied under the cap too): the axisymmetric and the Fourier-coupled domes' mesh."""
+        p = self.params
+        builder = dome_with_ring if p.ring else dome
+        return builder(p.A, p.B, p.t, p.theta, n_thickness=p.n_thickness, n_meridian=p.n_meridian, order=2,
+                       cell=p.cell, grading=p.grading, corner_refinement=p.corner_refinement, comm=self.comm)
+
+    def pole_depth(self, uz_outer: float) -> float:
+        """How far the outer pole is below the base plane, as a fraction of the dome height (of
+        the scene's `geometry`), at the outer pole's u_z (mm)."""
+        g = self.geometry
+        return (g.y_base - (g.pole_outer[1] + uz_outer)) / g.height
 
 
 class DomeScene(DomeParamsScene):
@@ -203,10 +218,7 @@ class DomeScene(DomeParamsScene):
         self.params = p = params
         self.comm = comm
         self.geometry = g = p.geometry
-        builder = dome_with_ring if p.ring else dome
-        self.domain = builder(p.A, p.B, p.t, p.theta, n_thickness=p.n_thickness, n_meridian=p.n_meridian,
-                              order=2, cell=p.cell, grading=p.grading, corner_refinement=p.corner_refinement,
-                              comm=comm)
+        self.domain = self.section_mesh()
         self.energy = p.make_energy()
         self.solid = s = Solid(self.domain, self.energy, axisymmetric=True, degree=p.degree,
                                pressure=p.pressure_element)
@@ -224,11 +236,6 @@ class DomeScene(DomeParamsScene):
         """u_z at the outer and the inner pole (mm)."""
         u = self.poles(self.solid.displacement())
         return float(u[0, 1]), float(u[1, 1])
-
-    def pole_depth(self, uz_outer: float) -> float:
-        """How far the outer pole is below the base plane, as a fraction of the dome height."""
-        g = self.geometry
-        return (g.y_base - (g.pole_outer[1] + uz_outer)) / g.height
 
     def probes(self) -> dict[str, float]:
         """The pressure (kPa), the cavity volume change (ml), u_z at both poles (mm), the pole's

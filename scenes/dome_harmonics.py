@@ -21,7 +21,7 @@ from petsc4py import PETSc
 from forms.coupled_harmonics import CoupledHarmonics
 from forms.fourier import axis_conditions
 from forms.functionals import PointEvaluator, ScalarFunctional
-from geometry.dome import DomeMarker, dome
+from geometry.dome import DomeMarker
 from scenes.dome import KPA, ML, DomeParams, DomeParamsScene
 
 
@@ -38,8 +38,7 @@ class DomeHarmonicsScene(DomeParamsScene):
         self.params, self.comm = params, comm
         p = params
         self.geometry = g = p.geometry
-        self.domain = dome(p.A, p.B, p.t, p.theta, n_thickness=p.n_thickness, n_meridian=p.n_meridian, order=2,
-                           cell=p.cell, grading=p.grading, corner_refinement=p.corner_refinement, comm=comm)
+        self.domain = self.section_mesh()
         self.energy = p.make_energy()
         self.solid = s = CoupledHarmonics(self.domain, self.energy, wave_numbers, n_angles, p.degree,
                                           p.pressure_element, imperfect=imperfect)
@@ -100,9 +99,8 @@ class DomeHarmonicsScene(DomeParamsScene):
         s = self.solid
         self._n0.x.array[:] = s.w.x.array[self._n0_dofs]
         uz = float(self._pole(self._n0)[0, 1])
-        g = self.geometry
         out = {"p_kPa": float(self.pressure.value) * KPA, "dV_ml": (self.cavity_volume() - self.V0) * ML,
-               "pole_uz_mm": uz, "pole_depth": (g.y_base - (g.pole_outer[1] + uz)) / g.height}
+               "pole_uz_mm": uz, "pole_depth": self.pole_depth(uz)}
         for i, n in enumerate(s.wave_numbers[1:], start=1):
             out[f"amp{n}_mm"] = self.harmonic_amplitude(i)
         out["min_J"] = s.min_J()
