@@ -91,7 +91,9 @@ def checked_energy(energy: float | None, complete: bool) -> tuple[float | None, 
 def critical_points(history: list[dict], V0: float, located: list[dict] | None = None) -> dict:
     """P_cr (first pressure maximum), the first volume maximum after it (snap-back), the first
     pressure minimum after the snap: the follower's located extrema (`state.extrema`, solved for),
-    or else the Hermite interpolant between accepted steps (solvers.continuation)."""
+    or else the cubic Hermite interpolant through the points of `history` (solvers.continuation.
+    locate_extrema): pass PathFollower.records(), the starting point and every accepted step, so
+    that an extremum inside the first step is found too."""
     if located is not None:
         p_ext = [e for e in located if e["of"] == "load"]
         v_ext = [e for e in located if e["of"] == "response"]
