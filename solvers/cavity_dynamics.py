@@ -11,9 +11,15 @@ balance is imposed at the α-levels (solvers.generalized_alpha, Chung–Hulbert)
     M a_{n+1−α_m} + R_int(u_{n+1−α_f}, q_{n+1}) − p_{n+1−α_f} δV(u_{n+1−α_f}) = 0,
 
 with the algebraic fields (a mixed pressure q: the scene says which) and the drive at t_{n+1}:
-imposing a constraint at the α-level makes its multiplier oscillate. Each Newton iteration
-factorises the tangent K once (MUMPS LU) and solves the bordered system by two solves,
-K x1 = −R, K x2 = ∂R/∂p: δp = −(c + b gᵀx1)/(a + b gᵀx2), δw = x1 + δp x2.
+imposing a constraint at the α-level makes its multiplier oscillate. Newton solves the bordered
+system by two solves with the tangent K (MUMPS LU), K x1 = −R, K x2 = ∂R/∂p:
+δp = −(c + b gᵀx1)/(a + b gᵀx2), δw = x1 + δp x2 (a pressure drive fixes p at t_{n+1}, δp = 0:
+no second solve). Full Newton factorises K at every iteration. `reuse_tangent=True` keeps the
+factorised K across iterations and steps (modified Newton; the stopping test is the same, on the
+true residual and the drive) and factorises it afresh at the current iterate when it contracts
+the residual by less than REFRESH_CONTRACTION per iteration, at a step's REFRESH_ITERATIONS-th
+iteration, when Δt changes (c_au = 1/(βΔt²) enters K), and before a step that failed with a kept
+tangent is tried once more.
 
 Energy bookkeeping: kinetic, stored, and the work ∫ p dV done by the cavity on the solid
 (trapezoidal in time); their balance is the integrator's drift.
@@ -36,16 +42,22 @@ from solvers.snes import (SolverError, assemble_load_vector, assemble_residual, 
                           unique_prefix)
 
 
+# the kept tangent is factorised afresh when an iteration reduces the residual by less than this
+# factor, or at the REFRESH_ITERATIONS-th iteration of a step (modified Newton contracts linearly)
+REFRESH_CONTRACTION = 0.25
+REFRESH_ITERATIONS = 8
+
+
 class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
     """w: the solid's unknown; `residual_at(w_alpha, w_end, p)`: the static residual 1-form
     (internal forces minus the cavity load p·δV) with the displacement at the α-level and the
     algebraic fields at t_{n+1}; `inertia(a, dw)`; `volume(w)`: the cavity volume 0-form;
-    `drive = (a, b, d)` with d(t) a callable."""
+    `drive = (a, b, d)` with d(t) a callable; `reuse_tangent`: modified Newton (module docstring)."""
 
     def __init__(self, w: fem.Function, residual_at: Callable, inertia: Callable, volume: Callable, bcs,
                  scheme: Scheme, dt: float, drive: tuple[float, float, Callable[[float], float]],
                  stored_energy=None, force_scale: float = 1.0, prefix: str = "cavity_dyn_",
-                 rtol: float = 1e-9, max_iterations: int = 25):
+                 rtol: float = 1e-9, max_iterations: int = 25, reuse_tangent: bool = False):
         self._init_state(w, scheme, dt, "cavity time stepper")
         self.bcs = list(bcs)
         self.drive_a, self.drive_b, self.drive_d = float(drive[0]), float(drive[1]), drive[2]
@@ -78,6 +90,9 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.force_scale, self.rtol, self.max_iterations = float(force_scale), rtol, max_iterations
         self.p, self.p_n = 0.0, 0.0
         self.volume = self.V_form()
+        self.reuse_tangent = reuse_tangent
+        self._tangent_valid = False   # a factorised K is held (reuse_tangent) for the current Δt
+        self.tangent_assemblies = 0
 
     def set_initial_state(self, w0: np.ndarray | None = None, p0: float = 0.0) -> None:
         """Start at rest in equilibrium at (w0, p0) (a = 0: a mixed mass is singular)."""
@@ -89,9 +104,27 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.p = self.p_n = float(p0)
         self.volume = self.V_form()
 
+    def set_dt(self, dt: float) -> None:
+        super().set_dt(dt)
+        self._tangent_valid = False
+
     def step(self) -> StepReport:
         """Advance one step; returns its StepReport; raises SolverError (with the
         step, time and residual history) if Newton does not converge."""
+        try:
+            return self._solve_step()
+        except SolverError:
+            if not self.reuse_tangent:
+                raise
+            self._tangent_valid = False   # once more, the tangent factorised at the first iterate
+            return self._solve_step()
+
+    def _factorise(self) -> None:
+        assemble_tangent(self.K, self.K_form, self.bcs)
+        self.tangent_assemblies += 1
+        self._tangent_valid = self.reuse_tangent
+
+    def _solve_step(self) -> StepReport:
         af = self.scheme.alpha_f
         t_new = self.t + self.dt
         d_new = float(self.drive_d(t_new))
@@ -115,21 +148,29 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
                 return self._accept(p, volume, it, history)
             if it == self.max_iterations:
                 break
-            assemble_tangent(self.K, self.K_form, self.bcs)
-            assemble_load_vector(self.dR_dp_form, self.bcs, self.dRp)
+            if (not self._tangent_valid or it + 1 == REFRESH_ITERATIONS
+                    or (it > 0 and r_norm > REFRESH_CONTRACTION * history[-2])):
+                self._factorise()
             self.b.scale(-1.0)
             self.ksp.solve(self.b, self.x1)
-            self.ksp.solve(self.dRp, self.x2)
-            self.x2.scale(-1.0)   # K x2 = −∂R/∂p, so that δw = x1 + δp x2
             if b_c != 0.0:        # the volume's gradient enters only a drive that involves the volume
+                assemble_load_vector(self.dR_dp_form, self.bcs, self.dRp)
+                self.ksp.solve(self.dRp, self.x2)
+                self.x2.scale(-1.0)   # K x2 = −∂R/∂p, so that δw = x1 + δp x2
                 assemble_load_vector(self.g_form, self.bcs, self.g)
                 dp = -(c + b_c * self.g.dot(self.x1)) / (a_c + b_c * self.g.dot(self.x2))
             else:
                 dp = -c / a_c
             self.w.x.petsc_vec.axpy(1.0, self.x1)
-            self.w.x.petsc_vec.axpy(dp, self.x2)
+            if dp != 0.0:
+                if b_c == 0.0:
+                    assemble_load_vector(self.dR_dp_form, self.bcs, self.dRp)
+                    self.ksp.solve(self.dRp, self.x2)
+                    self.x2.scale(-1.0)
+                self.w.x.petsc_vec.axpy(dp, self.x2)
             self.w.x.scatter_forward()
             p += dp
+        self._tangent_valid = False
         raise SolverError("cavity time step failed", len(history) - 1, "newton_not_converged", history,
                           {"step": self.step_count + 1, "t": t_new, "p": p, "dt": self.dt})
 
@@ -148,6 +189,7 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
     def restore(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
         super().restore(arrays, scalars)
         self.p, self.p_n, self.volume = scalars["p"], scalars["p_n"], scalars["volume"]
+        self._tangent_valid = False
 
     def destroy(self) -> None:
         for obj in (self.ksp, self.K, self.b, self.dRp, self.g, self.x1, self.x2):

@@ -76,3 +76,30 @@ def test_newmark_keeps_the_energy_balance_through_a_ramp(dome):
     st.destroy()
     assert e["kinetic"] > 1e-3 * e["external_work"]   # a dynamic run, not a quasi-static one
     assert abs(e["total"]) < 2e-3 * e["external_work"]
+
+
+@pytest.mark.parametrize("drive", ["pressure_ramp", "pump"])
+def test_a_kept_tangent_gives_full_newtons_steps_with_fewer_factorisations(dome, drive):
+    """Modified Newton (reuse_tangent) stops on the same residual and drive test as full Newton:
+    over 60 steps of a fast ramp (or pump) the pole, the pressure and the volume agree to Newton's
+    tolerance, with far fewer factorised tangents."""
+    scene, dyn = dome
+    drives = {"pressure_ramp": (1.0, 0.0, lambda t: 4e5 * t), "pump": (0.0, 1.0, lambda t: scene.V0 + 5e4 * t)}
+    out = {}
+    for reuse in (False, True):
+        scene.solid.w.x.array[:] = 0.0
+        st = CavityTimeStepper(scene.solid.w, dyn.residual_at, dyn.inertia, dyn.volume, scene.bcs,
+                               Scheme.generalized_alpha(0.8), 2.5e-4, drives[drive], stored_energy=dyn.stored_energy,
+                               force_scale=dyn.force_scale(), prefix="test_cav_reuse_", reuse_tangent=reuse)
+        st.set_initial_state(None, 0.0)
+        for _ in range(60):
+            st.step()
+        out[reuse] = (scene.pole_displacement()[0], st.p, st.volume - scene.V0, st.tangent_assemblies)
+        st.destroy()
+    scene.solid.w.x.array[:] = 0.0
+    (uz0, p0, dv0, k0), (uz1, p1, dv1, k1) = out[False], out[True]
+    assert abs(uz0) > 0.1   # the pole has moved (mm)
+    assert uz1 == pytest.approx(uz0, rel=1e-6)
+    assert p1 == pytest.approx(p0, rel=1e-6)
+    assert dv1 == pytest.approx(dv0, rel=1e-6)
+    assert k1 < k0 / 3
