@@ -18,7 +18,8 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from scenes.dome import SPECIMENS, DomeParams
+from scenes.dome import SPECIMENS, DomeParams, DomeScene
+from scenes.dome_path import critical_points
 from scenes.shell import ShellParams, ShellScene
 from scenes.shell import RimSignals
 from solvers.generalized_alpha import CentralDifference, Scheme, TimeStepper
@@ -27,7 +28,6 @@ from solvers.time_series import first_crossing
 from workflows.run.cli import Parser, check_interrupt, run_cli, say
 from workflows.run.output import begin_set, write_csv, write_json
 from workflows.run.provenance import write_meta
-from workflows.snap_through import run as run_dome
 from workflows.studies.stepper_verification import SDOF
 from workflows.studies.unfolding import DYNAMIC, load_reference
 from workflows.unfolding import NEWTON, NEWTON_FIXED_STEP, CollapseSettings, loaded_shell, series_crossing
@@ -207,6 +207,34 @@ def stability(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     out = result_set.commit()
 
 
+def critical_pressure(params: DomeParams, comm: MPI.Comm, prefix: str) -> dict:
+    """P_cr of one dome: its arc-length path (the scene's settings, as workflows.snap_through traces
+    it) up to the step past the first pressure maximum, which the follower locates as it passes it
+    (solvers.continuation.extrema): the same P_cr as the whole path's (the steps up to there are
+    the same ones; measured: all 15 of OGDEN_SETS × SPECIMENS to the last digit), for the third of
+    the steps. Stops short of a maximum when the pole passes the base's stop depth or the path fails."""
+    scene = DomeScene(params, comm)
+    follower = scene.path_follower(prefix)
+    depth = [0.0]
+
+    def on_accept(record):
+        depth[0] = scene.pole_depth(scene.pole_displacement()[0])
+        check_interrupt()
+
+    def stop(record):
+        if any(e["of"] == "load" and e["kind"] == "max" for e in follower.state.extrema):
+            return "past_p_cr"
+        return "pole_below_base" if depth[0] >= params.stop_depth else None
+
+    follower.on_accept = on_accept
+    follower.start()
+    ended, failure = follower.run(stop)
+    crit = critical_points(follower.records(), scene.V0, follower.state.extrema if follower.cfg.locate_extrema else None)
+    steps = follower.state.step
+    follower.destroy()
+    return {"p_cr_kPa": crit["p_cr_kPa"], "status": ended if failure is None else f"failed: {failure}", "steps": steps}
+
+
 def ogden(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     t0 = time.perf_counter()
     result_set = begin_set("studies", "ogden", comm=comm)
@@ -215,11 +243,11 @@ def ogden(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     for label, params in OGDEN_SETS.items():
         for case, g in SPECIMENS.items():
             p = DomeParams(**g, energy="ogden", energy_params=params)
-            s = run_dome(p, comm, out / "runs" / f"{case}_{params['alpha']}", quiet=True, write_fields=False,
-                         checkpoint=False)
+            s = critical_pressure(p, comm, "ogden_")
             rows.append({"set": label, "mu_weights": str(params["mu"]), "alpha": str(params["alpha"]), "case": case,
-                         "p_cr_kPa": s["p_cr_kPa"] if s["p_cr_kPa"] is not None else "", "status": s["status"]})
-            say(comm, f"  {label}, {case}: P_cr = {s['p_cr_kPa']}")
+                         "p_cr_kPa": s["p_cr_kPa"] if s["p_cr_kPa"] is not None else "", "status": s["status"],
+                         "path_steps": s["steps"]})
+            say(comm, f"  {label}, {case}: P_cr = {s['p_cr_kPa']} ({s['status']}, {s['steps']} steps)")
     write_csv(out / "table.csv", rows, comm=comm)
     write_json(out / "sets.json", OGDEN_SETS, comm)
     write_meta(out, {"sets": OGDEN_SETS, "mu0_Pa": 48e3}, time.perf_counter() - t0, comm)
