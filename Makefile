@@ -160,7 +160,7 @@ $(UNF)/paper_model/summary.json: $(DEPS_workflows.models.paper)
 	$(PY) -m workflows.models.paper
 $(UNF)/forward/load_sweep.csv: $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding forward
-$(UNF)/sweeps/study.csv: $(DEPS_workflows.studies.unfolding)
+$(UNF)/sweeps/study.csv: $(UNF)/paper/summary.json $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding sweeps
 # the converged reference of the headlines (mesh, thickness and tolerance refined together; 6–11 min
 # on one core, not part of figures): committed, read by the convergence and fidelity studies and

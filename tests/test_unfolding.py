@@ -264,3 +264,40 @@ def test_an_adaptive_run_resumed_from_its_checkpoint_continues_bit_for_bit(tmp_p
         assert (x["t"], x["dt"], x["rim_u_theta"], x["rim_u_R_inner"]) == (y["t"], y["dt"], y["rim_u_theta"],
                                                                            y["rim_u_R_inner"])
     assert res["tangent_assemblies"] == ref["tangent_assemblies"]
+
+
+def test_checkpoint_every_0_writes_no_checkpoint_and_changes_no_number(tmp_path):
+    """A study's runs (never resumed) skip checkpoints altogether: the same series as with them."""
+    from workflows.run.output import read_csv
+
+    p, st = ShellParams(**SMALL), CollapseSettings(t_end=0.3, fields_every=0)
+    a = run(p, st, MPI.COMM_WORLD, tmp_path / "with", quiet=True, modes=0, checkpoint_every=20)
+    b = run(p, st, MPI.COMM_WORLD, tmp_path / "without", quiet=True, modes=0, checkpoint_every=0)
+    assert (tmp_path / "with" / "checkpoints").is_dir() and not (tmp_path / "without" / "checkpoints").exists()
+    assert a["steps"] == b["steps"] > 20
+    assert read_csv(tmp_path / "with" / "timeseries.csv") == read_csv(tmp_path / "without" / "timeseries.csv")
+
+
+def test_the_sweeps_take_the_default_run_only_if_it_is_the_default(tmp_path, monkeypatch):
+    """workflows.studies.unfolding.default_run reads results/unfolding/paper for the sweeps' default
+    points only when its shell and collapse settings (field output aside) are the defaults."""
+    import json
+
+    from workflows.run import output
+    from workflows.studies.unfolding import default_run
+
+    monkeypatch.setattr(output, "RESULTS", tmp_path)
+    folder = tmp_path / "unfolding" / "paper"
+    folder.mkdir(parents=True)
+    (folder / "summary.json").write_text(json.dumps({"t_star_radial": 13.3}))
+    collapse = {**CollapseSettings().__dict__, "fields_every": 10, "frames": 100}
+
+    def meta(shell, collapse):
+        (folder / "meta.json").write_text(json.dumps({"parameters": {"shell": shell, "collapse": collapse}}))
+
+    meta(ShellParams().as_dict(), collapse)
+    assert default_run()["t_star_radial"] == 13.3
+    for shell, coll in ((ShellParams(nu=0.495).as_dict(), collapse), (ShellParams().as_dict(), {**collapse, "tol": 5e-4})):
+        meta(shell, coll)
+        with pytest.raises(RuntimeError, match="not the default run"):
+            default_run()

@@ -320,9 +320,13 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     stepper = collapse_stepper(scene, settings, newton)
     series = CollapseSeries(scene, stepper, settings.frames)
     rows, frames, record = series.rows, series.frames, series.record
-    ckpt = Checkpoint(out / "checkpoints", s.space, comm, identity)
+    # checkpoint_every = 0: none at all (a study's runs, never resumed: each checkpoint's code
+    # identity and state write cost ~0.3 s of a 4 s run)
+    ckpt = Checkpoint(out / "checkpoints", s.space, comm, identity) if (checkpoint_every or resume) else None
 
     def save_checkpoint() -> None:
+        if ckpt is None:
+            return
         arrays, scalars = series.snapshot()
         ckpt.save(arrays, scalars)
 
@@ -350,12 +354,13 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
             # keep the last converged state (u_n, v_n, a_n are still the previous step's)
             save_checkpoint()
             raise exc.with_context(step=stepper.step_count + 1, t=round(stepper.t + stepper.dt, 12),
-                                   min_J=s.min_J(), saved_state=f"t = {stepper.t:g} in {ckpt.dir}") from None
+                                   min_J=s.min_J(),
+                                   saved_state=f"t = {stepper.t:g} in {ckpt.dir}" if ckpt else "none (no checkpoints)") from None
         record(report)
         if fields is not None and stepper.step_count % settings.fields_every == 0:
             fields.write(stepper.t)
         stop_requested = interrupt_requested()
-        if stepper.step_count % checkpoint_every == 0 or stop_requested:
+        if (checkpoint_every and stepper.step_count % checkpoint_every == 0) or stop_requested:
             save_checkpoint()
         check_interrupt()
         r = rows[-1]

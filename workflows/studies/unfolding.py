@@ -254,7 +254,8 @@ def convergence(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     ref = load_reference()
     result_set = begin_set("unfolding", "convergence", comm=comm)
     out = result_set.path
-    run(ShellParams(), CollapseSettings(fields_every=0, t_end=0.2), comm, out / "runs" / "warm", quiet=True, modes=8)
+    run(ShellParams(), CollapseSettings(fields_every=0, t_end=0.2), comm, out / "runs" / "warm", quiet=True, modes=8,
+        checkpoint_every=0)
     rows = []
     for label, shell, collapse in _refinements():
         p = ShellParams(**{**ShellParams().as_dict(), **shell})
@@ -278,22 +279,48 @@ def convergence(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     out = result_set.commit()
 
 
+def default_run() -> dict:
+    """The default run's summary, results/unfolding/paper/summary.json (`make`: its prerequisite),
+    checked to be the default: the shell and every collapse setting that the numbers depend on
+    (its field output and frames aside) as ShellParams() and CollapseSettings() are."""
+    folder = result_path("unfolding", "paper")
+    if not (folder / "summary.json").exists():
+        raise FileNotFoundError(f"{folder / 'summary.json'} is missing: run `make {folder / 'summary.json'}`")
+    given = read_json(folder / "meta.json")["parameters"]
+    collapse = {k: v for k, v in given["collapse"].items() if k not in ("fields_every", "frames")}
+    want = {k: v for k, v in CollapseSettings().__dict__.items() if k not in ("fields_every", "frames")}
+    if given["shell"] != ShellParams().as_dict() or collapse != want:
+        raise RuntimeError(f"{folder} is not the default run (its meta.json: {given}): rerun it "
+                           "(python -m workflows.unfolding --frames 100 --field-format vtk --quiet)")
+    return read_json(folder / "summary.json")
+
+
 def sweeps(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    """t* against μ_r, ν and the thickness, each varied alone. The value of each that is the
+    default's (μ_r = 1, ν = 0.49, thickness 0.02) is the default run, results/unfolding/paper,
+    read (its numbers are those of a run here to the last digit: the same shell, collapse and
+    modes; its field output changes none of them), not run again three times."""
     t0 = time.perf_counter()
     result_set = begin_set("unfolding", "sweeps", comm=comm)
     out = result_set.path
     rows = []
     st = CollapseSettings(fields_every=0)
+    default_params, default = ShellParams(), default_run()
     variations = [("mu_r", v) for v in (1.0, 2.0, 3.0, 4.0, 5.0)] + \
                  [("nu", v) for v in (0.49, 0.4925, 0.495)] + \
                  [("thickness", v) for v in (0.02, 0.04, 0.06, 0.08, 0.10)]
     for name, value in variations:
         p = ShellParams(**{name: value})
-        s = run(p, st, comm, out / "runs" / f"{name}{value:g}", quiet=True, modes=4)
-        rows.append({"parameter": name, "value": value, **_row(f"{name}{value:g}", p, st, s)})
+        if p == default_params:
+            s, source = default, "results/unfolding/paper"
+        else:
+            s = run(p, st, comm, out / "runs" / f"{name}{value:g}", quiet=True, modes=4, checkpoint_every=0)
+            source = "this study"
+        rows.append({"parameter": name, "value": value, **_row(f"{name}{value:g}", p, st, s), "source": source})
         say(comm, f"  {name} = {value:g}: t*_radial = {s['t_star_radial']}, half time {s['relaxation_half_time']}")
     write_csv(out / "study.csv", _clean(rows), comm=comm)
-    write_meta(out, {"variations": variations, "collapse": st.__dict__}, time.perf_counter() - t0, comm)
+    write_meta(out, {"variations": variations, "collapse": st.__dict__,
+                     "default": "results/unfolding/paper (the default run, read)"}, time.perf_counter() - t0, comm)
     out = result_set.commit()
 
 
