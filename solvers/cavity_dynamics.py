@@ -16,10 +16,11 @@ system by two solves with the tangent K (MUMPS LU), K x1 = −R, K x2 = ∂R/∂
 δp = −(c + b gᵀx1)/(a + b gᵀx2), δw = x1 + δp x2 (a pressure drive fixes p at t_{n+1}, δp = 0:
 no second solve). Full Newton factorises K at every iteration. `reuse_tangent=True` keeps the
 factorised K across iterations and steps (modified Newton; the stopping test is the same, on the
-true residual and the drive) and factorises it afresh at the current iterate when it contracts
-the residual by less than REFRESH_CONTRACTION per iteration, at a step's REFRESH_ITERATIONS-th
-iteration, when Δt changes (c_au = 1/(βΔt²) enters K), and before a step that failed with a kept
-tangent is tried once more.
+true residual and the drive; x2 is solved at a step's first iteration and with each new K, not at
+every iteration: the pump's iterations are the same in number) and factorises it afresh at the
+current iterate when it contracts the residual by less than REFRESH_CONTRACTION per iteration,
+at a step's REFRESH_ITERATIONS-th iteration, when Δt changes (c_au = 1/(βΔt²) enters K), and
+before a step that failed with a kept tangent is tried once more.
 
 Energy bookkeeping: kinetic, stored, and the work ∫ p dV done by the cavity on the solid
 (trapezoidal in time); their balance is the integrator's drift.
@@ -148,15 +149,18 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
                 return self._accept(p, volume, it, history)
             if it == self.max_iterations:
                 break
+            fresh_x2 = it == 0 or not self.reuse_tangent
             if (not self._tangent_valid or it + 1 == REFRESH_ITERATIONS
                     or (it > 0 and r_norm > REFRESH_CONTRACTION * history[-2])):
                 self._factorise()
+                fresh_x2 = True
             self.b.scale(-1.0)
             self.ksp.solve(self.b, self.x1)
             if b_c != 0.0:        # the volume's gradient enters only a drive that involves the volume
-                assemble_load_vector(self.dR_dp_form, self.bcs, self.dRp)
-                self.ksp.solve(self.dRp, self.x2)
-                self.x2.scale(-1.0)   # K x2 = −∂R/∂p, so that δw = x1 + δp x2
+                if fresh_x2:
+                    assemble_load_vector(self.dR_dp_form, self.bcs, self.dRp)
+                    self.ksp.solve(self.dRp, self.x2)
+                    self.x2.scale(-1.0)   # K x2 = −∂R/∂p, so that δw = x1 + δp x2
                 assemble_load_vector(self.g_form, self.bcs, self.g)
                 dp = -(c + b_c * self.g.dot(self.x1)) / (a_c + b_c * self.g.dot(self.x2))
             else:
