@@ -72,12 +72,14 @@ class DynamicCase:
 
 # Rates chosen against the dry dome's slowest axisymmetric period T0 ≈ 10 ms (B = 22, computed
 # and written by the run): the slow ramp reaches P_cr in ~10 T0, the fast one in ~1 T0; the slow
-# ramp is repeated with half the step as the accuracy check of the snap measures.
+# ramp is repeated with half the step as the accuracy check of the snap measures, and so is the
+# pump (its pressure overshoot and kinetic energy are inertial effects of a few per cent and less).
 CASES = {
     "ramp_slow": DynamicCase("ramp_slow", "pressure_ramp", rate=40.0, dt=2.5e-4, t_end=0.16),
     "ramp_slow_half_dt": DynamicCase("ramp_slow_half_dt", "pressure_ramp", rate=40.0, dt=1.25e-4, t_end=0.16),
     "ramp_fast": DynamicCase("ramp_fast", "pressure_ramp", rate=400.0, dt=1e-4, t_end=0.03),
     "pump": DynamicCase("pump", "pump", rate=15.0, dt=5e-4, t_end=0.3),
+    "pump_half_dt": DynamicCase("pump_half_dt", "pump", rate=15.0, dt=2.5e-4, t_end=0.3),
 }
 
 
