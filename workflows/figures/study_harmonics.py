@@ -1,6 +1,7 @@
 """Figure: non-axisymmetric stability of the domes along their axisymmetric paths — the lowest
 eigenvalue of each Fourier harmonic n (ω_n² of the dry dome, over its unloaded value) against
-ΔV, and where each harmonic first bifurcates on the P–ΔV path.
+the path's arc length, sampled at the path's steps and its limit point, each n ≥ 1 up to its
+first zero (solved for: the dots), and where each harmonic first bifurcates on the P–ΔV path.
 
 Reads results/studies/harmonic_stability/{modes.csv, crossings.csv, summary.json}; writes
 results/studies/harmonic_stability.png.
@@ -17,6 +18,12 @@ from workflows.run.output import RESULTS, read_csv, read_json
 SRC = RESULTS / "studies" / "harmonic_stability"
 
 
+def _path(rows: list[dict], specimen: str, model: str) -> list[dict]:
+    """The model's sampled states (every analysed state once, whichever harmonics it has), by arc length."""
+    by_s = {r["s"]: r for r in rows if r["specimen"] == specimen and r["model"] == model}
+    return [by_s[s] for s in sorted(by_s)]
+
+
 def main() -> None:
     all_rows = read_csv(SRC / "modes.csv")
     rows = [r for r in all_rows if r["model"] == "default"]
@@ -29,10 +36,14 @@ def main() -> None:
     for ax, sp in zip(axes, specimens):
         s_cr = info[(sp, "default")]["s_cr"]
         for n in harmonics:
-            series = [r for r in rows if r["specimen"] == sp and int(r["n"]) == n]
+            color = "k" if n == 0 else cmap(n / max(harmonics))
+            series = sorted((r for r in rows if r["specimen"] == sp and int(r["n"]) == n
+                             and r["lambda_ratio"] is not None), key=lambda r: r["s"])
             ax.plot([r["s"] / s_cr for r in series], [r["lambda_ratio"] for r in series],
-                    color="k" if n == 0 else cmap(n / max(harmonics)), lw=1.8 if n == 0 else 1.1,
-                    ls="--" if n == 0 else "-", label=f"n = {n}")
+                    color=color, lw=1.8 if n == 0 else 1.1, ls="--" if n == 0 else "-", label=f"n = {n}")
+            for c in cross:
+                if c["specimen"] == sp and c["model"] == "default" and int(c["n"]) == n and c["bifurcates"] is True:
+                    ax.plot(c["s"] / s_cr, 0.0, "o", color=color, ms=4, zorder=3)
         ax.axhline(0.0, color="0.5", lw=0.6)
         ax.axvline(1.0, color="r", ls=":", lw=1)
         ax.set_ylim(-0.3, 1.6)
@@ -40,17 +51,17 @@ def main() -> None:
         ax.set_title(f"{sp.replace('B', 'B = ')}: P$_{{cr}}$ = {info[(sp, 'default')]['p_cr_kPa']:.2f} kPa (red)",
                      fontsize=9)
     axes[0].set_ylabel("λ$_n$ / λ$_n$(0)  (ω$_n^2$ of the dry dome)")
-    axes[0].legend(ncol=2, loc="center right", bbox_to_anchor=(1.0, 0.42))   # between the n = 1 curve and the others
+    axes[0].plot([], [], "ko", ms=4, label="first zero (solved for)")
+    axes[1].legend(*axes[0].get_legend_handles_labels(), ncol=5, loc="upper center", bbox_to_anchor=(0.5, -0.16))
     # the P–ΔV paths with the first bifurcation of every harmonic n ≥ 1
     ax = axes[-1]
     for i, sp in enumerate(specimens):
-        path = [r for r in rows if r["specimen"] == sp and int(r["n"]) == 0]
+        path = _path(rows, sp, "default")
         line, = ax.plot([r["dV_ml"] for r in path], [r["p_kPa"] for r in path], label=sp, color=f"C{i}")
         ax.axhline(THESIS_P_CR_KPA[sp], color=line.get_color(), ls=":", lw=0.8)
         # the thesis' ring variants, traced to just past their own pressure maximum
         for model in sorted({r["model"] for r in all_rows if r["specimen"] == sp} - {"default", "refined"}):
-            n_first = min(int(r["n"]) for r in all_rows if r["specimen"] == sp and r["model"] == model)
-            vpath = [r for r in all_rows if r["specimen"] == sp and r["model"] == model and int(r["n"]) == n_first]
+            vpath = _path(all_rows, sp, model)
             ax.plot([r["dV_ml"] for r in vpath], [r["p_kPa"] for r in vpath], "--", color=line.get_color(), lw=1,
                     label=f"{sp}, {model.replace('_', ' ')} (to past its P$_{{cr}}$)")
         for c in cross:
