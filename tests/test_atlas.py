@@ -1,7 +1,7 @@
 """The design atlas on Dask (workflows.studies.atlas): a 4-case sweep on a LocalCluster, killed and
 resumed; a case that fails inside its worker is recorded and the sweep goes on; the table's rows
 are the single runs' summaries; the thesis' constraints reject geometry before anything runs; and
-the harmonic check finds B = 26's n = 2 mode before its limit point, where the every-step study
+the harmonic check finds B = 26's n = 2 mode before its limit point, where the harmonic study
 found it."""
 
 from __future__ import annotations
@@ -118,7 +118,7 @@ def test_the_thesis_constraints_reject_geometry_before_anything_runs():
 
 
 def test_harmonic_check_finds_b26_n2_before_its_limit_point_and_none_for_b22(tmp_path):
-    """At the default mesh, against the every-step check of the committed harmonic study
+    """At the default mesh, against the solved-for zeros of the committed harmonic study
     (results/studies/harmonic_stability/crossings.csv, computed by workflows.studies.harmonic_stability)."""
     study = {(r["specimen"], r["n"]): r for r in read_csv(REPO / "results/studies/harmonic_stability/crossings.csv")
              if r["model"] == "default"}
@@ -129,7 +129,7 @@ def test_harmonic_check_finds_b26_n2_before_its_limit_point_and_none_for_b22(tmp
         found[name] = json.loads((tmp_path / "cases" / name / "harmonic.json").read_text())
     b26 = found["B26"]
     assert b26["first"] == "bifurcation" and b26["bif_n"] == 2
-    # the study interpolates between its own path's steps: within 3 % in p, 1 % in ΔV
+    # the atlas interpolates between the default path's steps (1.6 % low), the study solves: within 3 % in p, 1 % in ΔV
     assert b26["bif_p_kPa"] == pytest.approx(study[("B26", 2)]["p_kPa"], rel=0.03)
     assert b26["bif_dV_ml"] == pytest.approx(study[("B26", 2)]["dV_ml"], rel=0.01)
     assert b26["factorisations"] < 8 * b26["kept_states"] / 4       # far fewer than every state × every n

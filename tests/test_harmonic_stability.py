@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
+from mpi4py import MPI
 
 from forms.fourier import axis_conditions
 from geometry.dome import DomeMarker
@@ -87,32 +88,66 @@ def test_n0_turns_where_the_path_inertia_turns(b22):
     assert all(a == b for a, b in seen)
 
 
-def test_b26_breaks_symmetry_at_n2_before_its_limit_point():
-    """Regression of the study's headline (results/studies/harmonic_stability): on the default
-    mesh, sampled at the study's step (HARMONIC_STEP_MAX), n = 2 bifurcates at 5.58 kPa, far below
-    the axisymmetric P_cr of 10.0 kPa. Against independently refined runs: 5.5818 kPa at half the
-    step, 5.579 kPa on a mesh twice as fine; at the path's default step_max (4) the linear zero
-    between samples is 1.6 % low (5.493), outside the tolerance of 0.2 %."""
-    from workflows.studies.harmonic_stability import HARMONIC_STEP_MAX
-
-    scene = DomeScene(DomeParams(**SPECIMENS["B26"]))
+def _linear_zero(specimen: str, n: int, step_max: float) -> dict:
+    """λ_n sampled at every accepted state of a path capped at `step_max`, its zero interpolated
+    linearly between the last stable and the first unstable state (no solve)."""
+    scene = DomeScene(DomeParams(**SPECIMENS[specimen]))
     hs = _stability(scene)
-    follower = scene.path_follower("test_hpath26_", step_max=HARMONIC_STEP_MAX, step=0.5)
+    follower = scene.path_follower("test_hpath_lin_", step_max=step_max, step=min(0.5, step_max))
     rows = []
 
     def on_accept(rec):
-        r = hs.analyse(2)
-        lam = min(r["eigenvalues"], key=abs)
-        rows.append({"s": float(rec["s"]), "p": float(rec["load"]), "unstable": r["unstable"], "lambda": lam,
-                     "path_unstable": rec["extra_pivots"]})
+        r = hs.analyse(n)
+        rows.append({"s": float(rec["s"]), "p": float(rec["load"]), "unstable": r["unstable"],
+                     "lambda": r["eigenvalues"][0]})
 
     follower.on_accept = on_accept
     follower.start()
     follower.run(lambda rec: "bifurcated" if rows[-1]["unstable"] > 0 else None)
     follower.destroy()
-    c = first_instability(rows)
-    assert c is not None and c["path_unstable"] == 0          # still axisymmetrically stable
-    assert c["p"] * 1e-3 == pytest.approx(5.58, rel=2e-3)
+    hs.destroy()
+    return first_instability(rows)
+
+
+def test_b26_breaks_symmetry_at_n2_before_its_limit_point():
+    """The study's headline (results/studies/harmonic_stability): on the default mesh n = 2
+    bifurcates at 5.58 kPa, far below the axisymmetric P_cr of 10.0 kPa, while the dome is still
+    axisymmetrically stable. The zero is solved for, so it does not depend on where the path is
+    sampled: at the path's default steps and at step_max 1 it is the same to 2e-5, and the linear
+    zero between states of a path sampled at step_max 0.5 (no solve) lies within 3e-4 of it (at the
+    default steps the linear zero is 1.6 % low)."""
+    from workflows.studies.harmonic_stability import crossings, trace
+
+    solved = []
+    for step_max in (None, 1.0):
+        rows, info = trace("B26", [2], MPI.COMM_WORLD, stop_at="all_crossed", step_max=step_max)
+        c, = crossings(rows, [2], info)
+        zero = next(r for r in rows if r["kind"] == "zero")
+        assert c["bifurcates"] and c["before_limit_point"] and c["p_kPa"] == zero["p_kPa"]
+        assert zero["path_extra_pivots"] == 0                       # still axisymmetrically stable
+        assert abs(zero["lambda"]) < 1e-3 * max(abs(r["lambda"]) for r in rows)
+        solved.append(c["p_kPa"])
+    assert solved[0] == pytest.approx(solved[1], rel=2e-5)
+    assert solved[0] == pytest.approx(5.58, rel=1e-3)
+    dense = _linear_zero("B26", 2, 0.5)
+    assert dense["p"] * 1e-3 == pytest.approx(solved[0], rel=3e-4)
+
+
+def test_n0_zero_is_the_located_limit_point():
+    """n = 0 under pressure control turns unstable at the pressure maximum: its zero, solved for
+    along the path, and the follower's located limit point (a fold solve on dλ/ds = 0) are two
+    independent computations of the same state."""
+    from workflows.studies.harmonic_stability import consistency, crossings, trace
+
+    rows, info = trace("B22", [0, 1], MPI.COMM_WORLD, stop_at="limit_point")
+    c = crossings(rows, [0, 1], info)
+    check = consistency(rows, info)
+    assert check["n0_count_mismatches"] == [] and check["n0_steps"] >= 3
+    assert c[0]["bifurcates"] and abs(check["n0_zero_s_minus_s_cr"]) < 1e-3
+    assert abs(check["n0_zero_p_over_p_cr_minus_1"]) < 1e-8
+    assert not c[1]["bifurcates"]
+    lp = [r for r in rows if r["kind"] == "limit_point"]
+    assert {r["n"] for r in lp} == {0, 1} and lp[0]["p_kPa"] == pytest.approx(info["p_cr_kPa"], rel=1e-10)
 
 
 @pytest.fixture(scope="module")

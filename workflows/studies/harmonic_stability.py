@@ -507,7 +507,9 @@ def main(argv=None) -> None:
     write_csv(out / "crossings.csv", all_cross, list(all_cross[0]), comm)
     write_json(out / "summary.json", {"specimens": infos, "harmonics": harmonics, "crossings": all_cross}, comm)
     wall = time.perf_counter() - t0
-    write_meta(out, {"specimens": specimens, "harmonics": harmonics, "checks": args.checks, "variants": VARIANTS, "dome": DomeParams().as_dict(),
+    write_meta(out, {"specimens": specimens, "harmonics": harmonics, "checks": args.checks, "variants": VARIANTS,
+                     "searches": {"zero_tol": ZERO_TOL, "zero_solves": ZERO_SOLVES, "min_ratio": MIN_RATIO,
+                                  "min_tol": MIN_TOL, "min_solves": MIN_SOLVES}, "dome": DomeParams().as_dict(),
                      "specimen_geometry": {s: SPECIMENS[s] for s in specimens}}, wall, comm)
     result_set.commit()
 
