@@ -78,7 +78,7 @@ GALLERY = [
     ("studies/pcr_methods.png", "speed against accuracy of P_cr by method. See: P1 penalty locks as κ/μ grows, "
      "P2 penalty is best at an intermediate κ/μ, the mixed elements are the most accurate for their cost", "studies (no seed)"),
     ("studies/harmonic_stability.png", "non-axisymmetric stability along the axisymmetric paths: the lowest "
-     "eigenvalue of each Fourier harmonic n, each n ≥ 1 up to its first zero (the dots: solved for). See: B = 18 and 22 stay stable for n ≥ 1; for B = 26 n = 2 crosses "
+     "eigenvalue of each Fourier harmonic n, each up to its first zero (the dots: solved for). See: B = 18 and 22 stay stable for n ≥ 1; for B = 26 n = 2 crosses "
      "zero long before its axisymmetric P_cr", "model adequacy; thesis §6.2 (B = 26 snapped early)"),
     ("studies/b26.png", "the B = 26 dome (`make b26`, not in figures): axisymmetric P_cr under refinement for each "
      "corner model, P_cr against the corner element alone, the pump at the thesis' 400 ml/min, and the six measured "

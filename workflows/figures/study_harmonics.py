@@ -1,6 +1,6 @@
 """Figure: non-axisymmetric stability of the domes along their axisymmetric paths — the lowest
 eigenvalue of each Fourier harmonic n (ω_n² of the dry dome, over its unloaded value) against
-the path's arc length, sampled at the path's steps and its limit point, each n ≥ 1 up to its
+the path's arc length, sampled at the path's steps and its limit point, each harmonic up to its
 first zero (solved for: the dots), and where each harmonic first bifurcates on the P–ΔV path.
 
 Reads results/studies/harmonic_stability/{modes.csv, crossings.csv, summary.json}; writes

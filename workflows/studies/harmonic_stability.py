@@ -52,10 +52,10 @@ STOPS = ("path", "all_crossed", "limit_point")
 
 # Sampling: the path at its own (the scene's default) steps. Every harmonic's λ_n is computed at
 # each accepted state and at the located limit point (P_cr itself), up to the harmonic's first
-# zero (past a bifurcation the axisymmetric path is no longer the dome's); n = 0 on to the end of
-# the path, against the path's own inertia (the built-in check). The checks (`curves=False`: no
-# eigenvalue curve is drawn for them) count only the inertia at the states and compute λ_n where
-# the count changes.
+# zero (past a bifurcation the axisymmetric path is no longer the dome's); past its zero n = 0's
+# inertia is still counted at every state, to the end of the path, against the path's own (the
+# built-in check). The checks (`curves=False`: no eigenvalue curve is drawn for them) count only
+# the inertia at the states and compute λ_n where the count changes.
 #
 # Where a harmonic turns unstable between two samples its zero is solved for, not interpolated:
 # each trial is an equilibrium on the path at that arc length (a corrector from the step's Hermite
@@ -67,10 +67,10 @@ STOPS = ("path", "all_crossed", "limit_point")
 ZERO_TOL = 1e-4
 ZERO_SOLVES = 10
 # A harmonic could turn unstable and stable again between two samples (B26's n = 5 is unstable only
-# for 2 units of arc length, around P_cr: the sample at P_cr catches it). A sampled local minimum
-# of a stable harmonic's λ_n/λ_n(0) below MIN_RATIO is located by successive parabolas (to MIN_TOL
-# in arc length): its value is the harmonic's closest approach, and a minimum below zero would be a
-# crossing.
+# over ~2 units of arc length around P_cr, where the path's own steps are short, ~0.7, and P_cr
+# itself is a sample). So a sampled local minimum of a stable harmonic's λ_n/λ_n(0) below MIN_RATIO
+# is located by successive parabolas (to MIN_TOL in arc length): its value is the harmonic's
+# closest approach (B22's n = 1: 0.0170 past the snap), and a minimum below zero is a crossing.
 MIN_RATIO = 0.5
 MIN_TOL = 1e-2
 MIN_SOLVES = 6
@@ -282,9 +282,9 @@ class _Walk:
         live = [n for n in self.harmonics if n not in self.zeros]
         self.state_rows = self._analyse(live, "state", record["step"], record["s"], record["load"],
                                         record["response"], record["extra_pivots"], eigen=self.curves)
-        if 0 in self.zeros and 0 in self.harmonics:     # n = 0 on to the end of the path
+        if 0 in self.zeros:          # past its zero, n = 0's inertia only, on to the end of the path
             self.state_rows += self._analyse([0], "state", record["step"], record["s"], record["load"],
-                                             record["response"], record["extra_pivots"], eigen=self.curves)
+                                             record["response"], record["extra_pivots"], eigen=False)
         # the limit point (P_cr) inside this step, located by the follower: the harmonics there
         new = [record["s"]]
         for e in f.state.extrema:
