@@ -38,7 +38,7 @@ def main() -> None:
         for n in harmonics:
             color = "k" if n == 0 else cmap(n / max(harmonics))
             series = sorted((r for r in rows if r["specimen"] == sp and int(r["n"]) == n
-                             and r["lambda_ratio"] is not None), key=lambda r: r["s"])
+                             and r["lambda_ratio"] not in (None, "")), key=lambda r: r["s"])   # "": inertia only
             ax.plot([r["s"] / s_cr for r in series], [r["lambda_ratio"] for r in series],
                     color=color, lw=1.8 if n == 0 else 1.1, ls="--" if n == 0 else "-", label=f"n = {n}")
             for c in cross:
