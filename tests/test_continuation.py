@@ -21,13 +21,14 @@ def traced():
 
 def test_critical_points_of_a_coarse_path_match_a_fine_one(traced):
     """At the defaults (~13 steps to the stop depth) every critical point is within 1e-5 of the
-    same mesh traced with 0.1-long steps and Newton to 1e-10 (the study measures ~2e-8; Hermite
+    same mesh traced with Newton to 1e-10, steps of at most 1 and its extrema solved for to 1e-8
+    (the study's REFERENCE, as accurate as steps of 0.1; the study measures ~7e-8; Hermite
     interpolation between the coarse steps alone is off by 2e-3)."""
     run, ref = traced
     assert run["ended"] == ref["ended"] == "pole_below_base"
     for key in ("p_cr_kPa", "dV_cr_ml", "p_min_after_snap_kPa"):
         assert run[key] == pytest.approx(ref[key], rel=1e-5), key
-    assert run["steps"] < ref["steps"] / 10
+    assert run["steps"] < ref["steps"] / 2         # 13 against 38
 
 
 def test_the_tangent_costs_no_factorisation_of_its_own(traced):

@@ -5,7 +5,7 @@ against accuracy of the domes' critical points, and the unfolding's integrators.
                                        [--h 0.1,0.2,0.4,0.8,1.6,3.2] [--repeat 3] [--no-unfolding] [--quiet]
 
 (a) Domes. The reference of each dome is our finely traced path (workflows.studies.continuation's
-    REFERENCE: steps of 0.1, Newton to 1e-10, extrema solved for). Then, every run a real one, to
+    REFERENCE: Newton to 1e-10, extrema solved for to 1e-8). Then, every run a real one, to
     the stop depth, only the stepping timed (warm: a short untimed run of each solver first
     compiles or loads every form), each configuration `repeat` times interleaved with the others
     (the fastest counts):

@@ -1,5 +1,6 @@
 """Figure: mesh independence. Left: the thesis' rule (B.1 specimen, element size t_o/M,
-M = 2, 4, 8) — P–ΔV curves and their differences to M = 8 (thesis Fig B.2). Right: our
+M = 2, 4, 8) — P–ΔV curves to just past P_cr (the runs stop there) and their differences to M = 8
+on the rising branch (thesis Fig B.2). Right: our
 refinement of P_cr (B = 22) in two mesh families, error against the finest run of each, with the
 observed order.
 

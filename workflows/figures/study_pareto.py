@@ -40,7 +40,7 @@ def main() -> None:
             axs[0].annotate(f"{r['n_thickness']}×{r['n_meridian']}", (r["wall_s"], max(abs(r["p_cr_kPa"] / ref - 1), 1e-6) * 100),
                             fontsize=5, textcoords="offset points", xytext=(3, 2))
     axs[0].axhline(0.5, color="r", ls=":", lw=0.8, label="0.5 %")
-    axs[0].set(xlabel="wall time of the whole path (s)", ylabel="|P$_{cr}$ − P$_{cr}$,ref| / P$_{cr}$,ref (%)",
+    axs[0].set(xlabel="wall time of the run to just past P$_{cr}$ (s)", ylabel="|P$_{cr}$ − P$_{cr}$,ref| / P$_{cr}$,ref (%)",
                title=f"dome B = 22: P_cr (ref. {ref:.4f} kPa, finest graded mesh)")
     axs[0].legend(fontsize=7)
     # the unfolding over its discretisation: worst headline error against cost

@@ -2,7 +2,8 @@
 P2+/P1ᵈⁱˢᶜ, Taylor–Hood P2/P1 and P3/P2, penalty P2 and P1), the penalty's κ/μ, and the control
 (arc length, volume, pressure) — every point a real run (workflows.studies.pcr_methods), error against the
 finest mesh-study run of the specimen. Runs whose path has no pressure maximum are drawn at the
-lower bound of their error (the highest pressure traced) with an arrow up.
+lower bound of their error (the highest pressure traced) with an arrow up. Times are the process
+CPU time of each run (`cpu_s`: one run per point, steadier than its wall time on shared cores).
 
 Reads results/studies/pcr_methods/study.csv; writes results/studies/pcr_methods.png.
 """
@@ -55,14 +56,14 @@ def pareto(ax, rows: list[dict], case: str, seen: dict) -> None:
         fam = [r for r in sub if r["family"] == family]
         pts = [r for r in fam if r["rel_error"] != ""]
         if pts:
-            ax.loglog([r["wall_s"] for r in pts], [max(100 * r["rel_error"], FLOOR) for r in pts], marker,
+            ax.loglog([r["cpu_s"] for r in pts], [max(100 * r["rel_error"], FLOOR) for r in pts], marker,
                       color=color, ls="-" if len(pts) > 1 else "none", lw=0.7, ms=6, label=family)
         bounds = [r for r in fam if r["rel_error"] == "" and r["rel_error_lower_bound"] != ""]
         for r in bounds:
             y = 100 * r["rel_error_lower_bound"]
-            ax.loglog([r["wall_s"]], [y], marker, color=color, mfc="none", ms=7,
+            ax.loglog([r["cpu_s"]], [y], marker, color=color, mfc="none", ms=7,
                       label=None if pts else family)
-            ax.annotate("", (r["wall_s"], 2.2 * y), (r["wall_s"], y), arrowprops={"arrowstyle": "->", "color": color})
+            ax.annotate("", (r["cpu_s"], 2.2 * y), (r["cpu_s"], y), arrowprops={"arrowstyle": "->", "color": color})
             ax.set_ylim(top=max(ax.get_ylim()[1], 3.0 * y))
         for r in fam:
             if r["rel_error"] == "" and r["rel_error_lower_bound"] == "":   # failed without a P_cr: listed only
@@ -70,14 +71,14 @@ def pareto(ax, rows: list[dict], case: str, seen: dict) -> None:
                 continue
             y = 100 * (r["rel_error"] if r["rel_error"] != "" else r["rel_error_lower_bound"])
             if _short(r):
-                ax.annotate(_short(r), (r["wall_s"], max(y, FLOOR)), fontsize=8, textcoords="offset points",
+                ax.annotate(_short(r), (r["cpu_s"], max(y, FLOOR)), fontsize=8, textcoords="offset points",
                             xytext=(4, 2), color=color)
     ref = sub[0]["p_ref_kPa"] if sub else float("nan")
     ax.axhline(0.5, color="r", ls=":", lw=0.8, label="0.5 %")
     ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
     ax.xaxis.set_major_formatter(ScalarFormatter())
     ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set(xlabel="wall time of the run to just past P$_{cr}$ (s, warm, one core)",
+    ax.set(xlabel="CPU time of the run to just past P$_{cr}$ (s, warm, one core)",
            ylabel="|P$_{cr}$ − P$_{ref}$| / P$_{ref}$ (%)")
     ax.set_title(f"dome {case}: P$_{{cr}}$ by method (P$_{{ref}}$ {ref:.4f} kPa: finest mesh-study run)", fontsize=8.5)
 
@@ -103,19 +104,19 @@ def kappa_panel(ax, rows: list[dict], case: str, seen: dict) -> None:
                 ax.annotate("no pressure max:\nhighest p traced", (r["kappa_over_mu"], y), fontsize=8, color=color,
                             ha="right", textcoords="offset points", xytext=(-6, -2))
                 ax.set_ylim(top=max(ax.get_ylim()[1], 1.4 * y))
-            ax.annotate(f"{r['wall_s']:.2f} s", (r["kappa_over_mu"], value / r["p_ref_kPa"]), fontsize=8,
+            ax.annotate(f"{r['cpu_s']:.2f} s", (r["kappa_over_mu"], value / r["p_ref_kPa"]), fontsize=8,
                         textcoords="offset points", xytext=(4, -8), color=color)
     for family, ls in (("mixed P2+/P1disc (default)", "-"), ("mixed Taylor–Hood P2/P1", "--")):
         r = next((r for r in sub if r["family"] == family and r["control"] == "arclength" and r["p_cr_kPa"] != ""),
                  None)
         if r:
             ax.axhline(r["p_cr_kPa"] / r["p_ref_kPa"], color=_style(family, seen)[0], ls=ls, lw=0.9,
-                       label=f"{family}: {r['p_cr_kPa']:.4f} kPa, {r['wall_s']:.2f} s")
+                       label=f"{family}: {r['p_cr_kPa']:.4f} kPa, {r['cpu_s']:.2f} s")
     ax.axhline(1.0, color="k", lw=0.5)
     ax.yaxis.set_major_formatter(ScalarFormatter())
     ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_yticks([t for t in (0.9, 1, 1.5, 2, 3, 5, 8, 12, 20) if t <= ax.get_ylim()[1]])
-    ax.set(xlabel="κ/μ of the penalty U(J) = κ/2 (ln J)²", ylabel="P$_{cr}$ / P$_{ref}$ (wall time beside)",
+    ax.set(xlabel="κ/μ of the penalty U(J) = κ/2 (ln J)²", ylabel="P$_{cr}$ / P$_{ref}$ (CPU time beside)",
            title=f"dome {case}: penalty against mixed, default mesh")
     ax.title.set_fontsize(8.5)
     ax.legend(loc="center left", bbox_to_anchor=(0.0, 0.55))   # the left middle is empty; the upper right holds a note

@@ -3,9 +3,9 @@
     python -m workflows.studies.continuation [--specimens B18,B22,B26,B22_coarse] [--quiet]
 
 For each dome (the thesis' three on the default mesh, and B = 22 on the 1 × 12 mesh of the tests,
-whose pressure maximum is sharper in the arc length), a reference path is traced finely (steps of
-0.1 in the scaled arc length, path tolerance 1e-3, Newton to 1e-10) and its critical points are
-located. Then every setting of the step controller is swept one at a time around the defaults
+whose pressure maximum is sharper in the arc length), a reference path is traced with Newton to
+1e-10 (steps of at most 1 in the scaled arc length, path tolerance 0.05) and its critical points
+are solved for to 1e-8 in the arc length (REFERENCE: as accurate as steps of 0.1, measured). Then every setting of the step controller is swept one at a time around the defaults
 (solvers.continuation.settings): each run goes from the unloaded state to the stop depth and
 records its Newton iterations (all: rejected attempts and the located extrema included),
 factorisations, steps, rejections, the path's wall time, and the relative error of every critical
@@ -39,15 +39,28 @@ from workflows.run.provenance import write_meta
 
 CASES = {**{k: {**v} for k, v in SPECIMENS.items()},
          "B22_coarse": {**SPECIMENS["B22"], "n_thickness": 1, "n_meridian": 12, "corner_refinement": 4.0}}
-REFERENCE = {"step": 0.1, "step_max": 0.1, "path_tolerance": 1e-3, "tolerance": 1e-10, "max_steps": 3000}
+# The reference: Newton to 1e-10 on every step (steps of at most 1, a tenth of the aimed predictor
+# error of the defaults' path tolerance 0.2, so at least four times finer than any swept run) and its
+# critical points solved for to 1e-8 in the scaled arc length with Newton to 1e-11. A critical point
+# is a point of the discrete equations, not of the steps that reach it: measured (scratch run, 4
+# cases) against steps of 0.1 throughout with path tolerance 1e-3 and the same extremum solve
+# (255–967 steps, 31 s for the four), P_cr, the volume maximum and the pressure minimum agree to
+# ≤ 3e-14 and ΔV at P_cr to ≤ 1.3e-8 (B22_coarse; ≤ 1e-9 on the thesis' domes), in 9.4 s. The
+# previous reference (those steps of 0.1, but the default extremum solve, 1e-4 / 1e-9) was itself
+# 1e-8–4e-8 off in ΔV at P_cr.
+REFERENCE = {"step": 0.5, "step_max": 1.0, "path_tolerance": 0.05, "tolerance": 1e-10, "max_steps": 3000,
+             "extremum_tolerance": 1e-8, "extremum_newton_tolerance": 1e-11}
 # the reference goes deeper than the runs' stop depth, so that it holds every extremum a run's last
 # (long) step may carry it past
 REFERENCE_EXTRA_DEPTH = 0.15
 SWEEPS = {
-    "path_tolerance": [0.05, 0.1, 0.2, 0.4],
+    # the most cautious values once swept, path tolerance 0.05 (183 iterations on the thesis' domes)
+    # and Newton 1e-7 (178), added nothing to the choice: the next cautious value (0.1: 169, 1e-6: 164)
+    # already costs more than the default (147) at the same errors
+    "path_tolerance": [0.1, 0.2, 0.4],
     "turn_deg": [10.0, 20.0, 30.0],
     "step_max": [2.0, 4.0, 8.0],
-    "tolerance": [1e-7, 1e-6, 1e-5, 3e-5, 1e-4],
+    "tolerance": [1e-6, 1e-5, 3e-5, 1e-4],
     "predictor": ["tangent", "quadratic", "cubic"],
     "psi": [0.0, 0.5, 1.0, 2.0],
     "step": [0.1, 0.5, 1.0],

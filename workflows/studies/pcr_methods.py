@@ -2,18 +2,22 @@
 charted by `snap_through_studies mesh`): element degree and formulation, the penalty's κ/μ, and
 the control.
 
-    python -m workflows.studies.pcr_methods                    # B22 and B26 (about 1.5 minutes on one core)
+    python -m workflows.studies.pcr_methods                    # B22 and B26 (about 35 s on one core)
     python -m workflows.studies.pcr_methods --specimens B22
 
 Every point is a real run of workflows.snap_through on the default graded mesh (2 × 24) unless its
-label says otherwise, timed with time.perf_counter around the whole run (meshing, set-up, the path
-to just past P_cr, its result files): the best of `--repeats` identical runs (default 2, the cores
-being shared) at the first stop that reaches P_cr (`wall_all_attempts_s` adds the shallower stops
-tried before; `cpu_s` is the process CPU time of the same run, steadier when other jobs share
-the cores). Warm: before the timed runs every distinct set of forms (energy, κ/μ, degree,
-pressure element) is compiled by a throw-away run on a 1 × 12 mesh, whose time is reported
-separately (`warmup_s`: FFCx compilation when its disk cache is cold; the first one also pays the
-process's start-up of gmsh, MUMPS and the form loader).
+label says otherwise, timed around the whole run (meshing, set-up, the path to just past P_cr, its
+result files) at the first stop that reaches P_cr: `cpu_s`, the process CPU time (what the figure
+plots: steadier than the wall time when other jobs share the cores), and `wall_s`
+(time.perf_counter; with `--repeats` above 1, the fastest of that many identical runs and its CPU
+time; `wall_all_attempts_s` adds the shallower stops tried before). The default is one run per
+point: the conclusions rest on the errors (identical in every repeat) and on factors of 2 and more
+in time between methods, not on the last tens of percent of a time (two sessions of the whole study
+on the shared machine, one at the best of 2, gave CPU times 0.57–0.95× each other's, run by run).
+Warm: before the timed runs every distinct set of forms (energy, κ/μ, degree, pressure element) is
+compiled by a throw-away run on a 1 × 12 mesh, whose time is reported separately (`warmup_s`: FFCx
+compilation when its disk cache is cold; the first one also pays the process's start-up of gmsh,
+MUMPS and the form loader).
 
     (a) formulation: mixed P2+bubble/P1ᵈⁱˢᶜ (the default), Taylor–Hood P2/P1 and P3/P2, and the
         displacement-only penalty energy `neo_hookean_nearly_incompressible` in P2 and P1;
@@ -205,7 +209,7 @@ def study_identity(cases: tuple[str, ...], repeats: int) -> RunIdentity:
     return RunIdentity("pcr_methods", {"specimens": list(cases), "repeats": repeats})
 
 
-def study(cases: tuple[str, ...], repeats: int = 2, comm: MPI.Comm = MPI.COMM_WORLD, folder=None) -> list[dict]:
+def study(cases: tuple[str, ...], repeats: int = 1, comm: MPI.Comm = MPI.COMM_WORLD, folder=None) -> list[dict]:
     t_start = time.perf_counter()
     identity = study_identity(cases, repeats)
     folder = folder or folder_for("studies.pcr_methods", identity).path
@@ -280,8 +284,8 @@ def _print_summary(rows, refs, wall, timed, warm, comm, folder) -> None:
 def build_parser() -> Parser:
     parser = Parser("python -m workflows.studies.pcr_methods", __doc__)
     parser.add_argument("--specimens", default="B22,B26", help="comma-separated: B18, B22, B26 (default B22,B26)")
-    parser.add_argument("--repeats", type=integer, default=2,
-                        help=with_unit("timed runs per point, the fastest kept (the cores are shared)", "1", 2))
+    parser.add_argument("--repeats", type=integer, default=1,
+                        help=with_unit("timed runs per point, the fastest kept", "1", 1))
     parser.add_argument("--out", help="output folder (default results/studies/pcr_methods)")
     return parser
 

@@ -9,12 +9,19 @@ thesis does (max relative pressure difference at equal ΔV), and (b) our own ref
 the B = 22 specimen in two mesh families: structured quadrilaterals with Taylor–Hood (uniform: the
 clamped-corner singularity makes P_cr converge at first order) and the default unstructured
 triangles graded toward the base corners; the observed order of P_cr from successive levels.
+
+Every run stops at a pole depth just past its P_cr (PAST_PCR; the rest of the path is not used:
+(a) compares the curves on the rising branch, (b) compares P_cr), so `wall_s` is the time of a run
+to just past P_cr. The path up to the stop is the full run's, step for step, so P_cr and ΔV_cr
+are the full run's to the last digit. A run whose path has no P_cr by its stop is re-run to the
+scene's default stop depth (and says so).
 """
 
 from __future__ import annotations
 
 import re
 import time
+from dataclasses import replace
 
 import numpy as np
 from mpi4py import MPI
@@ -27,6 +34,10 @@ from workflows.run.output import atomic_write, begin_set, read_csv, read_json, r
 from workflows.run.provenance import write_meta
 from workflows.snap_through import run
 
+# Pole depths (fraction of the dome height below the base plane; negative: above it) just past
+# P_cr on every mesh of the study: P_cr lies at depth ≈ −0.76 (the B.1 specimen), −0.78 (B = 22),
+# −0.65 (B = 18) and −0.98 (B = 26, whose pole first rises); the scene's default is 0.25.
+PAST_PCR = {"thesis_rule": -0.7, "B18": -0.5, "B22": -0.7, "B26": -0.9}
 SUMMARY_COLUMNS = ["case", "A_mm", "B_mm", "t_mm", "theta_deg", "p_cr_kPa", "dV_cr_ml", "snap_back",
                    "dV_volume_max_ml", "p_min_after_snap_kPa", "energy_released_mJ", "energy_complete", "dofs",
                    "wall_s", "steps", "status"]
@@ -67,13 +78,23 @@ def mesh_study(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     out = result_set.path
     rows = []
 
-    def one(study, label, params):
-        s = run(params, comm, out / "runs" / label, quiet=True, write_fields=False, checkpoint=False)
+    def one(study, label, params, past_pcr):
+        stop = past_pcr
+        s = run(replace(params, stop_depth=stop), comm, out / "runs" / label, quiet=True, write_fields=False,
+                checkpoint=False)
+        if s["p_cr_kPa"] is None:
+            stop = params.stop_depth
+            say(comm, f"  {label}: no P_cr before the pole is {past_pcr:g} of the height below the base plane; "
+                      f"re-run to {params.stop_depth:g}")
+            s = run(params, comm, out / "runs" / label, quiet=True, write_fields=False, checkpoint=False)
+            if s["p_cr_kPa"] is None:
+                raise RuntimeError(f"mesh study run {label} found no P_cr (status {s['status']})")
         path = read_csv(out / "runs" / label / "path.csv") if comm.rank == 0 else []
         row = {"study": study, "label": label, "n_thickness": params.n_thickness, "n_meridian": params.n_meridian,
                "cell": params.cell, "pressure_element": params.pressure_element,
                "corner_refinement": params.corner_refinement, "dofs": s["dofs"], "p_cr_kPa": s["p_cr_kPa"],
-               "dV_cr_ml": s["dV_cr_ml"], "wall_s": s["wall_s"], "status": s["status"]}
+               "dV_cr_ml": s["dV_cr_ml"], "wall_s": s["wall_s"], "stop_depth": stop,
+               "status": s["status"]}
         rows.append(row)
         say(comm, f"  {label}: {s['dofs']} dofs, P_cr = {s['p_cr_kPa']:.5f} kPa, {s['wall_s']:.1f} s")
         return path
@@ -85,7 +106,7 @@ def mesh_study(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     for M in (2, 4, 8):
         h = g["t"] / (2 * M)
         p = DomeParams(**g, n_thickness=2 * M, n_meridian=int(np.ceil(length / h)), corner_refinement=1.0)
-        curves[M] = one("thesis_rule", f"M{M}", p)
+        curves[M] = one("thesis_rule", f"M{M}", p, PAST_PCR["thesis_rule"])
     if comm.rank == 0:
         for M in (2, 4):
             rows[[r["label"] for r in rows].index(f"M{M}")]["max_curve_difference_to_M8"] = \
@@ -95,14 +116,15 @@ def mesh_study(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     for n in (2, 4, 6, 8, 12):
         one("structured_quads_taylor_hood", f"quadTH_{n}", DomeParams(
             **b22, cell="quadrilateral", pressure_element="continuous", corner_refinement=1.0,
-            n_thickness=n, n_meridian=12 * n))
+            n_thickness=n, n_meridian=12 * n), PAST_PCR["B22"])
     for n in (1, 2, 3, 4, 6):
-        one("graded_triangles_default", f"triDC_{n}", DomeParams(**b22, n_thickness=n, n_meridian=12 * n))
+        one("graded_triangles_default", f"triDC_{n}", DomeParams(**b22, n_thickness=n, n_meridian=12 * n),
+            PAST_PCR["B22"])
     # the default family for the other two specimens: is the default mesh within 0.5 % there too?
     for case in ("B18", "B26"):
         for n in (1, 2, 3):
             one(f"graded_triangles_default_{case}", f"triDC_{case}_{n}",
-                DomeParams(**SPECIMENS[case], n_thickness=n, n_meridian=12 * n))
+                DomeParams(**SPECIMENS[case], n_thickness=n, n_meridian=12 * n), PAST_PCR[case])
     # observed order and error against the finest run of each family
     orders = {}
     for study in ("structured_quads_taylor_hood", "graded_triangles_default", "graded_triangles_default_B18",
