@@ -3,14 +3,14 @@
     python -m workflows.studies.continuation [--specimens B18,B22,B26,B22_coarse] [--quiet]
 
 For each dome (the thesis' three on the default mesh, and B = 22 on the 1 × 12 mesh of the tests,
-whose pressure maximum is sharper in the arc length), a reference path is traced with Newton to
-1e-10 (steps of at most 1 in the scaled arc length, path tolerance 0.05) and its critical points
-are solved for to 1e-8 in the arc length (REFERENCE: as accurate as steps of 0.1, measured). Then every setting of the step controller is swept one at a time around the defaults
-(solvers.continuation.settings): each run goes from the unloaded state to the stop depth and
-records its Newton iterations (all: rejected attempts and the located extrema included),
-factorisations, steps, rejections, the path's wall time, and the relative error of every critical
-point (P_cr, ΔV at P_cr, the volume maximum, the pressure minimum after the snap) against the
-reference.
+whose pressure maximum is sharper in the arc length), every setting of the step controller is
+swept one at a time around the defaults (solvers.continuation.settings): each run goes from the
+unloaded state to the stop depth and records its Newton iterations (all: rejected attempts and
+the located extrema included), factorisations, steps, rejections, the path's wall time, and the
+relative error of every critical point (P_cr, ΔV at P_cr, the volume maximum, the pressure minimum
+after the snap) against a reference: the same dome traced with Newton to 1e-10 (steps of at most
+1 in the scaled arc length, path tolerance 0.05) past the farthest any run went, its critical
+points solved for to 1e-8 in the arc length (REFERENCE: as accurate as steps of 0.1, measured).
 
 The defaults are the choice rule applied to these sweeps: among settings whose every run
 completes with every critical point within 1e-5 of its reference (a tenth of the 1e-4 asked of
@@ -39,30 +39,35 @@ from workflows.run.provenance import write_meta
 
 CASES = {**{k: {**v} for k, v in SPECIMENS.items()},
          "B22_coarse": {**SPECIMENS["B22"], "n_thickness": 1, "n_meridian": 12, "corner_refinement": 4.0}}
-# The reference: Newton to 1e-10 on every step (steps of at most 1, a tenth of the aimed predictor
-# error of the defaults' path tolerance 0.2, so at least four times finer than any swept run) and its
-# critical points solved for to 1e-8 in the scaled arc length with Newton to 1e-11. A critical point
+# The reference: Newton to 1e-10 on every step, steps of at most 1 and path tolerance 0.05 (half the
+# smallest swept step_max and path tolerance), and its critical points solved for to 1e-8 in the
+# scaled arc length with Newton to 1e-11. A critical point
 # is a point of the discrete equations, not of the steps that reach it: measured (scratch run, 4
 # cases) against steps of 0.1 throughout with path tolerance 1e-3 and the same extremum solve
-# (255–967 steps, 31 s for the four), P_cr, the volume maximum and the pressure minimum agree to
-# ≤ 3e-14 and ΔV at P_cr to ≤ 1.3e-8 (B22_coarse; ≤ 1e-9 on the thesis' domes), in 9.4 s. The
+# (255–967 steps, 29 s CPU for the four), P_cr, the volume maximum and the pressure minimum agree
+# to ≤ 3e-14 and ΔV at P_cr to ≤ 1.3e-8 (B22_coarse; ≤ 1e-9 on the thesis' domes), in 9.4 s. The
 # previous reference (those steps of 0.1, but the default extremum solve, 1e-4 / 1e-9) was itself
-# 1e-8–4e-8 off in ΔV at P_cr.
+# 2e-9–4e-8 off in ΔV at P_cr; against this one the study's errors moved by ≤ 5e-8, every count of
+# iterations and steps and every choice unchanged.
 REFERENCE = {"step": 0.5, "step_max": 1.0, "path_tolerance": 0.05, "tolerance": 1e-10, "max_steps": 3000,
              "extremum_tolerance": 1e-8, "extremum_newton_tolerance": 1e-11}
-# the reference goes deeper than the runs' stop depth, so that it holds every extremum a run's last
-# (long) step may carry it past
+# how much deeper than the runs' stop depth workflows.benchmarks.peer_benchmark traces its reference,
+# so that it holds every extremum a run's last (long) step may carry it past (this study traces its
+# own past the farthest any of its runs went: a fixed 0.15 left B18's and B22_coarse's short of
+# some runs and B26's 2.3 ml of ΔV beyond the farthest)
 REFERENCE_EXTRA_DEPTH = 0.15
 SWEEPS = {
-    # the most cautious values once swept, path tolerance 0.05 (183 iterations on the thesis' domes)
-    # and Newton 1e-7 (178), added nothing to the choice: the next cautious value (0.1: 169, 1e-6: 164)
-    # already costs more than the default (147) at the same errors
+    # each sweep keeps the default's nearest neighbours on either side, which decide the choice; the
+    # values beyond them, swept until 5d08c12, decided nothing (Newton iterations on the thesis'
+    # domes, default 147, every error ≤ 1e-5): path tolerance 0.05 (183; 0.1: 169), Newton 1e-7
+    # (178; 1e-6: 164) and 1e-4 (144, the count of 3e-5: a tie the more cautious default wins), the
+    # tangent predictor (180; quadratic: 163) and ψ = 0 (264; 0.5: 214)
     "path_tolerance": [0.1, 0.2, 0.4],
     "turn_deg": [10.0, 20.0, 30.0],
     "step_max": [2.0, 4.0, 8.0],
-    "tolerance": [1e-6, 1e-5, 3e-5, 1e-4],
-    "predictor": ["tangent", "quadratic", "cubic"],
-    "psi": [0.0, 0.5, 1.0, 2.0],
+    "tolerance": [1e-6, 1e-5, 3e-5],
+    "predictor": ["quadratic", "cubic"],
+    "psi": [0.5, 1.0, 2.0],
     "step": [0.1, 0.5, 1.0],
     "locate_extrema": [True, False],
 }
@@ -83,9 +88,11 @@ class DomeBench:
         self.scene = DomeScene(self.params, comm)
         self.system = self.scene.loaded_system()
 
-    def trace(self, extra_depth: float = 0.0, path: list | None = None, **settings) -> dict:
-        """One path from the unloaded state to the stop depth (plus `extra_depth`); its accepted
-        points are appended to `path` if given."""
+    def trace(self, extra_depth: float = 0.0, path: list | None = None, past_dV_ml: float | None = None,
+              **settings) -> dict:
+        """One path from the unloaded state to the stop depth (plus `extra_depth`; and, if given,
+        at least to a cavity volume change of `past_dV_ml`); its accepted points are appended to
+        `path` if given."""
         sc, p = self.scene, self.params
         sc.reset()
         cfg = replace(p.continuation(), **settings)
@@ -93,6 +100,8 @@ class DomeBench:
 
         def stop(record: dict) -> str | None:
             deep = sc.pole_depth(sc.pole_displacement()[0]) >= p.stop_depth + extra_depth
+            if deep and past_dV_ml is not None:
+                deep = (record["response"] - sc.V0) * 1e-3 >= past_dV_ml
             return "pole_below_base" if deep else None
 
         t0 = time.perf_counter()
@@ -184,11 +193,16 @@ def main(argv=None) -> None:
     for case in cases:
         bench = DomeBench(case, comm)
         bench.trace(max_steps=2)                       # compile (or load) every form before timing
-        ref = bench.trace(extra_depth=REFERENCE_EXTRA_DEPTH, **REFERENCE)
+        runs = []
+        for setting, value in sweep_runs(defaults):
+            runs.append((setting, value, bench.trace(**({} if value is None else {setting: value}))))
+            check_interrupt(comm)
+        # the reference, traced after the runs: past the stop depth and past the farthest any run's
+        # last (long) step went, so that it holds every extremum a run may have found
+        ref = bench.trace(past_dV_ml=max(r["final_dV_ml"] for _, _, r in runs), **REFERENCE)
         references.append({"case": case, "dofs": bench.scene.num_dofs(), **ref})
         say(comm, f"{case}: reference {ref['steps']} steps, P_cr = {ref['p_cr_kPa']:.6f} kPa")
-        for setting, value in sweep_runs(defaults):
-            r = bench.trace(**({} if value is None else {setting: value}))
+        for setting, value, r in runs:
             errors = {f"error_{k}": _error(k, r, ref) for k in CRITICAL}
             known = [e for e in errors.values() if e is not None]
             row = {"case": case, "setting": setting, "value": "" if value is None else str(value), **r, **errors,
@@ -197,7 +211,6 @@ def main(argv=None) -> None:
             if not args.quiet:
                 say(comm, f"  {case} {setting} = {value}: {r['newton_its']} its, {r['steps']} steps, "
                           f"{r['path_wall_s']:.2f} s, max error {row['max_error']}")
-            check_interrupt(comm)
     choice = choose(rows, defaults)
     totals = {c: next(r for r in rows if r["case"] == c and r["setting"] == "default") for c in cases}
     summary = {"defaults": asdict(defaults), "admissible_error": ADMISSIBLE_ERROR, "choice": choice,
