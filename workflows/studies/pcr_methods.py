@@ -2,7 +2,7 @@
 charted by `snap_through_studies mesh`): element degree and formulation, the penalty's κ/μ, and
 the control.
 
-    python -m workflows.studies.pcr_methods                    # B22 and B26 (about 35 s on one core)
+    python -m workflows.studies.pcr_methods                    # B22 and B26 (about 25 s on one core)
     python -m workflows.studies.pcr_methods --specimens B22
 
 Every point is a real run of workflows.snap_through on the default graded mesh (2 × 24) unless its
