@@ -52,6 +52,11 @@ def fourier_prediction(specimen: str) -> list[dict]:
 
 
 PETSC_PREFIXES = ("dome3d_",)
+# The 3D path's largest step: the check counts negative pivots between accepted states, so the
+# steps must separate n = 2 and n = 3 (0.69 kPa apart on B = 26). At the scene's default step_max
+# (4) one step went from 4.41 to 7.19 kPa and took all four pivots at once; at 0.5 a step is
+# about 0.35 kPa (within the default 24 steps to past n = 3).
+STEP_MAX_3D = 0.5
 DOFS_AT_HALF_T = 51_845      # the B = 26 dome at h = t/2 (its committed run); dofs scale as h⁻³
 
 
@@ -96,7 +101,7 @@ def main(argv=None) -> None:
     t0 = time.perf_counter()
     scene = Dome3DScene(params, h, comm)
     solid, domain = scene.solid, scene.domain
-    follower = scene.path_follower("dome3d_")
+    follower = scene.path_follower("dome3d_", step_max=STEP_MAX_3D, step=min(params.step, STEP_MAX_3D))
     follower.start()
     V0 = follower.state.response
     rows = [{"step": 0, "p_kPa": 0.0, "dV_ml": 0.0, "extra_pivots": 0, "newton_its": 0, "min_J": 1.0,
@@ -131,7 +136,7 @@ def main(argv=None) -> None:
     out = result_set.path
     write_csv(out / "path.csv", rows, COLUMNS, comm)
     write_json(out / "summary.json", summary, comm)
-    write_meta(out, {**params.as_dict(), "h": h, "element": "Taylor–Hood P2/P1 tetrahedra"}, wall, comm,
+    write_meta(out, {**params.as_dict(), "h": h, "step_max": STEP_MAX_3D, "element": "Taylor–Hood P2/P1 tetrahedra"}, wall, comm,
                mesh=domain.description, dofs=solid.num_dofs(), results=summary)
     out = result_set.commit()
     for b in found:
