@@ -44,7 +44,7 @@ help:
 	'  make test        the physics tests, serially and under mpirun -n 2 (~4 min with the forms compiled)' \
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
 	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (~8 min)' \
-	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (8-12 min; not in figures)' \
+	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (~7 min; not in figures)' \
 	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (8.5 min on 2 idle cores; resumes; not in figures)' \
 	'  make b26         issue 14: B = 26 P_cr under refinement, the pump, the n = 2 branch, imperfections, measured vs modelled (~45 min; not in figures)' \
 	'  make unfolding-reference   the unfolding headlines'"'"' converged reference (6-11 min; not in figures)' \
