@@ -157,7 +157,7 @@ class _Walk:
         pts = self.points
         for p in pts:
             if abs(p.s - s) <= 1e-12 * max(1.0, abs(s)):
-                self._put(p)
+                self.follower.restore_point(p)
                 return p.step
         j = next((i for i in range(len(pts) - 1) if pts[i].s < s < pts[i + 1].s), None)
         if j is None:
@@ -182,12 +182,6 @@ class _Walk:
         row, = self._analyse([n], kind, step, s, float(f.sys.load.value), f.sys.r(),
                              f.negative_pivots() - f.start_pivots)
         return row
-
-    def _put(self, p: PathPoint) -> None:
-        w = self.follower.sys.w
-        p.w.copy(w.x.petsc_vec)
-        w.x.scatter_forward()
-        self.follower.sys.load.value = p.lam
 
     # --- searches -----------------------------------------------------------------------------
     def _zero(self, n: int, lo: dict, hi: dict) -> None:
@@ -310,7 +304,7 @@ class _Walk:
                     self._minimum(n, left, mid, right)
                     if n in self.zeros:
                         break
-        self._put(self.points[-1])       # back at the accepted state, where the follower goes on from
+        self.follower.restore_point(self.points[-1])   # back at the accepted state, where the follower goes on from
         check_interrupt(self.follower.comm)     # a requested stop happens here, between two accepted steps
         if not self.quiet:
             say(self.follower.comm, f"  {self.specimen} step {record['step']:3d} p = {record['load'] * KPA:.3f} kPa  "
