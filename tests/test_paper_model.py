@@ -165,6 +165,17 @@ def test_polar_collapse_time_scales_as_Y_over_sqrt_beta_mu(reading):
     assert ratio == pytest.approx(SHELL.Y_O / SHELL.Y_I, rel=1e-9)
 
 
+@pytest.mark.parametrize("reading", pm.READINGS)
+def test_a_sweep_stepped_together_gives_each_run_its_own_t_star(reading):
+    # rows of different grids (Θ_s), c² (μ_r, Y) and steps (cfl): each t̂* is its own run's, to the bit
+    shells = [SHELL, pm.PaperShell(mu_r=2.5), pm.PaperShell(theta_s=0.3), SHELL]
+    ys, cfls = ["mid", "mid", "outer", "mid"], [0.05, 0.05, 0.05, 0.025]
+    alone = [pm.t_star_polar(sh, 40, reading, y, c) for sh, y, c in zip(shells, ys, cfls)]
+    assert pm.t_stars_polar(shells, 40, reading, ys, cfls) == alone
+    with pytest.raises(ValueError):
+        pm.t_stars_polar(shells, 40, reading, ys[:2])
+
+
 def test_collapse_mass_starts_from_the_forward_state():
     state = pm.forward_state(SHELL)
     run = pm.integrate_polar(SHELL, 400, "printed", t_end=0.005, n_snapshots=3)

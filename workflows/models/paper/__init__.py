@@ -15,7 +15,8 @@ The model's functions are importable from here (`from workflows.models import pa
 from workflows.models.paper.collapse import (PolarCollapse, PolarGrid, collapse_mass, collapse_quadrature,
                                              hadamard_amplification, integrate_polar, omega_radial,
                                              polar_acceleration, polar_grid, polar_initial_u, polar_time_step,
-                                             radial_rim, rim_oscillator_estimate, t_star_polar, t_star_radial)
+                                             radial_rim, rim_oscillator_estimate, t_star_polar, t_star_radial,
+                                             t_stars_polar)
 from workflows.models.paper.forward import (AngularFields, ForwardState, Quadrature, c2_linearised, dilatation,
                                             forward_quadrature, forward_state, jacobians, lagrangian_mass_best,
                                             mass_ratios, solve_c2)
@@ -31,4 +32,4 @@ __all__ = ["AngularFields", "C1_OVER_C2", "C1_OVER_C2_PRINTED_129", "ForwardStat
            "identity_for", "indicial_roots", "integrate_polar", "jacobians", "lagrangian_mass_best", "main",
            "mass_ratios", "omega_radial", "plan", "polar_acceleration", "polar_grid", "polar_initial_u",
            "polar_time_step", "radial_alpha", "radial_rim", "rim_oscillator_estimate", "solve_c2", "t_star_polar",
-           "t_star_radial"]
+           "t_star_radial", "t_stars_polar"]

@@ -51,14 +51,17 @@ def radial_rim(state: ForwardState, t):
 
 @dataclass(frozen=True)
 class PolarGrid:
-    """Uniform grid Θ_i = Θ_s + iΔ, i = 0..N; the unknowns are u_1..u_N (u_0 = 0 by (167))."""
+    """Uniform grid Θ_i = Θ_s + iΔ, i = 0..N; the unknowns are u_1..u_N (u_0 = 0 by (167)).
+
+    Several grids of the same N stack as rows (theta of shape (runs, N + 1), delta of shape
+    (runs, 1)): every operation below is elementwise along the last axis."""
 
     theta: np.ndarray          # all N + 1 nodes
-    delta: float
+    delta: float | np.ndarray
 
     @property
     def inner(self) -> np.ndarray:
-        return self.theta[1:]
+        return self.theta[..., 1:]
 
     # the operator's trigonometric factors at the unknown nodes, computed once per grid: a run
     # evaluates the operator ~10^4 times on a few hundred nodes, where numpy's per-call cost rules
@@ -94,9 +97,10 @@ def polar_grid(shell: PaperShell, n_theta: int) -> PolarGrid:
 def _u_derivatives(u, delta):
     """Central u', u'' at the unknown nodes: u_0 = 0 (167) and the ghost u_{N+1} = u_{N−1}, since
     (166) h' + h cot Θ = (h sin Θ)'/sin Θ = 0 is u' = 0 at Θ_op."""
-    padded = np.empty(len(u) + 2)
-    padded[0], padded[1:-1], padded[-1] = 0.0, u, u[-2]
-    return (padded[2:] - padded[:-2]) / (2 * delta), (padded[2:] - 2 * u + padded[:-2]) / delta**2
+    padded = np.empty(u.shape[:-1] + (u.shape[-1] + 2,))
+    padded[..., 0], padded[..., 1:-1], padded[..., -1] = 0.0, u, u[..., -2]
+    after, before = padded[..., 2:], padded[..., :-2]
+    return (after - before) / (2 * delta), (after - 2 * u + before) / delta**2
 
 
 def _h_from_u(u, du, d2u, grid: PolarGrid):
@@ -132,6 +136,8 @@ def polar_time_step(grid: PolarGrid, c_sq: float, cfl: float) -> float:
     """Leapfrog step cfl·2/√λ, λ a Gershgorin bound on the Jacobian of the printed operator in u,
     c²(4/Δ² + 3|cot|/Δ + 1 + 3cot² + csc²), which also bounds the linear one (c²(4/Δ² + |cot|/Δ))."""
     theta = grid.inner
+    if theta.ndim > 1:
+        raise ValueError("polar_time_step takes one grid")
     cot = np.abs(1 / np.tan(theta))
     lam = c_sq * (4 / grid.delta**2 + 3 * cot.max() / grid.delta + 1 + 3 * (cot**2).max()
                   + (1 / np.sin(theta) ** 2).max())
@@ -221,6 +227,59 @@ def t_star_polar(shell: PaperShell, n_theta: int = 200, reading: str = "printed"
                  cfl: float = 0.05) -> float:
     """The collapse time t̂*: the first zero of h(Θ_op, t̂)."""
     return integrate_polar(shell, n_theta, reading, y_choice, cfl).t_star
+
+
+def t_stars_polar(shells: list[PaperShell], n_theta: int = 200, reading: str = "printed",
+                  y_choices: list[str] | str = "mid", cfls: list[float] | float = 0.05) -> list[float]:
+    """t̂* of several runs of one grid size at once (a parameter sweep): the runs of
+    `t_star_polar` stacked as the rows of one array and stepped together, each row with its own
+    grid, c², Δt and step budget. Every row's arithmetic is its own run's, operation for
+    operation, so each t̂* equals `t_star_polar`'s to the bit; numpy's per-call cost, which rules
+    a run on a few hundred nodes, is paid once per step for all the rows."""
+    check_choice("reading", reading, READINGS, OWNER)
+    k = len(shells)
+    y_choices = [y_choices] * k if isinstance(y_choices, str) else list(y_choices)
+    cfls = [cfls] * k if isinstance(cfls, (int, float)) else list(cfls)
+    if not k or len(y_choices) != k or len(cfls) != k:
+        raise ValueError("t_stars_polar: one y_choice and one cfl per shell (or one for all)")
+    grids, c_sq, dt, budget = [], [], [], []
+    for sh, ych, cfl in zip(shells, y_choices, cfls, strict=True):
+        check("cfl", cfl, Range(0.0, 1.0, False, True), OWNER)
+        g = polar_grid(sh, n_theta)
+        c = 2.0 * sh.beta * sh.mu_r / sh.Y_value(ych) ** 2
+        grids.append(g)
+        c_sq.append(c)
+        dt.append(polar_time_step(g, c, cfl))
+        transit = (sh.theta_op - sh.theta_s) / math.sqrt(c)
+        budget.append(math.ceil(40 * transit / dt[-1]))
+    grid = PolarGrid(np.stack([g.theta for g in grids]), np.array([[g.delta] for g in grids]))
+    col = lambda values: np.array(values, dtype=float)[:, None]     # noqa: E731
+    c_col, dt_col, dt_row = col(c_sq), col(dt), np.array(dt)
+    s = grid.sin
+    u = np.stack([polar_initial_u(sh, g) for sh, g in zip(shells, grids, strict=True)])
+    v = np.zeros_like(u)
+    a = polar_acceleration(u, grid, reading, c_col)
+    rim_before = u[:, -1] / s[:, -1]
+    t_star = np.full(k, np.nan)
+    for step in range(max(budget)):
+        if step % 2000 == 0:
+            check_interrupt()
+        v += 0.5 * dt_col * a
+        u = u + dt_col * v
+        a = polar_acceleration(u, grid, reading, c_col)
+        v += 0.5 * dt_col * a
+        rim = u[:, -1] / s[:, -1]
+        crossed = np.isnan(t_star) & (rim_before > 0.0) & (rim <= 0.0) & (step < np.array(budget))
+        for i in np.flatnonzero(crossed):
+            t_star[i] = float((step + rim_before[i] / (rim_before[i] - rim[i])) * dt_row[i])
+        if not np.isnan(t_star).any():
+            break
+        rim_before = rim
+    missing = np.flatnonzero(np.isnan(t_star))
+    if missing.size:
+        raise RuntimeError(f"polar collapse ({reading}, N = {n_theta}): no zero of h(Θ_op) within the "
+                           f"step budget for the runs {missing.tolist()}")
+    return [float(t) for t in t_star]
 
 
 def rim_oscillator_estimate(shell: PaperShell, y_choice: str = "mid") -> float:

@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 
 from parameters.published import EXPERIMENT, PAPER
-from workflows.models.paper.collapse import PolarCollapse, t_star_polar, t_star_radial
+from workflows.models.paper.collapse import PolarCollapse, t_star_polar, t_star_radial, t_stars_polar
 from workflows.models.paper.forward import ForwardState, forward_state
 from workflows.models.paper.shell import PaperShell, READINGS, angular_g, det_M
 
@@ -90,12 +90,10 @@ def fig10_rows(shell: PaperShell, runs: list[PolarCollapse]) -> list[dict]:
 
 def sweep_rows(name: str, values, make_shell, n_theta: int, y_choice: str, cfl: float) -> list[dict]:
     """Figs 11–13: t̂* (both polar readings, and the radial one) as one parameter varies."""
-    rows = []
-    for v in values:
-        sh = make_shell(float(v))
-        rows.append({name: float(v), **{f"t_star_polar_{r}": t_star_polar(sh, n_theta, r, y_choice, cfl)
-                                        for r in READINGS}, "t_star_radial": t_star_radial(sh)})
-    return rows
+    shells = [make_shell(float(v)) for v in values]
+    polar = {r: t_stars_polar(shells, n_theta, r, y_choice, cfl) for r in READINGS}   # the sweep at once
+    return [{name: float(v), **{f"t_star_polar_{r}": polar[r][i] for r in READINGS}, "t_star_radial": t_star_radial(sh)}
+            for i, (v, sh) in enumerate(zip(values, shells, strict=True))]
 
 
 def dimensional_check(n_theta: int, y_choice: str, cfl: float) -> dict:

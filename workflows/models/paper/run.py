@@ -32,7 +32,8 @@ from mpi4py import MPI
 from parameters import ParameterError, Range, check, check_choice, check_positive_int
 from parameters.published import EXPERIMENT, PAPER
 from workflows.models.paper.collapse import (collapse_mass, hadamard_amplification, integrate_polar, omega_radial,
-                                             radial_rim, rim_oscillator_estimate, t_star_polar, t_star_radial)
+                                             radial_rim, rim_oscillator_estimate, t_star_polar, t_star_radial,
+                                             t_stars_polar)
 from workflows.models.paper.forward import (AngularFields, ForwardState, c2_linearised, forward_quadrature,
                                             forward_state, lagrangian_mass_best)
 from workflows.models.paper.readings import readings
@@ -147,6 +148,9 @@ def polar_outputs(shell: PaperShell, state: ForwardState, out, n: int, grids, yc
     """Figs 10–14: both polar readings, grid / time-step / Y studies and the well-posedness test."""
     study = {r: polar_grid_study(shell, r, grids, ych, cfl) for r in READINGS}
     t_def = {r: t_star_polar(shell, n, r, ych, cfl) for r in READINGS}
+    # the Y choices and the halved step, each reading's runs stepped together (t_stars_polar)
+    t_by_y = {r: t_stars_polar([shell] * len(Y_CHOICES), n, r, list(Y_CHOICES), cfl) for r in READINGS}
+    t_half = {r: t_stars_polar([shell], n, r, ych, cfl / 2)[0] for r in READINGS}
     t_probe = 0.5 * t_def["printed"]
     runs = [integrate_polar(shell, n, r, ych, cfl, t_end=1.2 * t_def[r], n_snapshots=41) for r in READINGS]
     coarse = integrate_polar(shell, grids[0], "printed", ych, cfl,
@@ -173,9 +177,8 @@ def polar_outputs(shell: PaperShell, state: ForwardState, out, n: int, grids, yc
         "printed": {**study["printed"], "at_default_grid": t_def["printed"],
                     "grid_nearest_paper": int(nearest)},
         "linear": {**study["linear"], "at_default_grid": t_def["linear"]},
-        "relative_change_halving_dt": {r: t_star_polar(shell, n, r, ych, cfl / 2) / t_def[r] - 1.0
-                                       for r in READINGS},
-        "y_sensitivity": {r: {c: t_star_polar(shell, n, r, c, cfl) for c in Y_CHOICES} for r in READINGS},
+        "relative_change_halving_dt": {r: t_half[r] / t_def[r] - 1.0 for r in READINGS},
+        "y_sensitivity": {r: dict(zip(Y_CHOICES, t_by_y[r], strict=True)) for r in READINGS},
         "hadamard_amplification": {"t_probe": t_probe, **{
             r: {str(g): hadamard_amplification(shell, g, r, t_probe, y_choice=ych, cfl=cfl)
                 for g in (100, 200, 400, 800)} for r in READINGS}},
