@@ -40,7 +40,7 @@ help:
 	'' \
 	'  make figures     the whole report: every figure and table under results/, and results/README.md;' \
 	'                   remakes only what is out of date, says [step/of] and each step'"'"'s time as it goes' \
-	'                   (every step remade, make -B figures: 70 steps, 6.7 min wall on 2 idle cores)' \
+	'                   (every step remade, make -B figures: 44 steps; as 70 before the figures were grouped, 6.7 min wall on 2 idle cores)' \
 	'  make test        the physics tests, serially and under mpirun -n 2 (~4 min with the forms compiled)' \
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
 	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (~8 min)' \
@@ -83,9 +83,6 @@ verification: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png
 $(VERIF)/sphere_inflation/path.csv: $(DEPS_workflows.sphere_inflation)
 	$(PY) -m workflows.sphere_inflation
 
-$(VERIF)/sphere_inflation.png: $(VERIF)/sphere_inflation/path.csv $(DEPS_workflows.figures.sphere_inflation)
-	$(PY) -m workflows.figures.sphere_inflation
-
 # --- Scene S: snap-through of the thesis' domes ---------------------------------------------
 SNAP := results/snap_through
 SPECIMENS := B18 B22 B26
@@ -119,33 +116,19 @@ $(SNAP)/mesh_study/study.csv: $(DEPS_workflows.studies.snap_through)
 	$(PY) -m workflows.studies.snap_through mesh
 
 SNAP_PATHS := $(foreach s,$(SPECIMENS),$(SNAP)/$(s)/summary.json)
-$(SNAP)/assembly.png: $(DEPS_workflows.figures.snap_assembly)
-	$(PY) -m workflows.figures.snap_assembly
-$(SNAP)/pv_paths.png: $(SNAP_PATHS) $(DEPS_workflows.figures.snap_paths)
-	$(PY) -m workflows.figures.snap_paths
-$(SNAP)/meridians.png: $(SNAP_PATHS) $(DEPS_workflows.figures.snap_meridians)
-	$(PY) -m workflows.figures.snap_meridians
-$(SNAP)/render_B22.png: $(SNAP)/B22/summary.json $(DEPS_workflows.figures.snap_render)
-	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.snap_render B22
-$(SNAP)/snap_B22.gif: $(SNAP)/B22/summary.json $(DEPS_workflows.figures.animate_snap)
-	$(PY) -m workflows.figures.animate_snap B22
-$(SNAP)/controls_B26.png: $(SNAP)/B26/summary.json $(SNAP)/B26_pressure/summary.json $(SNAP)/B26_volume/summary.json $(DEPS_workflows.figures.snap_controls)
-	$(PY) -m workflows.figures.snap_controls
-$(SNAP)/table_6_7_bars.png $(SNAP)/table_6_7_errors.png &: $(SNAP)/summary.csv $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/analytic/summary.json $(SNAP)/B22_ring_sandwich_fine/summary.json $(DEPS_workflows.figures.snap_table)
-	$(PY) -m workflows.figures.snap_table
-$(SNAP)/equivalent_circle.png: $(SNAP)/analytic/summary.json $(SNAP)/summary.csv $(DEPS_workflows.figures.snap_equivalent_circle)
-	$(PY) -m workflows.figures.snap_equivalent_circle
-$(SNAP)/mesh_study.png: $(SNAP)/mesh_study/study.csv $(DEPS_workflows.figures.snap_mesh)
-	$(PY) -m workflows.figures.snap_mesh
-$(SNAP)/energy_released.png: $(SNAP_PATHS) $(DEPS_workflows.figures.snap_energy)
-	$(PY) -m workflows.figures.snap_energy
-$(SNAP)/ring_vs_clamped.png: $(SNAP_PATHS) $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/B22_ring_sandwich_fine/summary.json $(DEPS_workflows.figures.snap_ring)
-	$(PY) -m workflows.figures.snap_ring
+# the figures of the clamped specimens' paths
+$(SNAP)/assembly.png $(SNAP)/pv_paths.png $(SNAP)/meridians.png $(SNAP)/energy_released.png $(SNAP)/snap_B22.gif $(SNAP)/controls_B26.png &: $(SNAP_PATHS) $(SNAP)/B26_pressure/summary.json $(SNAP)/B26_volume/summary.json $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.snap_assembly) $(DEPS_workflows.figures.snap_paths) $(DEPS_workflows.figures.snap_meridians) $(DEPS_workflows.figures.snap_energy) $(DEPS_workflows.figures.animate_snap) $(DEPS_workflows.figures.snap_controls)
+	$(PY) -m workflows.figures.batch snap_assembly snap_paths snap_meridians snap_energy animate_snap:B22 snap_controls
+# the tables against the thesis and the ring supports
+$(SNAP)/table_6_7_bars.png $(SNAP)/table_6_7_errors.png $(SNAP)/equivalent_circle.png $(SNAP)/ring_vs_clamped.png &: $(SNAP_PATHS) $(SNAP)/summary.csv $(SNAP)/summary_ring.csv $(SNAP)/summary_ring_sandwich.csv $(SNAP)/analytic/summary.json $(SNAP)/B22_ring_sandwich_fine/summary.json $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.snap_table) $(DEPS_workflows.figures.snap_equivalent_circle) $(DEPS_workflows.figures.snap_ring)
+	$(PY) -m workflows.figures.batch snap_table snap_equivalent_circle snap_ring
 
 $(VERIF)/stepper/summary.json: $(DEPS_workflows.studies.stepper_verification)
 	$(PY) -m workflows.studies.stepper_verification
-$(VERIF)/stepper.png: $(VERIF)/stepper/summary.json $(DEPS_workflows.figures.stepper_verification)
-	$(PY) -m workflows.figures.stepper_verification
+# the figures are drawn a group to a process (workflows.figures.batch: a process of its own would cost
+# each figure ~1.5 s of CPU before it draws); a group is remade when any of its data or code is newer
+$(VERIF)/sphere_inflation.png $(VERIF)/stepper.png &: $(VERIF)/sphere_inflation/path.csv $(VERIF)/stepper/summary.json $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.sphere_inflation) $(DEPS_workflows.figures.stepper_verification)
+	$(PY) -m workflows.figures.batch sphere_inflation stepper_verification
 
 # --- Scene U: unfolding of the opened shell ---------------------------------------------------
 UNF := results/unfolding
@@ -174,20 +157,9 @@ $(UNF)/convergence/study.csv: $(DEPS_workflows.studies.unfolding)
 $(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding summary
 
-$(UNF)/collapse.png: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.unfold_collapse)
-	$(PY) -m workflows.figures.unfold_collapse
-$(UNF)/forward.png: $(UNF)/forward/load_sweep.csv $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.unfold_forward)
-	$(PY) -m workflows.figures.unfold_forward
-$(UNF)/sweeps.png: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.unfold_sweeps)
-	$(PY) -m workflows.figures.unfold_sweeps
-$(UNF)/convergence.png: $(UNF)/convergence/study.csv $(DEPS_workflows.figures.unfold_convergence)
-	$(PY) -m workflows.figures.unfold_convergence
-$(UNF)/unfolding.gif: $(UNF)/paper/summary.json $(DEPS_workflows.figures.animate_unfolding)
-	$(PY) -m workflows.figures.animate_unfolding
-$(UNF)/render.png: $(UNF)/paper/summary.json $(DEPS_workflows.figures.unfold_render)
-	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.unfold_render paper
-$(UNF)/model_only.png: $(UNF)/paper_model/summary.json $(DEPS_workflows.figures.unfold_model_only)
-	$(PY) -m workflows.figures.unfold_model_only
+# the collapse, the forward model and the animation
+$(UNF)/collapse.png $(UNF)/forward.png $(UNF)/model_only.png $(UNF)/unfolding.gif &: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/forward/load_sweep.csv $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.unfold_collapse) $(DEPS_workflows.figures.unfold_forward) $(DEPS_workflows.figures.unfold_model_only) $(DEPS_workflows.figures.animate_unfolding)
+	$(PY) -m workflows.figures.batch unfold_collapse unfold_forward unfold_model_only animate_unfolding:paper
 
 # --- cross-scene studies ---------------------------------------------------------------------
 STUDY := results/studies
@@ -204,24 +176,10 @@ $(STUDY)/pcr_methods/study.csv: $(SNAP)/mesh_study/study.csv $(DEPS_workflows.st
 	$(PY) -m workflows.studies.pcr_methods
 $(STUDY)/continuation/summary.json: $(DEPS_workflows.studies.continuation)
 	$(PY) -m workflows.studies.continuation --quiet
-$(STUDY)/continuation.png: $(STUDY)/continuation/summary.json $(DEPS_workflows.figures.study_continuation)
-	$(PY) -m workflows.figures.study_continuation
-$(STUDY)/pcr_methods.png: $(STUDY)/pcr_methods/study.csv $(DEPS_workflows.figures.study_pcr_methods)
-	$(PY) -m workflows.figures.study_pcr_methods
 $(STUDY)/harmonic_stability/summary.json: $(DEPS_workflows.studies.harmonic_stability)
 	$(PY) -m workflows.studies.harmonic_stability --quiet
 $(STUDY)/dynamic_snap/summary.json: $(DEPS_workflows.studies.dynamic_snap)
 	$(PY) -m workflows.studies.dynamic_snap --quiet
-$(STUDY)/harmonic_stability.png: $(STUDY)/harmonic_stability/summary.json $(DEPS_workflows.figures.study_harmonics)
-	$(PY) -m workflows.figures.study_harmonics
-$(STUDY)/dynamic_snap.png: $(STUDY)/dynamic_snap/summary.json $(SNAP)/B22/summary.json $(DEPS_workflows.figures.study_dynamic_snap)
-	$(PY) -m workflows.figures.study_dynamic_snap
-$(STUDY)/stability.png: $(STUDY)/stability/series.csv $(DEPS_workflows.figures.study_stability)
-	$(PY) -m workflows.figures.study_stability
-$(STUDY)/pareto.png: $(STUDY)/fidelity/study.csv $(UNF)/convergence/study.csv $(SNAP)/mesh_study/study.csv $(DEPS_workflows.figures.study_pareto)
-	$(PY) -m workflows.figures.study_pareto
-$(STUDY)/ogden.png: $(STUDY)/ogden/table.csv $(DEPS_workflows.figures.study_ogden)
-	$(PY) -m workflows.figures.study_ogden
 
 # issue 14: B = 26 under refinement, the pump at 400 ml/min, the n = 2 branch and the imperfection
 # sensitivity (coupled harmonics), the branch's 3D check, measured against modelled (too long for the
@@ -238,12 +196,24 @@ b26:
 	$(PY) -m workflows.figures.study_b26
 	$(PY) -m workflows.figures.study_b26_branch
 	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.b26_branch_render
-$(STUDY)/b26.png: $(STUDY)/b26/summary.json $(STUDY)/b26/measured_vs_model.csv $(DEPS_workflows.figures.study_b26)
-	$(PY) -m workflows.figures.study_b26
-$(STUDY)/b26_branch.png: $(STUDY)/b26_branch/summary.json $(STUDY)/b26_imperfection/summary.json $(DEPS_workflows.figures.study_b26_branch)
-	$(PY) -m workflows.figures.study_b26_branch
-$(STUDY)/b26_branch_render.png: $(STUDY)/b26_branch/summary.json $(DEPS_workflows.figures.b26_branch_render)
-	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.b26_branch_render
+
+# the cross-scene figures, a group to a process (workflows.figures.batch)
+# the unfolding's sweeps and convergence, and the cost-accuracy front they feed
+$(UNF)/sweeps.png $(UNF)/convergence.png $(STUDY)/pareto.png &: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json $(UNF)/convergence/study.csv $(STUDY)/fidelity/study.csv $(SNAP)/mesh_study/study.csv $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.unfold_sweeps) $(DEPS_workflows.figures.unfold_convergence) $(DEPS_workflows.figures.study_pareto)
+	$(PY) -m workflows.figures.batch unfold_sweeps unfold_convergence study_pareto
+# the mesh study and the methods that locate P_cr on it
+$(SNAP)/mesh_study.png $(STUDY)/pcr_methods.png &: $(SNAP)/mesh_study/study.csv $(STUDY)/pcr_methods/study.csv $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.snap_mesh) $(DEPS_workflows.figures.study_pcr_methods)
+	$(PY) -m workflows.figures.batch snap_mesh study_pcr_methods
+# the renders (pyvista under xvfb-run): the B = 22 dome, the unfolding, the B = 26 n = 2 branch
+$(SNAP)/render_B22.png $(UNF)/render.png $(STUDY)/b26_branch_render.png &: $(SNAP)/B22/summary.json $(UNF)/paper/summary.json $(STUDY)/b26_branch/summary.json $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.snap_render) $(DEPS_workflows.figures.unfold_render) $(DEPS_workflows.figures.b26_branch_render)
+	$(STEP) $(RUN) xvfb-run -a python3 -m workflows.figures.batch snap_render:B22 unfold_render:paper b26_branch_render
+
+# the long studies: harmonic stability, the dynamic snap, the continuation methods
+$(STUDY)/harmonic_stability.png $(STUDY)/dynamic_snap.png $(STUDY)/continuation.png &: $(STUDY)/harmonic_stability/summary.json $(STUDY)/dynamic_snap/summary.json $(SNAP)/B22/summary.json $(STUDY)/continuation/summary.json $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.study_harmonics) $(DEPS_workflows.figures.study_dynamic_snap) $(DEPS_workflows.figures.study_continuation)
+	$(PY) -m workflows.figures.batch study_harmonics study_dynamic_snap study_continuation
+# the short ones and the committed B = 26 results
+$(STUDY)/stability.png $(STUDY)/ogden.png $(STUDY)/b26.png $(STUDY)/b26_branch.png &: $(STUDY)/stability/series.csv $(STUDY)/ogden/table.csv $(STUDY)/b26/summary.json $(STUDY)/b26/measured_vs_model.csv $(STUDY)/b26_branch/summary.json $(STUDY)/b26_imperfection/summary.json $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.study_stability) $(DEPS_workflows.figures.study_ogden) $(DEPS_workflows.figures.study_b26) $(DEPS_workflows.figures.study_b26_branch)
+	$(PY) -m workflows.figures.batch study_stability study_ogden study_b26 study_b26_branch
 
 # the 3D check of the harmonic study (too long for the report: ~8 min on one core)
 check-3d: $(STUDY)/dome_3d_check/summary.json
@@ -260,18 +230,8 @@ ATLAS_FIG := $(foreach f,$(ATLAS_FIGS),$(ATLAS)/atlas_$(f).png)
 atlas: $(DEPS_workflows.studies.atlas)
 	$(PY) -m workflows.studies.atlas
 atlas-figures: $(ATLAS_FIG)
-$(ATLAS)/atlas_pcr.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_pcr)
-	$(PY) -m workflows.figures.atlas_pcr
-$(ATLAS)/atlas_snap_back.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_snap_back)
-	$(PY) -m workflows.figures.atlas_snap_back
-$(ATLAS)/atlas_phase.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_phase)
-	$(PY) -m workflows.figures.atlas_phase
-$(ATLAS)/atlas_energy.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_energy)
-	$(PY) -m workflows.figures.atlas_energy
-$(ATLAS)/atlas_models.png: $(ATLAS)/atlas.csv $(ATLAS)/summary.json $(DEPS_workflows.figures.atlas_models)
-	$(PY) -m workflows.figures.atlas_models
-$(ATLAS)/atlas_design.png: $(ATLAS)/atlas.csv $(DEPS_workflows.figures.atlas_design)
-	$(PY) -m workflows.figures.atlas_design
+$(ATLAS_FIG) &: $(ATLAS)/atlas.csv $(ATLAS)/summary.json $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.atlas_pcr) $(DEPS_workflows.figures.atlas_snap_back) $(DEPS_workflows.figures.atlas_phase) $(DEPS_workflows.figures.atlas_energy) $(DEPS_workflows.figures.atlas_models) $(DEPS_workflows.figures.atlas_design)
+	$(PY) -m workflows.figures.batch atlas_pcr atlas_snap_back atlas_phase atlas_energy atlas_models atlas_design
 
 # --- the report -----------------------------------------------------------------------------
 # `figures` counts the commands a dry run of `report` would run, then runs them, each announcing

@@ -64,6 +64,27 @@ def test_the_closure_holds_every_repository_module_the_module_loads(module):
     assert loaded and loaded <= closure, sorted(loaded - closure)
 
 
+def test_a_figure_group_depends_on_every_script_it_draws():
+    """A rule that draws a group of figures in one process (workflows.figures.batch) lists the
+    imports of each figure script it runs, and every figure script that writes under results/ is
+    drawn by some rule."""
+    lines = (REPO / "Makefile").read_text().split("\n")
+    drawn = set()
+    for k, line in enumerate(lines):
+        m = re.search(r"-m workflows\.figures\.batch (.*)$", line)
+        if not m or not line.startswith("\t") or lines[k - 1].startswith("\t"):
+            continue
+        prereqs = lines[k - 1].split("&:", 1)[1].split()
+        scripts = [s.split(":")[0] for s in m.group(1).split()]
+        for s in scripts:
+            assert f"$(DEPS_workflows.figures.{s})" in prereqs, (s, lines[k - 1][:80])
+        drawn.update(scripts)
+    single = set(re.findall(r"(?:python3|\$\(PY\)) -m workflows\.figures\.(\w+)", "\n".join(lines)))
+    figures = {p.stem for p in (REPO / "workflows" / "figures").glob("*.py")
+               if '\nif __name__ == "__main__":' in p.read_text()} - {"batch"}
+    assert len(drawn) > 30 and figures <= drawn | single, sorted(figures - drawn - single)
+
+
 def test_a_touched_module_remakes_exactly_its_importers():
     """branch_checks is imported by the snap-through run (and what imports it), not by the
     unfolding, nor by a figure that reads only tables."""

@@ -1,5 +1,6 @@
 """Figures say what their data say: the Table 6.7 bars carry the labels of their own columns, and
-every figure script honours --help (exit 0, nothing drawn), -o and unknown options (exit 2)."""
+every figure script honours --help (exit 0, nothing drawn), -o and unknown options (exit 2); a
+batch of scripts in one process draws the same files."""
 
 from __future__ import annotations
 
@@ -117,6 +118,45 @@ def test_a_figure_goes_where_o_says(tmp_path):
     r = run_script("snap_assembly", "-o", str(tmp_path / "mine.pdf"), results=results)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "mine.pdf").read_bytes()[:4] == b"%PDF" and list(results.iterdir()) == []
+
+
+def test_a_batch_draws_what_each_script_draws_alone_and_reports_a_failing_one(tmp_path):
+    """workflows.figures.batch (the Makefile's figure steps): the files are byte for byte those
+    of the scripts run one by one; a script that fails (snap_paths, with no runs to read) is
+    named on stderr, the others are still drawn, and the exit status is the failure's."""
+    import shutil
+
+    results = tmp_path / "results"
+    shutil.copytree(REPO / "results" / "studies" / "ogden", results / "studies" / "ogden")
+    env = {**os.environ, "SOFTSHELL_RESULTS": str(results), "PYTHONPATH": str(REPO)}
+    r = subprocess.run([sys.executable, "-m", "workflows.figures.batch", "-o", str(tmp_path / "batch"), "snap_assembly",
+                        "snap_paths", "workflows.figures.study_ogden"], cwd=REPO, env=env, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 1 and "snap_paths FAILED" in r.stderr and "1 of 3 scripts failed" in r.stderr, r.stderr
+    for name in ("snap_assembly", "study_ogden"):
+        assert run_script(name, "-o", str(tmp_path / "alone"), results=results).returncode == 0
+    drawn = sorted(p.name for p in (tmp_path / "batch").iterdir())
+    assert drawn == ["assembly.png", "ogden.png"] == sorted(p.name for p in (tmp_path / "alone").iterdir())
+    for name in drawn:
+        assert (tmp_path / "batch" / name).read_bytes() == (tmp_path / "alone" / name).read_bytes(), name
+    r = subprocess.run([sys.executable, "-m", "workflows.figures.batch", "snap_assembly", "style"], cwd=REPO, env=env,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "'style' is not a figure script" in r.stderr and not (results / "snap_through").exists()
+
+
+def test_a_script_of_a_batch_leaves_no_figure_and_no_setting_behind(tmp_path, monkeypatch, capsys):
+    """A script that changes matplotlib's settings, leaves a figure open and fails: its exit
+    status is 1, its traceback is printed, and the next script starts from the style's settings."""
+    from workflows.figures import batch
+    from workflows.figures.style import plt
+
+    (tmp_path / "careless_figure.py").write_text(
+        "import matplotlib.pyplot as plt\nplt.rcParams['lines.linewidth'] = 7\nplt.figure()\nraise ValueError('no data')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    before = dict(plt.rcParams)
+    assert batch.run_script("careless_figure", []) == 1
+    assert "ValueError: no data" in capsys.readouterr().err
+    assert dict(plt.rcParams) == before and plt.get_fignums() == []
 
 
 def test_plot_overlays_the_runs_it_is_given(tmp_path):
