@@ -28,11 +28,9 @@ from mpi4py import MPI
 
 from parameters import ParameterError
 from parameters.published import MESH_STUDY_SPECIMEN, SPECIMENS
-from scenes.dome import DomeParams
 from workflows.run.cli import Parser, run_cli, say
 from workflows.run.output import atomic_write, begin_set, read_csv, read_json, result_path, write_csv, write_json
 from workflows.run.provenance import write_meta
-from workflows.snap_through import run
 
 # Pole depths (fraction of the dome height below the base plane; negative: above it) just past
 # P_cr on every mesh of the study: P_cr lies at depth ≈ −0.76 (the B.1 specimen), −0.78 (B = 22),
@@ -73,6 +71,11 @@ def _curve_difference(fine: list[dict], coarse: list[dict]) -> float:
 
 
 def mesh_study(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    # here, not at the top: `summary` (three steps of make figures) only reads JSON, and the scene
+    # (gmsh, scipy.optimize) costs ~1 s of CPU to import
+    from scenes.dome import DomeParams
+    from workflows.snap_through import run
+
     t0 = time.perf_counter()
     result_set = begin_set("snap_through", "mesh_study", comm=comm)
     out = result_set.path
