@@ -47,7 +47,7 @@ help:
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (~7 min; not in figures)' \
 	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (8.5 min on 2 idle cores; resumes; not in figures)' \
 	'  make b26         issue 14: B = 26 P_cr under refinement, the pump, the n = 2 branch, imperfections, measured vs modelled (~45 min; not in figures)' \
-	'  make unfolding-reference   the unfolding headlines'"'"' converged reference (6-11 min; not in figures)' \
+	'  make unfolding-reference   the unfolding headlines'"'"' converged reference and the runs that chose the default, results/unfolding/history (7-12 min; not in figures)' \
 	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
 	'  make lint        pyflakes over the code' \
 	'  make clean       remove caches and the bulky regenerated fields (keeps the committed results)' \
@@ -166,10 +166,15 @@ $(UNF)/sweeps/study.csv: $(UNF)/paper/summary.json $(DEPS_workflows.studies.unfo
 # on one core, not part of figures): committed, read by the convergence and fidelity studies and
 # the summary (no prerequisite of theirs, so that figures never rebuilds it; they stop with a
 # message if it is missing), rebuilt by `make unfolding-reference`
-unfolding-reference: $(UNF)/reference/reference.json
+# with it (not part of figures either, read by the speed–accuracy figure): the runs that say why
+# the default is what it is (ρ∞, the previous default; ~1 min), results/unfolding/history
+unfolding-reference: $(UNF)/reference/reference.json $(UNF)/history/study.csv
 $(UNF)/reference/reference.json: $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding reference
-$(UNF)/convergence/study.csv: $(DEPS_workflows.studies.unfolding)
+$(UNF)/history/study.csv: $(UNF)/reference/reference.json $(DEPS_workflows.studies.unfolding)
+	$(PY) -m workflows.studies.unfolding history
+# the default row is the default run, read (as the sweeps' default points)
+$(UNF)/convergence/study.csv: $(UNF)/paper/summary.json $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding convergence
 $(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding summary
@@ -196,7 +201,7 @@ STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_s
 studies: $(STUDY_FIG)
 $(STUDY)/stability/series.csv: $(DEPS_workflows.studies.cross_scene)
 	$(PY) -m workflows.studies.cross_scene stability
-$(STUDY)/fidelity/study.csv: $(DEPS_workflows.studies.cross_scene)
+$(STUDY)/fidelity/study.csv: $(UNF)/paper/summary.json $(DEPS_workflows.studies.cross_scene)
 	$(PY) -m workflows.studies.cross_scene fidelity
 $(STUDY)/ogden/table.csv: $(DEPS_workflows.studies.cross_scene)
 	$(PY) -m workflows.studies.cross_scene ogden

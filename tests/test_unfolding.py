@@ -278,6 +278,23 @@ def test_checkpoint_every_0_writes_no_checkpoint_and_changes_no_number(tmp_path)
     assert read_csv(tmp_path / "with" / "timeseries.csv") == read_csv(tmp_path / "without" / "timeseries.csv")
 
 
+def test_a_study_run_without_series_files_has_the_same_numbers_and_its_cost_split(tmp_path):
+    """series_files=False (a study's own runs) writes no timeseries/forward/modes tables and
+    changes no number of the summary; the CPU time is split into the set-up and the time steps,
+    whose sum is within the whole run's (the records and files are the rest)."""
+    p, st = ShellParams(**SMALL), CollapseSettings(t_end=0.3, fields_every=0)
+    a = run(p, st, MPI.COMM_WORLD, tmp_path / "files", quiet=True, modes=2, checkpoint_every=0)
+    b = run(p, st, MPI.COMM_WORLD, tmp_path / "none", quiet=True, modes=2, checkpoint_every=0, series_files=False)
+    assert (tmp_path / "files" / "timeseries.csv").exists() and (tmp_path / "files" / "modes.csv").exists()
+    assert not any((tmp_path / "none" / f).exists() for f in ("timeseries.csv", "forward.csv", "modes.csv"))
+    assert (tmp_path / "none" / "summary.json").exists()
+    cost = ("wall_s", "cpu_s", "setup_cpu_s", "stepping_cpu_s")
+    assert {k: v for k, v in a.items() if k not in cost} == {k: v for k, v in b.items() if k not in cost}
+    for s in (a, b):
+        assert 0 < s["stepping_cpu_s"] and 0 < s["setup_cpu_s"]
+        assert s["setup_cpu_s"] + s["stepping_cpu_s"] <= s["cpu_s"] + 2e-3   # each rounded to 1 ms
+
+
 def test_the_sweeps_take_the_default_run_only_if_it_is_the_default(tmp_path, monkeypatch):
     """workflows.studies.unfolding.default_run reads results/unfolding/paper for the sweeps' default
     points only when its shell and collapse settings (field output aside) are the defaults."""

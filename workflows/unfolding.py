@@ -284,7 +284,7 @@ class CollapseEnd:
 
 
 def run_description(params: ShellParams, settings: CollapseSettings, scene: ShellScene, stepper: TimeStepper,
-                    rows: list[dict], wall: float, cpu: float) -> dict:
+                    rows: list[dict], wall: float, cpu: float, setup_cpu: float, stepping_cpu: float) -> dict:
     """How the run was made and what it cost, for its summary (the measures aside)."""
     steps = rows[1:]
     return {"support": params.support, "dt": settings.dt, "tol": settings.error_tol if settings.adaptive else None,
@@ -295,13 +295,21 @@ def run_description(params: ShellParams, settings: CollapseSettings, scene: Shel
             "tangent_assemblies": stepper.tangent_assemblies,
             "dt_range": [min(r["dt"] for r in steps), max(r["dt"] for r in steps)] if steps else None,
             "t_simulated": stepper.t, "wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+            "setup_cpu_s": round(setup_cpu, 3), "stepping_cpu_s": round(stepping_cpu, 3),
             "newton_its_total": int(sum(r["newton_its"] for r in rows)),
             "newton_its_mean": float(np.mean([r["newton_its"] for r in steps])) if steps else 0.0}
 
 
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
         resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = CHECKPOINT_EVERY,
-        newton: dict | None = None, field_format: str = "vtx", identity: RunIdentity | None = None) -> dict:
+        newton: dict | None = None, field_format: str = "vtx", identity: RunIdentity | None = None,
+        series_files: bool = True) -> dict:
+    """One unfolding run into `out` (default: its case folder). cpu_s is the CPU time of the whole
+    call; of it, setup_cpu_s that of the forward solve, the natural modes and the stepper's set-up
+    (up to the released state), stepping_cpu_s that of the time steps themselves (the stepper's
+    step(): Newton, the error estimate), the records, field output, frames and checkpoints aside —
+    the same number whatever the run writes. series_files=False: no timeseries.csv, forward.csv,
+    modes.csv (a study's own runs, whose rows are in the study's table: nobody reads them)."""
     t_start, cpu_start = time.perf_counter(), time.process_time()
     identity = identity or shell_identity(params, settings, modes, newton)
     folder = Path(out) if out is not None else folder_for("unfolding", identity).path
@@ -347,9 +355,12 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
          f"{settings.describe_step()}; forward rim u_Θ = {forward_row['rim_u_theta']:.4e}")
     # first crossings, found on each new segment (and on the restored series after a resume)
     end = CollapseEnd(settings, rows)
+    setup_cpu, stepping_cpu = time.process_time() - cpu_start, 0.0
     while not end.reached(stepper.t, rows):
         try:
+            c0 = time.process_time()
             report = stepper.step()
+            stepping_cpu += time.process_time() - c0
         except SolverError as exc:
             # keep the last converged state (u_n, v_n, a_n are still the previous step's)
             save_checkpoint()
@@ -380,11 +391,12 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     series.destroy()
     wall, cpu = time.perf_counter() - t_start, time.process_time() - cpu_start
     summary = {**measures(rows, forward_row, mode_rows), "case": case,
-               **run_description(params, settings, scene, stepper, rows, wall, cpu)}
-    write_csv(out / "timeseries.csv", rows, TIMESERIES_COLUMNS, comm)
-    write_csv(out / "forward.csv", [forward_row], comm=comm)
-    if mode_rows:
-        write_csv(out / "modes.csv", mode_rows, comm=comm)
+               **run_description(params, settings, scene, stepper, rows, wall, cpu, setup_cpu, stepping_cpu)}
+    if series_files:
+        write_csv(out / "timeseries.csv", rows, TIMESERIES_COLUMNS, comm)
+        write_csv(out / "forward.csv", [forward_row], comm=comm)
+        if mode_rows:
+            write_csv(out / "modes.csv", mode_rows, comm=comm)
     if frames is not None and comm.rank == 0:
         with atomic_write(out / "frames.npz", "wb") as fh:
             np.savez_compressed(fh, **frames.frames())

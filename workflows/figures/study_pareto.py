@@ -6,7 +6,8 @@ default run (forward, 8 modes, collapse); and over model fidelity at the default
 (frozen tangent, full Newton, linearised, modal superposition). Errors against each headline's
 converged reference (results/unfolding/reference).
 
-Reads results/snap_through/mesh_study/study.csv, results/unfolding/convergence/study.csv and
+Reads results/snap_through/mesh_study/study.csv, results/unfolding/convergence/study.csv,
+results/unfolding/history/study.csv (ρ∞ and the previous default, built with the reference) and
 results/studies/fidelity/study.csv; writes results/studies/pareto.png.
 """
 
@@ -29,6 +30,7 @@ def main() -> None:
     mesh = read_csv(RESULTS / "snap_through" / "mesh_study" / "study.csv")
     fid = read_csv(RESULTS / "studies" / "fidelity" / "study.csv")
     conv = read_csv(RESULTS / "unfolding" / "convergence" / "study.csv")
+    history = [r for r in read_csv(RESULTS / "unfolding" / "history" / "study.csv") if r["label"] != "default"]
     fig, axs = plt.subplots(1, 3, figsize=(15, 4.2))
     ref = max((r for r in mesh if r["study"] == "graded_triangles_default"), key=lambda r: r["dofs"])["p_cr_kPa"]
     for study, label, mk in (("structured_quads_taylor_hood", "structured Q2/Q1 Taylor–Hood", "s--"),
@@ -50,7 +52,7 @@ def main() -> None:
                 ("tol ", "tolerance (others default)", "^-"), ("front", "other thickness × tolerance", "D"),
                 ("rho_inf", "ρ∞ (others default)", "P"), ("previous", "previous default mesh (uniform 2×96)", "X")]
     for prefix, label, mk in families:
-        fam = sorted((r for r in conv if r["label"].startswith(prefix) and isinstance(r["worst_error"], float)),
+        fam = sorted((r for r in conv + history if r["label"].startswith(prefix) and isinstance(r["worst_error"], float)),
                      key=lambda r: r["cpu_s"])
         ax.loglog([r["cpu_s"] for r in fam], [100 * r["worst_error"] for r in fam], mk, ms=4, lw=0.8, label=label)
         for r in fam:
@@ -85,7 +87,7 @@ def main() -> None:
     ax.legend(fontsize=6)
     save(fig, RESULTS / "studies" / "pareto.png",
          [RESULTS / "snap_through" / "mesh_study" / "study.csv", RESULTS / "unfolding" / "convergence" / "study.csv",
-          RESULTS / "studies" / "fidelity" / "study.csv"])
+          RESULTS / "unfolding" / "history" / "study.csv", RESULTS / "studies" / "fidelity" / "study.csv"])
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ from workflows.run.cli import Parser, check_interrupt, run_cli, say
 from workflows.run.output import begin_set, write_csv, write_json
 from workflows.run.provenance import write_meta
 from workflows.studies.stepper_verification import SDOF
-from workflows.studies.unfolding import DYNAMIC, load_reference
+from workflows.studies.unfolding import DYNAMIC, default_run, load_reference
 from workflows.unfolding import NEWTON, NEWTON_FIXED_STEP, CollapseSettings, loaded_shell, series_crossing
 
 # Second-order Ogden sets (ABAQUS form, thesis eq. 2.27), μ_k as weights rescaled to μ0 = 48 kPa:
@@ -69,9 +69,10 @@ def collapse_series(scene: ShellScene, residual, u0, scheme: Scheme, dt: float, 
 
 def adaptive_collapse(scene: ShellScene, residual, u0, settings: CollapseSettings, t_end: float, prefix: str) -> dict:
     """The released shell with the adaptive step of `settings` (as workflows.unfolding.run
-    integrates it) for any residual: the collapse measures (Hermite crossings), steps, CPU time."""
+    integrates it) for any residual: the collapse measures (Hermite crossings), steps, CPU time
+    of the time steps (as workflows.unfolding.run's stepping_cpu_s: the stepper's step() calls)."""
     s = scene.solid
-    c0 = time.process_time()
+    cpu = 0.0
     st = TimeStepper(s.w, residual, scene.inertia, scene.bcs, settings.make_scheme(), None,
                      stored_energy=scene.stored_energy, prefix=prefix, options=NEWTON,
                      reuse_tangent=settings.reuse_tangent, control=settings.make_control())
@@ -79,11 +80,13 @@ def adaptive_collapse(scene: ShellScene, residual, u0, settings: CollapseSetting
     signals = RimSignals(scene, st.v)
     rows = [{"t": 0.0, **signals()}]
     while st.t < t_end:
+        c0 = time.process_time()
         st.step()
+        cpu += time.process_time() - c0
         rows.append({"t": st.t, **signals()})
     out = {"t_star_radial": series_crossing(rows, "rim_u_R_inner"), "t_star_polar": series_crossing(rows, "rim_u_theta"),
            "relaxation_half_time": series_crossing(rows, "rim_u_theta", 0.5 * rows[0]["rim_u_theta"]),
-           "steps": st.step_count, "cpu_s": time.process_time() - c0}
+           "steps": st.step_count, "cpu_s": cpu}
     st.destroy()
     signals.destroy()
     return out
@@ -131,15 +134,22 @@ def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     """Model fidelity against cost at the default mesh and tolerance: the nonlinear model with a
     frozen tangent (the default) and with full Newton, the model linearised about the reference
     state, and modal superposition of 4–48 linear modes. Errors against the converged reference
-    (results/unfolding/reference) and against the default nonlinear run (the model's own share)."""
+    (results/unfolding/reference) and against the default nonlinear run (the model's own share).
+    The nonlinear model with the frozen tangent at the default mesh and tolerance is the default
+    run, results/unfolding/paper, read (workflows.studies.unfolding.default_run: checked to be the
+    default; `adaptive_collapse` with its settings takes the same steps to the last digit), its
+    CPU time that of its time steps (stepping_cpu_s, as `adaptive_collapse` measures it); the
+    others run to the same end time, the default run's."""
     t0 = time.perf_counter()
     ref = load_reference()   # first: stop before any run if it is missing
+    default_summary = default_run()
     result_set = begin_set("studies", "fidelity", comm=comm)
     out = result_set.path
     params = ShellParams()
     scene, u0, _ = loaded_shell(params, comm)
     scene.rim_load.value = 0.0   # released
-    t_end = 1.1 * 13.5            # past t*_radial (the default run's measure, ≈ 13.3)
+    t_end = default_summary["t_simulated"]   # the adaptive runs: the default run's span, 10 % past t*_radial (≈ 13.3)
+    t_modal = 1.1 * 13.5                      # modal superposition: sampled at 500 per γ to past t*_radial
     settings = CollapseSettings(fields_every=0)
     rows = []
 
@@ -147,13 +157,16 @@ def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         rows.append({"model": label, **result})
         say(comm, f"  {label}: " + ", ".join(f"{k} {result[k]}" for k in DYNAMIC) + f", {result['cpu_s']:.2f} s")
 
-    add("nonlinear, frozen tangent (default)", adaptive_collapse(scene, scene.residual_at, u0, settings, t_end, "fid_frozen_"))
+    add("nonlinear, frozen tangent (default)", {**{k: default_summary[k] for k in ("t_star_radial", "t_star_polar",
+                                                                                      "relaxation_half_time")},
+                                                "steps": default_summary["steps"],
+                                                "cpu_s": default_summary["stepping_cpu_s"]})
     add("nonlinear, full Newton", adaptive_collapse(scene, scene.residual_at, u0,
                                                     CollapseSettings(fields_every=0, reuse_tangent=False), t_end,
                                                     "fid_full_"))
     add("linearised", adaptive_collapse(scene, linearised(scene), u0, settings, t_end, "fid_lin_"))
     for n in (4, 16, 48):
-        add(f"modal superposition, {n} modes (linearised)", modal_series(scene, u0, n, t_end))
+        add(f"modal superposition, {n} modes (linearised)", modal_series(scene, u0, n, t_modal))
     default = rows[0]
     for r in rows:
         for k in DYNAMIC:
@@ -161,8 +174,9 @@ def fidelity(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
             rk = ref["headlines"][k]["reference"]
             r[f"{k}_error"] = abs(r[k] / rk - 1) if r[k] is not None else None
     write_csv(out / "study.csv", [{k: ("" if v is None else v) for k, v in r.items()} for r in rows], comm=comm)
-    write_meta(out, {"shell": params.as_dict(), "collapse": settings.__dict__, "t_end": t_end,
-                     "reference": "results/unfolding/reference/reference.json"}, time.perf_counter() - t0, comm)
+    write_meta(out, {"shell": params.as_dict(), "collapse": settings.__dict__, "t_end": t_end, "t_end_modal": t_modal,
+                     "reference": "results/unfolding/reference/reference.json",
+                     "default": "results/unfolding/paper (the default run, read)"}, time.perf_counter() - t0, comm)
     out = result_set.commit()
 
 

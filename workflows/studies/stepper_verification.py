@@ -39,7 +39,9 @@ SDOF = {"m": 1.0, "k": 4.0, "u0": 1.0}
 def sdof_stepper(scheme: Scheme, dt: float | None, comm: MPI.Comm = MPI.COMM_SELF,
                  control: StepControl | None = None) -> TimeStepper:
     """The SDOF oscillator m ü + k u = 0 as a one-dof FE problem with the given scheme (fixed
-    step dt, or adaptive under `control`)."""
+    step dt, or adaptive under `control`). Its tangent k + m/(βΔt²)·… does not depend on the
+    state (a linear problem), so the stepper keeps it (re-assembled at each change of Δt): the
+    same matrix, hence the same iterates as a tangent assembled at every iteration."""
     msh = mesh.create_unit_interval(comm, 1)
     V = fem.functionspace(msh, ("DG", 0))
     w = fem.Function(V)
@@ -47,7 +49,7 @@ def sdof_stepper(scheme: Scheme, dt: float | None, comm: MPI.Comm = MPI.COMM_SEL
     v = ufl.TestFunction(V)
     return TimeStepper(w, lambda wa, we: k * wa * v * ufl.dx, lambda a, dw: m * a * dw * ufl.dx, [], scheme, dt,
                        stored_energy=lambda u: 0.5 * k * u * u * ufl.dx, prefix="sdof_",
-                       options={"snes_rtol": 1e-11, "snes_atol": 1e-14}, control=control)
+                       options={"snes_rtol": 1e-11, "snes_atol": 1e-14}, control=control, reuse_tangent=True)
 
 
 def _set_state(stepper: TimeStepper, u: float, v: float, a: float, t: float = 0.0) -> None:

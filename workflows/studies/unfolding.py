@@ -3,6 +3,7 @@
     python -m workflows.studies.unfolding forward       # FE forward picture beside the paper's (Figs 4–9)
     python -m workflows.studies.unfolding reference     # the converged reference of every headline (~5 min)
     python -m workflows.studies.unfolding convergence   # the headlines' errors over mesh and tolerance
+    python -m workflows.studies.unfolding history       # ρ∞ and the previous default, as its rows (~1 min)
     python -m workflows.studies.unfolding sweeps        # t* against μ_r, ν, thickness (Figs 11–13)
     python -m workflows.studies.unfolding summary       # results/unfolding/summary.json
 
@@ -88,6 +89,22 @@ def headline_row(label: str, params: ShellParams, settings: CollapseSettings, s:
             "rim_u_theta_forward": s["forward"]["rim_u_theta"], "dofs": s["dofs"], "steps": s["steps"],
             "rejected_steps": s["rejected_steps"], "tangent_assemblies": s["tangent_assemblies"],
             "wall_s": s["wall_s"], "cpu_s": s["cpu_s"]}
+
+
+def costed_row(label: str, params: ShellParams, settings: CollapseSettings, s: dict,
+               source: str = "this study") -> dict:
+    """headline_row with the cost of the computation itself: setup_cpu_s (forward solve, natural
+    modes, the stepper's set-up; warm), stepping_cpu_s (the time steps) and their sum cpu_s — what
+    the run computes, its records and files aside (workflows.unfolding.run), so that a run read
+    from another step (`source`) costs what it would have cost here (`_study_runs` gives it the
+    set-up cost of this study's runs on its mesh: its own was cold, in a process of its own)."""
+    row = headline_row(label, params, settings, s)
+    setup = s["setup_cpu_s"]
+    row.update({"setup_cpu_s": setup, "stepping_cpu_s": s["stepping_cpu_s"],
+                "cpu_s": round(setup + s["stepping_cpu_s"], 3), "source": source})
+    if source != "this study":
+        row["wall_s"] = None   # its wall time was that of another process, with its own output
+    return row
 
 
 def richardson(values: list[float], agree: float = 0.2) -> dict:
@@ -229,43 +246,75 @@ def headline_errors(row: dict, ref: dict) -> dict:
 def _refinements() -> list[tuple[str, dict, dict]]:
     """(label, shell overrides, collapse overrides): the default; each discretisation parameter
     varied alone about it (others at the default); two corners of the front (a thinner mesh at a
-    tighter tolerance, a thicker one at a looser tolerance); generalized-α's ρ∞ (its damping of
-    the unresolved high modes decides how fast the adaptive step can grow); and the previous
-    default (uniform 2 × 96, Δt = 0.02), also with its step converged."""
+    tighter tolerance, a thicker one at a looser tolerance). generalized-α's ρ∞ and the previous
+    default are `_history` (results/unfolding/history, with the reference)."""
     runs = [("default", {}, {})]
     runs += [(f"n_thickness {n}", {"n_thickness": n}, {}) for n in CONVERGENCE_THICKNESS]
     runs += [(f"n_meridian {m}", {"n_meridian": m, "n_support": s}, {}) for m, s in CONVERGENCE_MERIDIAN]
     runs += [(f"tol {t:g}", {}, {"tol": t}) for t in CONVERGENCE_TOL]
     runs += [(f"front n_thickness {n} tol {t:g}", {"n_thickness": n}, {"tol": t}) for n, t in FRONT_CORNERS]
-    runs += [(f"rho_inf {r:g}", {}, {"rho_inf": r}) for r in CONVERGENCE_RHO]
-    # the previous default (uniform 2 × 96 mesh, Δt = 0.02), and its mesh with the step converged
-    previous_mesh, previous_step = PREVIOUS_DEFAULT
-    runs += [("previous default", previous_mesh, previous_step),
-             ("previous mesh, tol 1.25e-4", previous_mesh, {"tol": 1.25e-4})]
     return runs
+
+
+def _history() -> list[tuple[str, dict, dict]]:
+    """The runs that say why the default is what it is, not how well it converges (so not remade
+    by `make figures`: results/unfolding/history, built with the reference by `make
+    unfolding-reference`): generalized-α's ρ∞ (its damping of the unresolved high modes decides
+    how fast the adaptive step can grow), the previous default (uniform 2 × 96, Δt = 0.02: the
+    speed ratio's base, so with the default in the same process) and its mesh with the step
+    converged."""
+    previous_mesh, previous_step = PREVIOUS_DEFAULT
+    return ([("default", {}, {})] + [(f"rho_inf {r:g}", {}, {"rho_inf": r}) for r in CONVERGENCE_RHO]
+            + [("previous default", previous_mesh, previous_step),
+               ("previous mesh, tol 1.25e-4", previous_mesh, {"tol": 1.25e-4})])
+
+
+def _study_runs(runs, out: Path, ref: dict, comm: MPI.Comm, default: dict | None = None) -> list[dict]:
+    """The rows of `runs` (warm: a first short run compiles the forms), each with its headline
+    errors against `ref`. `default`: the default run's summary, read (results/unfolding/paper)
+    instead of run again; its set-up cost is that of this study's runs on the default mesh (the
+    same forward solve and modes: the default's set-up is the same work)."""
+    run(ShellParams(), CollapseSettings(fields_every=0, t_end=0.2), comm, out / "runs" / "warm", quiet=True, modes=8,
+        checkpoint_every=0, series_files=False)
+    rows = []
+    for label, shell, collapse in runs:
+        p = ShellParams(**{**ShellParams().as_dict(), **shell})
+        st = CollapseSettings(fields_every=0, **collapse)
+        if default is not None and p == ShellParams() and st == CollapseSettings(fields_every=0):
+            rows.append(costed_row(label, p, st, default, source="results/unfolding/paper"))
+            continue
+        s = run(p, st, comm, out / "runs" / label.replace(" ", "_").replace("×", "x"), quiet=True, modes=8,
+                checkpoint_every=0, series_files=False)
+        rows.append(costed_row(label, p, st, s))
+        say(comm, f"  {label}: {rows[-1]['cpu_s']:.2f} s cpu")
+    read = [r for r in rows if r["source"] != "this study"]
+    if read:
+        mesh = ("n_thickness", "n_meridian", "n_support", "bump")
+        same_mesh = [r["setup_cpu_s"] for r in rows if r["source"] == "this study"
+                     and all(r[k] == read[0][k] for k in mesh)]
+        if not same_mesh:
+            raise RuntimeError("no run of this study on the default mesh: the default's set-up cost is unknown")
+        for r in read:
+            r["setup_cpu_s"] = float(np.median(same_mesh))
+            r["cpu_s"] = round(r["setup_cpu_s"] + r["stepping_cpu_s"], 3)
+    for r in rows:
+        r.update(headline_errors(r, ref))
+    return rows
 
 
 def convergence(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     """Every headline's error against the converged reference (results/unfolding/reference) at
     the default, with each discretisation parameter refined and coarsened alone, and over a grid
     of meshes and tolerances (the speed–accuracy front); CPU time of each run (warm: the forms
-    are compiled by a first, short run)."""
+    are compiled by a first, short run). The default is the default run, results/unfolding/paper,
+    read (`default_run`: checked to be the default; its numbers are a run here's to the last
+    digit, its stepping CPU time too, its field output aside), not run again."""
     t0 = time.perf_counter()
     ref = load_reference()
+    default_summary = default_run()
     result_set = begin_set("unfolding", "convergence", comm=comm)
     out = result_set.path
-    run(ShellParams(), CollapseSettings(fields_every=0, t_end=0.2), comm, out / "runs" / "warm", quiet=True, modes=8,
-        checkpoint_every=0)
-    rows = []
-    for label, shell, collapse in _refinements():
-        p = ShellParams(**{**ShellParams().as_dict(), **shell})
-        st = CollapseSettings(fields_every=0, **collapse)
-        s = run(p, st, comm, out / "runs" / label.replace(" ", "_").replace("×", "x"), quiet=True, modes=8,
-                checkpoint_every=10**9)
-        row = headline_row(label, p, st, s)
-        row.update(headline_errors(row, ref))
-        rows.append(row)
-        say(comm, f"  {label}: worst error {row['worst_error']}, {row['cpu_s']:.2f} s cpu")
+    rows = _study_runs(_refinements(), out, ref, comm, default=default_summary)
     default = rows[0]
     front = {"default": {k: default[k] for k in ("n_thickness", "n_meridian", "n_support", "bump", "tol", "cpu_s",
                                                    "wall_s", "steps")},
@@ -275,8 +324,27 @@ def convergence(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     write_csv(out / "study.csv", _clean(rows), comm=comm)
     write_json(out / "front.json", front, comm)
     write_meta(out, {"base": ShellParams().as_dict(), "collapse": CollapseSettings().__dict__,
-                     "reference": "results/unfolding/reference/reference.json"}, time.perf_counter() - t0, comm)
+                     "reference": "results/unfolding/reference/reference.json",
+                     "default": "results/unfolding/paper (the default run, read)"}, time.perf_counter() - t0, comm)
     out = result_set.commit()
+
+
+def history(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    """results/unfolding/history/study.csv: the `_history` runs (ρ∞, the previous default), as
+    the convergence study's rows (errors against the reference, warm CPU), with the default run
+    in the same process (the ratio of the two defaults' CPU times is what a shared machine can
+    measure). Not part of `make figures`: `make unfolding-reference` (~1 min)."""
+    t0 = time.perf_counter()
+    ref = load_reference()
+    result_set = begin_set("unfolding", "history", comm=comm)
+    out = result_set.path
+    rows = _study_runs(_history(), out, ref, comm)
+    for r in rows:
+        say(comm, f"  {r['label']}: worst error {r['worst_error']}, {r['cpu_s']:.2f} s cpu, {r['steps']} steps")
+    write_csv(out / "study.csv", _clean(rows), comm=comm)
+    write_meta(out, {"base": ShellParams().as_dict(), "collapse": CollapseSettings().__dict__,
+                     "reference": "results/unfolding/reference/reference.json"}, time.perf_counter() - t0, comm)
+    result_set.commit()
 
 
 def default_run() -> dict:
@@ -314,7 +382,8 @@ def sweeps(comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         if p == default_params:
             s, source = default, "results/unfolding/paper"
         else:
-            s = run(p, st, comm, out / "runs" / f"{name}{value:g}", quiet=True, modes=4, checkpoint_every=0)
+            s = run(p, st, comm, out / "runs" / f"{name}{value:g}", quiet=True, modes=4, checkpoint_every=0,
+                    series_files=False)
             source = "this study"
         rows.append({"parameter": name, "value": value, **_row(f"{name}{value:g}", p, st, s), "source": source})
         say(comm, f"  {name} = {value:g}: t*_radial = {s['t_star_radial']}, half time {s['relaxation_half_time']}")
@@ -471,14 +540,14 @@ def _thickness_fit() -> dict | None:
 def plan(argv=None):
     """The validated command line (nothing written)."""
     parser = Parser("python -m workflows.studies.unfolding", __doc__)
-    parser.add_argument("study", choices=["forward", "reference", "convergence", "sweeps", "summary"])
+    parser.add_argument("study", choices=["forward", "reference", "convergence", "history", "sweeps", "summary"])
     return parser.parse(argv)
 
 
 def main(argv=None) -> None:
     args = plan(argv)
-    {"forward": forward_picture, "reference": reference, "convergence": convergence, "sweeps": sweeps,
-     "summary": summary}[args.study]()
+    {"forward": forward_picture, "reference": reference, "convergence": convergence, "history": history,
+     "sweeps": sweeps, "summary": summary}[args.study]()
 
 
 if __name__ == "__main__":
