@@ -318,3 +318,19 @@ def test_the_sweeps_take_the_default_run_only_if_it_is_the_default(tmp_path, mon
         meta(shell, coll)
         with pytest.raises(RuntimeError, match="not the default run"):
             default_run()
+
+
+def test_the_fidelity_studys_adaptive_collapse_takes_the_runs_steps(tmp_path):
+    """cross_scene.fidelity reads the default run for its frozen-tangent row: adaptive_collapse
+    with the run's settings, to the run's end time, takes the same steps (same count, the same
+    rim half time to the last digit)."""
+    from workflows.studies.cross_scene import adaptive_collapse
+    from workflows.unfolding import loaded_shell
+
+    p, st = ShellParams(**SMALL), CollapseSettings(t_end=0.3, fields_every=0)
+    s = run(p, st, MPI.COMM_WORLD, tmp_path, quiet=True, modes=0, checkpoint_every=0, series_files=False)
+    scene, u0, _ = loaded_shell(p)
+    scene.rim_load.value = 0.0
+    r = adaptive_collapse(scene, scene.residual_at, u0, st, s["t_simulated"], "fid_test_")
+    assert r["steps"] == s["steps"] > 20
+    assert r["relaxation_half_time"] == s["relaxation_half_time"] is not None
