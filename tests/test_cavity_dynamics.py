@@ -103,3 +103,29 @@ def test_a_kept_tangent_gives_full_newtons_steps_with_fewer_factorisations(dome,
     assert p1 == pytest.approx(p0, rel=1e-6)
     assert dv1 == pytest.approx(dv0, rel=1e-6)
     assert k1 < k0 / 3
+
+
+def test_the_residual_without_lifting_is_the_full_residual_to_the_bit(dome):
+    """The dome's conditions are zero and the iterates keep them: the stepper's residual without
+    the lifting term equals solvers.snes.assemble_residual's, bit for bit, at a moving state; a
+    start off the conditions brings the lifting back."""
+    from solvers.snes import assemble_residual
+    scene, dyn = dome
+    st = _stepper(scene, dyn, Scheme.generalized_alpha(0.8), 2.5e-4, (0.0, 1.0, lambda t: scene.V0 + 5e4 * t))
+    assert not st._lifting
+    for _ in range(20):
+        st.step()
+    assert abs(scene.pole_displacement()[0]) > 0.01
+    st.p_alpha.value = st.p
+    st._residual()
+    full = st.b.duplicate()
+    assemble_residual(full, st.R_form, st.K_form, st.bcs, st.w.x.petsc_vec)
+    assert np.array_equal(st.b.array, full.array)
+    assert np.abs(full.array).max() > 0
+    off = np.zeros_like(scene.solid.w.x.array)
+    off[:] = 1e-3          # nonzero on the clamped base too
+    st.set_initial_state(off, 0.0)
+    assert st._lifting
+    full.destroy()
+    st.destroy()
+    scene.solid.w.x.array[:] = 0.0

@@ -72,6 +72,41 @@ def test_unloaded_dome_is_stable_and_pressure_dofs_explain_the_negative_pivots(b
         assert r["eigenvalues"][0] > 0
 
 
+def test_the_studys_kept_eigen_solver_matches_a_fresh_one(b22):
+    """The study's analysis (one EPS kept across solves, the mass without its stored zeros) gives
+    the analysis of solvers.harmonic_stability: the same inertia and eigenvalues to well within
+    SLEPc's 1e-9, on a loaded state, for the axis conditions of n = 0, 1 and ≥ 2; the slim mass
+    has the full one's product to the bit with a fraction of its stored entries."""
+    from workflows.studies.harmonic_stability import _Stability
+    scene, hs = b22
+    scene.reset()
+    follower = scene.path_follower("test_hpath_kept_")
+    follower.start()
+    steps = []
+    follower.on_accept = lambda record: steps.append(record)
+    follower.run(lambda record: "enough" if len(steps) >= 2 else None)
+    assert scene.pressure.value > 0
+    kept = _Stability(scene.solid, [(scene.pressure, scene.solid.ds(int(DomeMarker.OUTER)), -1.0)],
+                      clamped=[DomeMarker.BASE], axis=DomeMarker.AXIS, prefix="test_hstab_kept_")
+    for n in (0, 1, 2, 3, 0):
+        a, b = hs.analyse(n), kept.analyse(n)
+        assert b["unstable"] == a["unstable"] and b["negative_pivots"] == a["negative_pivots"]
+        assert np.allclose(b["eigenvalues"], a["eigenvalues"], rtol=1e-9, atol=0)
+        full, slim = hs.mass(n), kept.mass(n)
+        x = full.createVecRight()
+        x.setArray(np.sin(np.arange(x.getLocalSize()) + 1.0))
+        y_full, y_slim = full.createVecLeft(), slim.createVecLeft()
+        full.mult(x, y_full)
+        slim.mult(x, y_slim)
+        assert np.array_equal(y_full.array, y_slim.array)
+        assert slim.getInfo()["nz_used"] < 0.5 * full.getInfo()["nz_used"]
+        for v in (x, y_full, y_slim):
+            v.destroy()
+    kept.destroy()
+    follower.destroy()
+    scene.reset()
+
+
 @pytest.mark.mpi
 def test_n0_turns_where_the_path_inertia_turns(b22):
     """Two independent assemblies of the same axisymmetric Hessian (the path's 2D one and the
