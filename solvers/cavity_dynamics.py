@@ -147,21 +147,22 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.w.x.array[:] = self.w_n.x.array   # predictor: the last state
         self.w.x.scatter_forward()
         a_c, b_c = self.drive_a, self.drive_b
-        p = self.p_n if a_c == 0.0 else (d_new - b_c * self.V_form()) / a_c
+        # a pressure drive (b = 0) needs the volume only at the converged state (the work done)
+        p = self.p_n if a_c == 0.0 else (d_new - (b_c * self.V_form() if b_c != 0.0 else 0.0)) / a_c
         history = []
         f_ref = self.force_scale
         for it in range(self.max_iterations + 1):
             self.p_alpha.value = (1 - af) * p + af * self.p_n
             self._residual()
-            volume = self.V_form()
-            c = a_c * p + b_c * volume - d_new
+            volume = self.V_form() if b_c != 0.0 else None
+            c = a_c * p + (b_c * volume if b_c != 0.0 else 0.0) - d_new
             r_norm = self.b.norm()
             history.append(float(r_norm))
             c_scale = abs(a_c) * max(abs(p), 1.0) + abs(b_c) * max(abs(d_new), 1.0)
             if not math.isfinite(r_norm):
                 break
             if r_norm <= self.rtol * f_ref and abs(c) <= 1e-10 * c_scale:
-                return self._accept(p, volume, it, history)
+                return self._accept(p, self.V_form() if volume is None else volume, it, history)
             if it == self.max_iterations:
                 break
             fresh_x2 = it == 0 or not self.reuse_tangent

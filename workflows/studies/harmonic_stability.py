@@ -87,9 +87,10 @@ class _Stability(HarmonicStability):
     MUMPS' symbolic analysis of H, whose pattern never changes: a third of each solve), and a mass
     matrix holding only its nonzeros (assembled on the mixed space's pattern it stores every
     u–u, u–p and p–p coupling, 4.4× its nonzeros; its products, a third of each solve, are the
-    same to the bit without the stored zeros). Measured on B = 22's unloaded state, n = 0–8: the
-    eigenvalues agree with the fresh-EPS analysis to ≤ 1e-11 relative (SLEPc's tolerance 1e-9),
-    the inertias exactly, for ~45 % less CPU per analysis."""
+    same to the bit without the stored zeros). Against the fresh-EPS analysis, the whole study
+    rerun: the same inertias at every sample, every λ_n/λ_n(0) within 9e-11 of it (SLEPc's
+    tolerance is 1e-9), the solved zeros' pressures within 4e-11 relative; the study's CPU 73 → 51 s
+    and 92 → 68 s in two interleaved pairs on the shared machine."""
 
     _eps: SLEPc.EPS | None = None
 
