@@ -28,7 +28,6 @@ the traced part never reached a state of lower potential than the limit point.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import brentq
 
 from scenes.dome import KPA, ML
 from solvers.continuation import locate_extrema
@@ -148,6 +147,7 @@ def energy_released(rows: list[dict], crit: dict, stop_depth: float | None = Non
         for k in range(1, len(grid)):
             below = below or not over[k]
             if below and over[k] and not over[k - 1]:
+                from scipy.optimize import brentq   # here: scipy.optimize is 0.3 s of a dome run's start
                 hi = brentq(lambda t: hermite(*coef_p, t) - pcr, grid[k - 1], grid[k], xtol=1e-14)
                 complete = True
                 break

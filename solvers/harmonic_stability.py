@@ -17,6 +17,7 @@ the count is the pressure-controlled one (it turns at the pressure maximum).
 
 from __future__ import annotations
 
+import numpy as np
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
@@ -48,6 +49,7 @@ class HarmonicStability:
         self.H = fem_petsc.create_matrix(self.H_form)
         self._M: dict[tuple, PETSc.Mat] = {}   # the mass is state- and n-independent: one per set of conditions
         self._inertia_ksp: PETSc.KSP | None = None
+        self._eps: SLEPc.EPS | None = None      # one eigen solver for every analysis (see analyse)
         self.prefix = unique_prefix(prefix)
 
     def _component_bc(self, marker: int, component: int) -> fem.DirichletBC:
@@ -69,7 +71,8 @@ class HarmonicStability:
         if key not in self._M:
             M = fem_petsc.assemble_matrix(self.M_form, bcs=self.bcs(n), diagonal=0.0)
             M.assemble()
-            self._M[key] = M
+            self._M[key] = without_stored_zeros(M)
+            M.destroy()
         return self._M[key]
 
     def _assemble_hessian(self, n: int) -> None:
@@ -101,31 +104,50 @@ class HarmonicStability:
         λ of H φ = λ M φ nearest zero, ascending} at the solid's current state."""
         self._assemble_hessian(n)
         M = self.mass(n)
-        eps = SLEPc.EPS().create(self.solid.mesh.comm)
-        set_options(self.prefix, {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0,
-                                  "eps_target_magnitude": None, "eps_tol": 1e-9, "st_ksp_type": "preonly",
-                                  "st_pc_type": "cholesky", "st_pc_factor_mat_solver_type": "mumps",
-                                  "st_mat_mumps_icntl_13": 1})
-        eps.setOptionsPrefix(self.prefix)
+        # One EPS for every state and n: H keeps its sparsity pattern, so its factorisation reuses
+        # MUMPS' symbolic analysis (a fresh EPS redid it each time: a third of a solve). The
+        # eigenvalues agree with a fresh EPS's to SLEPc's tolerance (the Krylov start differs).
+        if self._eps is None:
+            self._eps = SLEPc.EPS().create(self.solid.mesh.comm)
+            set_options(self.prefix, {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0,
+                                      "eps_target_magnitude": None, "eps_tol": 1e-9, "st_ksp_type": "preonly",
+                                      "st_pc_type": "cholesky", "st_pc_factor_mat_solver_type": "mumps",
+                                      "st_mat_mumps_icntl_13": 1})
+            self._eps.setOptionsPrefix(self.prefix)
+            self._eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
+        eps = self._eps
         eps.setOperators(self.H, M)
-        eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
         eps.setDimensions(nev)
         eps.setFromOptions()
         eps.solve()
         # shift 0: the factorised operator is H itself, so its inertia comes for free
         negative = int(eps.getST().getKSP().getPC().getFactorMatrix().getMumpsInfog(12))
         values = sorted(float(eps.getEigenvalue(i).real) for i in range(min(nev, eps.getConverged())))
-        eps.destroy()
         if len(values) < nev:
             raise RuntimeError(f"harmonic n = {n}: SLEPc converged {len(values)} of {nev} eigenvalues")
         return {"unstable": negative - self.n_pressure, "negative_pivots": negative, "eigenvalues": values}
 
     def destroy(self) -> None:
-        if self._inertia_ksp is not None:
-            self._inertia_ksp.destroy()
+        for solver in (self._inertia_ksp, self._eps):
+            if solver is not None:
+                solver.destroy()
         self.H.destroy()
         for M in self._M.values():
             M.destroy()
+
+
+def without_stored_zeros(A: PETSc.Mat) -> PETSc.Mat:
+    """A copy of the assembled AIJ matrix A holding only its nonzero entries. The Fourier mass,
+    assembled on the mixed space's pattern, stores every u–u, u–p and p–p coupling: 4.4× its
+    nonzeros, and its products are a third of an eigen solve; without the zeros they are the same
+    to the bit."""
+    ia, ja, a = A.getValuesCSR()
+    keep = a != 0.0
+    rows = np.repeat(np.arange(len(ia) - 1), np.diff(ia))[keep]
+    slim_ia = np.concatenate(([0], np.cumsum(np.bincount(rows, minlength=len(ia) - 1)))).astype(ia.dtype)
+    B = PETSc.Mat().createAIJ(A.getSizes(), csr=(slim_ia, ja[keep], a[keep]), comm=A.getComm())
+    B.assemble()
+    return B
 
 
 def first_instability(rows: list[dict], key: str = "lambda") -> dict | None:

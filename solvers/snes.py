@@ -20,6 +20,8 @@ from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
+from solvers.errors import SolverError  # noqa: F401  (raised here; importable from here too)
+
 # Newton with a backtracking line search; the linear systems by LU (MUMPS when PETSc has it).
 DEFAULT_OPTIONS = {
     "snes_type": "newtonls",
@@ -87,25 +89,6 @@ class SolveReport:
 
     def as_dict(self) -> dict:
         return {"iterations": self.iterations, "reason": self.reason, "residuals": self.residuals}
-
-
-class SolverError(RuntimeError):
-    """A nonlinear solve that did not converge, with its diagnosis."""
-
-    def __init__(self, message: str, iterations: int, reason: str, residuals, context: dict | None = None):
-        self.iterations, self.reason = iterations, reason
-        self.residuals = [float(r) for r in residuals]
-        self.context = dict(context or {})
-        history = ", ".join(f"{r:.3e}" for r in self.residuals) or "none"
-        where = "".join(f" {k}={v}" for k, v in self.context.items())
-        super().__init__(
-            f"{message}:{where} SNES reason {reason} after {iterations} iterations; "
-            f"residual history [{history}]"
-        )
-
-    def with_context(self, **context) -> "SolverError":
-        return SolverError("nonlinear solve failed", self.iterations, self.reason, self.residuals,
-                           {**self.context, **context})
 
 
 class NonlinearProblem:

@@ -72,12 +72,12 @@ def test_unloaded_dome_is_stable_and_pressure_dofs_explain_the_negative_pivots(b
         assert r["eigenvalues"][0] > 0
 
 
-def test_the_studys_kept_eigen_solver_matches_a_fresh_one(b22):
-    """The study's analysis (one EPS kept across solves, the mass without its stored zeros) gives
-    the analysis of solvers.harmonic_stability: the same inertia and eigenvalues to well within
-    SLEPc's 1e-9, on a loaded state, for the axis conditions of n = 0, 1 and ≥ 2; the slim mass
-    has the full one's product to the bit with a fraction of its stored entries."""
-    from workflows.studies.harmonic_stability import _Stability
+def test_the_kept_eigen_solver_matches_a_fresh_one(b22):
+    """One EPS kept across analyses (its symbolic factorisation reused) gives what a fresh
+    analyser gives: the same inertia and eigenvalues to well within SLEPc's 1e-9, on a loaded
+    state, for the axis conditions of n = 0, 1 and ≥ 2 in turn; the mass without its stored zeros
+    has the fully assembled mass's product to the bit with a fraction of its stored entries."""
+    from dolfinx.fem import petsc as fem_petsc
     scene, hs = b22
     scene.reset()
     follower = scene.path_follower("test_hpath_kept_")
@@ -86,13 +86,15 @@ def test_the_studys_kept_eigen_solver_matches_a_fresh_one(b22):
     follower.on_accept = lambda record: steps.append(record)
     follower.run(lambda record: "enough" if len(steps) >= 2 else None)
     assert scene.pressure.value > 0
-    kept = _Stability(scene.solid, [(scene.pressure, scene.solid.ds(int(DomeMarker.OUTER)), -1.0)],
-                      clamped=[DomeMarker.BASE], axis=DomeMarker.AXIS, prefix="test_hstab_kept_")
     for n in (0, 1, 2, 3, 0):
-        a, b = hs.analyse(n), kept.analyse(n)
+        fresh = HarmonicStability(scene.solid, [(scene.pressure, scene.solid.ds(int(DomeMarker.OUTER)), -1.0)],
+                                  clamped=[DomeMarker.BASE], axis=DomeMarker.AXIS, prefix="test_hstab_fresh_")
+        a, b = fresh.analyse(n), hs.analyse(n)
         assert b["unstable"] == a["unstable"] and b["negative_pivots"] == a["negative_pivots"]
         assert np.allclose(b["eigenvalues"], a["eigenvalues"], rtol=1e-9, atol=0)
-        full, slim = hs.mass(n), kept.mass(n)
+        full = fem_petsc.assemble_matrix(hs.M_form, bcs=hs.bcs(n), diagonal=0.0)
+        full.assemble()
+        slim = hs.mass(n)
         x = full.createVecRight()
         x.setArray(np.sin(np.arange(x.getLocalSize()) + 1.0))
         y_full, y_slim = full.createVecLeft(), slim.createVecLeft()
@@ -100,9 +102,9 @@ def test_the_studys_kept_eigen_solver_matches_a_fresh_one(b22):
         slim.mult(x, y_slim)
         assert np.array_equal(y_full.array, y_slim.array)
         assert slim.getInfo()["nz_used"] < 0.5 * full.getInfo()["nz_used"]
-        for v in (x, y_full, y_slim):
+        for v in (x, y_full, y_slim, full):
             v.destroy()
-    kept.destroy()
+        fresh.destroy()
     follower.destroy()
     scene.reset()
 

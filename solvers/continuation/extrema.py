@@ -16,9 +16,15 @@ is Newton's step on dλ/ds = 0; it stops when that estimate moves by less than
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from petsc4py import PETSc
 
 from solvers.continuation.controls import ArcLength
 from solvers.continuation.path import PathPoint, hermite, hermite_extremum, hermite_vector
+
+if TYPE_CHECKING:
+    from solvers.continuation.follower import Correction
 
 MAX_SOLVES = 6
 NAMES = {"lam": "load", "r": "response"}
@@ -54,6 +60,21 @@ def locate_between(pf, a: PathPoint, b: PathPoint) -> list[dict]:
     return out
 
 
+def equilibrium_in_step(pf, centre: PathPoint, rho: float, lo: PathPoint, hi: PathPoint, h: float, tau: float,
+                        w_pred: PETSc.Vec | None = None) -> tuple[Correction, bool]:
+    """The equilibrium of the path at (scaled) distance ρ from the accepted point `centre`: the
+    Hermite interpolant of lo → hi (points of the path a length h apart, at its fraction tau) as
+    the predictor, corrected on the sphere |z − z_centre| = ρ to the extremum Newton tolerance
+    (tighter than the path's: near an extremum the slope being solved for is small). The follower's
+    system is left at the result; returns (the correction, whether it converged to an admissible
+    state). `w_pred`: the predictor's vector (default: the follower's scratch)."""
+    w_pred = pf._work[0] if w_pred is None else w_pred
+    hermite_vector(lo, hi, h, tau, w_pred)
+    lam_pred = hermite(lo.lam, hi.lam, h * lo.t_lam, h * hi.t_lam, tau)
+    result = pf.correct(ArcLength(centre, rho, pf.metric), w_pred, lam_pred, pf.cfg.extremum_newton_tolerance)
+    return result, result.converged and pf.sys.admissible()[0]
+
+
 def _locate(pf, a: PathPoint, b: PathPoint, key: str) -> dict:
     m, tol = pf.metric, pf.cfg.extremum_tolerance
     dw = b.w.copy()
@@ -64,17 +85,12 @@ def _locate(pf, a: PathPoint, b: PathPoint, key: str) -> dict:
     estimate = _estimate(lo, hi, rho_lo, rho_hi, key)
     method, solves, its, change = "hermite", 0, 0, None
     own: list[PathPoint] = []
-    w_pred = pf._work[0]
     while estimate is not None and solves < MAX_SOLVES:
         rho = estimate.rho
-        hermite_vector(lo, hi, rho_hi - rho_lo, estimate.tau, w_pred)
-        h = rho_hi - rho_lo
-        lam_pred = hermite(lo.lam, hi.lam, h * lo.t_lam, h * hi.t_lam, estimate.tau)
-        # converged tighter than the path: near the extremum the slope being solved for is small
-        result = pf.correct(ArcLength(a, rho, m), w_pred, lam_pred, pf.cfg.extremum_newton_tolerance)
+        result, found = equilibrium_in_step(pf, a, rho, lo, hi, rho_hi - rho_lo, estimate.tau)
         solves += 1
         its += result.iterations
-        if not result.converged or not pf.sys.admissible()[0]:
+        if not found:
             break
         t_w = pf.b.duplicate()
         t_lam, t_r = pf.tangent_here(lo, t_w)

@@ -11,7 +11,7 @@ so that the load and the response weigh alike (and, with ψ > 0, the displacemen
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from petsc4py import PETSc
@@ -76,6 +76,10 @@ class PathPoint:
 
     def value(self, key: str) -> float:
         return self.lam if key == "lam" else self.r
+
+    def copy(self) -> PathPoint:
+        """A copy with vectors of its own."""
+        return replace(self, w=self.w.copy(), t_w=self.t_w.copy())
 
     def destroy(self) -> None:
         self.w.destroy()

@@ -34,7 +34,7 @@ from mpi4py import MPI
 
 from parameters import ParameterError
 from parameters.declare import declared
-from solvers.snes import SolverError
+from solvers.errors import SolverError
 
 EXIT_BAD_INPUT, EXIT_SOLVER, EXIT_INTERRUPTED = 2, 3, 130
 

@@ -20,21 +20,16 @@ from __future__ import annotations
 import math
 import time
 
-import numpy as np
 from mpi4py import MPI
-from petsc4py import PETSc
-from slepc4py import SLEPc
 
-from forms.fourier import axis_conditions
 from geometry.dome import DomeMarker
 from parameters import ParameterError, check_choice
 from scenes.dome import SPECIMENS, DomeParams, DomeScene, check_specimen
 from scenes.dome import KPA, ML
 from scenes.dome_path import critical_points
-from solvers.continuation.controls import ArcLength
-from solvers.continuation.path import PathPoint, hermite, hermite_vector
+from solvers.continuation.extrema import equilibrium_in_step
+from solvers.continuation.path import PathPoint
 from solvers.harmonic_stability import HarmonicStability
-from solvers.snes import set_options
 from workflows.run.cases import folder_for
 from workflows.run.cli import Parser, apply_petsc_options, check_interrupt, petsc_identity, run_cli, say, validate_out
 from workflows.run.identity import RunIdentity
@@ -79,65 +74,6 @@ ZERO_SOLVES = 10
 MIN_RATIO = 0.5
 MIN_TOL = 1e-2
 MIN_SOLVES = 6
-
-
-class _Stability(HarmonicStability):
-    """solvers.harmonic_stability's analysis with the same SLEPc problem, set up once for the
-    hundreds of states of a walk: one EPS kept across its solves (a fresh one per solve redid
-    MUMPS' symbolic analysis of H, whose pattern never changes: a third of each solve), and a mass
-    matrix holding only its nonzeros (assembled on the mixed space's pattern it stores every
-    u–u, u–p and p–p coupling, 4.4× its nonzeros; its products, a third of each solve, are the
-    same to the bit without the stored zeros). Against the fresh-EPS analysis, the whole study
-    rerun: the same inertias at every sample, every λ_n/λ_n(0) within 9e-11 of it (SLEPc's
-    tolerance is 1e-9), the solved zeros' pressures within 4e-11 relative; the study's CPU 73 → 51 s
-    and 92 → 68 s in two interleaved pairs on the shared machine."""
-
-    _eps: SLEPc.EPS | None = None
-
-    def mass(self, n: int) -> PETSc.Mat:
-        key = ("slim",) + tuple(axis_conditions(n))
-        if key not in self._M:
-            full = super().mass(n)
-            ia, ja, a = full.getValuesCSR()
-            keep = a != 0.0
-            rows = np.repeat(np.arange(len(ia) - 1), np.diff(ia))[keep]
-            slim_ia = np.concatenate(([0], np.cumsum(np.bincount(rows, minlength=len(ia) - 1)))).astype(ia.dtype)
-            M = PETSc.Mat().createAIJ(full.getSizes(), csr=(slim_ia, ja[keep], a[keep]), comm=full.getComm())
-            M.assemble()
-            self._M[key] = M
-        return self._M[key]
-
-    def analyse(self, n: int, nev: int = 2) -> dict:
-        self._assemble_hessian(n)
-        M = self.mass(n)
-        if self._eps is None:
-            eps = self._eps = SLEPc.EPS().create(self.solid.mesh.comm)
-            set_options(self.prefix, {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0,
-                                      "eps_target_magnitude": None, "eps_tol": 1e-9, "st_ksp_type": "preonly",
-                                      "st_pc_type": "cholesky", "st_pc_factor_mat_solver_type": "mumps",
-                                      "st_mat_mumps_icntl_13": 1})
-            eps.setOptionsPrefix(self.prefix)
-            eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
-            eps.setDimensions(nev)
-            eps.setFromOptions()
-        eps = self._eps
-        eps.setOperators(self.H, M)
-        eps.solve()
-        # shift 0: the factorised operator is H itself, so its inertia comes for free
-        negative = int(eps.getST().getKSP().getPC().getFactorMatrix().getMumpsInfog(12))
-        values = sorted(float(eps.getEigenvalue(i).real) for i in range(min(nev, eps.getConverged())))
-        if len(values) < nev:
-            raise RuntimeError(f"harmonic n = {n}: SLEPc converged {len(values)} of {nev} eigenvalues")
-        return {"unstable": negative - self.n_pressure, "negative_pivots": negative, "eigenvalues": values}
-
-    def destroy(self) -> None:
-        if self._eps is not None:
-            self._eps.destroy()
-        super().destroy()
-
-
-def _copy(p: PathPoint) -> PathPoint:
-    return PathPoint(p.w.copy(), p.lam, p.r, p.s, p.t_w.copy(), p.t_lam, p.t_r, p.step, p.pivots)
 
 
 def _parabola_root(points: list[tuple[float, float]], lo: float, hi: float) -> float | None:
@@ -223,14 +159,10 @@ class _Walk:
         if j is None:
             raise RuntimeError(f"{self.specimen}: s = {s:.6g} is outside the kept steps")
         a, b = pts[j], pts[j + 1]
-        f = self.follower
         length, rho = b.s - a.s, s - a.s
-        tau = rho / length
-        hermite_vector(a, b, length, tau, self._w)
-        lam_pred = hermite(a.lam, b.lam, length * a.t_lam, length * b.t_lam, tau)
-        result = f.correct(ArcLength(a, rho, f.metric), self._w, lam_pred, f.cfg.extremum_newton_tolerance)
+        result, found = equilibrium_in_step(self.follower, a, rho, a, b, length, rho / length, self._w)
         self.timing["solves"] += 1
-        if not result.converged or not f.sys.admissible()[0]:
+        if not found:
             raise RuntimeError(f"{self.specimen} ({self.variant}): no equilibrium found at s = {s:.6g} "
                                f"between steps {a.step} and {b.step} ({result.reason})")
         return a.step
@@ -317,7 +249,7 @@ class _Walk:
     def start(self) -> None:
         f = self.follower
         f.start()
-        self.points.append(_copy(f.point))
+        self.points.append(f.point.copy())
         self.state_rows = self._analyse(self.harmonics, "state", 0, 0.0, 0.0, self.scene.V0, 0, eigen=self.curves)
         if self.curves:
             self.reference = {r["n"]: r["lambda"] for r in self.state_rows}
@@ -327,7 +259,7 @@ class _Walk:
 
     def accepted(self, record: dict) -> None:
         f = self.follower
-        self.points.append(_copy(f.point))
+        self.points.append(f.point.copy())
         if len(self.points) > 3:
             self.points.pop(0).destroy()
         a_step = self.points[-2].step
@@ -392,7 +324,7 @@ def trace(specimen: str, harmonics: list[int], comm: MPI.Comm, variant: str = "d
     check_choice("stop_at", stop_at, STOPS, "harmonic_stability")
     params = DomeParams(**check_specimen(specimen), **VARIANTS[variant])
     scene = DomeScene(params, comm)
-    hs = _Stability(scene.solid, [(scene.pressure, scene.solid.ds(int(DomeMarker.OUTER)), -1.0)],
+    hs = HarmonicStability(scene.solid, [(scene.pressure, scene.solid.ds(int(DomeMarker.OUTER)), -1.0)],
                            clamped=scene.clamped, axis=DomeMarker.AXIS, prefix="hstab_")
     caps = {} if step_max is None else {"step_max": step_max, "step": min(params.step, step_max)}
     follower = scene.path_follower("hpath_", **caps)
