@@ -16,15 +16,11 @@ is Newton's step on dλ/ds = 0; it stops when that estimate moves by less than
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from petsc4py import PETSc
 
 from solvers.continuation.controls import ArcLength
-from solvers.continuation.path import PathPoint, hermite, hermite_extremum, hermite_vector
-
-if TYPE_CHECKING:
-    from solvers.continuation.follower import Correction
+from solvers.continuation.path import Correction, PathPoint, hermite, hermite_extremum, hermite_vector
 
 MAX_SOLVES = 6
 NAMES = {"lam": "load", "r": "response"}

@@ -40,7 +40,7 @@ from petsc4py import PETSc
 from solvers.continuation import extrema as extrema_mod
 from solvers.continuation.bordered import BorderedTangent
 from solvers.continuation.controls import CONSTRAINTS, ArcLength
-from solvers.continuation.path import Metric, PathPoint, hermite, hermite_vector
+from solvers.continuation.path import Correction, Metric, PathPoint, hermite, hermite_vector
 from solvers.continuation.settings import ContinuationSettings
 from solvers.continuation.step_control import StepController
 from solvers.snes import SolverError, assemble_residual, reason_name, set_options, unique_prefix, user_option
@@ -83,16 +83,6 @@ def _fmt(v):
     if isinstance(v, list):
         return "[" + ", ".join(_fmt(x) for x in v) + "]"
     return str(v)
-
-
-@dataclass
-class Correction:
-    """The outcome of one corrector solve."""
-
-    converged: bool
-    iterations: int
-    residuals: list
-    reason: str | None = None
 
 
 class PathFollower:

@@ -86,6 +86,16 @@ class PathPoint:
         self.t_w.destroy()
 
 
+@dataclass
+class Correction:
+    """The outcome of one corrector solve."""
+
+    converged: bool
+    iterations: int
+    residuals: list
+    reason: str | None = None
+
+
 def hermite(f0: float, f1: float, d0: float, d1: float, t: float) -> float:
     """Cubic Hermite interpolant on [0, 1] of values f0, f1 and (interval-scaled) slopes d0, d1."""
     h00, h10, h01, h11 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2
