@@ -22,11 +22,10 @@ current iterate when it contracts the residual by less than REFRESH_CONTRACTION 
 at a step's REFRESH_ITERATIONS-th iteration, when Δt changes (c_au = 1/(βΔt²) enters K), and
 before a step that failed with a kept tangent is tried once more.
 
-The Dirichlet conditions of the dome are all zero and every iterate satisfies them (the initial
-state does, and a correction vanishes on those rows: K has identity rows there and the residual
-zero ones), so the residual's lifting term −K_{:,D}(g − w_D) is exactly zero and is not assembled
-(as solvers.generalized_alpha does): the same residual to the last bit, for about a quarter less
-work per Newton iteration. A condition with a nonzero value keeps the lifting.
+The residual (solvers.snes.ResidualAssembler) skips the lifting term −K_{:,D}(g − w_D) while the
+iterates satisfy the Dirichlet conditions, as they do from a start that does (a correction
+vanishes on those rows): the same residual to the last bit, for about a quarter less work per
+Newton iteration.
 
 Energy bookkeeping: kinetic, stored, and the work ∫ p dV done by the cavity on the solid
 (trapezoidal in time); their balance is the integrator's drift.
@@ -44,8 +43,8 @@ from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
 from forms.functionals import ScalarFunctional
-from solvers.generalized_alpha import EnergyBookkeeping, NewmarkState, Scheme, StepReport, _zero_dirichlet_values
-from solvers.snes import (SolverError, assemble_load_vector, assemble_residual, assemble_tangent, set_options,
+from solvers.generalized_alpha import EnergyBookkeeping, NewmarkState, Scheme, StepReport
+from solvers.snes import (ResidualAssembler, SolverError, assemble_load_vector, assemble_tangent, set_options,
                           unique_prefix)
 
 
@@ -88,7 +87,7 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.dRp = fem_petsc.create_vector(self.dR_dp_form)
         self.g = fem_petsc.create_vector(self.g_form)
         self.x1, self.x2 = self.b.duplicate(), self.b.duplicate()
-        self._lifting = not _zero_dirichlet_values(self.R_form, self.bcs)
+        self._assemble_residual = ResidualAssembler(self.R_form, self.K_form, self.bcs, self.comm)
         prefix = unique_prefix(prefix)
         set_options(prefix, {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
         self.ksp = PETSc.KSP().create(self.comm)
@@ -111,14 +110,6 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
             f.x.array[:] = 0.0
         self.p = self.p_n = float(p0)
         self.volume = self.V_form()
-        if not self._lifting and w0 is not None:
-            # a start off the (zero) conditions needs the lifting: |g − w_D| on the conditions' rows
-            z = self.b.duplicate()
-            with z.localForm() as loc:
-                loc.set(0.0)
-            fem_petsc.set_bc(z, self.bcs, self.w.x.petsc_vec, 1.0)
-            self._lifting = z.norm(PETSc.NormType.NORM_INFINITY) != 0.0
-            z.destroy()
 
     def set_dt(self, dt: float) -> None:
         super().set_dt(dt)
@@ -153,7 +144,7 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         f_ref = self.force_scale
         for it in range(self.max_iterations + 1):
             self.p_alpha.value = (1 - af) * p + af * self.p_n
-            self._residual()
+            self._assemble_residual(self.b, self.w.x.petsc_vec)
             volume = self.V_form() if b_c != 0.0 else None
             c = a_c * p + (b_c * volume if b_c != 0.0 else 0.0) - d_new
             r_norm = self.b.norm()
@@ -193,17 +184,6 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self._tangent_valid = False
         raise SolverError("cavity time step failed", len(history) - 1, "newton_not_converged", history,
                           {"step": self.step_count + 1, "t": t_new, "p": p, "dt": self.dt})
-
-    def _residual(self) -> None:
-        """b = R(w) with the Dirichlet rows set to w − g (the lifting only for nonzero conditions)."""
-        if self._lifting:
-            assemble_residual(self.b, self.R_form, self.K_form, self.bcs, self.w.x.petsc_vec)
-            return
-        with self.b.localForm() as b_local:
-            b_local.set(0.0)
-        fem_petsc.assemble_vector(self.b, self.R_form)
-        self.b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        fem_petsc.set_bc(self.b, self.bcs, self.w.x.petsc_vec, -1.0)
 
     def _accept(self, p: float, volume: float, its: int, history: list[float]) -> StepReport:
         self.external_work += 0.5 * (p + self.p_n) * (volume - self.volume)

@@ -267,34 +267,6 @@ class EnergyBookkeeping:
         return e
 
 
-class _ZeroDirichletProblem(NonlinearProblem):
-    """A NonlinearProblem whose Dirichlet values are all zero and whose iterates satisfy them
-    (the stepper's predictor does, and Newton's correction vanishes on those rows): the lifting
-    term −A_{:,D}(g − x_D) of the residual is then exactly zero and is not assembled (it costs
-    as much as a third of the residual)."""
-
-    def _residual(self, snes, x, b):
-        self._update_u(x)
-        with b.localForm() as b_local:
-            b_local.set(0.0)
-        fem_petsc.assemble_vector(b, self.R_form)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        fem_petsc.set_bc(b, self.bcs, x, -1.0)
-
-
-def _zero_dirichlet_values(form, bcs) -> bool:
-    """True when every condition of `bcs` prescribes zero (set_bc leaves a zero vector zero)."""
-    if not bcs:
-        return True
-    z = fem_petsc.create_vector(form)
-    with z.localForm() as loc:
-        loc.set(0.0)
-    fem_petsc.set_bc(z, bcs)
-    zero = z.norm(PETSc.NormType.NORM_INFINITY) == 0.0
-    z.destroy()
-    return zero
-
-
 def _max_abs(comm: MPI.Comm, x: np.ndarray) -> float:
     local = float(np.max(np.abs(x))) if x.size else 0.0
     return comm.allreduce(local, op=MPI.MAX) if comm.size > 1 else local
@@ -331,9 +303,10 @@ class TimeStepper(NewmarkState, EnergyBookkeeping):
         form = inertia(a_alpha, dw) + residual(w_alpha, w)
         self.reuse_tangent = reuse_tangent
         self._residual_form = fem.form(residual(w, w))
-        problem = _ZeroDirichletProblem if _zero_dirichlet_values(self._residual_form, self.bcs) else NonlinearProblem
+        # NonlinearProblem's residual skips the Dirichlet lifting while the iterates satisfy the
+        # conditions (the predictor does, and Newton's correction vanishes on those rows)
         newton = {**STEPPER_NEWTON, **({"snes_rtol": control.newton_rtol} if control else {}), **(options or {})}
-        self.problem = problem(form, w, self.bcs, prefix=prefix, options=newton, freeze_jacobian=reuse_tangent)
+        self.problem = NonlinearProblem(form, w, self.bcs, prefix=prefix, options=newton, freeze_jacobian=reuse_tangent)
         self._caller_atol = options is not None and "snes_atol" in options
         self.rejections = 0          # over the run
         self.tangent_assemblies = 0  # frozen tangent: over the run

@@ -18,6 +18,7 @@ import numpy as np
 import ufl
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from solvers.errors import SolverError  # noqa: F401  (raised here; importable from here too)
@@ -107,6 +108,7 @@ class NonlinearProblem:
         self.b = fem_petsc.create_vector(self.R_form)
         self.A = fem_petsc.create_matrix(self.J_form)
         self.x = u.x.petsc_vec.duplicate()
+        self._assemble_residual = ResidualAssembler(self.R_form, self.J_form, self.bcs, u.function_space.mesh.comm)
         # freeze_jacobian: assemble the tangent once (at the first iteration of the first solve,
         # or explicitly with assemble_jacobian_at_current_state) and reuse it: modified Newton
         self.freeze_jacobian = freeze_jacobian
@@ -130,7 +132,7 @@ class NonlinearProblem:
 
     def _residual(self, snes, x, b):
         self._update_u(x)
-        assemble_residual(b, self.R_form, self.J_form, self.bcs, x)
+        self._assemble_residual(b, x)
 
     def _jacobian(self, snes, x, A, P):
         if self.freeze_jacobian and self._jacobian_ready:
@@ -169,6 +171,33 @@ def assemble_residual(b: PETSc.Vec, R_form, J_form, bcs, x: PETSc.Vec) -> None:
     fem_petsc.apply_lifting(b, [J_form], bcs=[bcs], x0=[x], alpha=-1.0)
     b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
     fem_petsc.set_bc(b, bcs, x, -1.0)
+
+
+class ResidualAssembler:
+    """`assemble_residual` for the iterates of a Newton solve, without the lifting b −= J (g − x)
+    where it is exactly zero: while x satisfies the conditions, as every iterate from a state that
+    does (a Newton correction vanishes on the Dirichlet rows). The lifting evaluates the tangent's
+    kernel on the cells at the conditions, up to half the cost of a residual. The rows set_bc
+    writes are x − g: only where one of them is not zero is b assembled again with the lifting, so
+    b is assemble_residual's to the bit either way."""
+
+    def __init__(self, R_form, J_form, bcs, comm: MPI.Comm):
+        self.R_form, self.J_form, self.bcs, self.comm = R_form, J_form, list(bcs), comm
+        # the owned Dirichlet rows
+        self.rows = np.unique(np.concatenate(
+            [np.zeros(0, dtype=np.int32)] + [bc.dof_indices()[0][: bc.dof_indices()[1]] for bc in self.bcs]))
+
+    def __call__(self, b: PETSc.Vec, x: PETSc.Vec) -> None:
+        with b.localForm() as b_local:
+            b_local.set(0.0)
+        fem_petsc.assemble_vector(b, self.R_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        fem_petsc.set_bc(b, self.bcs, x, -1.0)
+        off = bool(np.any(b.getArray(readonly=True)[self.rows]))
+        if self.comm.size > 1:
+            off = self.comm.allreduce(off, op=MPI.LOR)
+        if off:
+            assemble_residual(b, self.R_form, self.J_form, self.bcs, x)
 
 
 def assemble_load_vector(form, bcs, out: PETSc.Vec | None = None) -> PETSc.Vec:

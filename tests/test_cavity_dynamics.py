@@ -106,26 +106,34 @@ def test_a_kept_tangent_gives_full_newtons_steps_with_fewer_factorisations(dome,
 
 
 def test_the_residual_without_lifting_is_the_full_residual_to_the_bit(dome):
-    """The dome's conditions are zero and the iterates keep them: the stepper's residual without
-    the lifting term equals solvers.snes.assemble_residual's, bit for bit, at a moving state; a
-    start off the conditions brings the lifting back."""
-    from solvers.snes import assemble_residual
+    """The dome's conditions are zero and the iterates keep them: the stepper's residual, which
+    skips the lifting term there, equals solvers.snes.assemble_residual's, bit for bit, at a moving
+    state; a start off the conditions brings the lifting back (again the full residual, and not
+    the one without the lifting)."""
+    from solvers.snes import assemble_load_vector, assemble_residual
     scene, dyn = dome
     st = _stepper(scene, dyn, Scheme.generalized_alpha(0.8), 2.5e-4, (0.0, 1.0, lambda t: scene.V0 + 5e4 * t))
-    assert not st._lifting
+    rows = st._assemble_residual.rows
+    assert rows.size > 0
     for _ in range(20):
         st.step()
     assert abs(scene.pole_displacement()[0]) > 0.01
     st.p_alpha.value = st.p
-    st._residual()
+    st._assemble_residual(st.b, st.w.x.petsc_vec)
     full = st.b.duplicate()
     assemble_residual(full, st.R_form, st.K_form, st.bcs, st.w.x.petsc_vec)
     assert np.array_equal(st.b.array, full.array)
-    assert np.abs(full.array).max() > 0
+    assert np.abs(full.array).max() > 0 and not np.any(full.array[rows])   # on the conditions: no lifting
     off = np.zeros_like(scene.solid.w.x.array)
     off[:] = 1e-3          # nonzero on the clamped base too
     st.set_initial_state(off, 0.0)
-    assert st._lifting
-    full.destroy()
+    st._assemble_residual(st.b, st.w.x.petsc_vec)
+    assemble_residual(full, st.R_form, st.K_form, st.bcs, st.w.x.petsc_vec)
+    assert np.array_equal(st.b.array, full.array)
+    plain = assemble_load_vector(st.R_form, [])          # R without the lifting
+    free = np.setdiff1d(np.arange(plain.getLocalSize()), rows)
+    assert not np.allclose(plain.array[free], full.array[free], rtol=0, atol=1e-12 * np.abs(full.array).max())
+    for v in (full, plain):
+        v.destroy()
     st.destroy()
     scene.solid.w.x.array[:] = 0.0

@@ -96,21 +96,21 @@ def test_the_shortcuts_of_a_newton_iteration_change_nothing():
     w, full = s.w.x.petsc_vec, pf.b.duplicate()
 
     def residuals():
-        pf._assemble_residual()
+        pf._assemble_residual(pf.b, w)
         assemble_residual(full, s.R, s.K, s.bcs, w)
         return pf.b.getArray().copy(), full.getArray().copy()
 
     ours, reference = residuals()
     assert np.array_equal(ours, reference) and np.abs(reference).max() > 0
-    assert pf._bc_rows.size > 0
-    w.getArray()[pf._bc_rows[0]] += 1e-3           # off a support
+    assert pf._assemble_residual.rows.size > 0
+    w.getArray()[pf._assemble_residual.rows[0]] += 1e-3           # off a support
     s.w.x.scatter_forward()
     ours, reference = residuals()
     assert np.array_equal(ours, reference)
     plain = assemble_load_vector(s.R, [])          # R without the lifting (and no Dirichlet rows)
-    free = np.setdiff1d(np.arange(plain.getLocalSize()), pf._bc_rows)
+    free = np.setdiff1d(np.arange(plain.getLocalSize()), pf._assemble_residual.rows)
     assert not np.allclose(plain.getArray()[free], reference[free], rtol=0, atol=1e-12 * np.abs(reference).max())
-    w.getArray()[pf._bc_rows[0]] -= 1e-3
+    w.getArray()[pf._assemble_residual.rows[0]] -= 1e-3
     s.w.x.scatter_forward()
 
     T = pf.tangent

@@ -34,7 +34,6 @@ from typing import Callable
 
 import numpy as np
 from dolfinx.fem import petsc as fem_petsc
-from mpi4py import MPI
 from petsc4py import PETSc
 
 from solvers.continuation import extrema as extrema_mod
@@ -43,7 +42,7 @@ from solvers.continuation.controls import CONSTRAINTS, ArcLength
 from solvers.continuation.path import Correction, Metric, PathPoint, hermite, hermite_vector
 from solvers.continuation.settings import ContinuationSettings
 from solvers.continuation.step_control import StepController
-from solvers.snes import SolverError, assemble_residual, reason_name, set_options, unique_prefix, user_option
+from solvers.snes import ResidualAssembler, SolverError, reason_name, set_options, unique_prefix, user_option
 
 
 @dataclass
@@ -108,9 +107,7 @@ class PathFollower:
         self.prefix = unique_prefix(prefix)
         self.tangent = BorderedTangent(system, self.prefix + "k_")
         self.b = fem_petsc.create_vector(system.R)
-        # the owned Dirichlet rows of b (the residual skips its lifting while they are zero)
-        self._bc_rows = np.unique(np.concatenate(
-            [np.zeros(0, dtype=np.int32)] + [bc.dof_indices()[0][: bc.dof_indices()[1]] for bc in system.bcs]))
+        self._assemble_residual = ResidualAssembler(system.R, system.K, system.bcs, comm)
         self._work = [self.b.duplicate() for _ in range(2)]   # predictor, Δw
         self.z = PETSc.Vec().createMPI((self.n_local + extra, self.n_global + 1), comm=comm)
         self.fz = self.z.duplicate()
@@ -182,7 +179,7 @@ class PathFollower:
     # --- SNES callbacks ---------------------------------------------------------------------
     def _residual(self, snes, z, fz):
         lam = self._unpack(z)
-        self._assemble_residual()
+        self._assemble_residual(self.b, self.sys.w.x.petsc_vec)
         # SNES evaluates the residual at every iterate before its Jacobian: r is kept for that
         self._r_at_residual = r = self.sys.r()
         arr = fz.getArray()
@@ -190,25 +187,6 @@ class PathFollower:
         c = self.constraint.value(lam, r, self._delta_w() if self.cfg.psi else None)
         if self.comm.rank == self.owner:
             arr[-1] = self.f_ref * c
-
-    def _assemble_residual(self) -> None:
-        """R at the current w into b, as solvers.snes.assemble_residual, without its lifting
-        b −= K (g − w) of the Dirichlet values: that is exactly zero while w satisfies the
-        conditions, as every iterate of a path from an equilibrium does (predictors, tangents and
-        Newton updates vanish on the Dirichlet rows), and half the cost of a residual (the lifting
-        evaluates the tangent's kernel). The rows set_bc writes are w − g: only where one of them
-        is not zero is the residual assembled again with the lifting."""
-        b, s, w = self.b, self.sys, self.sys.w.x.petsc_vec
-        with b.localForm() as loc:
-            loc.set(0.0)
-        fem_petsc.assemble_vector(b, s.R)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        fem_petsc.set_bc(b, s.bcs, w, -1.0)
-        off = bool(np.any(b.getArray(readonly=True)[self._bc_rows]))
-        if self.comm.size > 1:
-            off = self.comm.allreduce(off, op=MPI.LOR)
-        if off:
-            assemble_residual(b, s.R, s.K, s.bcs, w)
 
     def _jacobian(self, snes, z, J, P):
         lam = self._unpack(z)
