@@ -23,12 +23,18 @@ def main() -> None:
     x = range(len(rows) + 1)
     walls = [r["path_s"] for r in rows] + [unf["wall_s"]]
     ax.bar(x, walls, color=["C0"] * len(rows) + ["C1"])
-    ax.plot([-0.4, len(rows) - 0.6], [targets["B22_path_s"]] * 2, "C0:", label=f"B22 path target {targets['B22_path_s']} s")
-    ax.plot([len(rows) - 0.4, len(rows) + 0.4], [targets["unfolding_s"]] * 2, "k:", zorder=3,   # over its bar
-            label=f"unfolding target {targets['unfolding_s']} s")
+    # each target over its own bar (zorder: in front of it)
+    bar_targets = {labels.index("B22"): (targets["B22_path_s"], "C0:", f"B22 path target {targets['B22_path_s']} s"),
+                   len(rows): (targets["unfolding_s"], "k:", f"unfolding target {targets['unfolding_s']} s")}
+    for i, (t, style, label) in bar_targets.items():
+        ax.plot([i - 0.4, i + 0.4], [t, t], style, zorder=3, label=label)
+    top = 1.2 * max(walls + [t for t, _, _ in bar_targets.values()])
     for i, w in enumerate(walls):
-        ax.text(i, w, f"{w:.2f} s", ha="center", va="bottom", fontsize=8)
-    ax.set_ylim(0, 1.2 * max(walls))
+        t = bar_targets.get(i, (None,))[0]
+        # above the bar, or above its target line where the line would cross the label
+        y = t + 0.01 * top if t is not None and 0.0 <= t - w < 0.06 * top else w
+        ax.text(i, y, f"{w:.2f} s", ha="center", va="bottom", fontsize=8)
+    ax.set_ylim(0, top)
     ax.set_xticks(list(x), labels + ["unfolding\n(whole run)"])
     ax.set_ylabel("wall time, warm, one core (s)")
     ax.set_title(f"dome paths: {snap['three_paths_s']:.2f} s for all three (target {targets['three_paths_s']} s)",
@@ -39,8 +45,10 @@ def main() -> None:
     for k, (key, color, name) in enumerate((("steps", "0.6", "steps"), ("newton_its", "C0", "Newton iterations"),
                                             ("factorisations", "C2", "LDLᵀ factorisations"))):
         bx.bar([i + (k - 1) * w for i in range(len(rows))], [r[key] for r in rows], w, color=color, label=name)
-    bx.axhline(targets["B22_newton_its"], color="C0", ls=":", lw=0.8)
-    bx.text(-0.45, targets["B22_newton_its"], f"B22 target {targets['B22_newton_its']} its", fontsize=8, va="bottom")
+    i22 = labels.index("B22")          # the target is B22's: drawn over its group of bars
+    bx.plot([i22 - 1.5 * w, i22 + 1.5 * w], [targets["B22_newton_its"]] * 2, color="C0", ls=":", lw=1.2)
+    bx.text(i22, targets["B22_newton_its"], f"B22 target {targets['B22_newton_its']} its", fontsize=8,
+            ha="center", va="bottom")
     bx.set_xticks(range(len(rows)), labels)
     bx.set_title("work per path (extrema solved for included)", fontsize=9)
     bx.legend(fontsize=8, loc="upper left")

@@ -47,11 +47,13 @@ def _front(ax, rows: list[dict], case: str, key: str) -> None:
                     key=lambda r: r["path_wall_s"])
         ax.loglog([r["path_wall_s"] for r in ok], [max(r[f"error_{key}"], FLOOR) for r in ok], marker,
                   color=color, ms=5.5, ls="-" if solver != "ours" else "none", lw=0.6, label=label)
+        # the two peers' runs at one h often lie together: one labels above its point, the other below
+        offset = (3, -10) if solver == "PETSc SNESNEWTONAL" else (3, 3)
         for r in ok:
             note = r["config"].replace("h = ", "") if solver != "ours" else ""
             if note:
                 ax.annotate(note, (r["path_wall_s"], max(r[f"error_{key}"], FLOOR)), fontsize=8, color=color,
-                            xytext=(3, 3), textcoords="offset points")
+                            xytext=offset, textcoords="offset points")
         bad = [r for r in sel if r["ended"] != "pole_below_base"]
         ax.plot([r["path_wall_s"] for r in bad], [FAILED_Y] * len(bad), "x", color=color, ms=7, mew=1.5)
     ax.set_ylim(FLOOR / 3, 1.0)
@@ -72,9 +74,8 @@ def main() -> None:
         _paths(axes[0, j], paths, case)
         for i, key in enumerate(ERRORS, start=1):
             _front(axes[i, j], rows, case, key)
+    axes[1, 0].plot([], [], "x", color="0.3", ms=7, mew=1.5, label="failed before the stop depth (drawn at the top)")
     axes[1, 0].legend(fontsize=8, loc="lower left")
-    axes[2, 0].text(0.02, 0.97, "× failed before the stop depth (drawn at the top)", transform=axes[2, 0].transAxes,
-                    fontsize=8, va="top")
     save(fig, RESULTS / "benchmarks" / "peer_front.png", [DIR / "front.csv", DIR / "paths.csv", DIR / "summary.json"])
 
 
