@@ -26,7 +26,7 @@ $(shell container/restore-mtimes >/dev/null 2>&1 && mkdir -p .scratch && touch .
 endif
 
 .PHONY: all env test test-serial test-mpi figures report verification snap-through unfolding unfolding-reference studies atlas atlas-figures \
-        bench peer check-3d examples lint clean help
+        bench bench-figures peer check-3d examples lint clean help
 comma := ,
 space := $(empty) $(empty)
 .DELETE_ON_ERROR:
@@ -243,20 +243,32 @@ $(ATLAS_FIG) &: $(ATLAS)/atlas.csv $(ATLAS)/summary.json $(DEPS_workflows.figure
 # itself as [k/N] (container/make-step), on every core the machine has (JOBS=…, or make's own -j,
 # overrides it: the steps are independent but for the files they share, which make orders)
 STEPS_FILE := .scratch/make-steps
-JOBS ?= $(shell nproc 2>/dev/null || echo 1)
+JOBS ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc 2>/dev/null || echo 1)
 PARALLEL = $(if $(findstring -j,$(MAKEFLAGS))$(findstring jobserver,$(MAKEFLAGS)),,-j$(JOBS))
 figures:
-	@mkdir -p .scratch && rm -f $(STEPS_FILE) $(STEPS_FILE).times; start=$$(date +%s); \
+	@mkdir -p .scratch && rm -f $(STEPS_FILE) $(STEPS_FILE).times $(STEPS_FILE).wall; start=$$(date +%s); \
 	total=$$($(MAKE) --no-print-directory -n report | grep -c '^container/make-step '); \
 	echo "make figures: $$total steps"; \
 	SOFTSHELL_STEPS_FILE=$(CURDIR)/$(STEPS_FILE) SOFTSHELL_STEPS_TOTAL=$$total $(MAKE) --no-print-directory $(PARALLEL) report && \
-	echo "make figures: $$total steps in $$(( $$(date +%s) - start )) s wall (each step's time: $(STEPS_FILE).times)"
-report: verification snap-through unfolding studies atlas-figures results/README.md
+	end=$$(date +%s) && printf '%s\t%s\t%s\t%s\n' "$$start" "$$end" "$$total" "$(PARALLEL)" > $(STEPS_FILE).wall && \
+	echo "make figures: $$total steps in $$(( end - start )) s wall (each step's time: $(STEPS_FILE).times)"
+# The longest steps first (each with what it waits for): under -j the two cores then end on the
+# short figure steps, not with one long study running alone (a lone step leaves the second core idle)
+LONGEST_FIRST := $(UNF)/paper/summary.json $(STUDY)/harmonic_stability/summary.json $(UNF)/convergence/study.csv \
+    $(UNF)/sweeps/study.csv $(STUDY)/continuation/summary.json $(SNAP)/mesh_study/study.csv \
+    $(STUDY)/dynamic_snap/summary.json $(STUDY)/fidelity/study.csv $(STUDY)/pcr_methods/study.csv \
+    $(SNAP)/B22_ring_sandwich_fine/summary.json
+report: $(LONGEST_FIRST) verification snap-through unfolding studies atlas-figures results/README.md
 
 results/README.md: $(VERIF)/sphere_inflation.png $(VERIF)/stepper.png $(SNAP_FIG) $(UNF_FIG) $(STUDY_FIG) $(ATLAS_FIG) $(UNF)/summary.json $(DEPS_workflows.figures.gallery)
 	$(PY) -m workflows.figures.gallery
 
 bench: results/benchmarks/bench.png peer
+# issue 10's make-figures target, measured: every step remade (make -B figures, as from a clean
+# results/), its wall time and each step's, and how many steps ran at once -> results/benchmarks/figures_wall.json
+bench-figures:
+	$(MAKE) --no-print-directory -B figures
+	$(PY) -m workflows.benchmarks.figures_wall
 results/benchmarks/snap_through.json: $(DEPS_workflows.benchmarks.bench)
 	$(PY) -m workflows.benchmarks.bench
 results/benchmarks/bench.png: results/benchmarks/snap_through.json $(DEPS_workflows.figures.bench)

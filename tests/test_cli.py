@@ -20,7 +20,7 @@ from workflows.run.output import read_csv
 REPO = Path(__file__).resolve().parent.parent
 CLIS = ["snap_through", "unfolding", "sphere_inflation", "studies.harmonic_stability", "studies.dynamic_snap", "studies.dome_3d",
         "studies.pcr_methods", "models.paper", "benchmarks.peer_benchmark", "studies.continuation", "studies.cross_scene", "studies.unfolding", "studies.snap_through",
-        "studies.stepper_verification", "models.thesis", "benchmarks.bench", "plot", "studies.atlas", "studies.b26", "studies.b26_branch", "studies.b26_branch_3d"]
+        "studies.stepper_verification", "models.thesis", "benchmarks.bench", "benchmarks.figures_wall", "plot", "studies.atlas", "studies.b26", "studies.b26_branch", "studies.b26_branch_3d"]
 SMALL_DOME = ["--specimen", "B22", "--n-thickness", "1", "--n-meridian", "12", "--corner-refinement", "4",
               "--no-fields", "--quiet"]
 SMALL_SHELL = ["--n-thickness", "1", "--n-meridian", "16", "--n-support", "2", "--t-end", "0.5",

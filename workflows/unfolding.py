@@ -68,6 +68,15 @@ CHECKPOINT_EVERY = 250
 # residual norm; an adaptive step sets its own rtol, see solvers.generalized_alpha)
 NEWTON = {"snes_max_it": 10}
 NEWTON_FIXED_STEP = {"snes_rtol": 1e-7}
+
+
+def collapse_newton(comm: MPI.Comm, fixed_step: bool = False) -> dict:
+    """The collapse's Newton (NEWTON, and NEWTON_FIXED_STEP at a fixed step). Its LU is PETSc's
+    own on one process: at these sizes its back-substitutions, one or two per step, cost less
+    than MUMPS' (the stepping CPU, measured interleaved: the default run −10 %, 4 × 192 −14 %,
+    8 × 384 (29 k dofs) −8 %); MUMPS across processes (PETSc's own LU is serial)."""
+    return {**NEWTON, **(NEWTON_FIXED_STEP if fixed_step else {}),
+            "pc_factor_mat_solver_type": "petsc" if comm.size == 1 else "mumps"}
 # the forward (static) solve: from zero to the loaded state, the released load's residual ~1e-6
 # stol: a nearly incompressible energy's residual floor (round-off of the bulk term) lies above
 # rtol × ‖R(0)‖; Newton has converged when its step no longer moves the state
@@ -196,7 +205,7 @@ def natural_mode_rows(scene: ShellScene, u_forward: np.ndarray, modes: int) -> l
 
 def collapse_stepper(scene: ShellScene, settings: CollapseSettings, newton: dict | None = None) -> TimeStepper:
     """The time stepper of the collapse, from the settings (scheme, fixed or adaptive step)."""
-    options = {**NEWTON, **({} if settings.adaptive else NEWTON_FIXED_STEP), **(newton or {})}
+    options = {**collapse_newton(scene.comm, fixed_step=not settings.adaptive), **(newton or {})}
     return TimeStepper(scene.solid.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(),
                        settings.dt, stored_energy=scene.stored_energy, prefix="collapse_", options=options,
                        reuse_tangent=settings.reuse_tangent, control=settings.make_control())

@@ -30,7 +30,7 @@ from workflows.run.output import begin_set, write_csv, write_json
 from workflows.run.provenance import write_meta
 from workflows.studies.stepper_verification import SDOF
 from workflows.studies.unfolding import DYNAMIC, default_run, load_reference
-from workflows.unfolding import NEWTON, NEWTON_FIXED_STEP, CollapseSettings, loaded_shell, series_crossing
+from workflows.unfolding import CollapseSettings, collapse_newton, loaded_shell, series_crossing
 
 # Second-order Ogden sets (ABAQUS form, thesis eq. 2.27), μ_k as weights rescaled to μ0 = 48 kPa:
 # the thesis' fitted values are lost, so these span plausible silicone behaviour.
@@ -53,7 +53,7 @@ def collapse_series(scene: ShellScene, residual, u0, scheme: Scheme, dt: float, 
     stepper re-assembles a kept tangent for the new Δt): (t, rim u_Θ, rim u_R, E)."""
     s = scene.solid
     st = TimeStepper(s.w, residual, scene.inertia, scene.bcs, scheme, dt, stored_energy=scene.stored_energy,
-                     prefix=prefix, options={**NEWTON, **NEWTON_FIXED_STEP}, reuse_tangent=reuse)
+                     prefix=prefix, options=collapse_newton(scene.comm, fixed_step=True), reuse_tangent=reuse)
     st.set_initial_state(u0, None, acceleration="solve")
     sig = _signals(scene)
     rows = [(0.0, *sig(), st.energies()["total"])]
@@ -74,7 +74,7 @@ def adaptive_collapse(scene: ShellScene, residual, u0, settings: CollapseSetting
     s = scene.solid
     cpu = 0.0
     st = TimeStepper(s.w, residual, scene.inertia, scene.bcs, settings.make_scheme(), None,
-                     stored_energy=scene.stored_energy, prefix=prefix, options=NEWTON,
+                     stored_energy=scene.stored_energy, prefix=prefix, options=collapse_newton(scene.comm),
                      reuse_tangent=settings.reuse_tangent, control=settings.make_control())
     st.set_initial_state(u0, None, acceleration="solve")
     signals = RimSignals(scene, st.v)

@@ -24,8 +24,7 @@ from scenes.shell import RimSignals
 from solvers.generalized_alpha import FORCE_RTOL, STEPPER_NEWTON
 from solvers.snes import DEFAULT_OPTIONS, set_options, unique_prefix
 from workflows.run.output import read_csv
-from workflows.unfolding import (FORWARD_NEWTON, NEWTON, NEWTON_FIXED_STEP, CollapseSettings, measures,
-                                 run as run_shell)
+from workflows.unfolding import FORWARD_NEWTON, CollapseSettings, collapse_newton, measures, run as run_shell
 
 PEER_DT = 0.02            # the common fixed step of the comparison (ODEInt2 has no adaptive step)
 
@@ -78,12 +77,13 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     _destroy(fwd)
     scene.rim_load.value = 0.0
     V = s.space
-    # the same Newton as our fixed step: full steps, MUMPS LU, rtol, stol, atol = FORCE_RTOL × ‖R(u_0)‖
+    # the same Newton as our fixed step: full steps, its LU (workflows.unfolding.collapse_newton), rtol, stol,
+    # atol = FORCE_RTOL × ‖R(u_0)‖
     r0 = fem_petsc.assemble_vector(fem.form(scene.residual))
     r0.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
     fem_petsc.set_bc(r0, scene.bcs, alpha=0.0)
-    collapse_newton = {**DEFAULT_OPTIONS, **STEPPER_NEWTON, **NEWTON, **NEWTON_FIXED_STEP,
-                       "snes_atol": FORCE_RTOL * r0.norm()}
+    peer_newton = {**DEFAULT_OPTIONS, **STEPPER_NEWTON, **collapse_newton(comm, fixed_step=True),
+                   "snes_atol": FORCE_RTOL * r0.norm()}
     r0.destroy()
     v, a = fem.Function(V, name="velocity"), fem.Function(V, name="acceleration")
     # released from rest: a_0 = −M⁻¹ R(u_0), needed for second order (dolfiny's demos start at rest, a_0 = 0)
@@ -108,7 +108,7 @@ def dolfiny_unfolding(dolfiny, params: ShellParams, settings: CollapseSettings, 
     # dolfiny substitutes the rates by ufl.replace, which needs the derivatives applied first
     form = ufl.algorithms.expand_derivatives(scene.inertia(a, s.dw) + scene.residual)
     form = ode.discretise_in_time(form)
-    collapse_opts = dict(collapse_newton)
+    collapse_opts = dict(peer_newton)
     if lagged:
         collapse_opts.update({"snes_lag_jacobian": -2, "snes_lag_jacobian_persists": True})
     problem = dolfiny.snesblockproblem.SNESBlockProblem([form], [s.w], scene.bcs,
