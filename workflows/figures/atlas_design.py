@@ -29,9 +29,10 @@ def main() -> None:
         ok = np.isfinite(kpa)
         if ok.sum() >= 4:
             levels = [lv for lv in LEVELS if np.nanmin(kpa) < lv < np.nanmax(kpa)]
-            cs = ax.contour(grid["B_over_A"], grid["t_over_A"], np.ma.masked_invalid(np.log(kpa)),
-                            levels=np.log(levels), colors="C0", linewidths=1.1)
-            ax.clabel(cs, fmt=lambda v: f"{np.exp(v):.3g}", fontsize=am.SMALL)
+            am.labelled_contours(ax, lambda: ax.contour(grid["B_over_A"], grid["t_over_A"],
+                                                        np.ma.masked_invalid(np.log(kpa)), levels=np.log(levels),
+                                                        colors="C0", linewidths=1.1),
+                                 fmt=lambda v: f"{np.exp(v):.3g}", fontsize=am.SMALL)
         for r in rows:
             if float(r["theta_deg"]) != th or not am.traced(r):
                 continue

@@ -48,6 +48,42 @@ def edges(centres: list[float]) -> np.ndarray:
     return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
 
 
+OVERLAP = 0.5    # a label is dropped when half of it (or of an earlier one) lies under the other
+
+
+def _covered(a, b) -> float:
+    """The share of the smaller of two boxes (display coordinates) that lies inside the other: a
+    rotated label's box is larger than its text, so a corner touching is not yet an overlap."""
+    w = min(a.x1, b.x1) - max(a.x0, b.x0)
+    h = min(a.y1, b.y1) - max(a.y0, b.y0)
+    if w <= 0 or h <= 0:
+        return 0.0
+    return w * h / max(min(a.width * a.height, b.width * b.height), 1e-12)
+
+
+def labelled_contours(ax, contours, **label_kwargs):
+    """contours() (the ContourSet of ax.contour(...)) labelled by clabel, without labels on top of
+    one another: where two levels squeeze into one cell (16 and 32 kPa at θ = 45°, t/A ≥ 0.2)
+    clabel puts both in the same place. Where that happens, a label that overlaps one before it
+    is dropped and the set is drawn again with the others at the places clabel chose (inline:
+    its lines break only where a label is)."""
+    cs = contours()
+    texts = ax.clabel(cs, **label_kwargs)
+    renderer = ax.figure.canvas.get_renderer()
+    kept, boxes = [], []
+    for text in texts:
+        box = text.get_window_extent(renderer)
+        if not any(_covered(box, b) > OVERLAP for b in boxes):
+            kept.append(text.get_position())
+            boxes.append(box)
+    if len(kept) == len(texts):
+        return cs
+    cs.remove()        # with its labels
+    cs = contours()
+    ax.clabel(cs, manual=kept, **label_kwargs)
+    return cs
+
+
 def panels(grid: dict, rows_of_panels: int = 1, height: float = 3.1, title: bool = True):
     """A figure with one column per θ (and `rows_of_panels` rows), shared axes."""
     n = len(grid["theta_deg"])

@@ -30,9 +30,10 @@ def main() -> None:
             err = am.field(rows, grid, th, lambda r: am.value(r, key) / am.value(r, "p_cr_kPa") - 1.0)
             mesh = am.cell_mesh(ax, grid, np.clip(err, -1.0, 2.0), cmap="PuOr_r", norm=norm)
             if np.isfinite(err).sum() >= 4:
-                cs = ax.contour(grid["B_over_A"], grid["t_over_A"], np.ma.masked_invalid(err), levels=[-0.2, 0.2],
-                                colors="k", linewidths=0.8, linestyles=["--", "-"])
-                ax.clabel(cs, fmt=lambda v: f"{100 * v:+.0f} %", fontsize=am.SMALL)
+                am.labelled_contours(ax, lambda: ax.contour(grid["B_over_A"], grid["t_over_A"], np.ma.masked_invalid(err),
+                                                            levels=[-0.2, 0.2], colors="k", linewidths=0.8,
+                                                            linestyles=["--", "-"]),
+                                     fmt=lambda v: f"{100 * v:+.0f} %", fontsize=am.SMALL)
             am.mark(ax, rows, grid, th)
         e = summary.get("error_empirical" if key == "p_empirical_kPa" else "error_zoelly") or {}
         axes[m, 0].set_ylabel(f"{label}\nmedian |error| {100 * e.get('median', np.nan):.0f} %, ±20 %: "

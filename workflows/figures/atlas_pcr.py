@@ -27,9 +27,9 @@ def main() -> None:
         kpa = am.field(rows, grid, th, lambda r: am.value(r, "p_cr_kPa"))
         if np.isfinite(kpa).sum() >= 4:
             levels = [lv for lv in (0.5, 1, 2, 4, 8, 16, 32) if np.nanmin(kpa) < lv < np.nanmax(kpa)]
-            cs = ax.contour(grid["B_over_A"], grid["t_over_A"], np.ma.masked_invalid(kpa), levels=levels,
-                            colors="w", linewidths=0.8)
-            ax.clabel(cs, fmt="%g kPa", fontsize=am.SMALL)
+            am.labelled_contours(ax, lambda: ax.contour(grid["B_over_A"], grid["t_over_A"], np.ma.masked_invalid(kpa),
+                                                        levels=levels, colors="w", linewidths=0.8),
+                                 fmt="%g kPa", fontsize=am.SMALL)
         # no limit point at all (the pressure rises until the pole passes the base plane)
         for r in rows:
             if float(r["theta_deg"]) == th and am.traced(r) and not np.isfinite(am.value(r, "p_cr_kPa")):

@@ -52,7 +52,10 @@ def main() -> None:
     bx.bar(x, [e[1] for e in energies], color=[COLORS[e[0]] for e in energies],
            hatch=[None if e[2] else "//" for e in energies], edgecolor="k", lw=0.4)
     for i, e in enumerate(energies):
-        bx.text(i, e[1], f"{e[1]:.1f}{'' if e[2] else ' (≥)'}", ha="center", va="bottom", fontsize=8)
+        bx.annotate(f"{e[1]:.1f}{'' if e[2] else ' (≥)'}", (i, e[1]), xytext=(0, 2), textcoords="offset points",
+                    ha="center", va="bottom", fontsize=8)
+    if energies:   # room above the tallest bar for its label
+        bx.set_ylim(0, 1.08 * max(e[1] for e in energies))
     bx.set_xticks(x, [e[0].replace("B", "B = ") for e in energies])
     bx.set_ylabel("energy released at a pressure-held snap (mJ)")
     bx.set_title("hatched: up to the stop depth, before regaining P$_{cr}$ (lower bound)")
