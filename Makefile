@@ -244,6 +244,7 @@ $(ATLAS_FIG) &: $(ATLAS)/atlas.csv $(ATLAS)/summary.json $(DEPS_workflows.figure
 # itself as [k/N] (container/make-step), on every core the machine has (JOBS=…, or make's own -j,
 # overrides it: the steps are independent but for the files they share, which make orders)
 STEPS_FILE := .scratch/make-steps
+# the cores present: nproc honours OMP_NUM_THREADS (=1 here, exported above) and would answer 1
 JOBS ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc 2>/dev/null || echo 1)
 PARALLEL = $(if $(findstring -j,$(MAKEFLAGS))$(findstring jobserver,$(MAKEFLAGS)),,-j$(JOBS))
 figures:

@@ -92,3 +92,14 @@ def test_a_touched_module_remakes_exactly_its_importers():
     needs = lambda m: "scenes/dome_path.py" in {str(p.relative_to(REPO)) for p in deps.closure(m)}  # noqa: E731
     assert needs("workflows.snap_through") and needs("workflows.studies.snap_through")
     assert not needs("workflows.unfolding") and not needs("workflows.figures.snap_table")
+
+
+def test_make_figures_uses_the_cores_present_whatever_OMP_NUM_THREADS():
+    """`make figures` runs -j$(JOBS): the cores this process may use, also when OMP_NUM_THREADS=1
+    is set (this machine's convention), which `nproc` alone would honour and answer 1."""
+    import os
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OMP_THREAD_LIMIT": "1"}
+    env.pop("JOBS", None)
+    out = subprocess.run(["make", "--no-print-directory", "--eval", "print-jobs: ; @echo $(JOBS)", "print-jobs"],
+                         cwd=REPO, env=env, capture_output=True, text=True, check=True).stdout.split()
+    assert int(out[-1]) == len(os.sched_getaffinity(0))
