@@ -314,9 +314,13 @@ def test_the_sweeps_take_the_default_run_only_if_it_is_the_default(tmp_path, mon
 
     meta(ShellParams().as_dict(), collapse)
     assert default_run()["t_star_radial"] == 13.3
-    for shell, coll in ((ShellParams(nu=0.495).as_dict(), collapse), (ShellParams().as_dict(), {**collapse, "tol": 5e-4})):
+    # an integer where the default has a float is the same number (run identities compare floats)
+    meta({**ShellParams().as_dict(), "R_I": 1}, collapse)
+    assert default_run()["t_star_radial"] == 13.3
+    for shell, coll, named in ((ShellParams(nu=0.495).as_dict(), collapse, "shell.nu is 0.495"),
+                               (ShellParams().as_dict(), {**collapse, "tol": 5e-4}, "collapse.tol is 0.0005")):
         meta(shell, coll)
-        with pytest.raises(RuntimeError, match="not the default run"):
+        with pytest.raises(RuntimeError, match=f"not the default run \\(its {named}"):
             default_run()
 
 

@@ -27,6 +27,7 @@ from parameters.published import EXPERIMENT, PAPER
 from scenes.shell import ShellParams, ShellScene
 from solvers.modes import natural_modes
 from workflows.run.cli import Parser, check_interrupt, run_cli, say
+from workflows.run.identity import first_difference
 from workflows.run.output import begin_set, read_json, result_path, write_csv, write_json
 from workflows.run.provenance import write_meta
 from workflows.unfolding import CollapseSettings, forward, loaded_shell, run
@@ -355,11 +356,15 @@ def default_run() -> dict:
     if not (folder / "summary.json").exists():
         raise FileNotFoundError(f"{folder / 'summary.json'} is missing: run `make {folder / 'summary.json'}`")
     given = read_json(folder / "meta.json")["parameters"]
-    collapse = {k: v for k, v in given["collapse"].items() if k not in ("fields_every", "frames")}
-    want = {k: v for k, v in CollapseSettings().__dict__.items() if k not in ("fields_every", "frames")}
-    if given["shell"] != ShellParams().as_dict() or collapse != want:
-        raise RuntimeError(f"{folder} is not the default run (its meta.json: {given}): rerun it "
-                           "(python -m workflows.unfolding --frames 100 --field-format vtk --quiet)")
+    outputs = ("fields_every", "frames")     # what the run writes, not what it computes
+    mine = {"shell": given["shell"], "collapse": {k: v for k, v in given["collapse"].items() if k not in outputs}}
+    want = {"shell": ShellParams().as_dict(),
+            "collapse": {k: v for k, v in CollapseSettings().__dict__.items() if k not in outputs}}
+    differs = first_difference(mine, want)     # numbers as floats, as run identities compare them
+    if differs is not None:
+        name, value, default = differs
+        raise RuntimeError(f"{folder} is not the default run (its {name} is {value}, the default's {default}): "
+                           "rerun it (python -m workflows.unfolding --frames 100 --field-format vtk --quiet)")
     return read_json(folder / "summary.json")
 
 
