@@ -68,6 +68,13 @@ CHECKPOINT_EVERY = 250
 # residual norm; an adaptive step sets its own rtol, see solvers.generalized_alpha)
 NEWTON = {"snes_max_it": 10}
 NEWTON_FIXED_STEP = {"snes_rtol": 1e-7}
+# the forward (static) solve: from zero to the loaded state, the released load's residual ~1e-6
+# stol: a nearly incompressible energy's residual floor (round-off of the bulk term) lies above
+# rtol × ‖R(0)‖; Newton has converged when its step no longer moves the state
+FORWARD_NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-13, "snes_stol": 1e-10, "snes_max_it": 10}
+# the adaptive step's defaults (chosen by `unfolding_studies convergence`, see README)
+DEFAULT_TOL = 1e-3
+DEFAULT_DT_INITIAL = 1e-3
 
 
 def collapse_newton(comm: MPI.Comm, fixed_step: bool = False) -> dict:
@@ -77,13 +84,6 @@ def collapse_newton(comm: MPI.Comm, fixed_step: bool = False) -> dict:
     8 × 384 (29 k dofs) −8 %); MUMPS across processes (PETSc's own LU is serial)."""
     return {**NEWTON, **(NEWTON_FIXED_STEP if fixed_step else {}),
             "pc_factor_mat_solver_type": "petsc" if comm.size == 1 else "mumps"}
-# the forward (static) solve: from zero to the loaded state, the released load's residual ~1e-6
-# stol: a nearly incompressible energy's residual floor (round-off of the bulk term) lies above
-# rtol × ‖R(0)‖; Newton has converged when its step no longer moves the state
-FORWARD_NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-13, "snes_stol": 1e-10, "snes_max_it": 10}
-# the adaptive step's defaults (chosen by `unfolding_studies convergence`, see README)
-DEFAULT_TOL = 1e-3
-DEFAULT_DT_INITIAL = 1e-3
 
 
 @dataclass(frozen=True)
