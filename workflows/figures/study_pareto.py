@@ -13,6 +13,8 @@ results/studies/fidelity/study.csv; writes results/studies/pareto.png.
 
 from __future__ import annotations
 
+import math
+
 from workflows.figures.style import figure_cli, plt, save
 from workflows.run.output import RESULTS, read_csv
 
@@ -51,6 +53,7 @@ def main() -> None:
                 ("n_meridian", "meridian elements (others default)", "s-"),
                 ("tol ", "tolerance (others default)", "^-"), ("front", "other thickness × tolerance", "D"),
                 ("rho_inf", "ρ∞ (others default)", "P"), ("previous", "previous default mesh (uniform 2×96)", "X")]
+    labelled = []     # (log10 cpu, log10 error) of the points labelled so far
     for prefix, label, mk in families:
         fam = sorted((r for r in conv + history if r["label"].startswith(prefix) and isinstance(r["worst_error"], float)),
                      key=lambda r: r["cpu_s"])
@@ -58,8 +61,12 @@ def main() -> None:
         for r in fam:
             step = f"Δt {r['dt']:g}" if isinstance(r["dt"], float) else f"{r['tol']:g}"
             tag = f"ρ∞ {r['rho_inf']:g}" if prefix == "rho_inf" else f"{r['n_thickness']}×{r['n_meridian']}, {step}"
+            at = (math.log10(r["cpu_s"]), math.log10(100 * r["worst_error"]))
+            # runs that land together (ρ∞ 0.65 and tol 4e-3 miss the same crossing): one label a line lower
+            below = sum(abs(at[0] - x) < 0.05 and abs(at[1] - y) < 0.08 for x, y in labelled)
+            labelled.append(at)
             ax.annotate(tag, (r["cpu_s"], 100 * r["worst_error"]),
-                        fontsize=4.5, textcoords="offset points", xytext=(3, 2))
+                        fontsize=4.5, textcoords="offset points", xytext=(3, 2 - 6 * below))
     d = next(r for r in conv if r["label"] == "default")
     ax.loglog([d["cpu_s"]], [100 * d["worst_error"]], "k*", ms=11, label=f"default ({d['n_thickness']}×{d['n_meridian']}, "
                                                                          f"tol {d['tol']:g})")
