@@ -206,7 +206,7 @@ def test_the_frozen_tangent_follows_a_changing_step():
     by 10) it is re-assembled at each change, Newton still converges in ≤ 2 iterations, and the
     states equal full Newton's to Newton's tolerance."""
     from solvers.generalized_alpha import Scheme, TimeStepper
-    from workflows.unfolding import NEWTON, NEWTON_FIXED_STEP, loaded_shell
+    from workflows.unfolding import collapse_newton, loaded_shell
 
     scene, u0, _ = loaded_shell(ShellParams(**SMALL))
     scene.rim_load.value = 0.0
@@ -214,7 +214,8 @@ def test_the_frozen_tangent_follows_a_changing_step():
     traces = {}
     for reuse in (True, False):
         st = TimeStepper(s.w, scene.residual_at, scene.inertia, scene.bcs, Scheme.generalized_alpha(0.8), 0.01,
-                         prefix=f"dtchange{int(reuse)}_", options={**NEWTON, **NEWTON_FIXED_STEP}, reuse_tangent=reuse)
+                         prefix=f"dtchange{int(reuse)}_", options=collapse_newton(scene.comm, fixed_step=True),
+                         reuse_tangent=reuse)
         st.set_initial_state(u0)
         trace = []
         for dt in [0.01] * 10 + [0.003] * 10 + [0.03] * 10:
