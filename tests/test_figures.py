@@ -180,3 +180,20 @@ def test_plot_overlays_the_runs_it_is_given(tmp_path):
     with pytest.raises(SystemExit) as e:
         run_cli(main, [str(tmp_path / "missing"), "-o", str(tmp_path / "x.png")])
     assert e.value.code == 2 and not (tmp_path / "x.png").exists()
+
+
+def test_contour_labels_on_top_of_one_another_are_dropped():
+    """atlas_maps.labelled_contours: two levels squeezed into one place (the lines 1e-4 apart) keep
+    one label; levels far apart keep both, where clabel put them."""
+    import numpy as np
+
+    from workflows.figures import atlas_maps as am
+    from workflows.figures.style import plt
+
+    x = np.linspace(0.0, 1.0, 20)
+    X, Y = np.meshgrid(x, x)
+    for levels, labels in (([0.5, 0.5001], 1), ([0.2, 0.8], 2)):
+        fig, ax = plt.subplots(figsize=(3, 3))
+        cs = am.labelled_contours(ax, lambda: ax.contour(X, Y, X, levels=levels), fmt="%g", fontsize=8)
+        assert len(cs.labelTexts) == labels
+        plt.close(fig)
