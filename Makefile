@@ -41,7 +41,7 @@ help:
 	'  make figures     the whole report: every figure and table under results/, and results/README.md;' \
 	'                   remakes only what is out of date, says [step/of] and each step'"'"'s time as it goes' \
 	'                   (every step remade, make -B figures: 44 steps: 2-2.3 min wall on 2 idle cores in a fast hour, ~5.3 estimated for a slow one)' \
-	'  make test        the physics tests, serially and under mpirun -n 2 (~4 min with the forms compiled)' \
+	'  make test        the physics tests, serially and under mpirun -n 2 (2-6 min with the forms compiled)' \
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
 	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (6-9 min)' \
 	'  make bench-figures   make -B figures, timed: each step, and how many ran at once -> results/benchmarks/figures_wall.json' \

@@ -80,8 +80,10 @@ DEFAULT_DT_INITIAL = 1e-3
 def collapse_newton(comm: MPI.Comm, fixed_step: bool = False) -> dict:
     """The collapse's Newton (NEWTON, and NEWTON_FIXED_STEP at a fixed step). Its LU is PETSc's
     own on one process: at these sizes its back-substitutions, one or two per step, cost less
-    than MUMPS' (the stepping CPU, measured interleaved: the default run −10 %, 4 × 192 −14 %,
-    8 × 384 (29 k dofs) −8 %); MUMPS across processes (PETSc's own LU is serial)."""
+    than MUMPS' (stepping_cpu_s of this CLI with -collapse_pc_factor_mat_solver_type mumps or
+    petsc, three interleaved repeats, not a committed benchmark: the default run −10 %, 4 × 192
+    −14 % and 8 × 384 (29 k dofs) −8 % to t = 2; `make bench`: 272 → 235 floors); MUMPS across
+    processes (PETSc's own LU is serial)."""
     return {**NEWTON, **(NEWTON_FIXED_STEP if fixed_step else {}),
             "pc_factor_mat_solver_type": "petsc" if comm.size == 1 else "mumps"}
 
