@@ -138,15 +138,17 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.w.x.array[:] = self.w_n.x.array   # predictor: the last state
         self.w.x.scatter_forward()
         a_c, b_c = self.drive_a, self.drive_b
-        # a pressure drive (b = 0) needs the volume only at the converged state (the work done)
-        p = self.p_n if a_c == 0.0 else (d_new - (b_c * self.V_form() if b_c != 0.0 else 0.0)) / a_c
+        # the drive's volume term b·V; a pressure drive (b = 0) needs V only at the converged state
+        # (the work done), so it is not assembled at every iterate
+        involves_volume = b_c != 0.0
+        p = self.p_n if a_c == 0.0 else (d_new - (b_c * self.V_form() if involves_volume else 0.0)) / a_c
         history = []
         f_ref = self.force_scale
         for it in range(self.max_iterations + 1):
             self.p_alpha.value = (1 - af) * p + af * self.p_n
             self._assemble_residual(self.b, self.w.x.petsc_vec)
-            volume = self.V_form() if b_c != 0.0 else None
-            c = a_c * p + (b_c * volume if b_c != 0.0 else 0.0) - d_new
+            volume = self.V_form() if involves_volume else None
+            c = a_c * p + (b_c * volume if involves_volume else 0.0) - d_new
             r_norm = self.b.norm()
             history.append(float(r_norm))
             c_scale = abs(a_c) * max(abs(p), 1.0) + abs(b_c) * max(abs(d_new), 1.0)
@@ -163,7 +165,7 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
                 fresh_x2 = True
             self.b.scale(-1.0)
             self.ksp.solve(self.b, self.x1)
-            if b_c != 0.0:        # the volume's gradient enters only a drive that involves the volume
+            if involves_volume:   # the volume's gradient enters only a drive that involves the volume
                 if fresh_x2:
                     assemble_load_vector(self.dR_dp_form, self.bcs, self.dRp)
                     self.ksp.solve(self.dRp, self.x2)
