@@ -93,6 +93,7 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("studies.harmonic_stability", ["--harmonics", "0-99"], "harmonics"),
     ("studies.pcr_methods", ["--specimens", "B22,B22"], "specimens"),
     ("benchmarks.peer_benchmark", ["--h", "0"], "h"),
+    ("benchmarks.peer_benchmark", ["--newton", "1"], "newton"),
     ("benchmarks.figures_wall", ["--times", "no/such/make-steps.times"], "times"),
 ]
 

@@ -84,6 +84,20 @@ def test_an_extremum_inside_the_first_step_is_not_lost():
     assert run["dV_cr_ml"] == pytest.approx(located["dV_cr_ml"], rel=0.15)
 
 
+def test_a_diverging_corrector_is_abandoned_at_its_first_growth():
+    """A step too long for Newton diverges from its first iteration (on B = 18's sketch the
+    residual grows ~80× at once); PETSc's divtol of 1e4 lets it run 4-6 iterations before the
+    rollback. With divergence_factor = 3 the same attempts are abandoned at the first growth: the
+    accepted path is the same, the rejected attempts cost fewer iterations (20 → 15 factorisations
+    in the benchmark)."""
+    bench = DomeBench("B18", MPI.COMM_WORLD)
+    sketch = dict(locate_extrema=False, path_tolerance=0.8, step_max=12.0, tolerance=1e-3)
+    slow, fast = (bench.trace(**sketch, divergence_factor=f) for f in (1e4, 3.0))
+    assert slow["rejected"] == fast["rejected"] >= 1
+    assert (fast["steps"], fast["p_cr_kPa"], fast["final_dV_ml"]) == (slow["steps"], slow["p_cr_kPa"], slow["final_dV_ml"])
+    assert fast["newton_its"] <= slow["newton_its"] - 3
+
+
 def test_the_shortcuts_of_a_newton_iteration_change_nothing():
     """The follower's residual drops the Dirichlet lifting, its borders copy r_w = −R_λ and its
     bordered solve takes both right-hand sides at once: at a loaded state each equals the full

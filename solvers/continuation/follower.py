@@ -115,6 +115,7 @@ class PathFollower:
         set_options(self.prefix, {"snes_type": "newtonls", "snes_linesearch_type": "basic",
                                   "snes_max_it": settings.max_iterations, "snes_rtol": 0.0,
                                   "snes_stol": 0.0, "snes_max_funcs": 10 * settings.max_iterations + 10,
+                                  "snes_divergence_tolerance": settings.divergence_factor,
                                   "ksp_type": "preonly", **(options or {})})
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(self.prefix)

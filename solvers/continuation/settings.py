@@ -34,6 +34,9 @@ class ContinuationSettings:
     reject_factor: float = 2.0
     max_turn_deg: float = 45.0
     max_iterations: int = 6         # Newton iterations per step before the step is rejected
+    # a corrector whose residual grows this much beyond its first is abandoned at once (PETSc's
+    # divtol, 1e4 by default): a step too long for Newton usually diverges from its first iteration
+    divergence_factor: float = 1e4
     max_steps: int = setting(400, "path steps at most")
     tolerance: float = 1e-5         # on ‖[R; f_ref c]‖ relative to the reference load f_ref
     psi: float = setting(1.0, "weight of the displacement in the arc length")
@@ -59,6 +62,7 @@ class ContinuationSettings:
         check("max_turn_deg", self.max_turn_deg, Range(0.0, 180.0, False, True), owner)
         check_positive_int("max_iterations", self.max_iterations, owner)
         check_positive_int("max_steps", self.max_steps, owner)
+        check("divergence_factor", self.divergence_factor, Range(lower=1.0), owner)
         check("tolerance", self.tolerance, Range.open(0.0, 1.0), owner)
         check("psi", self.psi, Range.non_negative(), owner)
         check("jump_factor", self.jump_factor, Range(lower=1.0), owner)

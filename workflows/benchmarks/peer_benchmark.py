@@ -2,7 +2,8 @@
 against accuracy of the domes' critical points, and the unfolding's integrators.
 
     python -m workflows.benchmarks.peer_benchmark [--install-only] [--wheels DIR] [--specimens B18,B22,B26]
-                                       [--h 0.1,0.2,0.4,0.8,1.6,3.2] [--repeat 3] [--no-unfolding] [--quiet]
+                                       [--h 0.1,0.2,0.4,0.8,1.6,3.2] [--newton 1e-5,1e-3,1e-2] [--repeat 3]
+                                       [--no-unfolding] [--quiet]
 
 (a) Domes. The reference of each dome is our finely traced path (workflows.studies.continuation's
     REFERENCE: Newton to 1e-10, extrema solved for to 1e-8). Then, every run a real one, to
@@ -13,7 +14,12 @@ against accuracy of the domes' critical points, and the unfolding's integrators.
     - dolfiny 0.9.0's Crisfield at every fixed step h (workflows.benchmarks.peers.crisfield), and once with
       its default plain-dot arc length;
     - PETSc's own SNESNEWTONAL at every fixed step h (workflows.benchmarks.peers.newtonal), exact and once
-      normal correction.
+      normal correction;
+    each peer at every step h and every Newton tolerance of `--newton` (default: our follower's
+    1e-5 and the 1e-3 and 1e-2 of our front's sketches). A peer's configuration is the pair: at a
+    coarse step the sampling, not Newton, limits its accuracy, and a loose tolerance saves a third
+    of its iterations there, so comparing our loose sketches with the peer at our tight default
+    would flatter ours.
     The error of P_cr and of ΔV at P_cr against the reference; per peer, at every accuracy one of
     its runs reaches, the fastest of its runs that reach it against the fastest of ours that do.
 (b) Unfolding (default shell, one fixed Δt = 0.02 for both: ODEInt2 has no adaptive step):
@@ -45,27 +51,32 @@ from workflows.run.provenance import machine, versions, write_meta
 from workflows.studies.continuation import REFERENCE, REFERENCE_EXTRA_DEPTH, DomeBench
 from workflows.unfolding import CollapseSettings
 
-# ours along the front, from the most accurate to the fastest (the defaults among them)
+# ours along the front, from the most accurate to the fastest (the defaults among them). The loose
+# settings abandon a corrector whose residual grows 3× beyond its first (divergence_factor): a step
+# too long for Newton diverges from its first iteration, and PETSc's 1e4 spends 4-6 iterations on it
+# (the accepted steps of these settings on the three domes are the same either way)
+FAIL_FAST = {"divergence_factor": 3.0}
 OURS_FRONT = {
     "defaults": {},
     "Newton 1e-9": {"tolerance": 1e-9},
     "path tolerance 0.05": {"path_tolerance": 0.05},
     "one solve per extremum": {"extremum_tolerance": 0.5, "extremum_newton_tolerance": 1e-5},
     "extrema by Hermite only": {"locate_extrema": False},
-    "quick look: Hermite only, path tolerance 0.4, steps ≤ 8, Newton 1e-4":
-        {"locate_extrema": False, "path_tolerance": 0.4, "step_max": 8.0, "tolerance": 1e-4},
+    "quick look: Hermite only, path tolerance 0.4, steps ≤ 8, Newton 1e-4, divergence 3×":
+        {"locate_extrema": False, "path_tolerance": 0.4, "step_max": 8.0, "tolerance": 1e-4, **FAIL_FAST},
     # the sketches: the accuracy of the peers' coarsest steps (1e-3 on P_cr), at the fewest iterations
-    "sketch: Hermite only, path tolerance 0.8, steps ≤ 12, Newton 1e-3":
-        {"locate_extrema": False, "path_tolerance": 0.8, "step_max": 12.0, "tolerance": 1e-3},
-    "sketch, turns ≤ 35°: Hermite only, path tolerance 0.6, steps ≤ 12, Newton 1e-3":
+    "sketch: Hermite only, path tolerance 0.8, steps ≤ 12, Newton 1e-3, divergence 3×":
+        {"locate_extrema": False, "path_tolerance": 0.8, "step_max": 12.0, "tolerance": 1e-3, **FAIL_FAST},
+    "sketch, turns ≤ 35°: Hermite only, path tolerance 0.6, steps ≤ 12, Newton 1e-3, divergence 3×":
         {"locate_extrema": False, "path_tolerance": 0.6, "step_max": 12.0, "tolerance": 1e-3, "turn_deg": 35.0,
-         "max_turn_deg": 60.0},
+         "max_turn_deg": 60.0, **FAIL_FAST},
     # the accuracy of the peers' coarsest step (1e-2 on P_cr) in the fewest factorisations: the first
     # step long (7, past B = 18's limit point), Newton loose (each step costs 2-3 iterations however
     # tight: the predictor's distance, not the tolerance, sets the count)
-    "coarse sketch: Hermite only, first step 7, path tolerance 0.9, turns ≤ 25°, steps ≤ 10, Newton 1e-2":
+    "coarse sketch: Hermite only, first step 7, path tolerance 0.9, turns ≤ 25°, steps ≤ 10, Newton 1e-2, "
+    "divergence 3×":
         {"locate_extrema": False, "step": 7.0, "step_max": 10.0, "path_tolerance": 0.9, "turn_deg": 25.0,
-         "max_turn_deg": 56.25, "tolerance": 1e-2},
+         "max_turn_deg": 56.25, "tolerance": 1e-2, **FAIL_FAST},
 }
 ERRORS = ("p_cr_kPa", "dV_cr_ml")
 
@@ -89,7 +100,17 @@ def speedups(ours: list[dict], peer: list[dict], key: str) -> list[dict]:
     return out
 
 
-def dome_front(case: str, dolfiny, steps_h: list[float], repeat: int, comm: MPI.Comm, log) -> tuple[dict, list, list]:
+def _at_tolerance(tol: float, default: float, run: tuple[dict, list]) -> tuple[dict, list]:
+    """A peer's (record, rows) labelled with its Newton tolerance (the label unchanged at our default)."""
+    record, rows = run
+    record["newton_tolerance"] = tol
+    if tol != default:
+        record["config"] += f", Newton {tol:g}"
+    return record, rows
+
+
+def dome_front(case: str, dolfiny, steps_h: list[float], newton: list[float], repeat: int, comm: MPI.Comm,
+               log) -> tuple[dict, list, list]:
     params = DomeParams(**check_specimen(case))
     tol = params.continuation().tolerance
     bench = DomeBench(case, comm)
@@ -114,8 +135,10 @@ def dome_front(case: str, dolfiny, steps_h: list[float], repeat: int, comm: MPI.
             r = bench.trace(path=rows_ours, **settings)
             keep(("ours", name), {"solver": "ours", "config": name, **r}, rows_ours)
         for h in steps_h:
-            keep(("crisfield", h), *crisfield.crisfield_dome(dolfiny, params, h, "displacement", tol, comm))
-            keep(("newtonal", h), *newtonal.newtonal_dome(params, h, tol, comm))
+            for t in newton:
+                keep(("crisfield", h, t), *_at_tolerance(t, tol, crisfield.crisfield_dome(
+                    dolfiny, params, h, "displacement", t, comm)))
+                keep(("newtonal", h, t), *_at_tolerance(t, tol, newtonal.newtonal_dome(params, h, t, comm)))
         if rep == 0:
             keep(("crisfield all", 0.4), *crisfield.crisfield_dome(dolfiny, params, 0.4, "all", tol, comm))
             keep(("newtonal normal", 0.4), *newtonal.newtonal_dome(params, 0.4, tol, comm, correction="normal"))
@@ -177,13 +200,14 @@ def _unfolding_peer(dolfiny, comm: MPI.Comm, log, runs: Path) -> tuple[dict, lis
     return result, traces
 
 
-def _numbers(text: str, name: str) -> list[float]:
+def _numbers(text: str, name: str, low: float, high: float) -> list[float]:
+    allowed = f"numbers in [{low:g}, {high:g}] separated by commas"
     try:
         values = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise ParameterError(name, text, "numbers separated by commas") from None
-    if not values or any(not (0.01 <= v <= 10.0 and math.isfinite(v)) for v in values):
-        raise ParameterError(name, text, "numbers in [0.01, 10] separated by commas")
+        raise ParameterError(name, text, allowed) from None
+    if not values or any(not (low <= v <= high and math.isfinite(v)) for v in values):
+        raise ParameterError(name, text, allowed)
     return values
 
 
@@ -197,6 +221,9 @@ def plan(argv=None):
     parser.add_argument("--h", default="0.1,0.2,0.4,0.8,1.6,3.2",
                         help="the peers' fixed steps, comma-separated [1: the scaled arc length of ours] "
                              "(default 0.1,0.2,0.4,0.8,1.6,3.2)")
+    parser.add_argument("--newton", default="1e-5,1e-3,1e-2",
+                        help="the peers' Newton tolerances, comma-separated [1: relative to the reference load, "
+                             "as ours] (default 1e-5,1e-3,1e-2)")
     parser.add_argument("--repeat", type=integer, default=3,
                         help=with_unit("runs of every configuration (the fastest counts)", "1", 3))
     parser.add_argument("--no-unfolding", action="store_true")
@@ -207,14 +234,15 @@ def plan(argv=None):
         raise ParameterError("specimens", args.specimens, "some of " + ", ".join(SPECIMENS))
     for s in specimens:
         check_specimen(s)
-    steps_h = _numbers(args.h, "h")
+    steps_h = _numbers(args.h, "h", 0.01, 10.0)
+    newton = _numbers(args.newton, "newton", 1e-12, 0.1)
     if not 1 <= args.repeat <= 20:
         raise ParameterError("repeat", args.repeat, "an integer in [1, 20]")
-    return args, specimens, steps_h
+    return args, specimens, steps_h, newton
 
 
 def main(argv=None) -> None:
-    args, specimens, steps_h = plan(argv)
+    args, specimens, steps_h, newton = plan(argv)
     comm = MPI.COMM_WORLD
     target = ensure_dolfiny(args.wheels, comm)
     if args.install_only:
@@ -226,7 +254,7 @@ def main(argv=None) -> None:
     load0 = os.getloadavg()
     domes, front, paths = {}, [], []
     for case in specimens:
-        domes[case], rows, p = dome_front(case, dolfiny, steps_h, args.repeat, comm, log)
+        domes[case], rows, p = dome_front(case, dolfiny, steps_h, newton, args.repeat, comm, log)
         front += rows
         paths += p
         check_interrupt(comm)
@@ -247,7 +275,8 @@ def main(argv=None) -> None:
     if traces:
         write_csv(out / "unfolding.csv", traces, comm=comm)
     headline = {c: {p: d[p]["min_ratio"] for p in ("dolfiny Crisfield", "PETSc SNESNEWTONAL")} for c, d in domes.items()}
-    write_meta(out, {"specimens": {s: SPECIMENS[s] for s in specimens}, "h": steps_h, "repeat": args.repeat,
+    write_meta(out, {"specimens": {s: SPECIMENS[s] for s in specimens}, "h": steps_h, "newton": newton,
+                     "repeat": args.repeat,
                      "ours_front": OURS_FRONT, "reference": REFERENCE}, wall, comm, results=headline)
     out = result_set.commit()
     say(comm, f"peer benchmark: {wall:.1f} s → {out}; smallest peer/ours ratio per dome: {headline}")

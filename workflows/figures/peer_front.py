@@ -1,15 +1,19 @@
 """Figure: speed against accuracy of the domes' critical points, ours beside dolfiny's Crisfield
 and PETSc's SNESNEWTONAL on the same meshes and forms (workflows.benchmarks.peer_benchmark) — per dome, the
-traced paths (ours at its defaults, the peers at h = 1.6), then the error of P_cr and of ΔV at
-P_cr against the path's wall time, every point a real run to the stop depth; runs that failed
-are crosses on the top edge. The title of each column gives the smallest ratio of the peers'
-fastest run to ours at an accuracy the peer reaches.
+traced paths (ours at its defaults, the peers at h = 1.6 and our default Newton tolerance), then
+the error of P_cr and of ΔV at P_cr against the path's wall time, every point a real run to the
+stop depth: the peers' runs joined per Newton tolerance (solid: our default, dashed and dotted:
+looser), labelled with h at the tightest; runs that failed are crosses on the top edge. The
+title of each column gives the smallest ratio of the peers' fastest run to ours at an accuracy
+the peer reaches.
 
 Reads results/benchmarks/peers/{front.csv, paths.csv, summary.json}; writes
 results/benchmarks/peer_front.png.
 """
 
 from __future__ import annotations
+
+import ast
 
 from workflows.figures.style import figure_cli, plt, save
 from workflows.run.output import RESULTS, read_csv, read_json
@@ -22,11 +26,18 @@ ERRORS = {"p_cr_kPa": "relative error of P$_{cr}$", "dV_cr_ml": "relative error 
 FAILED_Y = 3e-1         # where a failed run is drawn
 FLOOR = 1e-13           # errors below this are drawn at it
 PATH_H = "1.6"
+LINES = ("-", "--", ":")   # the peers' Newton tolerances, tightest first
+
+
+def _peer_key(paths: list[dict], case: str, peer: str) -> str | None:
+    """The key of a peer's path at h = PATH_H and its tightest Newton tolerance."""
+    keys = {p["key"] for p in paths if p["case"] == case and p["key"].startswith(f"('{peer}', {PATH_H},")}
+    return min(keys, key=lambda k: ast.literal_eval(k)[2], default=None)
 
 
 def _paths(ax, paths: list[dict], case: str) -> None:
-    sel = {"ours": "('ours', 'defaults')", "dolfiny Crisfield": f"('crisfield', {PATH_H})",
-           "PETSc SNESNEWTONAL": f"('newtonal', {PATH_H})"}
+    sel = {"ours": "('ours', 'defaults')", "dolfiny Crisfield": _peer_key(paths, case, "crisfield"),
+           "PETSc SNESNEWTONAL": _peer_key(paths, case, "newtonal")}
     for solver, key in sel.items():
         color, marker, label = SOLVERS[solver]
         pts = [p for p in paths if p["case"] == case and p["key"] == key]
@@ -43,17 +54,24 @@ def _front(ax, rows: list[dict], case: str, key: str) -> None:
     for solver, (color, marker, label) in SOLVERS.items():
         sel = [r for r in rows if r["case"] == case and r["solver"] == solver
                and r.get("inner", "") in ("", "displacement") and r.get("correction", "") in ("", "exact")]
-        ok = sorted([r for r in sel if r["ended"] == "pole_below_base" and r[f"error_{key}"] != ""],
-                    key=lambda r: r["path_wall_s"])
-        ax.loglog([r["path_wall_s"] for r in ok], [max(r[f"error_{key}"], FLOOR) for r in ok], marker,
-                  color=color, ms=5.5, ls="-" if solver != "ours" else "none", lw=0.6, label=label)
-        # the two peers' runs at one h often lie together: one labels above its point, the other below
-        offset = (3, -10) if solver == "PETSc SNESNEWTONAL" else (3, 3)
-        for r in ok:
-            note = r["config"].replace("h = ", "") if solver != "ours" else ""
-            if note:
-                ax.annotate(note, (r["path_wall_s"], max(r[f"error_{key}"], FLOOR)), fontsize=8, color=color,
-                            xytext=offset, textcoords="offset points")
+        ok = [r for r in sel if r["ended"] == "pole_below_base" and r[f"error_{key}"] != ""]
+        # ours: the points of its front; a peer: one curve per Newton tolerance, the tightest labelled with h
+        tolerances = sorted({r.get("newton_tolerance", "") for r in ok} - {""})
+        groups = [(None, ok, "none")] if solver == "ours" else \
+            [(t, [r for r in ok if r.get("newton_tolerance") == t], LINES[min(i, len(LINES) - 1)])
+             for i, t in enumerate(tolerances)]
+        for i, (tol, runs, ls) in enumerate(groups):
+            runs = sorted(runs, key=lambda r: r["path_wall_s"])
+            ax.loglog([r["path_wall_s"] for r in runs], [max(r[f"error_{key}"], FLOOR) for r in runs], marker,
+                      color=color, ms=5.5 if i == 0 else 4.0, ls=ls, lw=0.6, mfc=color if i == 0 else "none",
+                      label=label if i == 0 else None)
+            if solver == "ours" or i > 0:
+                continue
+            # the two peers' runs at one h often lie together: one labels above its point, the other below
+            offset = (3, -10) if solver == "PETSc SNESNEWTONAL" else (3, 3)
+            for r in runs:
+                ax.annotate(r["config"].replace("h = ", ""), (r["path_wall_s"], max(r[f"error_{key}"], FLOOR)),
+                            fontsize=8, color=color, xytext=offset, textcoords="offset points")
         bad = [r for r in sel if r["ended"] != "pole_below_base"]
         ax.plot([r["path_wall_s"] for r in bad], [FAILED_Y] * len(bad), "x", color=color, ms=7, mew=1.5)
     ax.set_ylim(FLOOR / 3, 1.0)
@@ -75,6 +93,9 @@ def main() -> None:
         for i, key in enumerate(ERRORS, start=1):
             _front(axes[i, j], rows, case, key)
     axes[1, 0].plot([], [], "x", color="0.3", ms=7, mew=1.5, label="failed before the stop depth (drawn at the top)")
+    tolerances = sorted({r["newton_tolerance"] for r in rows if r.get("newton_tolerance", "") != ""})
+    for tol, ls in zip(tolerances, LINES):
+        axes[1, 0].plot([], [], ls=ls, color="0.3", lw=0.8, label=f"peer at Newton {tol:g}")
     axes[1, 0].legend(fontsize=8, loc="lower left")
     save(fig, RESULTS / "benchmarks" / "peer_front.png", [DIR / "front.csv", DIR / "paths.csv", DIR / "summary.json"])
 
