@@ -43,7 +43,7 @@ help:
 	'                   (every step remade, make -B figures: 44 steps: 2-2.3 min wall on 2 idle cores in a fast hour, ~5.3 estimated for a slow one)' \
 	'  make test        the physics tests, serially and under mpirun -n 2 (2-6 min with the forms compiled)' \
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
-	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (6-9 min)' \
+	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (10-15 min)' \
 	'  make bench-figures   make -B figures, timed: each step, and how many ran at once -> results/benchmarks/figures_wall.json' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (~7 min; not in figures)' \
 	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (8.5 min on 2 idle cores; resumes; not in figures)' \
