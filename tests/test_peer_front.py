@@ -1,0 +1,28 @@
+"""The peer benchmark's ratio: at each accuracy a peer reaches, its fastest run reaching it
+against ours' fastest (workflows.benchmarks.peer_benchmark.speedups)."""
+
+from __future__ import annotations
+
+import pytest
+
+from workflows.benchmarks.peer_benchmark import speedups
+
+
+def _run(config, wall, error, ended="pole_below_base"):
+    return {"config": config, "path_wall_s": wall, "ended": ended, "error_p_cr_kPa": error}
+
+
+def test_the_peers_fastest_run_at_an_accuracy_may_be_another_configuration():
+    """A peer's loose Newton tolerance at a coarse step reaches the accuracy of its tight one
+    (the sampling limits both) in less time: that run, not the tight one, is the peer's fastest
+    at that accuracy; a failed run counts for nothing, and ours only where it is as accurate."""
+    ours = [_run("defaults", 0.40, 1e-11), _run("sketch", 0.10, 3e-3)]
+    peer = [_run("h = 3.2", 0.50, 2e-3), _run("h = 3.2, Newton 0.01", 0.30, 2e-3),
+            _run("h = 1.6", 0.90, 7e-4), _run("h = 6.4", 0.05, 1e-2, ended="failed")]
+    by_config = {x["peer_config"]: x for x in speedups(ours, peer, "p_cr_kPa")}
+    assert "h = 6.4" not in by_config
+    coarse = by_config["h = 3.2"]
+    assert coarse["peer_fastest_s"] == 0.30           # the loose-tolerance run
+    assert coarse["ours_fastest_s"] == 0.40           # the sketch (3e-3) does not reach 2e-3
+    assert coarse["ratio_peer_over_ours"] == pytest.approx(0.75)
+    assert by_config["h = 1.6"]["ratio_peer_over_ours"] == pytest.approx(0.90 / 0.40)
