@@ -17,7 +17,7 @@ against accuracy of the domes' critical points, and the unfolding's integrators.
       normal correction;
     each peer at every step h and every Newton tolerance of `--newton` (default: our follower's
     1e-5 and the 1e-3 and 1e-2 of our front's sketches). A peer's configuration is the pair: at a
-    coarse step the sampling, not Newton, limits its accuracy, and a loose tolerance saves a third
+    coarse step the sampling, not Newton, limits its accuracy, and a loose tolerance saves a quarter to a third
     of its iterations there, so comparing our loose sketches with the peer at our tight default
     would flatter ours.
     The error of P_cr and of ΔV at P_cr against the reference; per peer, at every accuracy one of
