@@ -26,3 +26,15 @@ def test_the_peers_fastest_run_at_an_accuracy_may_be_another_configuration():
     assert coarse["ours_fastest_s"] == 0.40           # the sketch (3e-3) does not reach 2e-3
     assert coarse["ratio_peer_over_ours"] == pytest.approx(0.75)
     assert by_config["h = 1.6"]["ratio_peer_over_ours"] == pytest.approx(0.90 / 0.40)
+
+
+def test_one_line_style_per_newton_tolerance_for_every_panel():
+    """peer_front's styles come from every row, not from one solver's runs on one dome: a peer
+    whose runs at the tightest tolerance all failed still draws its looser ones dashed and dotted,
+    as the legend says; ours (no tolerance column) take no style."""
+    from workflows.figures.peer_front import line_styles
+
+    rows = [{"solver": "ours", "newton_tolerance": ""}, {"newton_tolerance": 1e-2}, {"newton_tolerance": 1e-5},
+            {"newton_tolerance": 1e-3}, {"newton_tolerance": 1e-2}, {"newton_tolerance": 0.05}]
+    assert line_styles(rows) == {1e-5: "-", 1e-3: "--", 1e-2: ":", 0.05: ":"}
+    assert line_styles([r for r in rows if r["newton_tolerance"] != 1e-5][1:]) == {1e-3: "-", 1e-2: "--", 0.05: ":"}

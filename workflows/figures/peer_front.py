@@ -50,22 +50,29 @@ def _paths(ax, paths: list[dict], case: str) -> None:
     ax.legend(fontsize=8, loc="lower right")
 
 
-def _front(ax, rows: list[dict], case: str, key: str) -> None:
+def line_styles(rows: list[dict]) -> dict[float, str]:
+    """The line style of each Newton tolerance the peers ran at, tightest first (one map for the
+    curves of every panel and for the legend)."""
+    tolerances = sorted({r["newton_tolerance"] for r in rows if r.get("newton_tolerance", "") != ""})
+    return {t: LINES[min(i, len(LINES) - 1)] for i, t in enumerate(tolerances)}
+
+
+def _front(ax, rows: list[dict], case: str, key: str, styles: dict[float, str]) -> None:
+    tightest = min(styles, default=None)
     for solver, (color, marker, label) in SOLVERS.items():
         sel = [r for r in rows if r["case"] == case and r["solver"] == solver
                and r.get("inner", "") in ("", "displacement") and r.get("correction", "") in ("", "exact")]
         ok = [r for r in sel if r["ended"] == "pole_below_base" and r[f"error_{key}"] != ""]
         # ours: the points of its front; a peer: one curve per Newton tolerance, the tightest labelled with h
-        tolerances = sorted({r.get("newton_tolerance", "") for r in ok} - {""})
         groups = [(None, ok, "none")] if solver == "ours" else \
-            [(t, [r for r in ok if r.get("newton_tolerance") == t], LINES[min(i, len(LINES) - 1)])
-             for i, t in enumerate(tolerances)]
-        for i, (tol, runs, ls) in enumerate(groups):
+            [(t, [r for r in ok if r.get("newton_tolerance") == t], ls) for t, ls in styles.items()]
+        for tol, runs, ls in groups:
             runs = sorted(runs, key=lambda r: r["path_wall_s"])
+            main_curve = tol in (None, tightest)
             ax.loglog([r["path_wall_s"] for r in runs], [max(r[f"error_{key}"], FLOOR) for r in runs], marker,
-                      color=color, ms=5.5 if i == 0 else 4.0, ls=ls, lw=0.6, mfc=color if i == 0 else "none",
-                      label=label if i == 0 else None)
-            if solver == "ours" or i > 0:
+                      color=color, ms=5.5 if main_curve else 4.0, ls=ls, lw=0.6, mfc=color if main_curve else "none",
+                      label=label if main_curve and runs else None)
+            if tol is None or not main_curve:
                 continue
             # the two peers' runs at one h often lie together: one labels above its point, the other below
             offset = (3, -10) if solver == "PETSc SNESNEWTONAL" else (3, 3)
@@ -83,6 +90,7 @@ def main() -> None:
     rows, paths = read_csv(DIR / "front.csv"), read_csv(DIR / "paths.csv")
     summary = read_json(DIR / "summary.json")
     cases = list(summary["domes"])
+    styles = line_styles(rows)
     fig, axes = plt.subplots(3, len(cases), figsize=(4.6 * len(cases), 11), squeeze=False)
     for j, case in enumerate(cases):
         d = summary["domes"][case]
@@ -91,10 +99,9 @@ def main() -> None:
         axes[0, j].set_title(f"{case}: peer's fastest / ours at its accuracy\n{ratios}", fontsize=9)
         _paths(axes[0, j], paths, case)
         for i, key in enumerate(ERRORS, start=1):
-            _front(axes[i, j], rows, case, key)
+            _front(axes[i, j], rows, case, key, styles)
     axes[1, 0].plot([], [], "x", color="0.3", ms=7, mew=1.5, label="failed before the stop depth (drawn at the top)")
-    tolerances = sorted({r["newton_tolerance"] for r in rows if r.get("newton_tolerance", "") != ""})
-    for tol, ls in zip(tolerances, LINES):
+    for tol, ls in styles.items():
         axes[1, 0].plot([], [], ls=ls, color="0.3", lw=0.8, label=f"peer at Newton {tol:g}")
     axes[1, 0].legend(fontsize=8, loc="lower left")
     save(fig, RESULTS / "benchmarks" / "peer_front.png", [DIR / "front.csv", DIR / "paths.csv", DIR / "summary.json"])
