@@ -86,10 +86,10 @@ def test_an_extremum_inside_the_first_step_is_not_lost():
 
 def test_a_diverging_corrector_is_abandoned_at_its_first_growth():
     """A step too long for Newton diverges from its first iteration (on B = 18's sketch the
-    residual grows ~80× at once); PETSc's divtol of 1e4 lets it run 4-6 iterations before the
-    rollback. With divergence_factor = 3 the same attempts are abandoned at the first growth: the
-    accepted path is the same, the rejected attempts cost fewer iterations (20 → 15 factorisations
-    in the benchmark)."""
+    residual grows 6× at once, 3.0e6 → 1.8e7, and keeps growing); PETSc's divtol of 1e4 lets it
+    run all 6 iterations before the rollback. With divergence_factor = 3 the same attempt is
+    abandoned after its first: the accepted path is the same, the rejected attempt costs 1
+    iteration instead of 6 (20 → 15 factorisations in the benchmark)."""
     bench = DomeBench("B18", MPI.COMM_WORLD)
     sketch = dict(locate_extrema=False, path_tolerance=0.8, step_max=12.0, tolerance=1e-3)
     slow, fast = (bench.trace(**sketch, divergence_factor=f) for f in (1e4, 3.0))
