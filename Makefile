@@ -42,7 +42,7 @@ help:
 	'                   remakes only what is out of date, says [step/of] and each step'"'"'s time as it goes' \
 	'                   (every step remade, make -B figures: 44 steps: 2-2.3 min wall on 2 idle cores in a fast hour, ~5.3 estimated for a slow one)' \
 	'  make test        the physics tests, serially and under mpirun -n 2 (2-6 min with the forms compiled)' \
-	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test); ~20 s' \
+	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test), a dome from a parameter file; ~20 s' \
 	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (10-15 min)' \
 	'  make bench-figures   make -B figures, timed: each step, and how many ran at once -> results/benchmarks/figures_wall.json' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (~7 min; not in figures)' \
@@ -94,9 +94,9 @@ snap-through: $(SNAP_FIG)
 
 $(SNAP)/%/summary.json: $(DEPS_workflows.snap_through)
 	$(PY) -m workflows.snap_through $(SNAP_ARGS_$*) --quiet
-SNAP_ARGS_B18 := --specimen B18 --field-format vtk
-SNAP_ARGS_B22 := --specimen B22 --field-format vtk
-SNAP_ARGS_B26 := --specimen B26 --field-format vtk
+SNAP_ARGS_B18 := --specimen B18
+SNAP_ARGS_B22 := --specimen B22
+SNAP_ARGS_B26 := --specimen B26
 # the ring held above and below at twice the elements in each direction: its P_cr moves with the mesh
 SNAP_ARGS_B22_ring_sandwich_fine := --specimen B22 --ring --ring-support sandwich --n-thickness 8 --n-meridian 96 \
     --max-steps 150 --accept-failure --no-fields --out $(SNAP)/B22_ring_sandwich_fine
@@ -137,7 +137,7 @@ UNF_FIG := $(addprefix $(UNF)/,collapse.png forward.png sweeps.png convergence.p
 unfolding: $(UNF_FIG) $(UNF)/summary.json
 
 $(UNF)/paper/summary.json: $(DEPS_workflows.unfolding)
-	$(PY) -m workflows.unfolding --frames 100 --field-format vtk --quiet
+	$(PY) -m workflows.unfolding --frames 100 --quiet
 $(UNF)/clamped/summary.json: $(DEPS_workflows.unfolding)
 	$(PY) -m workflows.unfolding --support clamped --quiet
 $(UNF)/paper_model/summary.json: $(DEPS_workflows.models.paper)
@@ -293,6 +293,7 @@ $(PEER)/peer_unfolding.png: $(PEER)/peers/summary.json $(DEPS_workflows.figures.
 examples:
 	@echo "== examples/new_energy_b22.py"; $(RUN) python3 examples/new_energy_b22.py
 	@echo "== examples/bulge.py (a new scene)"; $(RUN) python3 -m examples.bulge --out runs/examples/bulge --quiet
+	@echo "== examples/my_dome.toml (a dome from a parameter file)"; $(RUN) python3 -m workflows.snap_through --params examples/my_dome.toml --out runs/examples/my_dome --no-fields --quiet
 
 clean:
 	rm -rf .pytest_cache .hypothesis

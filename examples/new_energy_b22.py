@@ -32,7 +32,7 @@ class Demiray(StrainEnergy):
     description = "incompressible Demiray, W = mu/(2b) (exp(b (I1 - 3)) - 1)"
     incompressible = True
 
-    mu: float = parameter(1.0, "shear modulus at small strain", Range.positive())
+    mu: float = parameter(1.0, "shear modulus at small strain", Range.positive(), unit="stress")
     b: float = parameter(0.5, "stiffening exponent", Range.positive())
 
     def W(self, k):                      # k: forms.kinematics.Kinematics (F, J, C, I1, I2, stretches)

@@ -78,12 +78,25 @@ def test_the_makefile_runs_are_the_canonical_cases_and_keep_their_paths():
     (["--specimen", "B22", "--stop-depth", "0.1"], "stop_depth0.1"),
     (["--specimen", "B22", "--cell", "quadrilateral", "--corner-refinement", "1"], "cell"),
     (["--specimen", "B22", "-snap_snes_rtol", "1e-6"], "snap_snes_rtol"),
+    (["--specimen", "B22", "--field-format", "vtx"], "vtx"),
 ])
 def test_a_variant_never_writes_the_canonical_folder(argv, differs):
     p = snap_plan(argv)
     assert not p.folder.canonical and p.folder.path.parent == SNAP.resolve().parent / "snap_through"
     assert p.folder.name.startswith("B22_") and differs in p.folder.name
     assert p.folder.name.endswith(p.identity.short)
+
+
+def test_the_field_format_decides_the_folder_only_where_fields_are_written():
+    """The report's renders read the canonical folders' VTK fields: a run in another format (other
+    files) gets its own folder; the default format, or no fields at all, keeps the canonical one."""
+    assert snap_plan(["--specimen", "B22", "--field-format", "vtk"]).folder.canonical
+    assert snap_plan(["--specimen", "B26", "--control", "pressure", "--no-fields", "--field-format", "xdmf"]).folder.canonical
+    assert unfold_plan(["--frames", "100", "--field-format", "vtk"]).folder.canonical
+    xdmf = unfold_plan(["--frames", "100", "--field-format", "xdmf"]).folder
+    assert not xdmf.canonical and "xdmf" in xdmf.name
+    assert unfold_plan(["--frames", "100", "--fields-every", "0", "--field-format", "vtx"]).identity == \
+        unfold_plan(["--frames", "100", "--fields-every", "0"]).identity
 
 
 def test_two_yeoh_or_ogden_runs_with_other_parameters_get_two_folders():
@@ -143,3 +156,13 @@ def test_readable_names_are_short_and_safe():
                                                   "energy": "a/b c", "theta": 40.0, "t": 1.0}})
     name = readable_name(ident, cases)
     assert re.fullmatch(r"[A-Za-z0-9._+-]+", name) and len(name) < 120 and name.endswith(ident.short)
+
+
+def test_the_readme_parameter_file_is_the_readme_command_line():
+    """examples/my_dome.toml (README, "Run one scene") asks for the same run as the command line
+    beside it, and the command line wins over the file."""
+    line = ["--A", "22", "--B", "20", "--t", "3", "--theta", "60", "--energy", "mooney_rivlin",
+            "--energy-param", "c1=0.8", "--energy-param", "c2=0.2"]
+    from_file = snap_plan(["--params", str(REPO / "examples" / "my_dome.toml")])
+    assert from_file.identity == snap_plan(line).identity
+    assert snap_plan(["--params", str(REPO / "examples" / "my_dome.toml"), "--t", "2.5"]).params.t == 2.5

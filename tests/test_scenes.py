@@ -134,3 +134,26 @@ def test_a_new_scene_runs_through_the_generic_path_cli(tmp_path):
     p_max = maxima[0]["load"]
     assert max(r["load"] for r in rows) <= p_max * (1 + 1e-6) and rows[-1]["load"] < 0.99 * p_max   # past it
     assert (out / "meta.json").exists() and (out / "manifest.json").exists()
+
+
+def test_the_readme_energy_example_gets_the_scenes_shear_modulus():
+    """examples/new_energy_b22.py (README, "Add a strain energy"; `make examples` traces the dome
+    with it): its law declares its modulus a stress, so a scene scales it to the dome's μ and its
+    W near F = I is the neo-Hookean one, μ/2 (I1 − 3) to first order."""
+    import importlib
+    import sys
+
+    from forms.energies import REGISTRY, make_energy
+
+    try:
+        module = sys.modules.get("examples.new_energy_b22")
+        if module is None:
+            importlib.import_module("examples.new_energy_b22")         # registers "demiray"
+        elif "demiray" not in REGISTRY:
+            importlib.reload(module)
+        law = make_energy("demiray", shear_modulus=48e3, b=0.5)
+        assert law.shear_modulus() == pytest.approx(48e3, rel=1e-12) and law.mu == pytest.approx(48e3, rel=1e-12)
+        dome = DomeParams(**SPECIMENS["B22"], energy="demiray", energy_params={"b": 0.5}, mu=30e3)
+        assert dome.make_energy().shear_modulus() == pytest.approx(30e3, rel=1e-12)
+    finally:
+        REGISTRY.pop("demiray", None)

@@ -6,9 +6,9 @@
 
 writes results/snap_through/<case>/{path.csv, meridians.npz, summary.json, meta.json} and the
 fields of every accepted state in <case>/fields/ (not committed; workflows.run.fields: displacement,
-J, largest stretch, von Mises stress, pressure; --field-format vtx|vtk|xdmf). `--control pressure` and
-`--control volume` stop where they must (the pressure maximum, the volume maximum); that is
-reported, and the traced part written. PETSc options: -snap_snes_monitor, -snap_k_ksp_view, …
+J, largest stretch, von Mises stress, pressure; --field-format vtk|vtx|xdmf, vtk by default).
+`--control pressure` and `--control volume` stop where they must (the pressure maximum, the volume
+maximum); that is reported, and the traced part written. PETSc options: -snap_snes_monitor, -snap_k_ksp_view, …
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_fin
 from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
                                check_interrupt, energy_params_from, given_settings, petsc_identity, run_cli,
                                say, validate_out)
-from workflows.run.fields import FIELD_FORMATS, FieldOutput, path_time
+from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity, path_time
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
 from workflows.run.progress import Progress, teller
@@ -42,9 +42,11 @@ PATH_COLUMNS = ["step", "s", "dV_ml", "p_kPa", "pole_uz_mm", "inner_pole_uz_mm",
                 "dp_ds_kPa", "dV_ds_ml", "predictor_error", "turn_deg"]
 
 
-def dome_identity(params: DomeParams, write_fields: bool = True, petsc: dict | None = None) -> RunIdentity:
+def dome_identity(params: DomeParams, write_fields: bool = True, petsc: dict | None = None,
+                  field_format: str = DEFAULT_FORMAT) -> RunIdentity:
     """What a dome run's numbers and files depend on (workflows.run.identity)."""
-    return RunIdentity("snap_through", {"dome": asdict(params), "outputs": {"fields": bool(write_fields)},
+    outputs = {"fields": bool(write_fields), **(format_identity(field_format) if write_fields else {})}
+    return RunIdentity("snap_through", {"dome": asdict(params), "outputs": outputs,
                                         "petsc": petsc_identity(petsc or {})})
 
 
@@ -75,7 +77,7 @@ def path_summary(case: str, params: DomeParams, scene: DomeScene, follower, crit
 
 
 def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None, resume: bool = False,
-        quiet: bool = False, write_fields: bool = True, checkpoint: bool = True, field_format: str = "vtx",
+        quiet: bool = False, write_fields: bool = True, checkpoint: bool = True, field_format: str = DEFAULT_FORMAT,
         identity: RunIdentity | None = None, observer=None) -> dict:
     """Trace one dome's path; write its result files into `out` (default: the case's folder,
     workflows.run.cases) as one result set; return the summary.
@@ -86,7 +88,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     is committed (it may add files of its own to `out`, the staging folder). It changes nothing
     the run computes or writes."""
     t_start = time.perf_counter()
-    identity = identity or dome_identity(params, write_fields)
+    identity = identity or dome_identity(params, write_fields, field_format=field_format)
     folder = Path(out) if out is not None else folder_for("snap_through", identity).path
     case = case_name(params) if out is not None else folder.name
     result_set = ResultSet(folder, identity, comm, resume=resume)
@@ -229,8 +231,7 @@ def build_parser() -> Parser:
     parser.add_argument("--out", help="output folder (default results/snap_through/<case>: the canonical case's "
                                       "folder for its own parameters, else <case>_<differences>_<hash>)")
     parser.add_argument("--no-fields", action="store_true", help="skip the field output")
-    parser.add_argument("--field-format", default="vtx", choices=FIELD_FORMATS,
-                        help="vtx (ADIOS2, ParaView; default), vtk (.pvd: ParaView and pyvista) or xdmf (ParaView)")
+    parser.add_argument("--field-format", default=DEFAULT_FORMAT, choices=FIELD_FORMATS, help=FORMAT_HELP)
     parser.add_argument("--quiet", action="store_true")
     parser.add_argument("--accept-failure", action="store_true",
                         help="exit 0 even if the path fails or spends its max_steps after its first critical point "
@@ -272,7 +273,7 @@ class Plan:
 def _parse(argv):
     args = parse_args(argv)
     params = params_from_args(args)
-    return args, params, dome_identity(params, not args.no_fields, args.petsc)
+    return args, params, dome_identity(params, not args.no_fields, args.petsc, args.field_format)
 
 
 def identity_for(argv) -> RunIdentity:

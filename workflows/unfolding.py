@@ -6,7 +6,7 @@
 
 writes results/unfolding/<case>/{timeseries.csv, forward.csv, modes.csv, summary.json, meta.json}
 and the fields of the collapse in <case>/fields/ (not committed; workflows.run.fields, time = t in γ,
---field-format vtx|vtk|xdmf); with --frames N also
+--field-format vtk|vtx|xdmf, vtk by default); with --frames N also
 <case>/frames.npz, the displacement of the outer and inner surfaces at up to N evenly spaced
 times (for animations). Times are in units of γ = sqrt(ρ0 R_I²/μ0). The step is adaptive by
 default (a local error tolerance `--tol`, relative to the forward displacement's largest nodal
@@ -43,7 +43,7 @@ from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_fin
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
                                energy_params_from, given_settings, interrupt_requested, petsc_identity,
                                run_cli, say, validate_out)
-from workflows.run.fields import FIELD_FORMATS, FieldOutput
+from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
 from workflows.run.progress import Progress, teller
@@ -184,10 +184,12 @@ def loaded_shell(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[
 
 
 def shell_identity(params: ShellParams, settings: CollapseSettings, modes: int = 8, newton: dict | None = None,
-                   petsc: dict | None = None) -> RunIdentity:
+                   petsc: dict | None = None, field_format: str = DEFAULT_FORMAT) -> RunIdentity:
     """What an unfolding run's numbers and files depend on (workflows.run.identity)."""
+    outputs = format_identity(field_format) if settings.fields_every else {}
     return RunIdentity("unfolding", {"shell": asdict(params), "collapse": asdict(settings), "modes": modes,
-                                     "newton": newton or {}, "petsc": petsc_identity(petsc or {})})
+                                     "newton": newton or {}, "petsc": petsc_identity(petsc or {}),
+                                     **({"outputs": outputs} if outputs else {})})
 
 
 def natural_mode_rows(scene: ShellScene, u_forward: np.ndarray, modes: int) -> list[dict]:
@@ -313,7 +315,7 @@ def run_description(params: ShellParams, settings: CollapseSettings, scene: Shel
 
 def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = None,
         resume: bool = False, quiet: bool = False, modes: int = 8, checkpoint_every: int = CHECKPOINT_EVERY,
-        newton: dict | None = None, field_format: str = "vtx", identity: RunIdentity | None = None,
+        newton: dict | None = None, field_format: str = DEFAULT_FORMAT, identity: RunIdentity | None = None,
         series_files: bool = True) -> dict:
     """One unfolding run into `out` (default: its case folder). cpu_s is the CPU time of the whole
     call; of it, setup_cpu_s that of the forward solve, the natural modes and the stepper's set-up
@@ -322,7 +324,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     the same number whatever the run writes. series_files=False: no timeseries.csv, forward.csv,
     modes.csv (a study's own runs, whose rows are in the study's table: nobody reads them)."""
     t_start, cpu_start = time.perf_counter(), time.process_time()
-    identity = identity or shell_identity(params, settings, modes, newton)
+    identity = identity or shell_identity(params, settings, modes, newton, field_format=field_format)
     folder = Path(out) if out is not None else folder_for("unfolding", identity).path
     case = case_name(params, settings) if out is not None else folder.name
     result_set = ResultSet(folder, identity, comm, resume=resume)
@@ -482,8 +484,7 @@ def build_parser() -> Parser:
                         help="a further parameter of the energy (repeatable; units below)")
     add_settings(parser, CollapseSettings)
     parser.add_argument("--full-newton", action="store_true", help="re-assemble the tangent at every iteration")
-    parser.add_argument("--field-format", default="vtx", choices=FIELD_FORMATS,
-                        help="vtx (ADIOS2, ParaView; default), vtk (.pvd: ParaView and pyvista) or xdmf (ParaView)")
+    parser.add_argument("--field-format", default=DEFAULT_FORMAT, choices=FIELD_FORMATS, help=FORMAT_HELP)
     parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint (refused "
                                                               "unless it is this run's, intact)")
     parser.add_argument("--out", help="output folder (default results/unfolding/<case>)")
@@ -507,7 +508,7 @@ def _parse(argv):
     if args.full_newton:
         collapse["reuse_tangent"] = False
     params, settings = ShellParams(**shell), CollapseSettings(**collapse)
-    return args, params, settings, shell_identity(params, settings, petsc=args.petsc)
+    return args, params, settings, shell_identity(params, settings, petsc=args.petsc, field_format=args.field_format)
 
 
 def parse(argv=None):

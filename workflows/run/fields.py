@@ -16,11 +16,11 @@ about the y axis; in ParaView apply "Rotational Extrusion" about Y, in pyvista `
 so it is the stress of whatever energy the run uses. All fields are interpolated into one
 Lagrange space of the displacement's degree (VTX and VTK need one element for all fields).
 
-Formats (`FIELD_FORMATS`):
-    vtx   ADIOS2 BP4 folder <name>.bp — ParaView ≥ 5.12 (the ADIOS2VTXReader), not pyvista/meshio
-          inside the container (their ADIOS2 readers are not packaged);
+Formats (`FIELD_FORMATS`; `DEFAULT_FORMAT` vtk):
     vtk   <name>.pvd + .pvtu/.vtu per state — ParaView, and pyvista inside the container
           (`pyvista.get_reader("….pvd")`, one time value per state);
+    vtx   ADIOS2 BP4 folder <name>.bp — ParaView ≥ 5.12 (the ADIOS2VTXReader), not pyvista/meshio
+          inside the container (their ADIOS2 readers are not packaged); one folder for all states;
     xdmf  <name>.xdmf + .h5 — ParaView; not readable by pyvista or meshio inside the container
           (Debian's VTK has no XDMF module and h5py is not installed).
 The time of each state is what the caller passes: for a path the load parameter of its control
@@ -41,6 +41,19 @@ from parameters import check_choice
 
 FIELD_FORMATS = ("vtx", "vtk", "xdmf")
 SUFFIX = {"vtx": ".bp", "vtk": ".pvd", "xdmf": ".xdmf"}
+# the default is the one format every reader here opens (ParaView and pyvista) and the one the
+# report's renders read: a user's first run of a canonical case writes what its folder held
+DEFAULT_FORMAT = "vtk"
+FORMAT_HELP = ("vtk (.pvd: ParaView and pyvista; default), vtx (ADIOS2 .bp: ParaView >= 5.12) or xdmf (ParaView); "
+               "a format other than the default writes into a folder of its own")
+
+
+def format_identity(field_format: str) -> dict:
+    """The field format's entry in a run's identity (workflows.run.identity): none for the
+    default, so runs in it keep their fingerprints; another format writes other files, so its run
+    gets a folder of its own and never replaces a canonical folder's fields."""
+    check_choice("field format", field_format, FIELD_FORMATS, "fields")
+    return {} if field_format == DEFAULT_FORMAT else {"field_format": field_format}
 
 
 def output_F(solid):
@@ -82,7 +95,7 @@ class FieldOutput:
     """Writes the solid's fields at each call of `write(time, **constants)` to `path` (its
     suffix is the format's); `close()` finishes the file. Collective: call on every rank."""
 
-    def __init__(self, solid, path: Path, fmt: str = "vtx", stress_unit: tuple[str, float] = ("Pa", 1.0),
+    def __init__(self, solid, path: Path, fmt: str = DEFAULT_FORMAT, stress_unit: tuple[str, float] = ("Pa", 1.0),
                  constants: tuple[str, ...] = (), comm: MPI.Comm = MPI.COMM_WORLD):
         check_choice("field format", fmt, FIELD_FORMATS, "fields")
         self.solid, self.fmt, self.comm = solid, fmt, comm

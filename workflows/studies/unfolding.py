@@ -364,7 +364,7 @@ def default_run() -> dict:
     if differs is not None:
         name, value, default = differs
         raise RuntimeError(f"{folder} is not the default run (its {name} is {value}, the default's {default}): "
-                           "rerun it (python -m workflows.unfolding --frames 100 --field-format vtk --quiet)")
+                           "rerun it (python -m workflows.unfolding --frames 100 --quiet)")
     return read_json(folder / "summary.json")
 
 
