@@ -141,12 +141,15 @@ def energy_released(rows: list[dict], crit: dict, stop_depth: float | None = Non
         cut = stop_depth is not None and a["pole_depth"] < stop_depth <= b["pole_depth"]
         if cut:
             hi = max(lo, (stop_depth - a["pole_depth"]) / (b["pole_depth"] - a["pole_depth"]))
-        # where p comes back up to P_cr inside this step (after having been below it)
+        # where p comes back up to P_cr inside this step (after having been below it), in a step that
+        # ends at or above P_cr: the located P_cr (a fold solve) is not exactly the maximum of the
+        # step's interpolant, which may dip below it at s_cr and rise past it just after — no regain
         grid = np.linspace(lo, hi, 33)
         over = [hermite(*coef_p, t) >= pcr for t in grid]
+        regains = b["p_kPa"] >= pcr
         for k in range(1, len(grid)):
             below = below or not over[k]
-            if below and over[k] and not over[k - 1]:
+            if regains and below and over[k] and not over[k - 1]:
                 from scipy.optimize import brentq   # here: scipy.optimize is 0.3 s of a dome run's start
                 hi = brentq(lambda t: hermite(*coef_p, t) - pcr, grid[k - 1], grid[k], xtol=1e-14)
                 complete = True

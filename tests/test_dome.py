@@ -118,6 +118,13 @@ def test_energy_release_integrates_the_area_above_the_path():
     cut, complete = energy_released(rows[:6], crit, stop_depth=0.33)
     assert not complete and cut == pytest.approx(quad(lambda x: p(s_cr) - p(x), s_cr, 3.3)[0], rel=1e-3)
     assert critical_points([], 0.0)["p_cr_kPa"] is None
+    # a located P_cr a hair before and below the interpolant's maximum (a fold solve's, not the
+    # interpolant's): the interpolant dips under it at s_cr and climbs past it just after; that is
+    # not the path regaining P_cr (it did once, for B = 22 on the sandwich ring: 1e-4 mJ "released")
+    p_off, s_off = p(s_cr) - 2e-4, s_cr - 0.05
+    back_off = brentq(lambda x: p(x) - p_off, 4.0, 7.0)
+    e_off, complete = energy_released(rows, {"p_cr_kPa": p_off, "dV_cr_ml": s_off, "s_cr": s_off})
+    assert complete and e_off == pytest.approx(quad(lambda x: p_off - p(x), s_off, back_off)[0], rel=1e-3)
 
 
 @pytest.mark.mpi
