@@ -47,7 +47,7 @@ help:
 	'  make bench-figures   make -B figures, timed: each step, and how many ran at once -> results/benchmarks/figures_wall.json' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (4.4 min; not in figures)' \
 	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (the sweep about 3 min on 2 cores; resumes; not in figures)' \
-	'  make b26         issue 14: B = 26 P_cr under refinement, the pump, the n = 2 branch, imperfections, measured vs modelled (~45 min; not in figures)' \
+	'  make b26         issue 14: B = 26 P_cr under refinement, the pump, the n = 2 branch, imperfections, measured vs modelled (15 min; not in figures)' \
 	'  make unfolding-reference   the unfolding headlines'"'"' converged reference and the runs that chose the default, results/unfolding/history (185 s + 13 s in the committed runs; not in figures)' \
 	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
 	'  make lint        pyflakes over the code' \
