@@ -298,4 +298,4 @@ examples:
 clean:
 	rm -rf .pytest_cache .hypothesis
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +
-	find results -name '*.bp' -type d -prune -exec rm -rf {} + 2>/dev/null || true
+	find results \( -name fields -o -name '*.bp' \) -type d -prune -exec rm -rf {} + 2>/dev/null || true

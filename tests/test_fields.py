@@ -4,6 +4,8 @@ the path's own states."""
 
 from __future__ import annotations
 
+import gc
+
 import numpy as np
 import pytest
 from mpi4py import MPI
@@ -69,13 +71,17 @@ def test_sphere_fields_read_back_in_pyvista_match_the_closed_form(tmp_path):
 
 def test_dome_path_fields_are_the_path_states(tmp_path):
     """A short B = 22 path written as VTK: one state per accepted step plus the reference, at the
-    path's arc length, carrying the step's p and ΔV, with the pole displacement of path.csv."""
+    path's arc length, carrying the step's p and ΔV, with the pole displacement of path.csv; the
+    run's staging folder is gone when it ends (dolfinx's VTKFile recreated its folder when destroyed)."""
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("serial: pyvista reads the rank-0 view of the file")
     params = DomeParams(B=22.0, n_thickness=1, n_meridian=12, corner_refinement=4.0, max_steps=4)
-    run(params, MPI.COMM_WORLD, tmp_path, quiet=True, checkpoint=False, field_format="vtk")
-    rows = read_csv(tmp_path / "path.csv")
-    states = read_states(tmp_path / "fields" / "path.pvd")
+    out = tmp_path / "B22"
+    run(params, MPI.COMM_WORLD, out, quiet=True, checkpoint=False, field_format="vtk")
+    gc.collect()        # the run's writer, if still alive, goes now (at the latest, at exit)
+    assert [p.name for p in tmp_path.iterdir() if p.suffix != ".lock"] == ["B22"]
+    rows = read_csv(out / "path.csv")
+    states = read_states(out / "fields" / "path.pvd")
     assert list(states) == pytest.approx([0.0] + [r["s"] for r in rows], abs=1e-12)
     pole = np.array([0.0, 22.0 + 3.5 / 2])
     for (t, grid), row in zip(list(states.items())[1:], rows):

@@ -139,7 +139,11 @@ class FieldOutput:
                 self.writer.write_function(f, float(time))
 
     def close(self) -> None:
+        """Finish the file and let the writer go now: dolfinx's VTKFile, destroyed, creates its
+        folder again (closed or not), and after the run's staging folder has been swapped in
+        (workflows.run.output.ResultSet) that left an empty `.<case>.partial/fields` behind."""
         self.writer.close()
+        self.writer = None
 
 
 # the time axis of a path's fields: the load parameter of the control, which increases along the
