@@ -16,6 +16,7 @@ from dolfinx import fem
 from petsc4py import PETSc
 
 from forms.energies.base import StrainEnergy
+from forms.energies.checks import check_energy
 from forms.formulations import formulation_for, stored_energy_density
 from forms.functionals import QuadratureMinimum
 from forms.kinematics import F_3d, Kinematics, axisymmetric_F, axisymmetric_weight
@@ -57,6 +58,7 @@ class Solid:
                  basis: str = "cartesian"):
         self.domain = domain
         self.mesh = msh = domain.mesh
+        check_energy(energy, "solid")      # once per law and parameters (forms.energies.checks)
         self.energy = energy
         self.axisymmetric = axisymmetric
         self.formulation = formulation_for(energy)

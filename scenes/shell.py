@@ -95,8 +95,11 @@ class ShellParams:
         cls = REGISTRY.get(self.energy) if isinstance(self.energy, str) else None
         compressible = sorted(n for n, c in REGISTRY.items() if not c.incompressible)
         if cls is None or cls.incompressible:
+            variant = (f"; for {self.energy}'s penalty variant, nearly_incompressible({cls.__name__}) in "
+                       "forms/energies/nearly_incompressible.py (README, \"Adding a strain energy\")"
+                       if cls is not None and f"{self.energy}_nearly_incompressible" not in REGISTRY else "")
             raise ParameterError("energy", self.energy, "a registered compressible energy (the shell is a "
-                                 "displacement formulation): " + ", ".join(compressible), owner)
+                                 "displacement formulation): " + ", ".join(compressible) + variant, owner)
         params = dict(self.energy_params)
         if "nu" in {f.name for f in dataclasses.fields(cls)}:
             if "nu" in params:

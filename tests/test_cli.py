@@ -45,7 +45,7 @@ def test_every_workflow_with_a_main_is_covered():
     found = sorted(name(p) for p in (REPO / "workflows").rglob("*.py")
                    if "figures" not in p.parts and (p.name == "__main__.py"
                                                     or '\nif __name__ == "__main__":' in p.read_text()))
-    assert found == sorted(CLIS)
+    assert found == sorted(CLIS), f"add a new workflow to CLIS in tests/test_cli.py (or drop a removed one): {sorted(set(found) ^ set(CLIS))}"
 
 
 @pytest.fixture

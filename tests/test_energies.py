@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from forms.energies import REGISTRY, make_energy
+from forms.energies.probe import EnergyProbe
 from parameters import ParameterError
-from tests.energy_eval import EnergyProbe, random_F, rotation
+from tests.energy_eval import random_F, rotation
 
 # Non-trivial parameters for each energy, so that every term of every law is exercised.
 SAMPLE_PARAMETERS = {
@@ -191,7 +192,8 @@ def test_every_energy_is_built_the_way_the_scenes_build_it(name):
     shape = make_energy(name, **params)
     F = random_F(np.random.default_rng(7), size=0.15)
     ratio = mu / shape.shear_modulus()
-    assert EnergyProbe(scene).W(F) == pytest.approx(ratio * EnergyProbe(shape).W(F), rel=1e-10)
+    assert EnergyProbe(scene).W(F) == pytest.approx(ratio * EnergyProbe(shape).W(F), rel=1e-10), \
+        f"{name}: W does not scale with the moduli: is every parameter that scales W declared unit='stress'?"
     DomeParams(energy=name, energy_params=params)
     if not REGISTRY[name].incompressible:
         nu = params.pop("nu", ShellParams.nu)
@@ -297,3 +299,63 @@ def test_the_readme_recipe_makes_a_law_every_scene_can_use():
         base.REGISTRY.pop("my_law", None)
         if yours is not None:
             base.REGISTRY["my_law"] = yours
+
+
+# --- the check a scene makes before it uses a law (forms.energies.checks) -----------------------
+def _law(W, shear=lambda e: e.mu, bulk=lambda e: math.inf, incompressible=True, c_unit="1"):
+    """A law written by hand (not registered): W(e, k), its declared moduli, a second parameter c."""
+    from dataclasses import dataclass
+
+    from forms.energies.base import StrainEnergy, parameter
+
+    @dataclass(frozen=True)
+    class Handwritten(StrainEnergy):
+        name = "handwritten"
+        mu: float = parameter(1.0, "shear modulus", unit="stress")
+        c: float = parameter(0.0, "second coefficient", unit=c_unit)
+
+        def W(self, k):
+            return W(self, k)
+
+        def shear_modulus(self):
+            return shear(self)
+
+        def bulk_modulus(self):
+            return bulk(self)
+
+    Handwritten.incompressible = incompressible
+    return Handwritten
+
+
+@pytest.mark.parametrize("name", sorted(REGISTRY))
+def test_every_registered_law_passes_the_scenes_check(name):
+    from forms.energies.checks import check_energy
+
+    check_energy(make_energy(name, shear_modulus=48e3, **scene_parameters(name)))
+
+
+def test_a_law_written_wrong_is_refused_with_what_was_measured():
+    """Each defect a hand-written law can have that the solver would not report (or only as a
+    diverging Newton): one ParameterError naming the energy and the measured value."""
+    import ufl
+
+    from forms.energies.checks import check_energy
+
+    neo = lambda e, k: e.mu / 2 * (k.I1 - 3) + e.c * (k.I1 - 3) ** 2           # noqa: E731
+    cases = {
+        # compressible with no volumetric term: P(I) = μ I, a pre-stressed reference state
+        "stress-free": _law(lambda e, k: e.mu / 2 * (k.I1 - 3), bulk=lambda e: e.mu, incompressible=False)(mu=48e3),
+        "W(I) = 0": _law(lambda e, k: e.mu / 2 * (k.I1 - 3) + e.mu)(mu=48e3),
+        # twice W's modulus declared: the scene would halve every pressure
+        "small-strain shear modulus (W gives 48000, shear_modulus() says 96000)": _law(neo, shear=lambda e: 2 * e.mu)(mu=48e3),
+        # c scales a term of W like a modulus but is declared dimensionless: μ does not scale it
+        "linear in its moduli": _law(neo)(mu=48e3, c=0.2 * 48e3),
+        "bulk modulus (W gives": _law(lambda e, k: e.mu / 2 * (k.I1 - 3 - 2 * ufl.ln(k.J)) + e.mu * (k.J - 1) ** 2,
+                                      bulk=lambda e: 5 * e.mu, incompressible=False)(mu=48e3),
+    }
+    for measured, law in cases.items():
+        with pytest.raises(ParameterError) as info:
+            check_energy(law)
+        assert info.value.name == "energy" and measured in str(info.value), (measured, str(info.value))
+    # the same law written right passes: c declared a stress, scaled with μ
+    check_energy(_law(neo, c_unit="stress")(mu=48e3, c=0.2 * 48e3))

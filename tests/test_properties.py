@@ -14,7 +14,8 @@ from forms.energies import REGISTRY, make_energy
 from geometry.dome import DomeGeometry
 from parameters import ParameterError
 from scenes.shell import ShellParams
-from tests.energy_eval import EnergyProbe, rotation
+from forms.energies.probe import EnergyProbe
+from tests.energy_eval import rotation
 from tests.test_energies import SAMPLE_PARAMETERS
 
 finite = dict(allow_nan=False, allow_infinity=False)

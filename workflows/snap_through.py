@@ -21,6 +21,7 @@ import numpy as np
 from mpi4py import MPI
 
 from forms.energies.base import energy_help
+from forms.energies.checks import check_energy
 from parameters import ParameterError, load_parameter_file
 from scenes.dome import KPA, ML, DomeParams, DomeScene, MeridianRecorder, case_name, check_specimen
 from scenes.dome_path import critical_points, energy_released
@@ -291,6 +292,7 @@ def plan(argv=None) -> Plan:
     folder = folder_for("snap_through", identity, validate_out(args.out))
     if args.resume:
         check_resumable(staging_or_final_checkpoints(folder.path), identity)
+    check_energy(params.make_energy(), "snap_through")     # a law written wrong is refused here, not by Newton
     return Plan(args, params, identity, folder)
 
 

@@ -20,7 +20,8 @@ from dataclasses import asdict, replace
 import numpy as np
 from mpi4py import MPI
 
-from forms.energies.base import energy_help
+from forms.energies.base import energy_help, make_energy
+from forms.energies.checks import check_energy
 from scenes.sphere import InflatedSphere, InflationParams
 from solvers.continuation import ContinuationSettings, PathFollower, locate_extrema
 from solvers.snes import NonlinearProblem, SolverError
@@ -152,6 +153,7 @@ def plan(argv=None):
                  largest, "dofs", args.allow_large, "unknowns")
     check_budget("steps", params.steps, params.steps, "path_steps", args.allow_large, "load steps")
     folder = folder_for("sphere_inflation", identity, validate_out(args.out))
+    check_energy(make_energy(params.energy, shear_modulus=params.mu), "sphere_inflation")
     return args, params, factors, identity, folder
 
 

@@ -30,6 +30,7 @@ import numpy as np
 from mpi4py import MPI
 
 from forms.energies.base import energy_help
+from forms.energies.checks import check_energy
 from forms.functionals import ScalarFunctional
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_tables, load_parameter_file
 from parameters.declare import setting
@@ -551,6 +552,7 @@ def plan(argv=None) -> Plan:
     folder = folder_for("unfolding", identity, validate_out(args.out))
     if args.resume:
         check_resumable(staging_or_final_checkpoints(folder.path), identity)
+    check_energy(params.make_energy(), "unfolding")        # a law written wrong is refused here, not by Newton
     return Plan(args, params, settings, identity, folder)
 
 
