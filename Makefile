@@ -41,12 +41,12 @@ help:
 	'  make figures     the whole report: every figure and table under results/, and results/README.md;' \
 	'                   remakes only what is out of date, says [step/of] and each step'"'"'s time as it goes' \
 	'                   (every step remade, make -B figures: 44 steps: 110 s wall on 2 idle cores in a fast hour, results/benchmarks/figures_wall.json)' \
-	'  make test        the physics tests, serially and under mpirun -n 2 (with the forms compiled: about 2 min in a fast hour, 3.8-6.2 in slower ones)' \
+	'  make test        the physics tests, serially and under mpirun -n 2 (with the forms compiled: about 2.3 min in a fast hour, 4-6 in slower ones)' \
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test), a dome from a parameter file; ~20 s' \
 	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (the benchmarks 19 s, the peers 9.6 min, idle machine)' \
 	'  make bench-figures   make -B figures, timed: each step, and how many ran at once -> results/benchmarks/figures_wall.json' \
 	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (4.4 min; not in figures)' \
-	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (the sweep about 3 min on 2 cores; resumes; not in figures)' \
+	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (the sweep 3-7 min on 2 cores, by the hour; resumes; not in figures)' \
 	'  make b26         issue 14: B = 26 P_cr under refinement, the pump, the n = 2 branch, imperfections, measured vs modelled (15 min; not in figures)' \
 	'  make unfolding-reference   the unfolding headlines'"'"' converged reference and the runs that chose the default, results/unfolding/history (185 s + 13 s in the committed runs; not in figures)' \
 	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
