@@ -166,3 +166,18 @@ def test_the_readme_parameter_file_is_the_readme_command_line():
     from_file = snap_plan(["--params", str(REPO / "examples" / "my_dome.toml")])
     assert from_file.identity == snap_plan(line).identity
     assert snap_plan(["--params", str(REPO / "examples" / "my_dome.toml"), "--t", "2.5"]).params.t == 2.5
+
+
+def test_the_committed_canonical_results_are_the_cli_runs():
+    """Each canonical folder under results/ was written by the command line its case names: its
+    meta.json's fingerprint is the one that command computes now. A default that moves (e.g. the
+    dome's stop_depth: checked to fail) or an identity entry added for every run fails here, before
+    a user's rerun of a report case lands beside its folder instead of in it (making VTK the
+    default field format moved none: the default format has no entry)."""
+    import json
+
+    for workflow, (base, cases) in CANONICAL.items():
+        identities = canonical_identities(workflow)
+        for case in cases:
+            meta = json.loads((REPO / "results" / Path(*base) / case / "meta.json").read_text())
+            assert meta["identity"]["fingerprint"] == identities[case].fingerprint, (workflow, case)

@@ -46,7 +46,7 @@ PATH_COLUMNS = ["step", "s", "dV_ml", "p_kPa", "pole_uz_mm", "inner_pole_uz_mm",
 def dome_identity(params: DomeParams, write_fields: bool = True, petsc: dict | None = None,
                   field_format: str = DEFAULT_FORMAT) -> RunIdentity:
     """What a dome run's numbers and files depend on (workflows.run.identity)."""
-    outputs = {"fields": bool(write_fields), **(format_identity(field_format) if write_fields else {})}
+    outputs = {"fields": bool(write_fields), **format_identity(field_format, write_fields)}
     return RunIdentity("snap_through", {"dome": asdict(params), "outputs": outputs,
                                         "petsc": petsc_identity(petsc or {})})
 

@@ -187,7 +187,7 @@ def loaded_shell(params: ShellParams, comm: MPI.Comm = MPI.COMM_WORLD) -> tuple[
 def shell_identity(params: ShellParams, settings: CollapseSettings, modes: int = 8, newton: dict | None = None,
                    petsc: dict | None = None, field_format: str = DEFAULT_FORMAT) -> RunIdentity:
     """What an unfolding run's numbers and files depend on (workflows.run.identity)."""
-    outputs = format_identity(field_format) if settings.fields_every else {}
+    outputs = format_identity(field_format, bool(settings.fields_every))
     return RunIdentity("unfolding", {"shell": asdict(params), "collapse": asdict(settings), "modes": modes,
                                      "newton": newton or {}, "petsc": petsc_identity(petsc or {}),
                                      **({"outputs": outputs} if outputs else {})})

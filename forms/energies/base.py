@@ -141,14 +141,15 @@ class StrainEnergy(abc.ABC):
         if not (math.isfinite(mu0) and mu0 > 0):
             raise ParameterError(stress[0] if stress else "shear_modulus", getattr(shape, stress[0]) if stress else mu0,
                                  "moduli whose small-strain shear modulus is positive", cls.name)
+        return shape.with_moduli_scaled(shear_modulus / mu0)
+
+    def with_moduli_scaled(self, factor: float) -> "StrainEnergy":
+        """This law with its moduli (the unit "stress" parameters, per term too) times `factor`."""
         scaled = {}
-        for name in stress:
-            value = getattr(shape, name)
-            if isinstance(value, tuple):
-                scaled[name] = tuple(shear_modulus * v / mu0 for v in value)
-            else:
-                scaled[name] = shear_modulus * value / mu0
-        return dataclasses.replace(shape, **scaled)
+        for name in self.stress_parameters():
+            value = getattr(self, name)
+            scaled[name] = tuple(factor * v for v in value) if isinstance(value, tuple) else factor * value
+        return dataclasses.replace(self, **scaled)
 
     # --- generic ----------------------------------------------------------------------------
     def parameters(self) -> dict:

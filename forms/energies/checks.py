@@ -14,7 +14,6 @@ tests/test_energies.py checks the same properties of every registered law, more 
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from functools import lru_cache
 
@@ -27,15 +26,6 @@ SHEAR = 1e-5        # simple shear γ: P_12 = μ γ + O(γ³)
 DILATATION = 1e-4   # uniform stretch 1 ± e (e this over κ/μ): mean stress = ±κ 3e + O(e²)
 # a finite strain at which W must be linear in the moduli
 F_FINITE = np.array([[1.12, 0.07, 0.0], [-0.05, 0.93, 0.0], [0.0, 0.0, 1.04]])
-
-
-def _scaled(energy: StrainEnergy, factor: float) -> StrainEnergy:
-    """The law with its moduli (unit "stress" parameters) multiplied by `factor`."""
-    moduli = {}
-    for name in type(energy).stress_parameters():
-        value = getattr(energy, name)
-        moduli[name] = tuple(factor * v for v in value) if isinstance(value, tuple) else factor * value
-    return dataclasses.replace(energy, **moduli)
 
 
 def check_energy(energy: StrainEnergy, owner: str | None = None) -> None:
@@ -52,7 +42,7 @@ def _defect(energy: StrainEnergy) -> str | None:
     mu = energy.shear_modulus()
     if not (math.isfinite(mu) and mu > 0.0):
         return f"a law with a finite positive shear_modulus() (it returns {mu!r})"
-    unit = _scaled(energy, 1.0 / mu)
+    unit = energy.with_moduli_scaled(1.0 / mu)
     if not math.isclose(unit.shear_modulus(), 1.0, rel_tol=1e-9):
         return ("a law whose shear_modulus() is linear in its moduli (the parameters declared unit=\"stress\"): "
                 f"with them divided by {mu:g} it returns {unit.shear_modulus():g}, not 1")
@@ -79,7 +69,7 @@ def _defect(energy: StrainEnergy) -> str | None:
         if not math.isclose(bulk, kappa, rel_tol=1e-3):
             return (f"a law whose bulk_modulus() is W's small-strain bulk modulus (W gives {bulk:.6g}, "
                     f"bulk_modulus() says {kappa:.6g})")
-    doubled = EnergyProbe(_scaled(unit, 2.0)).W(F_FINITE)
+    doubled = EnergyProbe(unit.with_moduli_scaled(2.0)).W(F_FINITE)
     single = probe.W(F_FINITE)
     if not math.isclose(doubled, 2.0 * single, rel_tol=1e-8, abs_tol=1e-14):
         moduli = ", ".join(type(energy).stress_parameters())

@@ -37,9 +37,9 @@ class EnergyProbe:
         if energy.incompressible:
             # What the mixed formulation stores at q = 0: W − c0 ln J (stress-free reference).
             W = W - reference_stress(energy, axisymmetric) * ufl.ln(k.J)
-        point = np.array([[0.25, 0.25, 0.25]])
-        self._W = fem.Expression(W, point)
-        self._P = fem.Expression(ufl.diff(W, F), point)
+        self._point = np.array([[0.25, 0.25, 0.25]])
+        self._W = fem.Expression(W, self._point)
+        self._P_ufl, self._P = ufl.diff(W, F), None      # compiled on first use: a W-only probe skips it
         self._cells = np.array([0], dtype=np.int32)
         self._msh = msh
 
@@ -51,4 +51,6 @@ class EnergyProbe:
         return float(self._eval(self._W, F).ravel()[0])
 
     def P(self, F) -> np.ndarray:
+        if self._P is None:
+            self._P = fem.Expression(self._P_ufl, self._point)
         return self._eval(self._P, F).reshape(3, 3)

@@ -48,12 +48,13 @@ FORMAT_HELP = ("vtk (.pvd: ParaView and pyvista; default), vtx (ADIOS2 .bp: Para
                "a format other than the default writes into a folder of its own")
 
 
-def format_identity(field_format: str) -> dict:
+def format_identity(field_format: str, writes_fields: bool = True) -> dict:
     """The field format's entry in a run's identity (workflows.run.identity): none for the
-    default, so runs in it keep their fingerprints; another format writes other files, so its run
-    gets a folder of its own and never replaces a canonical folder's fields."""
+    default or for a run that writes no fields, so runs in it keep their fingerprints; another
+    format writes other files, so its run gets a folder of its own and never replaces a canonical
+    folder's fields."""
     check_choice("field format", field_format, FIELD_FORMATS, "fields")
-    return {} if field_format == DEFAULT_FORMAT else {"field_format": field_format}
+    return {} if field_format == DEFAULT_FORMAT or not writes_fields else {"field_format": field_format}
 
 
 def output_F(solid):
