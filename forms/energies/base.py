@@ -141,14 +141,15 @@ class StrainEnergy(abc.ABC):
         if not (math.isfinite(mu0) and mu0 > 0):
             raise ParameterError(stress[0] if stress else "shear_modulus", getattr(shape, stress[0]) if stress else mu0,
                                  "moduli whose small-strain shear modulus is positive", cls.name)
-        return shape.with_moduli_scaled(shear_modulus / mu0)
+        return shape.with_moduli_scaled(shear_modulus, mu0)
 
-    def with_moduli_scaled(self, factor: float) -> "StrainEnergy":
-        """This law with its moduli (the unit "stress" parameters, per term too) times `factor`."""
+    def with_moduli_scaled(self, times: float, over: float = 1.0) -> "StrainEnergy":
+        """This law with each modulus (the unit "stress" parameters, per term too) m → times · m / over
+        (in that order: the scenes' laws keep their moduli to the bit)."""
         scaled = {}
         for name in self.stress_parameters():
             value = getattr(self, name)
-            scaled[name] = tuple(factor * v for v in value) if isinstance(value, tuple) else factor * value
+            scaled[name] = tuple(times * v / over for v in value) if isinstance(value, tuple) else times * value / over
         return dataclasses.replace(self, **scaled)
 
     # --- generic ----------------------------------------------------------------------------

@@ -42,7 +42,7 @@ def _defect(energy: StrainEnergy) -> str | None:
     mu = energy.shear_modulus()
     if not (math.isfinite(mu) and mu > 0.0):
         return f"a law with a finite positive shear_modulus() (it returns {mu!r})"
-    unit = energy.with_moduli_scaled(1.0 / mu)
+    unit = energy.with_moduli_scaled(1.0, mu)
     if not math.isclose(unit.shear_modulus(), 1.0, rel_tol=1e-9):
         return ("a law whose shear_modulus() is linear in its moduli (the parameters declared unit=\"stress\"): "
                 f"with them divided by {mu:g} it returns {unit.shear_modulus():g}, not 1")
