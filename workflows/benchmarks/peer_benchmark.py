@@ -15,7 +15,9 @@ against accuracy of the domes' critical points, and the unfolding's integrators.
       its default plain-dot arc length;
     - PETSc's own SNESNEWTONAL at every fixed step h (workflows.benchmarks.peers.newtonal), exact and once
       normal correction;
-    each peer at every step h and every Newton tolerance of `--newton` (default: our follower's
+    each peer at every step h of `--h` and beyond it, doubling the step while the peer still completes
+    the path at one of its tolerances (every fixed step that works, and the first that does not),
+    and at every Newton tolerance of `--newton` (default: our follower's
     1e-5 and the 1e-3 and 1e-2 of our front's sketches). A peer's configuration is the pair: at a
     coarse step the sampling, not Newton, limits its accuracy, and a loose tolerance saves a quarter to a third
     of its iterations there, so comparing our loose sketches with the peer at our tight default
@@ -37,6 +39,7 @@ import tempfile
 import time
 from importlib import metadata
 from pathlib import Path
+from typing import Callable
 
 from mpi4py import MPI
 
@@ -79,6 +82,12 @@ OURS_FRONT = {
          "max_turn_deg": 56.25, "tolerance": 1e-2, **FAIL_FAST},
 }
 ERRORS = ("p_cr_kPa", "dV_cr_ml")
+# the smallest ratio is also given over the accuracies at least this fine (of P_cr or of ΔV at P_cr):
+# the coarsest peer runs miss P_cr by per cent, ΔV_cr by tens of per cent
+ACCURATE = 1e-3
+# the peers' steps double beyond the --h grid while they complete the path, up to this step (many
+# times the whole path's scaled length)
+EXTEND_MAX = 100.0
 
 
 def _rel(a, b):
@@ -98,6 +107,20 @@ def speedups(ours: list[dict], peer: list[dict], key: str) -> list[dict]:
         out.append({"accuracy": e, "peer_config": d["config"], "peer_fastest_s": t_peer, "ours_fastest_s": t_ours,
                     "ratio_peer_over_ours": None if t_ours is None else t_peer / t_ours})
     return out
+
+
+def steps_beyond(h_last: float, completed: bool, completes: Callable[[float], bool],
+                 limit: float = EXTEND_MAX) -> list[float]:
+    """The steps tried beyond a grid whose largest step h_last did (`completed`) or did not complete
+    the path: doubling while `completes(h)` (which runs the peer at h) says the last one did, up to
+    `limit`; the first step that fails is among them."""
+    tried = []
+    h = h_last
+    while completed and 2.0 * h <= limit:
+        h *= 2.0
+        tried.append(h)
+        completed = completes(h)
+    return tried
 
 
 def _at_tolerance(tol: float, default: float, run: tuple[dict, list]) -> tuple[dict, list]:
@@ -121,13 +144,23 @@ def dome_front(case: str, dolfiny, steps_h: list[float], newton: list[float], re
     ref = bench.trace(extra_depth=REFERENCE_EXTRA_DEPTH, **REFERENCE)
     log(f"{case}: reference P_cr = {ref['p_cr_kPa']:.7f} kPa, ΔV_cr = {ref['dV_cr_ml']:.7f} ml")
     best: dict[tuple, dict] = {}
-    paths = []
+    traced: dict[tuple, list] = {}      # the accepted points of each configuration's fastest run
 
     def keep(key, record, rows=None):
         if key not in best or record["path_wall_s"] < best[key]["path_wall_s"]:
             best[key] = record
             if rows is not None:
-                paths[:] = [p for p in paths if p["key"] != str(key)] + [{"key": str(key), **r} for r in rows]
+                traced[key] = rows
+
+    peers = {"crisfield": lambda h, t: crisfield.crisfield_dome(dolfiny, params, h, "displacement", t, comm),
+             "newtonal": lambda h, t: newtonal.newtonal_dome(params, h, t, comm)}
+    peer_steps = {name: list(steps_h) for name in peers}
+
+    def run_peer(name: str, h: float) -> bool:
+        """The peer at step h and every Newton tolerance; whether one of them completed the path."""
+        for t in newton:
+            keep((name, h, t), *_at_tolerance(t, tol, peers[name](h, t)))
+        return any(best[(name, h, t)]["ended"] == "pole_below_base" for t in newton)
 
     for rep in range(repeat):
         for name, settings in OURS_FRONT.items():
@@ -135,11 +168,19 @@ def dome_front(case: str, dolfiny, steps_h: list[float], newton: list[float], re
             r = bench.trace(path=rows_ours, **settings)
             keep(("ours", name), {"solver": "ours", "config": name, **r}, rows_ours)
         for h in steps_h:
-            for t in newton:
-                keep(("crisfield", h, t), *_at_tolerance(t, tol, crisfield.crisfield_dome(
-                    dolfiny, params, h, "displacement", t, comm)))
-                keep(("newtonal", h, t), *_at_tolerance(t, tol, newtonal.newtonal_dome(params, h, t, comm)))
+            for name in peers:
+                run_peer(name, h)
+        for name in peers:
+            for h in peer_steps[name][len(steps_h):]:
+                run_peer(name, h)
         if rep == 0:
+            # every fixed step that works: beyond the grid the step doubles while the peer still
+            # completes the path at one of its tolerances (a grid ending where a peer still works
+            # would leave out its cheapest runs)
+            for name in peers:
+                h = max(steps_h)
+                completed = any(best[(name, h, t)]["ended"] == "pole_below_base" for t in newton)
+                peer_steps[name] += steps_beyond(h, completed, lambda h, name=name: run_peer(name, h))
             keep(("crisfield all", 0.4), *crisfield.crisfield_dome(dolfiny, params, 0.4, "all", tol, comm))
             keep(("newtonal normal", 0.4), *newtonal.newtonal_dome(params, 0.4, tol, comm, correction="normal"))
     rows = []
@@ -154,17 +195,23 @@ def dome_front(case: str, dolfiny, steps_h: list[float], newton: list[float], re
     ours = [r for r in rows if r["solver"] == "ours"]
     result = {"reference": {k: ref[k] for k in ("p_cr_kPa", "dV_cr_ml", "dV_volume_max_ml", "steps")},
               "at_defaults": next(r for r in ours if r["config"] == "defaults")}
-    for peer in ("dolfiny Crisfield", "PETSc SNESNEWTONAL"):
+    for peer, name in (("dolfiny Crisfield", "crisfield"), ("PETSc SNESNEWTONAL", "newtonal")):
         theirs = [r for r in rows if r["solver"] == peer and r.get("inner", "displacement") == "displacement"
                   and r.get("correction", "exact") == "exact"]
         entry = {k: speedups(ours, theirs, k) for k in ERRORS}
         ratios = [x["ratio_peer_over_ours"] for k in ERRORS for x in entry[k]]
         entry["min_ratio"] = min((x for x in ratios if x is not None), default=None)
+        entry["min_ratio_accurate"] = min((x["ratio_peer_over_ours"] for k in ERRORS for x in entry[k]
+                                          if x["ratio_peer_over_ours"] is not None and x["accuracy"] <= ACCURATE),
+                                         default=None)
+        entry["accurate_means_errors_at_most"] = ACCURATE
         entry["peer_completed_runs"] = sum(r["ended"] == "pole_below_base" for r in theirs)
         entry["peer_failed_runs"] = [r["config"] for r in theirs if r["ended"] != "pole_below_base"]
+        entry["steps_h"] = peer_steps[name]
         result[peer] = entry
-    for p in paths:
-        p["case"] = case
+    paths = [{"case": case, "solver": best[k]["solver"], "config": best[k]["config"], "h": best[k].get("h", ""),
+              "newton_tolerance": best[k].get("newton_tolerance", ""), **point}
+             for k, points in traced.items() for point in points]
     return result, rows, paths
 
 
@@ -219,7 +266,8 @@ def plan(argv=None):
     parser.add_argument("--specimens", default=",".join(SPECIMENS), help="comma-separated, of "
                         + ", ".join(SPECIMENS) + " (default: all three)")
     parser.add_argument("--h", default="0.1,0.2,0.4,0.8,1.6,3.2",
-                        help="the peers' fixed steps, comma-separated [1: the scaled arc length of ours] "
+                        help="the peers' fixed steps, comma-separated [1: the scaled arc length of ours]; beyond the "
+                             "largest, the step doubles while the peer completes the path "
                              "(default 0.1,0.2,0.4,0.8,1.6,3.2)")
     parser.add_argument("--newton", default="1e-5,1e-3,1e-2",
                         help="the peers' Newton tolerances, comma-separated [1: relative to the reference load, "

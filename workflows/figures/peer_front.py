@@ -5,15 +5,13 @@ the error of P_cr and of ΔV at P_cr against the path's wall time, every point a
 stop depth: the peers' runs joined per Newton tolerance (solid: our default, dashed and dotted:
 looser), labelled with h at the tightest; runs that failed are crosses on the top edge. The
 title of each column gives the smallest ratio of the peers' fastest run to ours at an accuracy
-the peer reaches.
+the peer reaches, and in brackets over the accuracies of 1e-3 or finer only.
 
 Reads results/benchmarks/peers/{front.csv, paths.csv, summary.json}; writes
 results/benchmarks/peer_front.png.
 """
 
 from __future__ import annotations
-
-import ast
 
 from workflows.figures.style import figure_cli, plt, save
 from workflows.run.output import RESULTS, read_csv, read_json
@@ -25,22 +23,23 @@ SOLVERS = {"ours": ("C0", "o", "ours (adaptive, extrema solved for)"),
 ERRORS = {"p_cr_kPa": "relative error of P$_{cr}$", "dV_cr_ml": "relative error of ΔV at P$_{cr}$"}
 FAILED_Y = 3e-1         # where a failed run is drawn
 FLOOR = 1e-13           # errors below this are drawn at it
-PATH_H = "1.6"
+PATH_H = 1.6
 LINES = ("-", "--", ":")   # the peers' Newton tolerances, tightest first
 
 
-def _peer_key(paths: list[dict], case: str, peer: str) -> str | None:
-    """The key of a peer's path at h = PATH_H and its tightest Newton tolerance."""
-    keys = {p["key"] for p in paths if p["case"] == case and p["key"].startswith(f"('{peer}', {PATH_H},")}
-    return min(keys, key=lambda k: ast.literal_eval(k)[2], default=None)
+def _traced(paths: list[dict], case: str, solver: str) -> list[dict]:
+    """The points of ours at its defaults, or of a peer at h = PATH_H and its tightest Newton tolerance."""
+    mine = [p for p in paths if p["case"] == case and p["solver"] == solver]
+    if solver == "ours":
+        return [p for p in mine if p["config"] == "defaults"]
+    mine = [p for p in mine if p["h"] == PATH_H and p["newton_tolerance"] != ""]
+    tightest = min((p["newton_tolerance"] for p in mine), default=None)
+    return [p for p in mine if p["newton_tolerance"] == tightest]
 
 
 def _paths(ax, paths: list[dict], case: str) -> None:
-    sel = {"ours": "('ours', 'defaults')", "dolfiny Crisfield": _peer_key(paths, case, "crisfield"),
-           "PETSc SNESNEWTONAL": _peer_key(paths, case, "newtonal")}
-    for solver, key in sel.items():
-        color, marker, label = SOLVERS[solver]
-        pts = [p for p in paths if p["case"] == case and p["key"] == key]
+    for solver, (color, marker, label) in SOLVERS.items():
+        pts = _traced(paths, case, solver)
         if pts:
             ax.plot([p["dV_ml"] for p in pts], [p["p_kPa"] for p in pts], "-", color=color, marker=marker,
                     ms=3.5, lw=0.8, mfc="none" if solver != "ours" else color,
@@ -86,6 +85,16 @@ def _front(ax, rows: list[dict], case: str, key: str, styles: dict[float, str]) 
     ax.set_ylabel(ERRORS[key])
 
 
+def _ratio_line(peer: str, entry: dict) -> str:
+    """A peer's smallest ratio at every accuracy it reaches, and at the fine ones only."""
+    name = peer.split()[-1]
+    if not entry["min_ratio"]:
+        return f"{name}: —"
+    fine = entry.get("min_ratio_accurate")
+    return f"{name} ≥ {entry['min_ratio']:.1f}×" + (
+        f" (errors ≤ {entry['accurate_means_errors_at_most']:g}: ≥ {fine:.1f}×)" if fine else "")
+
+
 def main() -> None:
     rows, paths = read_csv(DIR / "front.csv"), read_csv(DIR / "paths.csv")
     summary = read_json(DIR / "summary.json")
@@ -94,8 +103,7 @@ def main() -> None:
     fig, axes = plt.subplots(3, len(cases), figsize=(4.6 * len(cases), 11), squeeze=False)
     for j, case in enumerate(cases):
         d = summary["domes"][case]
-        ratios = ", ".join(f"{p.split()[-1]} ≥ {d[p]['min_ratio']:.1f}×" if d[p]["min_ratio"] else f"{p.split()[-1]}: —"
-                           for p in ("dolfiny Crisfield", "PETSc SNESNEWTONAL"))
+        ratios = "\n".join(_ratio_line(p, d[p]) for p in ("dolfiny Crisfield", "PETSc SNESNEWTONAL"))
         axes[0, j].set_title(f"{case}: peer's fastest / ours at its accuracy\n{ratios}", fontsize=9)
         _paths(axes[0, j], paths, case)
         for i, key in enumerate(ERRORS, start=1):
