@@ -26,7 +26,7 @@ from forms.functionals import PointEvaluator, ScalarFunctional
 from forms.loads import enclosed_volume
 from forms.solid import Solid
 from geometry.meshing import generate, gmsh_model, to_dolfinx
-from parameters import Range, check, check_field_types, check_positive_int
+from parameters import ParameterError, Range, check, check_field_types, check_positive_int
 from parameters.declare import setting
 from scenes.base import LoadedScene
 
@@ -69,6 +69,9 @@ class BulgeParams:
     t: float = setting(0.5, "thickness of the sheet", "mm")
     mu: float = setting(48e3, "small-strain shear modulus", "Pa")
     energy: str = setting("neo_hookean_incompressible", "a registered strain energy (forms.energies)")
+    # the energy's further parameters (--energy-param NAME=VALUE): its moduli as weights, scaled
+    # together to the shear modulus mu
+    energy_params: dict = setting(default_factory=dict, text="further parameters of the energy", option=False)
     n_thickness: int = setting(2, "elements through the thickness")
     n_radial: int = setting(40, "elements along the radius")
     stop_height: float = setting(1.8, "stop when the pole has risen this many radii")
@@ -84,7 +87,10 @@ class BulgeParams:
         check_positive_int("n_radial", self.n_radial, owner)
         check("stop_height", self.stop_height, Range.positive(), owner)
         check_positive_int("max_steps", self.max_steps, owner)
-        make_energy(self.energy, shear_modulus=self.mu)     # an unknown energy fails here, in one line
+        if not isinstance(self.energy_params, dict):
+            raise ParameterError("energy_params", self.energy_params, "a table of the energy's parameters", owner)
+        # an unknown energy, or a parameter it does not have, fails here in one line
+        make_energy(self.energy, shear_modulus=self.mu, **self.energy_params)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -99,7 +105,7 @@ class BulgeScene(LoadedScene):
         self.params = p = params
         self.comm = comm
         self.domain = bulge_sheet(p.a, p.t, p.n_thickness, p.n_radial, comm)
-        energy = make_energy(p.energy, shear_modulus=p.mu)
+        energy = make_energy(p.energy, shear_modulus=p.mu, **p.energy_params)
         self.solid = s = Solid(self.domain, energy, axisymmetric=True, degree=2, pressure="discontinuous")
         self.bcs = [s.fix_component(BulgeMarker.AXIS, 0), *s.clamp(BulgeMarker.RIM)]
         self.load = fem.Constant(self.domain.mesh, PETSc.ScalarType(0.0))

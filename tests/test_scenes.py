@@ -136,6 +136,26 @@ def test_a_new_scene_runs_through_the_generic_path_cli(tmp_path):
     assert (out / "meta.json").exists() and (out / "manifest.json").exists()
 
 
+def test_a_path_cli_scene_with_an_energy_table_takes_energy_params():
+    """A scene whose parameters declare `energy_params` (the bulge example does) gets
+    --energy-param from path_cli: the values reach its law (the moduli as weights, scaled to its
+    μ), they are part of the run's identity (its own folder), and a modulus given without the
+    others is refused in one line, as on the domes."""
+    from examples.bulge import plan
+
+    from parameters import ParameterError
+
+    default = plan(["--quiet"])
+    mr = plan(["--energy", "mooney_rivlin", "--energy-param", "c1=0.8", "--energy-param", "c2=0.2", "--quiet"])
+    assert mr.params.energy_params == {"c1": 0.8, "c2": 0.2}
+    assert mr.identity.fingerprint != default.identity.fingerprint and mr.folder.path != default.folder.path
+    law = BulgeScene(mr.params.__class__(**{**mr.params.as_dict(), "n_radial": 4})).solid.energy
+    assert law.shear_modulus() == pytest.approx(mr.params.mu, rel=1e-12)
+    assert law.c2 == pytest.approx(0.2 * mr.params.mu / 2, rel=1e-12)      # μ = 2 (c1 + c2)
+    with pytest.raises(ParameterError, match="c1"):
+        plan(["--energy", "mooney_rivlin", "--energy-param", "c2=0.2", "--quiet"])
+
+
 def test_the_readme_energy_example_gets_the_scenes_shear_modulus():
     """examples/new_energy_b22.py (README, "Add a strain energy"; `make examples` traces the dome
     with it): its law declares its modulus a stress, so a scene scales it to the dome's μ and its

@@ -23,8 +23,8 @@ from mpi4py import MPI
 from scenes.base import LoadedScene
 from solvers.continuation import ContinuationSettings
 from workflows.run.cases import Folder, folder_for
-from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_interrupt, given_settings,
-                               petsc_identity, say, validate_out)
+from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_interrupt,
+                               energy_params_from, given_settings, petsc_identity, say, validate_out)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, write_csv, write_json
 from workflows.run.provenance import write_meta
@@ -86,15 +86,23 @@ class PathPlan:
 def path_cli(module: str, doc: str, params_class, scene_class):
     """The `main(argv)` of a PathScene's CLI `python -m <module>`: an option per declared field
     of `params_class` and of the path settings (a path setting the scene's parameters declare too,
-    e.g. max_steps, is the scene's), PETSc options under -<name>_, --out, --quiet."""
+    e.g. max_steps, is the scene's), PETSc options under -<name>_, --out, --quiet; and, if the
+    parameters have an `energy_params` table (a field declared with option=False, as
+    scenes.dome.DomeParams'), --energy-param NAME=VALUE into it."""
     name = module.rpartition(".")[2]
     own = tuple(f.name for f in fields(params_class))
     prefix = f"{name}_"
     workflow = module.removeprefix("workflows.")
 
+    takes_energy_params = "energy_params" in own
+
     def build_parser() -> Parser:
         parser = Parser(f"python -m {module}", doc, (prefix,))
         add_settings(parser, params_class)
+        if takes_energy_params:
+            parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
+                                help="a further parameter of the energy, e.g. c1=0.8 (repeatable; the moduli "
+                                     "together, as weights scaled to the scene's shear modulus)")
         add_settings(parser, ContinuationSettings, skip=own)
         parser.add_argument("--out", help=f"output folder (default results/{name}/<case>)")
         parser.add_argument("--quiet", action="store_true", help="print only the result line")
@@ -102,7 +110,10 @@ def path_cli(module: str, doc: str, params_class, scene_class):
 
     def plan(argv=None) -> PathPlan:
         args = build_parser().parse(argv)
-        params = params_class(**given_settings(args, params_class))
+        values = given_settings(args, params_class)
+        if takes_energy_params and args.energy_param:
+            values["energy_params"] = energy_params_from(args.energy_param)
+        params = params_class(**values)
         settings = ContinuationSettings(**{**{f.name: getattr(params, f.name) for f in fields(params)
                                               if f.name in ContinuationSettings.__dataclass_fields__},
                                            **given_settings(args, ContinuationSettings, skip=own)})
