@@ -17,7 +17,7 @@ from workflows.figures.style import figure_cli, plt, save
 from workflows.run.output import RESULTS, read_csv, read_json
 
 DIR = RESULTS / "benchmarks" / "peers"
-SOLVERS = {"ours": ("C0", "o", "ours (adaptive, extrema solved for)"),
+SOLVERS = {"ours": ("C0", "o", "ours (adaptive step; extrema solved for or by Hermite)"),
            "dolfiny Crisfield": ("C1", "s", "dolfiny 0.9 Crisfield (fixed h)"),
            "PETSc SNESNEWTONAL": ("C2", "^", "PETSc 3.22 SNESNEWTONAL (fixed h)")}
 ERRORS = {"p_cr_kPa": "relative error of P$_{cr}$", "dV_cr_ml": "relative error of ΔV at P$_{cr}$"}
