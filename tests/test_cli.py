@@ -182,6 +182,19 @@ def test_a_petsc_value_petsc_cannot_take_is_one_line_and_exit_2(tmp_path):
     assert "-snap_snes_type foo" in r.stderr and not (tmp_path / "run").exists()
 
 
+def test_a_petsc_value_petsc_cannot_take_in_petsc_options_is_one_line_and_exit_2(tmp_path):
+    """The same check for PETSC_OPTIONS, which PETSc reads itself: not a traceback from the first
+    solve with a half-made result set left behind."""
+    out = tmp_path / "run"
+    env = {**os.environ, "SOFTSHELL_RESULTS": str(tmp_path / "results"), "PETSC_OPTIONS": "-snap_snes_type foo"}
+    env.pop("SOFTSHELL_CONTAINER", None)
+    r = subprocess.run([sys.executable, "-m", "workflows.snap_through", *SMALL_DOME, "--out", str(out)], cwd=REPO,
+                       env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "-snap_snes_type foo" in r.stderr and "PETSC_OPTIONS" in r.stderr
+    assert not out.exists() and not list(tmp_path.glob(".*partial*"))
+
+
 def _example(f):
     """A value for declared field f that differs from its default and passes its checks alone."""
     if f.metadata["choices"]:

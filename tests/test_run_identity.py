@@ -87,6 +87,24 @@ def test_a_variant_never_writes_the_canonical_folder(argv, differs):
     assert p.folder.name.endswith(p.identity.short)
 
 
+def test_petsc_options_from_the_environment_make_another_case(monkeypatch):
+    """PETSC_OPTIONS reach PETSc as the command line's do: a number-changing one there makes the
+    run another case, never the canonical one (whose identity is its Makefile command line alone,
+    whatever the environment of the process that computes it), and the run's recorded command
+    says so; a monitor there does not."""
+    from workflows.run import cases
+    from workflows.run.provenance import command_line
+
+    monkeypatch.setattr(cases, "_IDENTITIES", {})        # computed afresh, inside this environment
+    monkeypatch.setenv("PETSC_OPTIONS", "-fwd_snes_rtol 1e-1 -fwd_snes_atol 1e-20")
+    p = unfold_plan(["--support", "clamped"])
+    assert not p.folder.canonical and "fwd_snes_rtol" in p.folder.name
+    assert p.identity.parameters["petsc"] == {"fwd_snes_atol": "1e-20", "fwd_snes_rtol": "1e-1"}
+    assert command_line(["x", "--support", "clamped"]).startswith("PETSC_OPTIONS='-fwd_snes_rtol 1e-1 ")
+    monkeypatch.setenv("PETSC_OPTIONS", "-collapse_snes_monitor")
+    assert unfold_plan(["--support", "clamped"]).folder.canonical
+
+
 def test_the_field_format_decides_the_folder_only_where_fields_are_written():
     """The report's renders read the canonical folders' VTK fields: a run in another format (other
     files) gets its own folder; the default format, or no fields at all, keeps the canonical one."""
@@ -142,6 +160,33 @@ def test_out_may_name_a_canonical_folder_only_for_its_own_parameters():
         snap_plan(["--specimen", "B22", "--mu", "30e3", "--out", str(REPO / "results" / "snap_through" / "B22")])
     assert info.value.name == "out" and "dome.mu" in str(info.value) and "B22" in str(info.value)
     assert snap_plan(["--specimen", "B22", "--out", str(REPO / "results" / "snap_through" / "B22")]).folder.canonical
+
+
+def test_out_never_replaces_another_runs_results_or_foreign_files(tmp_path):
+    """A commit replaces its folder whole: --out may name a new or empty folder, or one holding
+    a run of the same parameters (a rerun); one holding another run's results is refused naming
+    the first parameter that differs, one holding other files is refused too; a --resume is left
+    to its checkpoint's own check."""
+    import json
+
+    a = RunIdentity("snap_through", {"dome": {"n_meridian": 12.0}})
+    b = RunIdentity("snap_through", {"dome": {"n_meridian": 14.0}})
+    held = tmp_path / "run"
+    held.mkdir()
+    (held / "manifest.json").write_text(json.dumps({"fingerprint": a.fingerprint}))
+    (held / "meta.json").write_text(json.dumps({"identity": a.as_dict()}))
+    assert not folder_for("snap_through", a, held).canonical                      # the same run again
+    with pytest.raises(ParameterError, match=r"dome.n_meridian = 12.0 \(this run has dome.n_meridian = 14.0\)"):
+        folder_for("snap_through", b, held)
+    assert folder_for("snap_through", b, held, resume=True).path == held
+    foreign = tmp_path / "mine"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("my own")
+    with pytest.raises(ParameterError, match="not a result set"):
+        folder_for("snap_through", a, foreign)
+    (tmp_path / "empty").mkdir()
+    assert folder_for("snap_through", a, tmp_path / "empty").path == tmp_path / "empty"
+    assert folder_for("snap_through", a, tmp_path / "new").path == tmp_path / "new"
 
 
 def test_first_difference_names_the_parameter():

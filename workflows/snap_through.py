@@ -289,7 +289,7 @@ def plan(argv=None) -> Plan:
            f"degree {params.degree}"
     check_budget("mesh", mesh, params.estimated_dofs(), "dofs", args.allow_large, "unknowns")
     check_budget("max_steps", params.max_steps, params.max_steps, "path_steps", args.allow_large, "path steps")
-    folder = folder_for("snap_through", identity, validate_out(args.out))
+    folder = folder_for("snap_through", identity, validate_out(args.out), resume=args.resume)
     if args.resume:
         check_resumable(staging_or_final_checkpoints(folder.path), identity)
     check_energy(params.make_energy(), "snap_through")     # a law written wrong is refused here, not by Newton

@@ -549,7 +549,7 @@ def plan(argv=None) -> Plan:
     else:
         check_budget("dt", settings.dt, span / settings.dt, "time_steps", args.allow_large,
                      "time steps (t_end, else t_max, over dt)")
-    folder = folder_for("unfolding", identity, validate_out(args.out))
+    folder = folder_for("unfolding", identity, validate_out(args.out), resume=args.resume)
     if args.resume:
         check_resumable(staging_or_final_checkpoints(folder.path), identity)
     check_energy(params.make_energy(), "unfolding")        # a law written wrong is refused here, not by Newton

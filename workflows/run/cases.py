@@ -11,6 +11,9 @@ name a canonical folder only for that case's parameters.
 from __future__ import annotations
 
 import importlib
+import json
+import os
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,8 +58,22 @@ def canonical_identities(workflow: str) -> dict[str, RunIdentity]:
         return {}
     if workflow not in _IDENTITIES:
         module = importlib.import_module(f"workflows.{workflow}")
-        _IDENTITIES[workflow] = {case: module.identity_for(argv) for case, argv in CANONICAL[workflow][1].items()}
+        with _without_petsc_environment():
+            _IDENTITIES[workflow] = {case: module.identity_for(argv) for case, argv in CANONICAL[workflow][1].items()}
     return _IDENTITIES[workflow]
+
+
+@contextmanager
+def _without_petsc_environment():
+    """A case is the Makefile's command line alone: the PETSc options of the user's environment
+    (PETSC_OPTIONS), which enter the identity of the user's own run, are not the case's (else a run
+    with number-changing options there would match "canonical" and write the case's folder)."""
+    saved = os.environ.pop("PETSC_OPTIONS", None)
+    try:
+        yield
+    finally:
+        if saved is not None:
+            os.environ["PETSC_OPTIONS"] = saved
 
 
 @dataclass(frozen=True)
@@ -66,6 +83,35 @@ class Folder:
     path: Path
     name: str
     canonical: bool
+
+
+def _check_not_another_run(out: Path, identity: RunIdentity) -> None:
+    """A run's commit replaces its folder whole: `--out` may name a new or empty folder, or one
+    holding a result set of these same parameters (a rerun, or a --resume), never one holding
+    another run's results or files that are not a result set."""
+    if not out.is_dir() or not any(p for p in out.iterdir() if not p.name.startswith(".")):
+        return
+    held = _read_json(out / output.MANIFEST).get("fingerprint")
+    if held == identity.fingerprint:
+        return
+    if held is None:
+        what = "files that are not a result set of this run"
+    else:
+        what = f"the results of a run with other parameters (fingerprint {str(held)[:8]})"
+        diff = identity.difference(_read_json(out / "meta.json").get("identity") or {})
+        if diff is not None:
+            name, mine, theirs = diff
+            what = f"the results of a run with {name} = {theirs!r} (this run has {name} = {mine!r})"
+    raise ParameterError("out", str(out), f"a new or empty folder, or one holding a run of these same parameters: "
+                         f"it holds {what}, which this run would replace (remove them or choose another --out)")
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
 
 
 def canonical_owner(path: Path) -> tuple[str, str] | None:
@@ -81,9 +127,11 @@ def canonical_owner(path: Path) -> tuple[str, str] | None:
     return None
 
 
-def folder_for(workflow: str, identity: RunIdentity, out: Path | None = None) -> Folder:
+def folder_for(workflow: str, identity: RunIdentity, out: Path | None = None, resume: bool = False) -> Folder:
     """The folder a run of `workflow` with `identity` writes: `out` if given (a canonical
-    folder only for its own case), else its canonical folder, else one of its own."""
+    folder only for its own case; another folder only if it is new or empty or holds a run of
+    these parameters — a --resume is checked against its checkpoint instead), else its canonical
+    folder, else one of its own."""
     if out is not None:
         owner = canonical_owner(out)
         if owner is not None:
@@ -96,6 +144,8 @@ def folder_for(workflow: str, identity: RunIdentity, out: Path | None = None) ->
                                      f"which only its canonical parameters write (this run differs in {name}: "
                                      f"{theirs!r} there, {mine!r} here)")
             return Folder(Path(out), case, True)
+        if not resume:
+            _check_not_another_run(Path(out), identity)
         return Folder(Path(out), Path(out).name, False)
     base, _ = CANONICAL.get(workflow, ((workflow.rpartition(".")[2],), {}))
     cases = canonical_identities(workflow)

@@ -285,15 +285,17 @@ def petsc_identity(petsc: dict[str, str]) -> dict[str, str]:
 
 def apply_petsc_options(petsc: dict[str, str]) -> None:
     """Write command-line PETSc options into PETSc's database (before any solver is created;
-    solvers.snes.set_options never overwrites an option set here)."""
-    if not petsc:
+    solvers.snes.set_options never overwrites an option set here), and let PETSc try them and
+    those of PETSC_OPTIONS (which PETSc read itself at start) on throw-away solvers."""
+    _, from_env = split_petsc(os.environ.get("PETSC_OPTIONS", "").split())
+    if not petsc and not from_env:
         return
     from petsc4py import PETSc
 
     db = PETSc.Options()
     for name, value in petsc.items():
         db.setValue(name, value)
-    _dry_run(petsc)
+    _dry_run({**from_env, **petsc})
 
 
 def _dry_run(petsc: dict[str, str]) -> None:
@@ -317,6 +319,8 @@ def _dry_run(petsc: dict[str, str]) -> None:
             obj.setFromOptions()
         except PETSc.Error as exc:
             given = " ".join(f"-{k} {v}".strip() for k, v in petsc.items() if k.startswith(prefix))
+            if any(k.startswith(prefix) for k in split_petsc(os.environ.get("PETSC_OPTIONS", "").split())[1]):
+                given += " (with PETSC_OPTIONS)"
             raise ParameterError(f"-{prefix}…", given, f"PETSc options PETSc can take (it refused them: error "
                                  f"code {exc.ierr}; see -help of PETSc)") from None
         finally:

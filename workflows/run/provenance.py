@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import datetime
+import os
 import platform
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -56,7 +58,8 @@ def command_line(argv: list[str] | None = None) -> str:
     spec = getattr(main, "__spec__", None)
     head = [f"python3 -m {spec.name}"] if spec is not None and spec.name else ["python3", relative(argv[0])]
     args = [relative(a) if (a.startswith("/") and Path(a).exists()) else a for a in argv[1:]]
-    return " ".join(head + args)
+    env = os.environ.get("PETSC_OPTIONS", "").strip()       # PETSc reads them too: part of the command
+    return " ".join(([f"PETSC_OPTIONS={shlex.quote(env)}"] if env else []) + head + args)
 
 
 def versions() -> dict:
@@ -79,8 +82,6 @@ def versions() -> dict:
 
 
 def machine(comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
-    import os
-
     return {
         "hostname": platform.node(),
         "platform": platform.platform(),
