@@ -66,6 +66,8 @@ from parameters import ParameterError, Range, check, check_choice, check_positiv
 from solvers.snes import NonlinearProblem, SolverError, assemble_load_vector, set_options, unique_prefix
 
 SCHEMES = ("generalized_alpha", "newmark", "backward_euler")
+# the second-order members, whose local error estimate (Scheme.error_constant) an adaptive step needs
+ADAPTIVE_SCHEMES = ("generalized_alpha", "newmark")
 ERROR_NORMS = ("max", "mass")      # of the adaptive step's local error estimate (StepControl.norm)
 # Newton of the implicit steppers: full steps (no line search: near the residual's round-off floor
 # a backtracking search fails although the solve has converged) and a correction-based stop
@@ -119,9 +121,9 @@ class Scheme:
         """C of the local displacement error C Δt³ u⃛ ≈ C Δt² (a_{n+1} − a_n) (second-order members):
         u_{n+1} − u_n − Δt v_n = Δt² ((½ − β) a_n + β a_{n+1}) with a_n ≈ ü(t_n + (α_m − α_f)Δt)
         against the Taylor series' ½Δt² ü + Δt³ u⃛/6."""
-        if self.name == "backward_euler":
+        if self.name not in ADAPTIVE_SCHEMES:
             raise ParameterError("scheme", self.name, "a second-order scheme for an adaptive step "
-                                 "(generalized_alpha or newmark)", "time stepper")
+                                 f"({' or '.join(ADAPTIVE_SCHEMES)})", "time stepper")
         return self.beta + 0.5 * (self.alpha_m - self.alpha_f) - 1.0 / 6.0
 
 

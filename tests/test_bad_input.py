@@ -35,6 +35,14 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("unfolding", ["--scheme", "leapfrog"], "scheme"),
     ("unfolding", ["--rho-inf", "1.5"], "rho_inf"),
     ("unfolding", ["--params", "{bad_toml}"], "params"),
+    # the collapse's settings that conflict or that the run would ignore: refused by plan() (UNFOLDING_PLAN_REFUSALS)
+    ("unfolding", ["--scheme", "backward_euler"], "scheme"),                         # adaptive: no error estimate
+    ("unfolding", ["--error-norm", "l2"], "error_norm"),
+    ("unfolding", ["--dt", "0.02", "--tol", "1e-4"], "tol"),
+    ("unfolding", ["--dt", "0.02", "--dt-initial", "0.01"], "dt_initial"),
+    ("unfolding", ["--dt", "0.02", "--error-norm", "mass"], "error_norm"),
+    ("unfolding", ["--scheme", "newmark", "--rho-inf", "0.5"], "rho_inf"),
+    ("unfolding", ["--scheme", "backward_euler", "--dt", "0.02", "--rho-inf", "0.5"], "rho_inf"),
     ("sphere_inflation", ["--refine", "0"], "refine"),
     # numbers that overflow or underflow what the scene can represent
     ("snap_through", ["--specimen", "B22", "--mu", "1e-300"], "mu"),
@@ -185,3 +193,65 @@ def test_an_output_that_would_vanish_with_the_container_is_refused(tmp_path, mon
 def test_the_catalogue_is_long_enough():
     assert len(CASES) >= 70
     assert len({(c[0], tuple(c[1])) for c in CASES}) == len(CASES)
+
+
+# (argv, the parameter named, a piece of what the message must say is allowed): settings of the
+# collapse that the stepper used to refuse only inside run() (after the result set's .partial
+# folder existed), and settings the run ignores (each would have made a case folder of its own
+# with the numbers of the run without it)
+UNFOLDING_PLAN_REFUSALS = [
+    (["--scheme", "backward_euler"], "scheme", "--dt"),                     # a fixed step makes it valid
+    (["--error-norm", "l2"], "error_norm", "one of max, mass"),
+    (["--dt", "0.02", "--tol", "1e-4"], "tol", "fixed step"),
+    (["--dt", "0.02", "--dt-initial", "0.01"], "dt_initial", "a fixed step has no initial adaptive step"),
+    (["--dt", "0.02", "--error-norm", "mass"], "error_norm", "a fixed step has no error control"),
+    (["--scheme", "newmark", "--rho-inf", "0.5"], "rho_inf", "only generalized_alpha"),
+    (["--scheme", "backward_euler", "--dt", "0.02", "--rho-inf", "0.9"], "rho_inf", "only generalized_alpha"),
+]
+
+
+@pytest.mark.parametrize("argv, name, allowed", UNFOLDING_PLAN_REFUSALS,
+                         ids=[" ".join(c[0]) for c in UNFOLDING_PLAN_REFUSALS])
+def test_the_unfoldings_conflicting_or_ignored_settings_are_refused_by_plan(argv, name, allowed, sandbox):
+    from parameters import ParameterError
+    from workflows.unfolding import plan
+
+    _, results = sandbox
+    with pytest.raises(ParameterError) as info:
+        plan(argv)
+    assert info.value.name == name and allowed in info.value.allowed, str(info.value)
+    assert not results.exists()            # no case folder, no .partial: nothing was written
+
+
+@pytest.mark.parametrize("argv, same_as", [
+    (["--scheme", "newmark", "--rho-inf", "0.8"], ["--scheme", "newmark"]),          # ρ∞ at its default
+    (["--dt", "0.02", "--dt-initial", "0.001", "--error-norm", "max"], ["--dt", "0.02"]),
+    (["--scheme", "backward_euler", "--dt", "0.02"], None),                          # a fixed step: every scheme
+    (["--error-norm", "mass"], None),
+    (["--scheme", "newmark"], None),
+])
+def test_the_unfoldings_settings_at_their_defaults_are_accepted(argv, same_as, sandbox):
+    """A setting the run ignores is refused only when it differs from its default: given at its
+    default it is the run without it (the same identity, the same folder)."""
+    from workflows.unfolding import plan
+
+    p = plan(argv)
+    if same_as is not None:
+        assert p.identity == plan(same_as).identity and p.folder == plan(same_as).folder
+
+
+def test_the_unfoldings_canonical_and_study_settings_still_construct(sandbox):
+    """The refusals move no default: the canonical cases plan with their committed identities
+    (test_run_identity checks their fingerprints against results/), and every collapse setting a
+    study or benchmark builds is accepted."""
+    from workflows.run.cases import CANONICAL
+    from workflows.studies.unfolding import PREVIOUS_DEFAULT, _history, _refinements
+    from workflows.unfolding import CollapseSettings, plan
+
+    for case, argv in CANONICAL["unfolding"][1].items():
+        assert plan(argv).folder.canonical, case
+    for _, _, collapse in _refinements() + _history():
+        CollapseSettings(fields_every=0, **collapse)
+    CollapseSettings(fields_every=0, **PREVIOUS_DEFAULT[1])
+    CollapseSettings(fields_every=0, dt=0.02, t_end=0.04)                           # the peer benchmark's
+    CollapseSettings(fields_every=0, reuse_tangent=False)                           # the fidelity study's

@@ -4,6 +4,9 @@
         [--tol 1e-4 | --dt 0.02] [--t-end 20] [--scheme generalized_alpha|newmark|backward_euler] \\
         [--frames 100] [--resume]
 
+(--rho-inf: generalized_alpha only; --tol, --dt-initial, --error-norm: the adaptive step only, not
+with --dt; backward_euler: with --dt only, it has no error estimate for the adaptive step)
+
 writes results/unfolding/<case>/{timeseries.csv, forward.csv, modes.csv, summary.json, meta.json}
 and the fields of the collapse in <case>/fields/ (not committed; workflows.run.fields, time = t in γ,
 --field-format vtk|vtx|xdmf, vtk by default); with --frames N also
@@ -35,7 +38,7 @@ from forms.functionals import ScalarFunctional
 from parameters import ParameterError, Range, check, check_choice, check_field_types, check_tables, load_parameter_file
 from parameters.declare import setting
 from scenes.shell import RimSignals, ShellParams, ShellScene, SurfaceRecorder
-from solvers.generalized_alpha import ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
+from solvers.generalized_alpha import ADAPTIVE_SCHEMES, ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
 from solvers.modes import modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError
 from solvers.time_series import fft_periods, first_crossing, hermite_root
@@ -76,6 +79,9 @@ FORWARD_NEWTON = {"snes_rtol": 1e-7, "snes_atol": 1e-13, "snes_stol": 1e-10, "sn
 # the adaptive step's defaults (chosen by `unfolding_studies convergence`, see README)
 DEFAULT_TOL = 1e-3
 DEFAULT_DT_INITIAL = 1e-3
+DEFAULT_ERROR_NORM = "max"
+# generalized-α's spectral radius at infinite frequency (the other schemes have their own fixed one)
+DEFAULT_RHO_INF = 0.8
 
 
 def collapse_newton(comm: MPI.Comm, fixed_step: bool = False) -> dict:
@@ -92,12 +98,12 @@ def collapse_newton(comm: MPI.Comm, fixed_step: bool = False) -> dict:
 @dataclass(frozen=True)
 class CollapseSettings:
     scheme: str = setting("generalized_alpha", "the time integrator", choices=SCHEMES)
-    rho_inf: float = setting(0.8, "spectral radius at infinite frequency")
+    rho_inf: float = setting(DEFAULT_RHO_INF, "spectral radius at infinite frequency (generalized_alpha only)")
     dt: float | None = setting(None, "a fixed time step instead of the adaptive one (default: adaptive)", "γ")
     tol: float | None = setting(None, "local error tolerance of the adaptive step", shown_default=DEFAULT_TOL)
-    dt_initial: float = setting(DEFAULT_DT_INITIAL, "first step of the adaptive step", "γ")
-    error_norm: str = setting("max", "the adaptive step's error norm (max: the largest nodal error; mass: "
-                              "sqrt(eᵀMe))", choices=ERROR_NORMS)
+    dt_initial: float = setting(DEFAULT_DT_INITIAL, "first step of the adaptive step (not with --dt)", "γ")
+    error_norm: str = setting(DEFAULT_ERROR_NORM, "the adaptive step's error norm (max: the largest nodal error; mass: "
+                              "sqrt(eᵀMe); not with --dt)", choices=ERROR_NORMS)
     t_end: float | None = setting(None, "end time (default: both collapse times found, plus 10 %)", "γ")
     t_max: float = setting(60.0, "latest end time", "γ")
     reuse_tangent: bool = setting(True, "reuse the tangent across Newton iterations (--full-newton: no)",
@@ -107,17 +113,38 @@ class CollapseSettings:
                           "frames.npz (0: none)")
 
     def __post_init__(self):
+        """Every refusal of a collapse's settings, so that plan() makes them before anything is
+        written. A setting the run would ignore is refused too, not accepted: it would be echoed
+        as if it applied and give a case folder of its own (another fingerprint) with the numbers
+        of the run without it. Such a setting is refused only when it differs from its default,
+        so that no default (and no canonical case's fingerprint) moves."""
         owner = "unfolding"
         check_field_types(self, owner)
         check_choice("scheme", self.scheme, SCHEMES, owner)
         check("rho_inf", self.rho_inf, Range.closed(0.0, 1.0), owner)
+        if self.scheme != "generalized_alpha" and self.rho_inf != DEFAULT_RHO_INF:
+            # Scheme.named takes ρ∞ for generalized-α only (newmark's is 1, backward_euler's 0)
+            raise ParameterError("rho_inf", self.rho_inf, f"unset (or its default {DEFAULT_RHO_INF:g}) with scheme "
+                                 f"{self.scheme}: only generalized_alpha has a ρ∞ to set", owner)
+        check_choice("error_norm", self.error_norm, ERROR_NORMS, owner)
         check("t_max", self.t_max, Range.positive(), owner)
         if self.dt is not None:
             check("dt", self.dt, Range(0.0, self.t_max, False, True), owner)
             if self.tol is not None:
                 raise ParameterError("tol", self.tol, "unset when a fixed step dt is given (dt: a fixed step, "
                                      "tol: the adaptive step's error tolerance)", owner)
+            if self.dt_initial != DEFAULT_DT_INITIAL:
+                raise ParameterError("dt_initial", self.dt_initial, f"unset (or its default {DEFAULT_DT_INITIAL:g}) "
+                                     "when a fixed step dt is given: a fixed step has no initial adaptive step", owner)
+            if self.error_norm != DEFAULT_ERROR_NORM:
+                raise ParameterError("error_norm", self.error_norm, f"unset (or its default {DEFAULT_ERROR_NORM}) "
+                                     "when a fixed step dt is given: a fixed step has no error control", owner)
         else:
+            if self.scheme not in ADAPTIVE_SCHEMES:
+                # the adaptive step needs the scheme's local error estimate (Scheme.error_constant)
+                raise ParameterError("scheme", self.scheme, f"{' or '.join(ADAPTIVE_SCHEMES)} for the adaptive "
+                                     f"step ({self.scheme} has no local error estimate); with a fixed step "
+                                     "(dt, --dt) every scheme is valid", owner)
             check("tol", self.error_tol, Range.open(0.0, 1.0), owner)
             check("dt_initial", self.dt_initial, Range(0.0, self.t_max, False, True), owner)
         check("fields_every", self.fields_every, Range(0, 1e9, True, True), owner)
