@@ -75,7 +75,9 @@ def hermite_root(t0: float, t1: float, y0: float, y1: float, v0: float, v1: floa
 
 
 def fft_periods(t: np.ndarray, y: np.ndarray, n: int = 3) -> list[float]:
-    """Periods of the n strongest peaks of the spectrum of y − mean (window = the run)."""
+    """Periods of the n strongest peaks of the spectrum of y − mean (window = the run), among
+    those with at least two cycles in the window: the lowest bin's "period" is the window's own
+    length, which a drift or a slow mode fills whatever the signal's periods are."""
     if len(t) < 8:
         return []
     # (resampled onto an even grid: an adaptive run's steps vary)
@@ -84,6 +86,6 @@ def fft_periods(t: np.ndarray, y: np.ndarray, n: int = 3) -> list[float]:
     dt = float(t_even[1] - t_even[0])
     spec = np.abs(np.fft.rfft((y - y.mean()) * np.hanning(len(y))))
     freq = np.fft.rfftfreq(len(y), dt)
-    peaks = [i for i in range(1, len(spec) - 1) if spec[i] >= spec[i - 1] and spec[i] >= spec[i + 1]]
+    peaks = [i for i in range(2, len(spec) - 1) if spec[i] >= spec[i - 1] and spec[i] >= spec[i + 1]]
     peaks.sort(key=lambda i: -spec[i])
     return [float(1.0 / freq[i]) for i in peaks[:n] if freq[i] > 0]

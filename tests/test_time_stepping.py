@@ -183,3 +183,17 @@ def test_every_stepper_continues_exactly_from_its_snapshot(kind):
     st.restore(arrays, scalars)
     again = [(st.step().dt, st.t, float(st.w.x.array[0])) for _ in range(7)]
     assert again == first
+
+
+def test_fft_periods_are_the_signals_not_the_windows():
+    """A sinusoid of period 0.6 on a drift, sampled unevenly over 14.7 (the paper run's length):
+    its period comes first, within the spectrum's resolution (a bin: 0.6² / 14.7), and no
+    "period" as long as the window (the drift fills the lowest bin) is reported."""
+    from solvers.time_series import fft_periods
+
+    rng = np.random.default_rng(1)
+    t = np.sort(np.concatenate([[0.0, 14.7], rng.uniform(0.0, 14.7, 3000)]))
+    y = 0.3 * t + np.sin(2 * np.pi * t / 0.6)
+    periods = fft_periods(t, y)
+    assert periods[0] == pytest.approx(0.6, abs=0.6**2 / 14.7)
+    assert all(p <= 14.7 / 2 for p in periods)
