@@ -136,6 +136,24 @@ def test_a_new_scene_runs_through_the_generic_path_cli(tmp_path):
     assert (out / "meta.json").exists() and (out / "manifest.json").exists()
 
 
+def test_a_path_cli_scene_whose_budget_runs_out_before_its_end_exits_3(tmp_path):
+    """The bulge says where its path ends (done: the pole's height); two steps do not get there:
+    exit 3 with the diagnosis, the traced part kept, as snap_through does."""
+    import os
+    import subprocess
+    import sys
+
+    from workflows.run.output import read_json
+
+    out = tmp_path / "bulge"
+    env = {k: v for k, v in os.environ.items() if k != "SOFTSHELL_CONTAINER"}
+    r = subprocess.run([sys.executable, "-m", "examples.bulge", "--n-radial", "10", "--max-steps", "2", "--out",
+                        str(out), "--quiet"], capture_output=True, text=True, env=env)
+    assert r.returncode == 3, r.stderr
+    assert "max_steps = 2" in r.stderr and str(out) in r.stderr
+    assert read_json(out / "summary.json")["status"] == "max_steps"
+
+
 def test_a_path_cli_scene_with_an_energy_table_takes_energy_params():
     """A scene whose parameters declare `energy_params` (the bulge example does) gets
     --energy-param from path_cli: the values reach its law (the moduli as weights, scaled to its

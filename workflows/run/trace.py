@@ -131,6 +131,10 @@ def path_cli(module: str, doc: str, params_class, scene_class):
         ended = "" if summary["ended"] == summary["status"] else f" ({summary['ended']})"
         say(MPI.COMM_WORLD, f"{name}: {summary['status']}{ended}, {summary['steps']} steps, "
                             f"{extrema}; {summary['wall_s']:.1f} s → {summary['folder']}")
+        if summary["status"] == "max_steps" and type(scene).done is not LoadedScene.done:
+            # the scene says where its path ends, and the budget ran out before: as snap_through, exit 3
+            raise RunFailed(f"the path of {name} spent its max_steps = {p.settings.max_steps} before its end "
+                            f"(scene.done); the traced part is in {summary['folder']}")
         if summary["status"] == "failed":
             said = "; ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}"
                              for k, v in summary["diagnosis"].items())
