@@ -32,6 +32,8 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("unfolding", ["--nu", "0.5"], "nu"),                                            # ν ≥ 0.5, compressible
     ("unfolding", ["--dt", "-0.1"], "dt"),
     ("unfolding", ["--support", "pinned"], "support"),
+    ("unfolding", ["--frames", "-1"], "frames"),                                     # 0 (none) or 2…10000
+    ("unfolding", ["--frames", "1"], "frames"),
     ("unfolding", ["--scheme", "leapfrog"], "scheme"),
     ("unfolding", ["--rho-inf", "1.5"], "rho_inf"),
     ("unfolding", ["--params", "{bad_toml}"], "params"),

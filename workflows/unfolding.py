@@ -148,8 +148,8 @@ class CollapseSettings:
             check("tol", self.error_tol, Range.open(0.0, 1.0), owner)
             check("dt_initial", self.dt_initial, Range(0.0, self.t_max, False, True), owner)
         check("fields_every", self.fields_every, Range(0, 1e9, True, True), owner)
-        if self.frames:
-            check("frames", self.frames, Range.closed(2, 10_000), owner)
+        if self.frames and not 2 <= self.frames <= 10_000:
+            raise ParameterError("frames", self.frames, "0 (none) or an integer in [2, 10000]", owner)
         if self.t_end is not None:
             check("t_end", self.t_end, Range(0.0, self.t_max, False, True), owner)
 
