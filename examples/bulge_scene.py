@@ -21,7 +21,7 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from forms.energies import make_energy
+from forms.energies import build_energy
 from forms.functionals import PointEvaluator, ScalarFunctional
 from forms.loads import enclosed_volume
 from forms.solid import Solid
@@ -90,7 +90,7 @@ class BulgeParams:
         if not isinstance(self.energy_params, dict):
             raise ParameterError("energy_params", self.energy_params, "a table of the energy's parameters", owner)
         # an unknown energy, or a parameter it does not have, fails here in one line
-        make_energy(self.energy, shear_modulus=self.mu, **self.energy_params)
+        build_energy(self.energy, self.energy_params, shear_modulus=self.mu, modulus_option="--mu")
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -105,7 +105,7 @@ class BulgeScene(LoadedScene):
         self.params = p = params
         self.comm = comm
         self.domain = bulge_sheet(p.a, p.t, p.n_thickness, p.n_radial, comm)
-        energy = make_energy(p.energy, shear_modulus=p.mu, **p.energy_params)
+        energy = build_energy(p.energy, p.energy_params, shear_modulus=p.mu, modulus_option="--mu")
         self.solid = s = Solid(self.domain, energy, axisymmetric=True, degree=2, pressure="discontinuous")
         self.bcs = [s.fix_component(BulgeMarker.AXIS, 0), *s.clamp(BulgeMarker.RIM)]
         self.load = fem.Constant(self.domain.mesh, PETSc.ScalarType(0.0))

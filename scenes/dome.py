@@ -20,7 +20,7 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from forms.energies import make_energy
+from forms.energies import build_energy
 from forms.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
 from forms.loads import enclosed_volume
 from forms.solid import PRESSURE_ELEMENTS, Solid
@@ -160,7 +160,7 @@ class DomeParams:
         if not isinstance(self.energy_params, dict):
             raise ParameterError("energy_params", self.energy_params, "a table of the energy's parameters",
                                  "snap_through")
-        return make_energy(self.energy, shear_modulus=self.mu, **self.energy_params)
+        return build_energy(self.energy, self.energy_params, shear_modulus=self.mu, modulus_option="--mu")
 
     def continuation(self) -> ContinuationSettings:
         step = min(self.step, self.step_max)      # a smaller step_max caps the first step too

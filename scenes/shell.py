@@ -26,7 +26,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from forms.energies import REGISTRY, make_energy
+from forms.energies import REGISTRY, build_energy
 from forms.energy_evaluation import small_strain_safe_density
 from forms.functionals import BoundaryValues, PointEvaluator, ScalarFunctional
 from forms.inertia import inertial_work, kinetic_energy
@@ -100,16 +100,17 @@ class ShellParams:
                        if cls is not None and f"{self.energy}_nearly_incompressible" not in REGISTRY else "")
             raise ParameterError("energy", self.energy, "a registered compressible energy (the shell is a "
                                  "displacement formulation): " + ", ".join(compressible) + variant, owner)
-        params = dict(self.energy_params)
+        params, scene_sets = dict(self.energy_params), {}
         if "nu" in {f.name for f in dataclasses.fields(cls)}:
             if "nu" in params:
                 raise ParameterError("energy_params.nu", params["nu"], "not given: the scene's nu (--nu) is the "
                                      "energy's Poisson's ratio", owner)
-            params["nu"] = self.nu
+            params["nu"], scene_sets["nu"] = self.nu, "--nu"
         elif self.nu != ShellParams.nu:
             raise ParameterError("nu", self.nu, f"the default ({ShellParams.nu:g}) with '{self.energy}', which has "
                                  "no Poisson's ratio (its compressibility is set by its own parameters)", owner)
-        return make_energy(self.energy, shear_modulus=self.mu_r, **params)
+        return build_energy(self.energy, params, shear_modulus=self.mu_r, modulus_option="--mu-r",
+                            scene_sets=scene_sets)
 
     @property
     def R_O(self) -> float:

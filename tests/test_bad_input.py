@@ -116,6 +116,10 @@ FILES = {  # name: (file name, content)
     "missing": ("missing.json", None),
     "a_file": ("a_file", "not a folder"),
     "empty_dir": ("empty_dir", "<dir>"),
+    "u4": ("u4.toml", '[shell]\nenergy = "mooney_rivlin_nearly_incompressible"\nenergy_params = { c1 = 0.8, c2 = 0.2 }\n'),
+    "u_mu": ("u_mu.toml", "[shell]\nenergy_params = { mu = 2.0 }\n"),
+    "d4": ("d4.toml", 'energy = "mooney_rivlin"\nenergy_params = { c1 = 0.8, c2 = 0.2 }\n'),
+    "d_mu": ("d_mu.toml", "energy_params = { mu = 2.0 }\n"),
 }
 
 
@@ -180,6 +184,46 @@ def test_an_output_that_would_vanish_with_the_container_is_refused(tmp_path, mon
         assert info.value.code == 2
         err = capsys.readouterr().err
         assert "parameter 'out'" in err and "vanishes" in err
+
+
+NONE_NH = "none: 'neo_hookean' takes its modulus mu from the scene's shear modulus (--mu-r) and nu from --nu"
+NONE_NHI = "none: 'neo_hookean_incompressible' takes its modulus mu from the scene's shear modulus (--mu)"
+ENERGY_REFUSALS = [  # (module, argv, the whole error line): an energy parameter the law lacks or the scene sets
+    ("workflows.unfolding", ["--energy-param", "c2=0.2", "--t-end", "0.1"],
+     f"error: parameter 'c2' = 0.2 is invalid; allowed: {NONE_NH}"),
+    ("examples.bulge", ["--energy-param", "c1=0.8"], f"error: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NHI}"),
+    ("workflows.snap_through", ["--specimen", "B22", "--energy-param", "c1=0.8"],
+     f"error: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NHI}"),
+    # from a parameter file: the file is named in front
+    ("workflows.unfolding", ["--params", "{u4}", "--energy", "neo_hookean"],
+     f"error: parameter file {{u4}}: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NH}"),
+    ("workflows.unfolding", ["--params", "{u_mu}"],
+     "error: parameter file {u_mu}, neo_hookean: parameter 'mu' = 2.0 is invalid; allowed: not given: the scene's "
+     "shear modulus sets it (mu = 1 from the scene's mu)"),
+    ("workflows.snap_through", ["--params", "{d4}", "--specimen", "B22", "--energy", "neo_hookean_incompressible"],
+     f"error: parameter file {{d4}}: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NHI}"),
+    # the command line's c1 overrides the file's; the scene's own mu is not the file's energy parameter
+    ("workflows.unfolding", ["--params", "{u4}", "--energy", "neo_hookean", "--energy-param", "c1=0.5"],
+     f"error: parameter 'c1' = 0.5 is invalid; allowed: {NONE_NH}"),
+    ("workflows.snap_through", ["--params", "{d_mu}", "--specimen", "B22", "--mu", "0.5"],
+     "error: snap_through: parameter 'mu' = 0.5 is invalid; allowed: a finite number in [1, 1e+10]"),
+]
+
+
+@pytest.mark.parametrize("module, argv, line", ENERGY_REFUSALS, ids=[f"{c[0]}:{' '.join(c[1])}" for c in ENERGY_REFUSALS])
+def test_an_energy_parameter_the_user_may_not_give_is_refused_with_what_they_may(module, argv, line, sandbox,
+                                                                                    capsys):
+    """The refusal lists only the parameters the user may give in that scene (none here: the
+    scene's shear modulus sets the law's one modulus, the shell's --nu its nu), and names the
+    parameter file an energy parameter came from."""
+    tmp, results = sandbox
+    from workflows.run.cli import run_cli
+
+    with pytest.raises(SystemExit) as info:
+        run_cli(importlib.import_module(module).main, _argv(argv, tmp))
+    assert info.value.code == 2
+    assert capsys.readouterr().err.strip().splitlines() == _argv([line], tmp)
+    assert not results.exists() or not any(results.rglob("*"))
 
 
 def test_the_catalogue_is_long_enough():

@@ -95,6 +95,22 @@ def test_help_lists_the_energies_with_parameters_ranges_and_units(capsys):
     assert "[μ0 (the scene's unit of stress)] shear modulus" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize("module, example, argv", [
+    ("examples.bulge", "e.g. c1=0.8 and c2=0.2 with --energy mooney_rivlin",
+     ["--energy", "mooney_rivlin", "--energy-param", "c1=0.8", "--energy-param", "c2=0.2"]),
+    ("workflows.snap_through", "e.g. alpha=1.3,5.0 with --energy ogden",
+     ["--specimen", "B22", "--energy", "ogden", "--energy-param", "alpha=1.3,5.0"]),
+])
+def test_the_energy_param_example_of_the_help_is_taken(module, example, argv, tmp_path, monkeypatch):
+    """--energy-param's example in --help names the energy that takes it (the default one does
+    not), and that command line is taken."""
+    monkeypatch.setattr(output, "RESULTS", tmp_path / "results")
+    m = importlib.import_module(module)
+    action = next(a for a in m.build_parser()._actions if "--energy-param" in a.option_strings)
+    assert example in action.help
+    m.plan(argv)                  # parsed and validated, nothing written
+
+
 @pytest.mark.parametrize("workflow, argv, name", [
     ("snap_through", ["--specimn", "B18"], "specimn"),
     ("snap_through", ["--step_max", "0.5"], "step_max"),

@@ -255,6 +255,77 @@ def test_conflicting_or_ill_typed_scene_parameters_are_named(name, params, bad):
     assert info.value.name == bad
 
 
+# A parameter the law does not have: the refusal lists only what the user may give in that scene
+# (not a single modulus, which the scene's shear modulus sets, nor the shell's nu, set by --nu).
+def _scene_params(scene: str):
+    from examples.bulge_scene import BulgeParams
+    from scenes.dome import DomeParams
+    from scenes.shell import ShellParams
+
+    return {"dome": DomeParams, "bulge": BulgeParams, "shell": ShellParams}[scene]
+
+
+@pytest.mark.parametrize("scene, fields, bad, allowed", [
+    ("shell", {"energy_params": {"c2": 0.2}}, "c2",
+     "none: 'neo_hookean' takes its modulus mu from the scene's shear modulus (--mu-r) and nu from --nu"),
+    ("bulge", {"energy_params": {"c1": 0.8}}, "c1",
+     "none: 'neo_hookean_incompressible' takes its modulus mu from the scene's shear modulus (--mu)"),
+    ("dome", {"energy_params": {"c1": 0.8}}, "c1",
+     "none: 'neo_hookean_incompressible' takes its modulus mu from the scene's shear modulus (--mu)"),
+    ("dome", {"energy": "neo_hookean", "energy_params": {"c1": 0.8}}, "c1",    # no --nu on the domes
+     "a parameter of 'neo_hookean': nu; it takes its modulus mu from the scene's shear modulus (--mu)"),
+    ("shell", {"energy": "neo_hookean_nearly_incompressible", "energy_params": {"nu": 0.3}}, "nu",
+     "a parameter of 'neo_hookean_nearly_incompressible': kappa_over_mu, volumetric; it takes its modulus mu "
+     "from the scene's shear modulus (--mu-r)"),
+    ("shell", {"energy": "mooney_rivlin_nearly_incompressible", "energy_params": {"nu": 0.3}}, "nu",
+     "a parameter of 'mooney_rivlin_nearly_incompressible': c1, c2, kappa_over_mu, volumetric"),   # weights
+    ("bulge", {"energy_params": {"shear_modulus": 2.0}}, "shear_modulus",       # an argument's name: a key too
+     "none: 'neo_hookean_incompressible' takes its modulus mu from the scene's shear modulus (--mu)"),
+])
+def test_a_parameter_the_law_lacks_is_refused_with_what_the_scene_lets_the_user_give(scene, fields, bad, allowed):
+    with pytest.raises(ParameterError) as info:
+        _scene_params(scene)(**fields)
+    assert info.value.name == bad and info.value.allowed == allowed
+    assert str(info.value).endswith(f"is invalid; allowed: {allowed}") and "\n" not in str(info.value)
+
+
+def test_without_a_scene_every_parameter_of_the_law_is_listed():
+    with pytest.raises(ParameterError) as info:
+        make_energy("neo_hookean", c2=0.2)
+    assert info.value.allowed == "a parameter of 'neo_hookean': mu, nu"
+    with pytest.raises(ParameterError) as info:
+        make_energy("neo_hookean_incompressible", shear_modulus=48e3, c1=0.8)     # no option named
+    assert info.value.allowed == "none: 'neo_hookean_incompressible' takes its modulus mu from the scene's shear modulus"
+
+
+@pytest.mark.parametrize("name, scene", [(n, s) for n in sorted(REGISTRY) for s in ("dome", "bulge", "shell")
+                                         if s != "shell" or not REGISTRY[n].incompressible])   # U: compressible
+def test_every_parameter_a_refusal_lists_is_taken_and_every_other_is_refused(name, scene):
+    """Whatever the law and the scene: each parameter the refusal of an unknown one lists is taken
+    by the scene (a modulus with the law's other moduli: they are weights, given together), and
+    each one it leaves out is refused, the refusal saying what sets it."""
+    import dataclasses
+
+    cls, make = REGISTRY[name], _scene_params(scene)
+    with pytest.raises(ParameterError) as info:
+        make(energy=name, energy_params={"not_a_parameter": 1.0})
+    allowed = info.value.allowed
+    assert info.value.name == "not_a_parameter"
+    listed = (allowed.partition(": ")[2].partition(";")[0].split(", ") if allowed.startswith("a parameter of ")
+              else [])
+    assert listed or allowed.startswith(f"none: '{name}' takes ")
+    sample, stress = SAMPLE_PARAMETERS[name], cls.stress_parameters()
+    for f in dataclasses.fields(cls):
+        value = sample.get(f.name, f.default)
+        given = {n: sample[n] for n in stress} if f.name in stress else {f.name: value}
+        if f.name in listed:
+            make(energy=name, energy_params=given)
+        else:
+            assert f"{f.name} from " in allowed
+            with pytest.raises(ParameterError):
+                make(energy=name, energy_params=given)
+
+
 def test_a_scalar_is_one_term_of_a_per_term_parameter():
     e = make_energy("ogden", shear_modulus=48e3, alpha=2)
     assert e.alpha == (2.0,) and e.mu == (48e3,)

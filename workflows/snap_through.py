@@ -31,7 +31,7 @@ from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
                                check_interrupt, energy_params_from, given_settings, petsc_identity, run_cli,
-                               say, validate_out)
+                               say, saying_file_energy_params, validate_out)
 from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity, path_time
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
@@ -226,7 +226,8 @@ def build_parser() -> Parser:
     parser.add_argument("--params", help="a .json/.toml file of DomeParams fields (flat; energy_params a table)")
     add_settings(parser, DomeParams)
     parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
-                        help="a further parameter of the energy, e.g. alpha=1.3,5.0 (repeatable; units below)")
+                        help="a further parameter of the energy, e.g. alpha=1.3,5.0 with --energy ogden "
+                             "(repeatable; units below)")
     parser.add_argument("--resume", action="store_true", help="continue from the case's last checkpoint (refused "
                                                               "unless it is this run's, intact)")
     parser.add_argument("--out", help="output folder (default results/snap_through/<case>: the canonical case's "
@@ -253,12 +254,17 @@ def params_from_args(args) -> DomeParams:
             raise ParameterError(unknown[0], data[unknown[0]], "a field of DomeParams (the file is flat): "
                                  + ", ".join(DomeParams.__dataclass_fields__))
         values.update(data)
+    from_file = values.get("energy_params", {})
     if args.specimen:
         values.update(check_specimen(args.specimen))
     values.update(given_settings(args, DomeParams))
     if args.energy_param:
-        values["energy_params"] = {**values.get("energy_params", {}), **energy_params_from(args.energy_param)}
-    return DomeParams(**values)
+        given = energy_params_from(args.energy_param)
+        if isinstance(from_file, dict):        # else the file's energy_params is refused as it is
+            values["energy_params"] = {**from_file, **given}
+            from_file = {k: v for k, v in from_file.items() if k not in given}
+    with saying_file_energy_params(args.params, from_file, "snap_through"):
+        return DomeParams(**values)
 
 
 @dataclass(frozen=True)

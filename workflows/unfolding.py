@@ -43,7 +43,7 @@ from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
                                energy_params_from, given_settings, interrupt_requested, petsc_identity,
-                               run_cli, say, validate_out)
+                               run_cli, say, saying_file_energy_params, validate_out)
 from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
@@ -502,13 +502,19 @@ def _parse(argv):
                             "collapse": tuple(CollapseSettings.__dataclass_fields__)})
         shell.update(data.get("shell", {}))
         collapse.update(data.get("collapse", {}))
+    from_file = shell.get("energy_params", {})
     shell.update(given_settings(args, ShellParams))
     if args.energy_param:
-        shell["energy_params"] = {**shell.get("energy_params", {}), **energy_params_from(args.energy_param)}
+        given = energy_params_from(args.energy_param)
+        if isinstance(from_file, dict):        # else the file's energy_params is refused as it is
+            shell["energy_params"] = {**from_file, **given}
+            from_file = {k: v for k, v in from_file.items() if k not in given}
     collapse.update(given_settings(args, CollapseSettings))
     if args.full_newton:
         collapse["reuse_tangent"] = False
-    params, settings = ShellParams(**shell), CollapseSettings(**collapse)
+    with saying_file_energy_params(args.params, from_file, "unfolding"):
+        params = ShellParams(**shell)
+    settings = CollapseSettings(**collapse)
     return args, params, settings, shell_identity(params, settings, petsc=args.petsc, field_format=args.field_format)
 
 

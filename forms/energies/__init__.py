@@ -7,9 +7,9 @@ objectivity, small-strain moduli, UFL stress against finite differences).
 """
 
 from forms.energies import gent, mooney_rivlin, nearly_incompressible, neo_hookean, ogden
-from forms.energies.base import REGISTRY, StrainEnergy, make_energy, reference_stress
+from forms.energies.base import REGISTRY, StrainEnergy, build_energy, make_energy, reference_stress
 
 # Importing a module registers its energies; list them here so the registry is complete.
 ENERGY_MODULES = (neo_hookean, mooney_rivlin, ogden, gent, nearly_incompressible)
 
-__all__ = ["ENERGY_MODULES", "REGISTRY", "StrainEnergy", "make_energy", "reference_stress"]
+__all__ = ["ENERGY_MODULES", "REGISTRY", "StrainEnergy", "build_energy", "make_energy", "reference_stress"]

@@ -114,6 +114,15 @@ class StrainEnergy(abc.ABC):
         return [f.name for f in dataclasses.fields(cls) if f.metadata.get("unit") == "stress"]
 
     @classmethod
+    def single_modulus(cls) -> str | None:
+        """The name of the law's modulus when it has exactly one, scalar (e.g. μ of neo-Hookean):
+        a scene's shear modulus sets it, so it is not a parameter a user gives; else None."""
+        stress = cls.stress_parameters()
+        if len(stress) == 1 and not _field(cls, stress[0]).metadata.get("per_term"):
+            return stress[0]
+        return None
+
+    @classmethod
     def from_shear_modulus(cls, shear_modulus: float, **params) -> "StrainEnergy":
         """This energy with small-strain shear modulus `shear_modulus`, the way every scene builds it.
 
@@ -127,8 +136,7 @@ class StrainEnergy(abc.ABC):
             raise ParameterError("energy", cls.name, "an energy that declares its moduli (parameter(…, unit=\"stress\")): "
                                  "without one the scene cannot give it its shear modulus")
         given = [n for n in stress if n in params]
-        scalar_moduli = [n for n in stress if not _field(cls, n).metadata.get("per_term")]
-        if given and len(stress) == 1 and scalar_moduli:
+        if given and cls.single_modulus():
             raise ParameterError(given[0], params[given[0]], f"not given: the scene's shear modulus sets it "
                                  f"({given[0]} = {shear_modulus:g} from the scene's mu)", cls.name)
         if given and len(given) < len(stress):
@@ -235,11 +243,35 @@ def reference_stress(energy: StrainEnergy, axisymmetric: bool = False):
     return ufl.tr(P) / 3.0
 
 
+def _not_a_parameter(cls, taken: dict[str, str]) -> str:
+    """The allowed-text for a parameter `cls` does not have: its parameters a user may give in the
+    scene, i.e. all but those the scene sets (`taken`: name → what sets it), and what those are."""
+    givable = sorted(f.name for f in dataclasses.fields(cls) if f.name not in taken)
+    said = " and ".join(f"its modulus {n} from {by}" if n == cls.single_modulus() else f"{n} from {by}"
+                        for n, by in taken.items())
+    if not givable:
+        return f"none: '{cls.name}' takes {said}"
+    return f"a parameter of '{cls.name}': " + ", ".join(givable) + (f"; it takes {said}" if said else "")
+
+
 def make_energy(name: str, shear_modulus: float | None = None, **params) -> StrainEnergy:
     """Create a registered energy by name (unknown names and parameters raise ParameterError).
 
     With `shear_modulus`, the energy's own parametrisation is scaled to that small-strain shear
     modulus (e.g. c1 = μ/2 for Mooney–Rivlin with c2 = 0, μ_1 = μ for a one-term Ogden)."""
+    return build_energy(name, params, shear_modulus)
+
+
+def build_energy(name: str, params: dict, shear_modulus: float | None = None, modulus_option: str | None = None,
+                 scene_sets: dict[str, str] | None = None) -> StrainEnergy:
+    """make_energy(name, shear_modulus, **params) with the parameters as a table (a user's table:
+    whatever its keys, none is taken for an argument), the way a scene builds its law.
+
+    `modulus_option` names the scene's option for its shear modulus (e.g. "--mu"), `scene_sets`
+    the further parameters the scene sets itself (name → the option that sets it, e.g.
+    {"nu": "--nu"}; their values are in `params`): a parameter the law does not have is refused
+    with only the ones a user may give in that scene (not a single modulus, which the shear
+    modulus sets, nor those the scene sets)."""
     cls = REGISTRY.get(name) if isinstance(name, str) else None
     if cls is None:
         raise ParameterError("energy", name, "one of " + ", ".join(sorted(REGISTRY)))
@@ -248,8 +280,12 @@ def make_energy(name: str, shear_modulus: float | None = None, **params) -> Stra
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(params) - known)
     if unknown:
-        raise ParameterError(unknown[0], params[unknown[0]],
-                             f"a parameter of '{name}': " + ", ".join(sorted(known)))
+        taken = {}
+        if shear_modulus is not None and cls.single_modulus():
+            by = "the scene's shear modulus" + (f" ({modulus_option})" if modulus_option else "")
+            taken[cls.single_modulus()] = by
+        taken.update({n: by for n, by in (scene_sets or {}).items() if n in known})
+        raise ParameterError(unknown[0], params[unknown[0]], _not_a_parameter(cls, taken))
     if shear_modulus is None:
         return cls(**_expand_terms(cls, params))
     check("mu", shear_modulus, Range.positive(), name)

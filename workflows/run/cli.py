@@ -20,6 +20,7 @@ PETSc's options database before any solver is made (petsc4py never reads sys.arg
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import math
 import os
@@ -177,6 +178,24 @@ def energy_params_from(texts: list[str]) -> dict:
             raise ParameterError(f"energy-param {name}", value, "finite numbers")
         out[name] = tuple(numbers) if "," in value else numbers[0]
     return out
+
+
+@contextlib.contextmanager
+def saying_file_energy_params(path: str | None, from_file, scene: str):
+    """A ParameterError (raised in the block) about an energy parameter that came from the parameter
+    file `path` (`from_file`: the energy_params it gave that the command line did not override)
+    says so, the file in front: `parameter file u4.toml: parameter 'c1' = 0.8 is invalid; …`.
+    The scene's own refusals (owner `scene`) are not about them, unless named energy_params.NAME."""
+    try:
+        yield
+    except ParameterError as err:
+        name = str(err.name)
+        base = name.removeprefix("energy_params.").partition("[")[0]
+        ours = name.startswith("energy_params.") or err.owner != scene
+        if not path or not isinstance(from_file, dict) or base not in from_file or not ours:
+            raise
+        owner = f"parameter file {path}" + (f", {err.owner}" if err.owner else "")
+        raise ParameterError(err.name, err.value, err.allowed, owner) from None
 
 
 def with_unit(text: str, unit: str, default=None) -> str:

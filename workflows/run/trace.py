@@ -101,8 +101,9 @@ def path_cli(module: str, doc: str, params_class, scene_class):
         add_settings(parser, params_class)
         if takes_energy_params:
             parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
-                                help="a further parameter of the energy, e.g. c1=0.8 (repeatable; the moduli "
-                                     "together, as weights scaled to the scene's shear modulus)")
+                                help="a further parameter of the energy, e.g. c1=0.8 and c2=0.2 with --energy "
+                                     "mooney_rivlin (repeatable; the moduli together, as weights scaled to the "
+                                     "scene's shear modulus)")
         add_settings(parser, ContinuationSettings, skip=own)
         parser.add_argument("--out", help=f"output folder (default results/{name}/<case>)")
         parser.add_argument("--quiet", action="store_true", help="print only the result line")
