@@ -92,6 +92,11 @@ class BulgeParams:
         # an unknown energy, or a parameter it does not have, fails here in one line
         build_energy(self.energy, self.energy_params, shear_modulus=self.mu, modulus_option="--mu")
 
+    def estimated_dofs(self) -> int:
+        """The unknowns of the mesh (P2 displacement on the quadrilaterals' 9 nodes, 3 pressure dofs
+        per cell), known before it is built: path_cli refuses a mesh above the budget with it."""
+        return 2 * (2 * self.n_thickness + 1) * (2 * self.n_radial + 1) + 3 * self.n_thickness * self.n_radial
+
     def as_dict(self) -> dict:
         return asdict(self)
 

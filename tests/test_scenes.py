@@ -154,6 +154,25 @@ def test_a_path_cli_scene_whose_budget_runs_out_before_its_end_exits_3(tmp_path)
     assert read_json(out / "summary.json")["status"] == "max_steps"
 
 
+def test_a_path_cli_scene_is_held_to_the_budget_before_its_mesh_is_built(tmp_path, monkeypatch):
+    """The bulge estimates its unknowns from its parameters (exactly: 270 at 2 × 10): a mesh above
+    the budget is refused by plan(), naming the mesh counts and --allow-large, and passes with it;
+    a path budget above 5 000 steps likewise."""
+    from examples.bulge import plan
+    from examples.bulge_scene import BulgeParams
+
+    from parameters import ParameterError
+
+    monkeypatch.delenv("SOFTSHELL_CONTAINER", raising=False)     # (tmp_path is the test's own)
+    assert BulgeParams(n_radial=10).estimated_dofs() == BulgeScene(BulgeParams(n_radial=10)).num_dofs() == 270
+    with pytest.raises(ParameterError, match="n_radial = 20000.*--allow-large"):
+        plan(["--n-radial", "20000", "--n-thickness", "4", "--out", str(tmp_path / "b")])
+    assert plan(["--n-radial", "20000", "--n-thickness", "4", "--allow-large", "--out", str(tmp_path / "b")])
+    with pytest.raises(ParameterError, match="max_steps"):
+        plan(["--max-steps", "6000", "--out", str(tmp_path / "b")])
+    assert not (tmp_path / "b").exists()
+
+
 def test_a_path_cli_scene_with_an_energy_table_takes_energy_params():
     """A scene whose parameters declare `energy_params` (the bulge example does) gets
     --energy-param from path_cli: the values reach its law (the moduli as weights, scaled to its

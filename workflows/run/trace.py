@@ -23,8 +23,9 @@ from mpi4py import MPI
 from scenes.base import LoadedScene
 from solvers.continuation import ContinuationSettings
 from workflows.run.cases import Folder, folder_for
-from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_interrupt,
-                               energy_params_from, given_settings, petsc_identity, say, validate_out)
+from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
+                               check_interrupt, energy_params_from, given_settings, petsc_identity, say,
+                               validate_out)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, write_csv, write_json
 from workflows.run.provenance import write_meta
@@ -83,6 +84,13 @@ class PathPlan:
     folder: Folder
 
 
+def _mesh_fields(params) -> str:
+    """The integer fields of a scene's parameters (its mesh counts), for a budget's refusal."""
+    return ", ".join(f"{f.name} = {getattr(params, f.name)}" for f in fields(params)
+                     if isinstance(getattr(params, f.name), int) and not isinstance(getattr(params, f.name), bool)
+                     and f.name != "max_steps")
+
+
 def path_cli(module: str, doc: str, params_class, scene_class):
     """The `main(argv)` of a PathScene's CLI `python -m <module>`: an option per declared field
     of `params_class` and of the path settings (a path setting the scene's parameters declare too,
@@ -97,7 +105,7 @@ def path_cli(module: str, doc: str, params_class, scene_class):
     takes_energy_params = "energy_params" in own
 
     def build_parser() -> Parser:
-        parser = Parser(f"python -m {module}", doc, (prefix,))
+        parser = Parser(f"python -m {module}", doc, (prefix,), budget=True)
         add_settings(parser, params_class)
         if takes_energy_params:
             parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
@@ -118,6 +126,9 @@ def path_cli(module: str, doc: str, params_class, scene_class):
         settings = ContinuationSettings(**{**{f.name: getattr(params, f.name) for f in fields(params)
                                               if f.name in ContinuationSettings.__dataclass_fields__},
                                            **given_settings(args, ContinuationSettings, skip=own)})
+        check_budget("max_steps", settings.max_steps, settings.max_steps, "path_steps", args.allow_large, "path steps")
+        if hasattr(params, "estimated_dofs"):        # the mesh refused before it is built, if the scene can say
+            check_budget("mesh", _mesh_fields(params), params.estimated_dofs(), "dofs", args.allow_large, "unknowns")
         identity = RunIdentity(name, {"scene": asdict(params), "path": asdict(settings),
                                       "petsc": petsc_identity(args.petsc)})
         return PathPlan(args, params, settings, identity, folder_for(workflow, identity, validate_out(args.out)))
@@ -126,6 +137,8 @@ def path_cli(module: str, doc: str, params_class, scene_class):
         p = plan(argv)
         apply_petsc_options(p.args.petsc)
         scene = scene_class(p.params, MPI.COMM_WORLD)
+        # (a scene that cannot estimate its unknowns is held to the budget once it is built, before any solve)
+        check_budget("mesh", _mesh_fields(p.params), scene.num_dofs(), "dofs", p.args.allow_large, "unknowns")
         summary = trace(scene, p.settings, p.folder.path, p.identity, prefix, p.args.quiet)
         extrema = ", ".join(f"{e['kind']} of the {e['of']} at {scene.load_name} = {e['load']:.6g}"
                             for e in summary["extrema"]) or "no extremum"
