@@ -209,7 +209,7 @@ ENERGY_REFUSALS = [  # (module, argv, the whole error line): an energy parameter
      f"error: parameter file {{u4}}: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NH}"),
     ("workflows.unfolding", ["--params", "{u_mu}"],
      "error: parameter file {u_mu}, neo_hookean: parameter 'mu' = 2.0 is invalid; allowed: not given: the scene's "
-     "shear modulus sets it (mu = 1 from the scene's mu)"),
+     "shear modulus sets it (mu = 1 from --mu-r)"),
     ("workflows.snap_through", ["--params", "{d4}", "--specimen", "B22", "--energy", "neo_hookean_incompressible"],
      f"error: parameter file {{d4}}: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NHI}"),
     # the command line's c1 overrides the file's; the scene's own mu is not the file's energy parameter

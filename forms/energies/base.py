@@ -289,4 +289,8 @@ def build_energy(name: str, params: dict, shear_modulus: float | None = None, mo
     if shear_modulus is None:
         return cls(**_expand_terms(cls, params))
     check("mu", shear_modulus, Range.positive(), name)
+    single = cls.single_modulus()
+    if single in params and modulus_option:     # from_shear_modulus refuses it too, without the scene's option
+        raise ParameterError(single, params[single], f"not given: the scene's shear modulus sets it "
+                             f"({single} = {shear_modulus:g} from {modulus_option})", cls.name)
     return cls.from_shear_modulus(float(shear_modulus), **params)
