@@ -11,7 +11,7 @@ from dolfinx import mesh as dmesh
 from dolfinx.io import gmshio
 from mpi4py import MPI
 
-from parameters import check_choice, check_positive_int
+from parameters import ParameterError, check_choice, check_positive_int
 
 GMSH_RANK = 0
 CELL_KINDS = ("quadrilateral", "triangle")
@@ -71,6 +71,20 @@ def generate(dim: int, order: int, cell: str) -> None:
 
 def to_dolfinx(comm: MPI.Comm, markers: type[IntEnum], description: dict, gdim: int = 2) -> MeshedDomain:
     """Hand the gmsh model on GMSH_RANK to dolfinx (distributed over `comm`)."""
+    mixed = None
+    if comm.rank == GMSH_RANK:
+        # gmsh's recombination can leave triangles among the quadrilaterals of a coarse mesh, which
+        # dolfinx's gmshio does not take (an assertion deep inside it): a one-line refusal instead
+        types = gmsh.model.mesh.getElementTypes(gmsh.model.getDimension())
+        if len(types) > 1:
+            mixed = {gmsh.model.mesh.getElementProperties(t)[0]: len(gmsh.model.mesh.getElementsByType(t)[0])
+                     for t in types}
+    mixed = comm.bcast(mixed, root=GMSH_RANK)
+    if mixed:
+        kinds = ", ".join(f"{n} {name}" for name, n in mixed.items())
+        raise ParameterError("cell", description.get("cell", "quadrilateral"),
+                             f"a mesh of one cell kind (gmsh made this one of {kinds}): refine it (e.g. a larger "
+                             "--n-meridian) or use --cell triangle")
     msh, cell_tags, facet_tags = gmshio.model_to_mesh(gmsh.model if comm.rank == GMSH_RANK else None,
                                                       comm, GMSH_RANK, gdim=gdim)
     msh.topology.create_connectivity(msh.topology.dim - 1, msh.topology.dim)

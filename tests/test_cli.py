@@ -247,3 +247,15 @@ def test_every_declared_parameter_is_an_option_that_reaches_its_dataclass(module
             argv = base + ([flag] if value is True else [flag, str(value)])
             got = next(getattr(p, f.name) for p in _parsed(module, argv) if isinstance(p, type(instance)))
             assert got == value, flag
+
+
+def test_a_mesh_gmsh_cannot_make_of_one_cell_kind_is_one_line_and_exit_2(tmp_path):
+    """Quadrilaterals on a coarse meridian: gmsh's recombination leaves triangles, which dolfinx's
+    gmshio does not take (an assertion and a traceback before). The refusal comes after the
+    result set was opened, and its empty staging folder goes with it."""
+    out = tmp_path / "q8"
+    r = _subprocess(["workflows.snap_through", "--specimen", "B22", "--cell", "quadrilateral", "--n-meridian", "8",
+                     "--no-fields", "--out", str(out)], tmp_path)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "parameter 'cell'" in r.stderr and "Triangle" in r.stderr and "--cell triangle" in r.stderr
+    assert not out.exists() and not (tmp_path / ".q8.partial").exists()

@@ -115,3 +115,15 @@ def test_a_checkpoint_for_another_mesh_is_refused(tmp_path):
     r = _run(other, out, "--resume")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert "dome.n_meridian = 12.0" in r.stderr and "n_meridian = 14.0" in r.stderr
+
+
+def test_resuming_a_finished_path_changes_nothing(tmp_path):
+    """A --resume of a run that reached its stop depth restores its last state and ends there: no
+    step past the stop depth, the same path (a resumed run is an uninterrupted one)."""
+    out = tmp_path / "case"
+    short = SNAP + ["--stop-depth", "-0.9"]
+    assert _run(short, out).returncode == 0
+    before = (out / "path.csv").read_bytes()
+    r = _run(short, out, "--resume")
+    assert r.returncode == 0, r.stderr
+    assert (out / "path.csv").read_bytes() == before

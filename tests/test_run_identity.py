@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from parameters import ParameterError
-from scenes.dome import DomeParams
+from scenes.dome import DomeParams, check_specimen
 from scenes.shell import ShellParams
 from workflows.run import output
 from workflows.run.cases import CANONICAL, canonical_identities, folder_for
@@ -187,6 +187,32 @@ def test_out_never_replaces_another_runs_results_or_foreign_files(tmp_path):
     (tmp_path / "empty").mkdir()
     assert folder_for("snap_through", a, tmp_path / "empty").path == tmp_path / "empty"
     assert folder_for("snap_through", a, tmp_path / "new").path == tmp_path / "new"
+
+
+def test_out_is_neither_inside_nor_around_another_result_set(tmp_path):
+    """A result set's rerun replaces its folder whole: --out inside one is refused, and so is a
+    folder holding another result set below it (a rerun into it would delete that one)."""
+    import json
+
+    a = RunIdentity("snap_through", {"dome": {"n_meridian": 12.0}})
+    outer = tmp_path / "r1"
+    outer.mkdir()
+    (outer / "manifest.json").write_text(json.dumps({"fingerprint": a.fingerprint}))
+    with pytest.raises(ParameterError, match="outside any result set"):
+        folder_for("snap_through", a, outer / "sub")
+    (outer / "sub").mkdir()
+    (outer / "sub" / "manifest.json").write_text(json.dumps({"fingerprint": "0" * 64}))
+    with pytest.raises(ParameterError, match="holds no other result set"):
+        folder_for("snap_through", a, outer)
+
+
+def test_the_python_run_gets_the_command_lines_folder_checks(tmp_path):
+    """workflows.snap_through.run(params, out=…) refuses what --out refuses: a canonical folder
+    with other parameters (before any mesh is built or anything written)."""
+    from workflows.snap_through import run
+
+    with pytest.raises(ParameterError, match="canonical folder of case B22"):
+        run(DomeParams(**check_specimen("B22"), mu=30e3), out=SNAP.resolve() / "B22", quiet=True)
 
 
 def test_first_difference_names_the_parameter():

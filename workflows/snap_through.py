@@ -90,7 +90,9 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     the run computes or writes."""
     t_start = time.perf_counter()
     identity = identity or dome_identity(params, write_fields, field_format=field_format)
-    folder = Path(out) if out is not None else folder_for("snap_through", identity).path
+    # an `out` gets the command line's checks: never another case's canonical folder, never a
+    # folder holding another run's results or files that are not a result set
+    folder = folder_for("snap_through", identity, None if out is None else Path(out), resume=resume).path
     case = case_name(params) if out is not None else folder.name
     result_set = ResultSet(folder, identity, comm, resume=resume)
     out = result_set.path                  # everything is written into the staging folder, then swapped in
@@ -150,7 +152,10 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
         return branch(rows)
 
     tell(f"{case}: {params.control} control, {scene.num_dofs()} dofs, energy {params.energy}")
-    ended, failure = follower.run(stop)
+    if resume and rows and rows[-1]["pole_depth"] >= params.stop_depth:
+        ended, failure = "pole_below_base", None      # the checkpoint is a finished path's last state
+    else:
+        ended, failure = follower.run(stop)
     progress.close()
     if fields is not None:
         fields.close()

@@ -89,8 +89,16 @@ def _check_not_another_run(out: Path, identity: RunIdentity) -> None:
     """A run's commit replaces its folder whole: `--out` may name a new or empty folder, or one
     holding a result set of these same parameters (a rerun, or a --resume), never one holding
     another run's results or files that are not a result set."""
+    inside = next((p for p in out.parents if (p / output.MANIFEST).is_file()), None)
+    if inside is not None:
+        raise ParameterError("out", str(out), f"a folder outside any result set (this one is inside {inside}, "
+                             "which a rerun of its own would replace whole)")
     if not out.is_dir() or not any(p for p in out.iterdir() if not p.name.startswith(".")):
         return
+    nested = next((p.parent for p in out.rglob(output.MANIFEST) if p.parent != out), None)
+    if nested is not None:
+        raise ParameterError("out", str(out), f"a folder that holds no other result set (it holds {nested}, "
+                             "which this run would replace with its own)")
     held = _read_json(out / output.MANIFEST).get("fingerprint")
     if held == identity.fingerprint:
         return

@@ -482,6 +482,9 @@ def run_cli(main, argv=None) -> None:
         main(argv)
         _check_sets_committed()
     except ParameterError as exc:
+        from workflows.run import output
+
+        output.discard_empty_open_sets()     # refused after a set was opened: nothing left behind
         if rank == 0:
             print(f"error: {_one_line(exc)}", file=sys.stderr, flush=True)
         sys.exit(EXIT_BAD_INPUT)
