@@ -207,6 +207,7 @@ def test_a_petsc_value_petsc_cannot_take_in_petsc_options_is_one_line_and_exit_2
     r = subprocess.run([sys.executable, "-m", "workflows.snap_through", *SMALL_DOME, "--out", str(out)], cwd=REPO,
                        env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "Option left" not in r.stdout + r.stderr, r.stdout      # (PETSc prints it on stdout)
     assert "-snap_snes_type foo" in r.stderr and "PETSC_OPTIONS" in r.stderr
     assert not out.exists() and not list(tmp_path.glob(".*partial*"))
 
@@ -259,3 +260,14 @@ def test_a_mesh_gmsh_cannot_make_of_one_cell_kind_is_one_line_and_exit_2(tmp_pat
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "parameter 'cell'" in r.stderr and "Triangle" in r.stderr and "--cell triangle" in r.stderr
     assert not out.exists() and not (tmp_path / ".q8.partial").exists()
+
+
+def test_a_refusal_with_petsc_options_set_is_still_one_line(tmp_path):
+    """PETSc warns at exit about options no solver read ("Option left … spelling mistake"); a
+    refused run read none, so its one-line refusal must not be followed by that warning."""
+    env = {**os.environ, "SOFTSHELL_RESULTS": str(tmp_path / "results"), "PETSC_OPTIONS": "-snap_snes_max_it 3"}
+    env.pop("SOFTSHELL_CONTAINER", None)
+    r = subprocess.run([sys.executable, "-m", "workflows.snap_through", *SMALL_DOME, "--mu", "-1"], cwd=REPO,
+                       env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "Option left" not in r.stdout + r.stderr, r.stdout      # (PETSc prints it on stdout)

@@ -329,7 +329,8 @@ def failure_message(summary: dict) -> str:
     return (f"{summary.get('control')} control could not continue beyond {where}: the step was cut below its "
             f"floor {d.get('step_min', 0.0):.3g} after {d.get('attempts')} attempts; last attempt: "
             f"{d.get('last_reason')}; residual history [{hist}]; min det F = "
-            f"{'—' if min_j is None else f'{min_j:.4g}'}; negative pivots {d.get('negative_pivots')}. {kept}")
+            f"{'—' if min_j is None else f'{min_j:.4g}'}; negative pivots {d.get('negative_pivots')} "
+            f"(+{d.get('extra_pivots')} beyond the unloaded dome's, whose mixed pressure has its own). {kept}")
 
 
 def main(argv=None) -> None:

@@ -359,7 +359,8 @@ class PathFollower:
                      "step_size": h, "step_min": cfg.step_min, "last_reason": why,
                      "residual_history": result.residuals, "attempts": len(failures),
                      "tangent_load": self.point.t_lam, "tangent_response": self.point.t_r,
-                     "negative_pivots": self.last_pivots, **self.sys.diagnostics()})
+                     "negative_pivots": self.last_pivots,
+                     "extra_pivots": self.last_pivots - self.start_pivots, **self.sys.diagnostics()})
             st.step_size = next_h
         return self._accept(candidate, located, result, h, error, turn, assessment, failures)
 

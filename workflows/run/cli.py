@@ -472,6 +472,14 @@ def _check_sets_committed() -> None:
                            "(the workflow must call ResultSet.commit())")
 
 
+def _quiet_petsc_options_left() -> None:
+    """A refused run set options no solver got to read: PETSc would end the one-line refusal with
+    its "Option left … could be spelling mistake" warning about options that are not misspelt."""
+    PETSc = sys.modules.get("petsc4py.PETSc")
+    if PETSc is not None:
+        PETSc.Options().setValue("-options_left", "0")
+
+
 def run_cli(main, argv=None) -> None:
     """Run a workflow's main(argv) and turn known failures into messages and exit codes."""
     _interrupt["signal"] = None
@@ -485,6 +493,7 @@ def run_cli(main, argv=None) -> None:
         from workflows.run import output
 
         output.discard_empty_open_sets()     # refused after a set was opened: nothing left behind
+        _quiet_petsc_options_left()
         if rank == 0:
             print(f"error: {_one_line(exc)}", file=sys.stderr, flush=True)
         sys.exit(EXIT_BAD_INPUT)
@@ -496,8 +505,8 @@ def run_cli(main, argv=None) -> None:
         raise
     except KeyboardInterrupt as exc:
         if rank == 0:
-            print(f"interrupted ({exc or 'SIGINT'}); the previous results are intact, the checkpoint of the last "
-                  "completed step is kept", file=sys.stderr, flush=True)
+            print(f"interrupted ({exc or 'SIGINT'}); the previous results are intact (a run that writes checkpoints "
+                  "keeps the one of its last completed step for --resume)", file=sys.stderr, flush=True)
         sys.exit(EXIT_INTERRUPTED)
     except BaseException:
         # An unexpected error on one rank would leave the others waiting in a collective call:

@@ -265,7 +265,8 @@ def main(argv=None) -> None:
                   f"to base plane {_fmt(summ['limit_to_base_s'], 1e3)} ms ({_fmt(summ['limit_to_base_T0'])} T0); "
                   f"max p / P_cr = "
                   f"{summ['max_p_over_p_cr']:.4f}; peak E_kin = {summ['peak_kinetic_mJ']:.4g} mJ; "
-                  f"energy drift {summ['energy_drift_mJ']:.2e} of work {summ['max_work_mJ']:.3g} mJ")
+                  f"energy drift {summ['energy_drift_mJ']:.2e} mJ ({summ['energy_drift_mJ'] / summ['max_work_mJ']:.1e} of the "
+                  f"work, {summ['max_work_mJ']:.3g} mJ)")
     wall = time.perf_counter() - t_start
     write_json(out / "summary.json", {"specimen": args.specimen, "density_g_mm3": args.density, "T0_s": T0,
                                       "quasi_static": limit, "cases": summaries}, comm)
