@@ -207,8 +207,8 @@ def test_out_is_neither_inside_nor_around_another_result_set(tmp_path):
 
 
 def test_the_python_run_gets_the_command_lines_folder_checks(tmp_path):
-    """workflows.snap_through.run(params, out=…) refuses what --out refuses: a canonical folder
-    with other parameters (before any mesh is built or anything written)."""
+    """workflows.snap_through.run(params, out=…) refuses a canonical folder with other parameters,
+    as --out does (before any mesh is built or anything written)."""
     from workflows.snap_through import run
 
     with pytest.raises(ParameterError, match="canonical folder of case B22"):

@@ -90,9 +90,10 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     the run computes or writes."""
     t_start = time.perf_counter()
     identity = identity or dome_identity(params, write_fields, field_format=field_format)
-    # an `out` gets the command line's checks: never another case's canonical folder, never a
-    # folder holding another run's results or files that are not a result set
-    folder = folder_for("snap_through", identity, None if out is None else Path(out), resume=resume).path
+    # an `out` is never another case's canonical folder (the checks of its contents are the command
+    # line's: a study's own runs rewrite their scratch folders with other parameters on purpose)
+    folder = folder_for("snap_through", identity, None if out is None else Path(out), resume=resume,
+                        check_contents=False).path
     case = case_name(params) if out is not None else folder.name
     result_set = ResultSet(folder, identity, comm, resume=resume)
     out = result_set.path                  # everything is written into the staging folder, then swapped in

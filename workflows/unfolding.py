@@ -353,7 +353,8 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     modes.csv (a study's own runs, whose rows are in the study's table: nobody reads them)."""
     t_start, cpu_start = time.perf_counter(), time.process_time()
     identity = identity or shell_identity(params, settings, modes, newton, field_format=field_format)
-    folder = folder_for("unfolding", identity, None if out is None else Path(out), resume=resume).path
+    folder = folder_for("unfolding", identity, None if out is None else Path(out), resume=resume,
+                        check_contents=False).path
     case = case_name(params, settings) if out is not None else folder.name
     result_set = ResultSet(folder, identity, comm, resume=resume)
     out = result_set.path                  # everything is written into the staging folder, then swapped in

@@ -135,11 +135,12 @@ def canonical_owner(path: Path) -> tuple[str, str] | None:
     return None
 
 
-def folder_for(workflow: str, identity: RunIdentity, out: Path | None = None, resume: bool = False) -> Folder:
+def folder_for(workflow: str, identity: RunIdentity, out: Path | None = None, resume: bool = False,
+               check_contents: bool = True) -> Folder:
     """The folder a run of `workflow` with `identity` writes: `out` if given (a canonical
-    folder only for its own case; another folder only if it is new or empty or holds a run of
-    these parameters — a --resume is checked against its checkpoint instead), else its canonical
-    folder, else one of its own."""
+    folder only for its own case; with `check_contents`, as for a command line's --out, another
+    folder only if it is new or empty or holds a run of these parameters — a --resume is checked
+    against its checkpoint instead), else its canonical folder, else one of its own."""
     if out is not None:
         owner = canonical_owner(out)
         if owner is not None:
@@ -152,7 +153,7 @@ def folder_for(workflow: str, identity: RunIdentity, out: Path | None = None, re
                                      f"which only its canonical parameters write (this run differs in {name}: "
                                      f"{theirs!r} there, {mine!r} here)")
             return Folder(Path(out), case, True)
-        if not resume:
+        if check_contents and not resume:
             _check_not_another_run(Path(out), identity)
         return Folder(Path(out), Path(out).name, False)
     base, _ = CANONICAL.get(workflow, ((workflow.rpartition(".")[2],), {}))
