@@ -147,13 +147,16 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
         follower.start()
     branch = SnapBranchCheck(scene.geometry.height)   # stops where the path leaves the snap-through
 
+    def deep_enough() -> bool:
+        return rows[-1]["pole_depth"] >= params.stop_depth
+
     def stop(record: dict) -> str | None:
-        if rows[-1]["pole_depth"] >= params.stop_depth:
+        if deep_enough():
             return "pole_below_base"
         return branch(rows)
 
     tell(f"{case}: {params.control} control, {scene.num_dofs()} dofs, energy {params.energy}")
-    if resume and rows and rows[-1]["pole_depth"] >= params.stop_depth:
+    if resume and rows and deep_enough():
         ended, failure = "pole_below_base", None      # the checkpoint is a finished path's last state
     else:
         ended, failure = follower.run(stop)

@@ -156,11 +156,15 @@ def dome_front(case: str, dolfiny, steps_h: list[float], newton: list[float], re
              "newtonal": lambda h, t: newtonal.newtonal_dome(params, h, t, comm)}
     peer_steps = {name: list(steps_h) for name in peers}
 
+    def completed(name: str, h: float) -> bool:
+        """Whether the peer's fastest run at step h completed the path at one of the tolerances."""
+        return any(best[(name, h, t)]["ended"] == "pole_below_base" for t in newton)
+
     def run_peer(name: str, h: float) -> bool:
         """The peer at step h and every Newton tolerance; whether one of them completed the path."""
         for t in newton:
             keep((name, h, t), *_at_tolerance(t, tol, peers[name](h, t)))
-        return any(best[(name, h, t)]["ended"] == "pole_below_base" for t in newton)
+        return completed(name, h)
 
     for rep in range(repeat):
         for name, settings in OURS_FRONT.items():
@@ -179,8 +183,7 @@ def dome_front(case: str, dolfiny, steps_h: list[float], newton: list[float], re
             # would leave out its cheapest runs)
             for name in peers:
                 h = max(steps_h)
-                completed = any(best[(name, h, t)]["ended"] == "pole_below_base" for t in newton)
-                peer_steps[name] += steps_beyond(h, completed, lambda h, name=name: run_peer(name, h))
+                peer_steps[name] += steps_beyond(h, completed(name, h), lambda h, name=name: run_peer(name, h))
             keep(("crisfield all", 0.4), *crisfield.crisfield_dome(dolfiny, params, 0.4, "all", tol, comm))
             keep(("newtonal normal", 0.4), *newtonal.newtonal_dome(params, 0.4, tol, comm, correction="normal"))
     rows = []

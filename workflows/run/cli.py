@@ -294,11 +294,14 @@ def check_petsc_prefixes(petsc: dict[str, str], prefixes: tuple[str, ...]) -> No
                              + ", ".join(f"-{g}" for g in GLOBAL_PETSC))
 
 
+def environment_petsc() -> dict[str, str]:
+    """The PETSc options of PETSC_OPTIONS (which PETSc reads itself at start), as split_petsc gives them."""
+    return split_petsc(os.environ.get("PETSC_OPTIONS", "").split())[1]
+
+
 def petsc_identity(petsc: dict[str, str]) -> dict[str, str]:
     """The PETSc options (command line and PETSC_OPTIONS) that can change a number."""
-    env = os.environ.get("PETSC_OPTIONS", "").split()
-    _, from_env = split_petsc(env)
-    merged = {**from_env, **petsc}
+    merged = {**environment_petsc(), **petsc}
     return {k: v for k, v in sorted(merged.items()) if not _DIAGNOSTIC.search(k)}
 
 
@@ -306,7 +309,7 @@ def apply_petsc_options(petsc: dict[str, str]) -> None:
     """Write command-line PETSc options into PETSc's database (before any solver is created;
     solvers.snes.set_options never overwrites an option set here), and let PETSc try them and
     those of PETSC_OPTIONS (which PETSc read itself at start) on throw-away solvers."""
-    _, from_env = split_petsc(os.environ.get("PETSC_OPTIONS", "").split())
+    from_env = environment_petsc()
     if not petsc and not from_env:
         return
     from petsc4py import PETSc
@@ -338,7 +341,7 @@ def _dry_run(petsc: dict[str, str]) -> None:
             obj.setFromOptions()
         except PETSc.Error as exc:
             given = " ".join(f"-{k} {v}".strip() for k, v in petsc.items() if k.startswith(prefix))
-            if any(k.startswith(prefix) for k in split_petsc(os.environ.get("PETSC_OPTIONS", "").split())[1]):
+            if any(k.startswith(prefix) for k in environment_petsc()):
                 given += " (with PETSC_OPTIONS)"
             raise ParameterError(f"-{prefix}…", given, f"PETSc options PETSc can take (it refused them: error "
                                  f"code {exc.ierr}; see -help of PETSc)") from None

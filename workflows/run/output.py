@@ -282,13 +282,10 @@ def discard_empty_open_sets() -> None:
     """Remove the staging folders of this process's open result sets that hold no file yet (input
     refused after a set was opened, e.g. a mesh gmsh cannot make: nothing half-written is left),
     and release their locks; a staging folder with files in it (checkpoints) is kept."""
-    for key, rs in list(_OPEN_SETS.items()):
+    for rs in _OPEN_SETS.values():
         if rs.comm.rank == 0 and rs.path.is_dir() and not any(p.is_file() for p in rs.path.rglob("*")):
             shutil.rmtree(rs.path, ignore_errors=True)
-        if rs._lock is not None:
-            rs._lock.close()
-            rs._lock = None
-        _OPEN_SETS.pop(key, None)
+    release_open_sets()
 
 
 def release_open_sets() -> None:
