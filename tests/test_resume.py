@@ -127,3 +127,15 @@ def test_resuming_a_finished_path_changes_nothing(tmp_path):
     r = _run(short, out, "--resume")
     assert r.returncode == 0, r.stderr
     assert (out / "path.csv").read_bytes() == before
+
+
+def test_an_interrupted_run_leaves_the_fields_it_wrote_readable(tmp_path):
+    """VTK writes its .pvd (the list of states ParaView opens) only on close: an interrupted run
+    closes its field file too, so the states before the stop open as one series."""
+    run = tmp_path / "run"
+    killed = _kill_after([a for a in SNAP if a != "--no-fields"], run, lambda latest: latest["state"]["step"] >= 5)
+    assert killed.returncode == 130, killed.stderr
+    step_at_kill = json.loads((staging_dir(run) / "checkpoints" / "latest.json").read_text())["state"]["step"]
+    pvd = staging_dir(run) / "fields" / "path.pvd"
+    assert pvd.exists()
+    assert pvd.read_text().count("<DataSet") == step_at_kill + 1      # the reference state and every step

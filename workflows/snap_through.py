@@ -156,13 +156,17 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
         return branch(rows)
 
     tell(f"{case}: {params.control} control, {scene.num_dofs()} dofs, energy {params.energy}")
-    if resume and rows and deep_enough():
-        ended, failure = "pole_below_base", None      # the checkpoint is a finished path's last state
-    else:
-        ended, failure = follower.run(stop)
-    progress.close()
-    if fields is not None:
-        fields.close()
+    try:
+        if resume and rows and deep_enough():
+            ended, failure = "pole_below_base", None      # the checkpoint is a finished path's last state
+        else:
+            ended, failure = follower.run(stop)
+    finally:
+        progress.close()
+        if fields is not None:
+            # also when interrupted: VTK writes its .pvd on close, without it the states written
+            # so far (kept for --resume beside the checkpoint) open as loose pieces only
+            fields.close()
     wall = time.perf_counter() - t_start
     crit = critical_points(follower.records(), scene.V0, follower.state.extrema if follower.cfg.locate_extrema else None)
     energy, complete, energy_note = checked_energy(*energy_released(rows, crit, params.stop_depth))

@@ -398,37 +398,39 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     # first crossings, found on each new segment (and on the restored series after a resume)
     end = CollapseEnd(settings, rows)
     setup_cpu, stepping_cpu = time.process_time() - cpu_start, 0.0
-    while not end.reached(stepper.t, rows):
-        try:
-            c0 = time.process_time()
-            report = stepper.step()
-            stepping_cpu += time.process_time() - c0
-        except SolverError as exc:
-            # keep the last converged state (u_n, v_n, a_n are still the previous step's)
-            save_checkpoint()
-            raise exc.with_context(step=stepper.step_count + 1, t=round(stepper.t + stepper.dt, 12),
-                                   min_J=s.min_J(),
-                                   saved_state=f"t = {stepper.t:g} in {ckpt.dir}" if ckpt else "none (no checkpoints)") from None
-        record(report)
-        if fields is not None and stepper.step_count % settings.fields_every == 0:
-            fields.write(stepper.t)
-        stop_requested = interrupt_requested()
-        if (checkpoint_every and stepper.step_count % checkpoint_every == 0) or stop_requested:
-            save_checkpoint()
-        check_interrupt()
-        r = rows[-1]
-        if end.t_found is not None:
-            progress.set_total(end.t_found)   # the ETA is an upper bound (t_max) until both crossings are found
-        progress.update(r["t"], None if stepper.step_count % 100 else
-                        f"  t = {r['t']:8.3f}  Δt = {r['dt']:.2e}  rim u_Θ = {r['rim_u_theta']: .4e}  "
-                        f"rim u_R = {r['rim_u_R_inner']: .4e}  E = {r.get('total', math.nan):.6e}  "
-                        f"its {r['newton_its']}",
-                        t=f"{r['t']:.3f}")
-    progress.close()
+    try:
+        while not end.reached(stepper.t, rows):
+            try:
+                c0 = time.process_time()
+                report = stepper.step()
+                stepping_cpu += time.process_time() - c0
+            except SolverError as exc:
+                # keep the last converged state (u_n, v_n, a_n are still the previous step's)
+                save_checkpoint()
+                raise exc.with_context(step=stepper.step_count + 1, t=round(stepper.t + stepper.dt, 12),
+                                       min_J=s.min_J(),
+                                       saved_state=f"t = {stepper.t:g} in {ckpt.dir}" if ckpt else "none (no checkpoints)") from None
+            record(report)
+            if fields is not None and stepper.step_count % settings.fields_every == 0:
+                fields.write(stepper.t)
+            stop_requested = interrupt_requested()
+            if (checkpoint_every and stepper.step_count % checkpoint_every == 0) or stop_requested:
+                save_checkpoint()
+            check_interrupt()
+            r = rows[-1]
+            if end.t_found is not None:
+                progress.set_total(end.t_found)   # the ETA is an upper bound (t_max) until both crossings are found
+            progress.update(r["t"], None if stepper.step_count % 100 else
+                            f"  t = {r['t']:8.3f}  Δt = {r['dt']:.2e}  rim u_Θ = {r['rim_u_theta']: .4e}  "
+                            f"rim u_R = {r['rim_u_R_inner']: .4e}  E = {r.get('total', math.nan):.6e}  "
+                            f"its {r['newton_its']}",
+                            t=f"{r['t']:.3f}")
+    finally:
+        progress.close()
+        if fields is not None:
+            fields.close()   # also when interrupted or failed: VTK writes its .pvd on close
     series.finish()
     save_checkpoint()     # the final state too: a later --resume with a larger t_end continues from it
-    if fields is not None:
-        fields.close()
     stepper.destroy()
     series.destroy()
     wall, cpu = time.perf_counter() - t_start, time.process_time() - cpu_start
