@@ -68,3 +68,18 @@ def test_no_nan_reaches_a_table(tmp_path, bad):
     with pytest.raises(ValueError):
         write_json(tmp_path / "t.json", {"a": np.float64(bad)})
     assert not (tmp_path / "t.csv").exists() and not (tmp_path / "t.json").exists()
+
+
+def test_pressure_control_reports_its_highest_pressure_as_a_lower_bound_of_p_cr(tmp_path):
+    """Pressure control ends at the pressure maximum without bracketing it: no P_cr, but its
+    highest converged pressure, just below the P_cr that arc-length control locates."""
+    from workflows.snap_through import run as run_path, summary_line
+
+    arc = run_path(DomeParams(**SMALL_DOME), out=tmp_path / "arc", quiet=True, write_fields=False, checkpoint=False)
+    pressure = run_path(DomeParams(**SMALL_DOME, control="pressure"), out=tmp_path / "pressure", quiet=True,
+                        write_fields=False, checkpoint=False)
+    assert pressure["status"] == "limit_point" and pressure["p_cr_kPa"] is None
+    highest = pressure["diagnosis"]["p_highest_converged_kPa"]
+    assert 0.0 < arc["p_cr_kPa"] - highest < 1e-3 * arc["p_cr_kPa"]
+    line = summary_line(pressure, pressure["critical_points"], 1.0, tmp_path, pressure["diagnosis"])
+    assert f"P_cr ≥ {highest:.4f} kPa" in line

@@ -183,7 +183,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     if observer is not None:
         observer.finish(scene, out, {**summary, "critical_points": crit, "diagnosis": diagnosis})
     result_set.commit()
-    tell(summary_line(summary, crit, wall, folder))
+    tell(summary_line(summary, crit, wall, folder, diagnosis))
     follower.destroy()
     return {**summary, "diagnosis": diagnosis, "critical_points": crit, "folder": str(folder),
             "last_row": rows[-1] if rows else None}
@@ -193,10 +193,14 @@ def _k(v):
     return "—" if v is None else f"{v:.4f}"
 
 
-def summary_line(summary: dict, crit: dict, wall: float, out: Path) -> str:
-    return (f"{summary['case']}: {summary['status']}; P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = "
-            f"{_k(crit['dV_cr_ml'])} ml, snap-back: {crit['snap_back']}, {summary['steps']} steps, {wall:.1f} s → "
-            f"{relative(out)}")
+def summary_line(summary: dict, crit: dict, wall: float, out: Path, diagnosis: dict | None = None) -> str:
+    if crit["p_cr_kPa"] is None and diagnosis and "p_highest_converged_kPa" in diagnosis:
+        where = (f"P_cr ≥ {_k(diagnosis['p_highest_converged_kPa'])} kPa (the highest pressure it converged at; "
+                 "pressure control cannot pass the maximum)")
+    else:
+        where = f"P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = {_k(crit['dV_cr_ml'])} ml"
+    return (f"{summary['case']}: {summary['status']}; {where}, snap-back: {crit['snap_back']}, "
+            f"{summary['steps']} steps, {wall:.1f} s → {relative(out)}")
 
 
 def path_progress(params: DomeParams, row: dict) -> float:
@@ -217,8 +221,11 @@ def _status(params: DomeParams, ended: str, failure: ContinuationStopped | None,
         return ("complete" if ended != "max_steps" else "max_steps"), (notes or None)
     diag = {**failure.diagnosis, **notes}
     if params.control == "pressure":
-        return "limit_point", {**diag, "meaning": "pressure control cannot pass the pressure maximum "
-                                                  "(the dome snaps through): the path ends there, as it must"}
+        # P_cr itself is not on this path (no step passes it to bracket it): its highest converged
+        # pressure is a lower bound, the closer the smaller the last steps (step_min)
+        return "limit_point", {**diag, "p_highest_converged_kPa": diag["load"] * KPA,
+                               "meaning": "pressure control cannot pass the pressure maximum "
+                                          "(the dome snaps through): the path ends there, as it must"}
     if params.control == "volume":
         return "volume_limit", {**diag, "meaning": "volume control cannot pass a volume maximum (snap-back), "
                                                    "or failed elsewhere: see last_reason"}
@@ -348,7 +355,8 @@ def main(argv=None) -> None:
     summary = run(p.params, MPI.COMM_WORLD, p.folder.path if args.out else None, resume=args.resume, quiet=args.quiet,
                   write_fields=not args.no_fields, field_format=args.field_format, identity=p.identity)
     if args.quiet:   # run() printed nothing: the result in one line
-        say(MPI.COMM_WORLD, summary_line(summary, summary["critical_points"], summary["wall_s"], Path(summary["folder"])))
+        say(MPI.COMM_WORLD, summary_line(summary, summary["critical_points"], summary["wall_s"], Path(summary["folder"]),
+                                              summary["diagnosis"]))
     incomplete = summary["status"] in ("failed", "max_steps", "inverted_element")
     if incomplete and not (args.accept_failure and summary["p_cr_kPa"] is not None):
         raise RunFailed(failure_message(summary))
