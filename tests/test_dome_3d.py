@@ -1,7 +1,15 @@
 """The 3D dome (the section revolved) is the same body as the axisymmetric one: its volume and
-the cavity volume above its outer surface agree with the 2π r-weighted integrals of the section."""
+the cavity volume above its outer surface agree with the 2π r-weighted integrals of the section.
+The 3D check's CLI keeps what a path traced that ended before its stop and exits 3."""
 
 from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 import ufl
@@ -12,6 +20,7 @@ from forms.kinematics import axisymmetric_weight
 from forms.loads import enclosed_volume
 from geometry.dome import DomeMarker, dome, dome_3d
 from parameters import ParameterError
+from workflows.run.output import read_csv
 
 
 @pytest.fixture(scope="module")
@@ -48,3 +57,49 @@ def test_element_size_is_range_checked():
     with pytest.raises(ParameterError) as info:
         dome_3d(h=0.01)
     assert info.value.name == "h"
+
+
+# --- the CLI (workflows.studies.dome_3d): a path that ends before its stop ----------------------
+REPO = Path(__file__).resolve().parent.parent
+CROSSINGS = Path("studies", "harmonic_stability", "crossings.csv")     # the Fourier prediction it reads
+COARSE = ["--h", "14"]       # the coarsest element size it takes (4 t): 3 360 dofs, ~3 s a run
+
+
+def _run_3d(argv, tmp_path):
+    """The CLI in a subprocess, its results in a sandbox holding the committed Fourier crossings."""
+    results = tmp_path / "results"
+    (results / CROSSINGS).parent.mkdir(parents=True)
+    shutil.copy(REPO / "results" / CROSSINGS, results / CROSSINGS)
+    env = {**os.environ, "SOFTSHELL_RESULTS": str(results)}
+    env.pop("SOFTSHELL_CONTAINER", None)      # --out under tmp_path: read by this test before it vanishes
+    env.pop("PETSC_OPTIONS", None)
+    return subprocess.run([sys.executable, "-m", "workflows.studies.dome_3d", *COARSE, *argv,
+                           "--out", str(tmp_path / "run")], cwd=REPO, env=env, capture_output=True, text=True,
+                          timeout=300)
+
+
+@pytest.mark.parametrize("argv, ended, says", [
+    (["--max-steps", "1"], "max_steps", ["max_steps = 1 before its stop", "last step 1 (p ="]),
+    # one residual evaluation per Newton solve: the steps shrink to their floor at step 8
+    (["--max-steps", "20", "-dome3d_snes_max_funcs", "1"], "failed",
+     ["could not continue beyond step", "DIVERGED_FUNCTION_COUNT", "residual_history=", "step_min="]),
+])
+def test_a_3d_path_that_ends_before_its_stop_keeps_its_trace_and_exits_3(argv, ended, says, tmp_path):
+    r = _run_3d(argv, tmp_path)
+    assert r.returncode == 3, r.stderr
+    err = r.stderr.strip()
+    assert err.startswith("solver failure:") and len(err.splitlines()) == 1, err
+    assert f"the traced part is in {tmp_path / 'run'}" in err
+    for word in says:
+        assert word in err, (word, err)
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())      # committed, not staged
+    assert summary["ended"] == ended
+    assert len(read_csv(tmp_path / "run" / "path.csv")) == summary["steps"] + 1
+
+
+@pytest.mark.parametrize("ended", ["two_harmonics_unstable", "past_limit_point"])
+def test_a_3d_path_that_reaches_its_stop_is_done(ended):
+    from workflows.studies.dome_3d import unfinished
+
+    last = {"step": 20, "p_kPa": 5.6, "dV_ml": 1.9, "extra_pivots": 1}
+    assert unfinished(ended, None, last, 24, "results/studies/dome_3d_check") is None

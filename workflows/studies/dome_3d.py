@@ -8,6 +8,9 @@ of modes (cos nθ, sin nθ) in 3D, so the count must rise by two where the 2D an
 
 About 4–5 minutes on one core at the default h = t/2 (52k dofs; 264 s in the committed run); it is not part of `make figures`
 (`make check-3d`). Writes results/studies/dome_3d_check/{path.csv, summary.json, meta.json}.
+A path that ends before its stop (the follower could not continue, or --max-steps was spent before
+two harmonics turned unstable or the pressure fell) keeps what it traced and exits 3 with the
+diagnosis on stderr.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from scenes.dome import DomeParams, check_specimen
 from scenes.dome_3d import Dome3DScene
 from scenes.dome import KPA, ML
 from workflows.run.cases import folder_for
-from workflows.run.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer,
+from workflows.run.cli import (Parser, RunFailed, apply_petsc_options, check_budget, check_interrupt, integer,
                                petsc_identity, real, run_cli, say, validate_out, with_unit)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, read_csv, result_path, write_csv, write_json
@@ -49,6 +52,21 @@ def fourier_prediction(specimen: str) -> list[dict]:
     rows = [r for r in read_csv(path) if r["specimen"] == specimen and r["model"] == "default"
             and r["bifurcates"] is True and int(r["n"]) > 0]
     return sorted(({"n": int(r["n"]), "p_kPa": r["p_kPa"]} for r in rows), key=lambda r: r["p_kPa"])
+
+
+def unfinished(ended: str, failure, last: dict, max_steps: int, folder) -> str | None:
+    """Why the path ended before its stop (the diagnosis for stderr: exit 3), or None if it
+    reached it. `last` is the last accepted row of path.csv, `failure` the follower's
+    ContinuationStopped when it could not continue."""
+    if ended not in ("failed", "max_steps"):
+        return None
+    where = (f"step {last['step']} (p = {last['p_kPa']:.6g} kPa, ΔV = {last['dV_ml']:.6g} ml, "
+             f"extra negative pivots {last['extra_pivots']})")
+    kept = f"the traced part is in {folder}"
+    if ended == "max_steps":
+        return (f"the 3D path spent its max_steps = {max_steps} before its stop (two harmonics unstable, or past "
+                f"the limit point): last {where}; {kept}; a larger --max-steps traces further")
+    return f"the 3D path stopped at {where}; the follower's diagnosis: {failure}; {kept}"
 
 
 PETSC_PREFIXES = ("dome3d_",)
@@ -144,6 +162,10 @@ def main(argv=None) -> None:
         say(comm, f"negative pivots {b['from']} → {b['to']} between {b['p_before_kPa']:.3f} and "
                   f"{b['p_after_kPa']:.3f} kPa (Fourier prediction: {said})")
     say(comm, f"{ended}, {follower.state.step} steps, {wall:.0f} s → {out}")
+    # committed above: a path that ended before its stop keeps what it traced, and says so loudly
+    problem = unfinished(ended, failure, rows[-1], params.max_steps, out)
+    if problem:
+        raise RunFailed(problem)
 
 
 if __name__ == "__main__":
