@@ -97,6 +97,13 @@ def test_a_3d_path_that_ends_before_its_stop_keeps_its_trace_and_exits_3(argv, e
     assert len(read_csv(tmp_path / "run" / "path.csv")) == summary["steps"] + 1
 
 
+def test_quiet_prints_only_the_result_line(tmp_path):
+    r = _run_3d(["--max-steps", "1", "--quiet"], tmp_path)
+    lines = r.stdout.splitlines()        # no header, no step lines: as snap_through's and path_cli's --quiet
+    assert len(lines) == 1 and lines[0].startswith("max_steps, 1 steps, "), r.stdout
+    assert lines[0].endswith(str(tmp_path / "run")) and r.returncode == 3
+
+
 @pytest.mark.parametrize("ended", ["two_harmonics_unstable", "past_limit_point"])
 def test_a_3d_path_that_reaches_its_stop_is_done(ended):
     from workflows.studies.dome_3d import unfinished

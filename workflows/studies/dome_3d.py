@@ -28,6 +28,7 @@ from workflows.run.cli import (Parser, RunFailed, apply_petsc_options, check_bud
                                petsc_identity, real, run_cli, say, validate_out, with_unit)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, read_csv, result_path, write_csv, write_json
+from workflows.run.progress import teller
 from workflows.run.provenance import write_meta
 
 COLUMNS = ["step", "p_kPa", "dV_ml", "extra_pivots", "newton_its", "min_J", "wall_s"]
@@ -84,7 +85,7 @@ def build_parser() -> Parser:
     parser.add_argument("--h", type=real, default=None, help=with_unit("element size", "mm", "t/2"))
     parser.add_argument("--max-steps", type=integer, default=24, help=with_unit("path steps at most", "1", 24))
     parser.add_argument("--out", help="output folder (default results/studies/dome_3d_check)")
-    parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--quiet", action="store_true", help="print only the result line")
     return parser
 
 
@@ -125,18 +126,18 @@ def main(argv=None) -> None:
     rows = [{"step": 0, "p_kPa": 0.0, "dV_ml": 0.0, "extra_pivots": 0, "newton_its": 0, "min_J": 1.0,
              "wall_s": time.perf_counter() - t0}]
     prediction = fourier_prediction(args.specimen)
-    say(comm, f"{args.specimen} in 3D: {solid.num_dofs()} dofs, h = {h:g} mm; Fourier prediction: "
-              + ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in prediction[:3]))
+    tell = teller(args.quiet, comm)      # --quiet: only the result line (as the other path CLIs)
+    tell(f"{args.specimen} in 3D: {solid.num_dofs()} dofs, h = {h:g} mm; Fourier prediction: "
+         + ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in prediction[:3]))
 
     def on_accept(record: dict) -> None:
         rows.append({"step": record["step"], "p_kPa": record["load"] * KPA, "dV_ml": (record["response"] - V0) * ML,
                      "extra_pivots": record["extra_pivots"], "newton_its": record["newton_its"],
                      "min_J": solid.min_J(), "wall_s": time.perf_counter() - t0})
         check_interrupt(comm)
-        if not args.quiet:
-            r = rows[-1]
-            say(comm, f"  step {r['step']:3d}  p = {r['p_kPa']:.4f} kPa  extra negative pivots {r['extra_pivots']}  "
-                      f"its {r['newton_its']}  {r['wall_s']:.0f} s")
+        r = rows[-1]
+        tell(f"  step {r['step']:3d}  p = {r['p_kPa']:.4f} kPa  extra negative pivots {r['extra_pivots']}  "
+             f"its {r['newton_its']}  {r['wall_s']:.0f} s")
 
     follower.on_accept = on_accept
     # stop once the two lowest harmonics (two pairs of modes) have turned unstable, or the pressure falls
@@ -159,8 +160,8 @@ def main(argv=None) -> None:
     out = result_set.commit()
     for b in found:
         said = ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in b["predicted"]) or "none"
-        say(comm, f"negative pivots {b['from']} → {b['to']} between {b['p_before_kPa']:.3f} and "
-                  f"{b['p_after_kPa']:.3f} kPa (Fourier prediction: {said})")
+        tell(f"negative pivots {b['from']} → {b['to']} between {b['p_before_kPa']:.3f} and "
+             f"{b['p_after_kPa']:.3f} kPa (Fourier prediction: {said})")
     say(comm, f"{ended}, {follower.state.step} steps, {wall:.0f} s → {out}")
     # committed above: a path that ended before its stop keeps what it traced, and says so loudly
     problem = unfinished(ended, failure, rows[-1], params.max_steps, out)
