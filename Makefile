@@ -179,7 +179,7 @@ $(STUDY)/fidelity/study.csv: $(UNF)/paper/summary.json $(DEPS_workflows.studies.
 $(STUDY)/ogden/table.csv: $(DEPS_workflows.studies.cross_scene)
 	$(PY) -m workflows.studies.cross_scene ogden
 $(STUDY)/pcr_methods/study.csv: $(SNAP)/mesh_study/study.csv $(DEPS_workflows.studies.pcr_methods)
-	$(PY) -m workflows.studies.pcr_methods
+	$(PY) -m workflows.studies.pcr_methods --quiet
 $(STUDY)/continuation/summary.json: $(DEPS_workflows.studies.continuation)
 	$(PY) -m workflows.studies.continuation --quiet
 $(STUDY)/harmonic_stability/summary.json: $(DEPS_workflows.studies.harmonic_stability)

@@ -271,3 +271,33 @@ def test_a_refusal_with_petsc_options_set_is_still_one_line(tmp_path):
                        env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "Option left" not in r.stdout + r.stderr, r.stdout      # (PETSc prints it on stdout)
+
+
+def test_pcr_methods_quiet_drops_the_progress_lines_and_is_the_same_case(tmp_path, monkeypatch, capsys):
+    """--quiet (as the other studies') drops the progress lines (the warm-up, each P_ref, a line
+    per run) and keeps the table of results; it changes no number, so it is the same case (the
+    Makefile's run with --quiet keeps the committed folder). The runs are stood in for: only what
+    is printed is looked at."""
+    from workflows.studies import pcr_methods as pm
+
+    assert pm.identity_for(["--quiet"]) == pm.identity_for([])
+    monkeypatch.setattr(output, "RESULTS", tmp_path / "results")
+    monkeypatch.delenv("SOFTSHELL_CONTAINER", raising=False)
+    method = pm.methods("B22")[0]
+    monkeypatch.setattr(pm, "methods", lambda case: [method])
+    monkeypatch.setattr(pm, "warm_up", lambda method_lists, out, comm: {pm._form_key(method.fields): 0.1})
+    monkeypatch.setattr(pm, "reference", lambda case, out, comm: (4.0, "stood in"))
+    row = {**dict.fromkeys(pm.COLUMNS, ""), "specimen": "B22", "family": method.family, "label": method.label,
+           "p_cr_kPa": 4.1, "rel_error": 0.025, "wall_s": 0.5, "cpu_s": 0.4, "status": "complete"}
+    monkeypatch.setattr(pm, "measure", lambda case, m, p_ref, out, comm, repeats=1: dict(row))
+    printed = {}
+    for quiet in (False, True):
+        argv = ["--specimens", "B22", "--out", str(tmp_path / f"quiet_{quiet}"), *(["--quiet"] if quiet else [])]
+        assert _code(pm.main, argv) == 0
+        printed[quiet] = capsys.readouterr().out
+    progress = ["pcr_methods: warming up", "B22: P_ref = 4.00000 kPa", f"  {method.label}"]
+    assert all(line in printed[False] for line in progress)
+    assert not any(line in printed[True] for line in progress), printed[True]
+    quiet = printed[True].strip().splitlines()        # the table, the P_ref of each specimen, the total
+    assert quiet[0].startswith("| specimen |") and f"| B22 | {method.label} |" in printed[True]
+    assert "P_ref B22 = 4.00000 kPa (stood in)" in quiet and quiet[-1].endswith(str(tmp_path / "quiet_True"))

@@ -3,7 +3,7 @@ charted by `snap_through_studies mesh`): element degree and formulation, the pen
 the control.
 
     python -m workflows.studies.pcr_methods                    # B22 and B26 (about 25 s on one core)
-    python -m workflows.studies.pcr_methods --specimens B22
+    python -m workflows.studies.pcr_methods --specimens B22 [--quiet]
 
 Every point is a real run of workflows.snap_through on the default graded mesh (2 × 24) unless its
 label says otherwise, timed around the whole run (meshing, set-up, the path to just past P_cr, its
@@ -52,6 +52,7 @@ from workflows.run.cases import folder_for
 from workflows.run.cli import Parser, integer, run_cli, say, validate_out, with_unit
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, read_csv, result_path, write_csv, write_json
+from workflows.run.progress import teller
 from workflows.run.provenance import write_meta
 from workflows.snap_through import run
 
@@ -209,26 +210,29 @@ def study_identity(cases: tuple[str, ...], repeats: int) -> RunIdentity:
     return RunIdentity("pcr_methods", {"specimens": list(cases), "repeats": repeats})
 
 
-def study(cases: tuple[str, ...], repeats: int = 1, comm: MPI.Comm = MPI.COMM_WORLD, folder=None) -> list[dict]:
+def study(cases: tuple[str, ...], repeats: int = 1, comm: MPI.Comm = MPI.COMM_WORLD, folder=None,
+          quiet: bool = False) -> list[dict]:
+    """Every method on every specimen; `quiet` drops the progress lines (the table at the end stays)."""
     t_start = time.perf_counter()
+    tell = teller(quiet, comm)
     identity = study_identity(cases, repeats)
     folder = folder or folder_for("studies.pcr_methods", identity).path
     result_set = ResultSet(folder, identity, comm)
     out = result_set.path
     plan = {case: methods(case) for case in cases}
-    say(comm, f"pcr_methods: warming up {len({_form_key(m.fields) for ms in plan.values() for m in ms})} form sets")
+    tell(f"pcr_methods: warming up {len({_form_key(m.fields) for ms in plan.values() for m in ms})} form sets")
     warm = warm_up(plan.values(), out, comm)
     refs, rows = {}, []
     for case, ms in plan.items():
         refs[case] = reference(case, out, comm)
-        say(comm, f"{case}: P_ref = {refs[case][0]:.5f} kPa ({refs[case][1]})")
+        tell(f"{case}: P_ref = {refs[case][0]:.5f} kPa ({refs[case][1]})")
         for m in ms:
             row = measure(case, m, refs[case][0], out, comm, repeats)
             row["warmup_s"] = warm[_form_key(m.fields)]
             rows.append(row)
             err = f"{100 * row['rel_error']:.3g} %" if row.get("rel_error", "") != "" else "—"
-            say(comm, f"  {m.label:40s} P_cr = {_num(row.get('p_cr_kPa'))} kPa  error {err:>9s}  "
-                      f"{row['wall_s']:6.2f} s  {row['status']}")
+            tell(f"  {m.label:40s} P_cr = {_num(row.get('p_cr_kPa'))} kPa  error {err:>9s}  "
+                 f"{row['wall_s']:6.2f} s  {row['status']}")
     wall = time.perf_counter() - t_start
     write_csv(out / "study.csv", rows, COLUMNS, comm)
     results = {case: {"p_ref_kPa": refs[case][0], "p_ref_source": refs[case][1]} for case in cases}
@@ -287,6 +291,8 @@ def build_parser() -> Parser:
     parser.add_argument("--repeats", type=integer, default=1,
                         help=with_unit("timed runs per point, the fastest kept", "1", 1))
     parser.add_argument("--out", help="output folder (default results/studies/pcr_methods)")
+    # only what is printed: not part of the study's identity (study_identity), so --quiet is the same case
+    parser.add_argument("--quiet", action="store_true", help="no progress lines: only the table of results")
     return parser
 
 
@@ -316,7 +322,7 @@ def plan(argv=None):
 
 def main(argv=None) -> None:
     args, cases, identity, folder = plan(argv)
-    study(cases, args.repeats, folder=folder.path)
+    study(cases, args.repeats, folder=folder.path, quiet=args.quiet)
 
 
 if __name__ == "__main__":
