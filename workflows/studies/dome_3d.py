@@ -8,6 +8,9 @@ of modes (cos nθ, sin nθ) in 3D, so the count must rise by two where the 2D an
 
 About 4–5 minutes on one core at the default h = t/2 (52k dofs; 264 s in the committed run); it is not part of `make figures`
 (`make check-3d`). Writes results/studies/dome_3d_check/{path.csv, summary.json, meta.json}.
+A path that ends before its stop (the follower could not continue, or --max-steps was spent before
+two harmonics turned unstable or the pressure fell) keeps what it traced and exits 3 with the
+diagnosis on stderr.
 """
 
 from __future__ import annotations
@@ -21,10 +24,11 @@ from scenes.dome import DomeParams, check_specimen
 from scenes.dome_3d import Dome3DScene
 from scenes.dome import KPA, ML
 from workflows.run.cases import folder_for
-from workflows.run.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer,
+from workflows.run.cli import (Parser, RunFailed, apply_petsc_options, check_budget, check_interrupt, integer,
                                petsc_identity, real, run_cli, say, validate_out, with_unit)
 from workflows.run.identity import RunIdentity
 from workflows.run.output import ResultSet, read_csv, result_path, write_csv, write_json
+from workflows.run.progress import teller
 from workflows.run.provenance import write_meta
 
 COLUMNS = ["step", "p_kPa", "dV_ml", "extra_pivots", "newton_its", "min_J", "wall_s"]
@@ -51,6 +55,21 @@ def fourier_prediction(specimen: str) -> list[dict]:
     return sorted(({"n": int(r["n"]), "p_kPa": r["p_kPa"]} for r in rows), key=lambda r: r["p_kPa"])
 
 
+def unfinished(ended: str, failure, last: dict, max_steps: int, folder) -> str | None:
+    """Why the path ended before its stop (the diagnosis for stderr: exit 3), or None if it
+    reached it. `last` is the last accepted row of path.csv, `failure` the follower's
+    ContinuationStopped when it could not continue."""
+    if ended not in ("failed", "max_steps"):
+        return None
+    where = (f"step {last['step']} (p = {last['p_kPa']:.6g} kPa, ΔV = {last['dV_ml']:.6g} ml, "
+             f"extra negative pivots {last['extra_pivots']})")
+    kept = f"the traced part is in {folder}"
+    if ended == "max_steps":
+        return (f"the 3D path spent its max_steps = {max_steps} before its stop (two harmonics unstable, or past "
+                f"the limit point): last {where}; {kept}; a larger --max-steps traces further")
+    return f"the 3D path stopped at {where}; the follower's diagnosis: {failure}; {kept}"
+
+
 PETSC_PREFIXES = ("dome3d_",)
 # The 3D path's largest step: the check counts negative pivots between accepted states, so the
 # steps must separate n = 2 and n = 3 (0.69 kPa apart on B = 26). At the scene's default step_max
@@ -66,7 +85,7 @@ def build_parser() -> Parser:
     parser.add_argument("--h", type=real, default=None, help=with_unit("element size", "mm", "t/2"))
     parser.add_argument("--max-steps", type=integer, default=24, help=with_unit("path steps at most", "1", 24))
     parser.add_argument("--out", help="output folder (default results/studies/dome_3d_check)")
-    parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--quiet", action="store_true", help="print only the result line")
     return parser
 
 
@@ -107,18 +126,18 @@ def main(argv=None) -> None:
     rows = [{"step": 0, "p_kPa": 0.0, "dV_ml": 0.0, "extra_pivots": 0, "newton_its": 0, "min_J": 1.0,
              "wall_s": time.perf_counter() - t0}]
     prediction = fourier_prediction(args.specimen)
-    say(comm, f"{args.specimen} in 3D: {solid.num_dofs()} dofs, h = {h:g} mm; Fourier prediction: "
-              + ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in prediction[:3]))
+    tell = teller(args.quiet, comm)      # --quiet: only the result line (as the other path CLIs)
+    tell(f"{args.specimen} in 3D: {solid.num_dofs()} dofs, h = {h:g} mm; Fourier prediction: "
+         + ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in prediction[:3]))
 
     def on_accept(record: dict) -> None:
         rows.append({"step": record["step"], "p_kPa": record["load"] * KPA, "dV_ml": (record["response"] - V0) * ML,
                      "extra_pivots": record["extra_pivots"], "newton_its": record["newton_its"],
                      "min_J": solid.min_J(), "wall_s": time.perf_counter() - t0})
         check_interrupt(comm)
-        if not args.quiet:
-            r = rows[-1]
-            say(comm, f"  step {r['step']:3d}  p = {r['p_kPa']:.4f} kPa  extra negative pivots {r['extra_pivots']}  "
-                      f"its {r['newton_its']}  {r['wall_s']:.0f} s")
+        r = rows[-1]
+        tell(f"  step {r['step']:3d}  p = {r['p_kPa']:.4f} kPa  extra negative pivots {r['extra_pivots']}  "
+             f"its {r['newton_its']}  {r['wall_s']:.0f} s")
 
     follower.on_accept = on_accept
     # stop once the two lowest harmonics (two pairs of modes) have turned unstable, or the pressure falls
@@ -141,9 +160,13 @@ def main(argv=None) -> None:
     out = result_set.commit()
     for b in found:
         said = ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in b["predicted"]) or "none"
-        say(comm, f"negative pivots {b['from']} → {b['to']} between {b['p_before_kPa']:.3f} and "
-                  f"{b['p_after_kPa']:.3f} kPa (Fourier prediction: {said})")
+        tell(f"negative pivots {b['from']} → {b['to']} between {b['p_before_kPa']:.3f} and "
+             f"{b['p_after_kPa']:.3f} kPa (Fourier prediction: {said})")
     say(comm, f"{ended}, {follower.state.step} steps, {wall:.0f} s → {out}")
+    # committed above: a path that ended before its stop keeps what it traced, and says so loudly
+    problem = unfinished(ended, failure, rows[-1], params.max_steps, out)
+    if problem:
+        raise RunFailed(problem)
 
 
 if __name__ == "__main__":
