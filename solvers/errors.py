@@ -4,6 +4,8 @@ import the finite-element stack (about 0.5 s of a process's start)."""
 
 from __future__ import annotations
 
+import re
+
 
 class SolverError(RuntimeError):
     """A nonlinear solve that did not converge, with its diagnosis."""
@@ -22,3 +24,11 @@ class SolverError(RuntimeError):
     def with_context(self, **context) -> "SolverError":
         return SolverError("nonlinear solve failed", self.iterations, self.reason, self.residuals,
                            {**self.context, **context})
+
+
+def petsc_message(error) -> str:
+    """PETSc's own words in a petsc4py Error, on one line: its text without the 'error code N'
+    line and the '[0] Function() at file:line' frames of PETSc's traceback."""
+    lines = [line.split("] ", 1)[-1].strip() for line in str(error).splitlines()[1:]]
+    words = [line for line in lines if line and not re.match(r"\w+\(\) at \S+:\d+$", line)]
+    return "; ".join(words) or f"error code {getattr(error, 'ierr', '?')}"

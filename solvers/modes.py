@@ -17,6 +17,24 @@ from slepc4py import SLEPc
 from solvers.snes import set_options, unique_prefix
 
 
+def _options(factor: str) -> dict:
+    """The options eigenpairs_nearest_zero writes under its prefix (a user's options win)."""
+    options = {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0, "eps_target_magnitude": None,
+               "st_ksp_type": "preonly", "st_pc_type": factor, "st_pc_factor_mat_solver_type": "mumps",
+               "eps_tol": 1e-10}
+    if factor == "cholesky":
+        options["st_mat_mumps_icntl_13"] = 1     # no ScaLAPACK on the root front (an indefinite saddle K)
+    return options
+
+
+def factorisation(prefix: str, factor: str = "lu") -> tuple[str, dict, None]:
+    """The shift-and-invert factorisation of the (first) eigenpairs_nearest_zero with `prefix`, for a
+    command line's check of the user's options before any work (workflows.run.cli.apply_petsc_options):
+    its KSP's prefix (the ST's, <prefix>st_), the defaults written there, and no package it needs."""
+    st = {k.removeprefix("st_"): v for k, v in _options(factor).items() if k.startswith("st_")}
+    return prefix + "st_", st, None
+
+
 def eigenpairs_nearest_zero(K_form, M_form, bcs, nev: int, prefix: str = "eig_", factor: str = "lu",
                             require: bool = False) -> list[tuple[float, PETSc.Vec]]:
     """The eigenpairs (λ, φ) of K φ = λ M φ nearest zero at the current state (SLEPc,
@@ -28,12 +46,7 @@ def eigenpairs_nearest_zero(K_form, M_form, bcs, nev: int, prefix: str = "eig_",
     M.assemble()
     eps = SLEPc.EPS().create(K.getComm())
     pfx = unique_prefix(prefix)
-    options = {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0, "eps_target_magnitude": None,
-               "st_ksp_type": "preonly", "st_pc_type": factor, "st_pc_factor_mat_solver_type": "mumps",
-               "eps_tol": 1e-10}
-    if factor == "cholesky":
-        options["st_mat_mumps_icntl_13"] = 1     # no ScaLAPACK on the root front (an indefinite saddle K)
-    set_options(pfx, options)
+    set_options(pfx, _options(factor))
     eps.setOptionsPrefix(pfx)
     eps.setOperators(K, M)
     eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)

@@ -38,6 +38,14 @@ DEFAULT_OPTIONS = {
 if PETSc.Sys.hasExternalPackage("mumps"):
     DEFAULT_OPTIONS["pc_factor_mat_solver_type"] = "mumps"
 
+
+def factorisation(prefix: str, options: dict | None = None) -> tuple[str, dict, None]:
+    """The factorisation of a NonlinearProblem made with `prefix` and `options`, for a command
+    line's check of the user's options before any work (workflows.run.cli.apply_petsc_options):
+    its KSP's prefix, the defaults the problem writes there, and no package it needs."""
+    return prefix, {**DEFAULT_OPTIONS, **(options or {})}, None
+
+
 _REASONS = {
     getattr(PETSc.SNES.ConvergedReason, n): n
     for n in dir(PETSc.SNES.ConvergedReason)
@@ -115,7 +123,8 @@ class NonlinearProblem:
         self._jacobian_ready = False
         comm = u.function_space.mesh.comm
         self.prefix = unique_prefix(prefix)
-        set_options(self.prefix, {**DEFAULT_OPTIONS, **(options or {})})
+        _, defaults, _ = factorisation(self.prefix, options)    # (those a command line checks options with)
+        set_options(self.prefix, defaults)
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(self.prefix)
         self.snes.setFunction(self._residual, self.b)

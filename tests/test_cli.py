@@ -212,6 +212,51 @@ def test_a_petsc_value_petsc_cannot_take_in_petsc_options_is_one_line_and_exit_2
     assert not out.exists() and not list(tmp_path.glob(".*partial*"))
 
 
+@pytest.mark.parametrize("argv, given, says", [
+    # superlu takes the option alone, but not the path follower's Cholesky (its defaults, written
+    # only when the follower is built): a traceback from the first factorisation before
+    (["workflows.snap_through", *SMALL_DOME], "-snap_k_pc_factor_mat_solver_type superlu",
+     "superlu does not support factorization type CHOLESKY"),
+    (["workflows.snap_through", *SMALL_DOME], "-snap_k_pc_factor_mat_solver_type petsc", "a factorisation by mumps"),
+    (["examples.bulge", "--quiet"], "-bulge_k_pc_factor_mat_solver_type superlu", "CHOLESKY"),
+    (["workflows.sphere_inflation", "--refine", "1"], "-sphere_pc_factor_mat_solver_type foo", "solver type foo"),
+    (["workflows.unfolding", *SMALL_SHELL], "-collapse_pc_factor_mat_solver_type foo", "solver type foo"),
+    (["workflows.unfolding", *SMALL_SHELL], "-modes_st_mat_mumps_icntl_7 abc", "abc has no integer value"),
+])
+def test_a_factorisation_option_the_solvers_factorisation_cannot_take_is_one_line_and_exit_2(argv, given, says,
+                                                                                            tmp_path):
+    out = tmp_path / "run"
+    r = _subprocess([*argv, *given.split(), "--out", str(out)], tmp_path)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert given in r.stderr and says in r.stderr, r.stderr
+    assert "Option left" not in r.stdout + r.stderr, r.stdout
+    assert not out.exists() and not list(tmp_path.glob(".*partial*"))
+
+
+def test_a_factorisation_option_that_works_still_runs_and_a_misspelt_name_is_left_to_petsc(tmp_path):
+    r = _subprocess(["workflows.snap_through", *SMALL_DOME, "--stop-depth", "-0.95", "-snap_k_pc_factor_mat_solver_type",
+                     "mumps", "-snap_k_pc_factr_typo", "superlu", "--out", str(tmp_path / "run")], tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "Option left: name:-snap_k_pc_factr_typo value: superlu" in r.stdout      # PETSc's own report, at exit
+
+
+def test_the_factorisation_check_uses_the_solvers_defaults_and_leaves_only_the_users_options():
+    """The check tries the user's options over the defaults the solver will write (superlu fails with
+    a Cholesky, not with an LU), and takes those defaults out again: the solver writes them itself."""
+    from petsc4py import PETSc
+
+    db = PETSc.Options()
+    given = {"tstk_pc_factor_mat_solver_type": "superlu"}
+    try:
+        with pytest.raises(cli.ParameterError, match="tstk_pc_factor_mat_solver_type superlu.*CHOLESKY"):
+            cli.apply_petsc_options(given, [("tstk_", {"ksp_type": "preonly", "pc_type": "cholesky"}, None)])
+        cli.apply_petsc_options(given, [("tstk_", {"ksp_type": "preonly", "pc_type": "lu"}, None)])
+        assert db.getString("tstk_pc_factor_mat_solver_type") == "superlu"
+        assert not db.hasName("tstk_pc_type") and not db.hasName("tstk_ksp_type")
+    finally:
+        db.delValue("tstk_pc_factor_mat_solver_type")
+
+
 def _example(f):
     """A value for declared field f that differs from its default and passes its checks alone."""
     if f.metadata["choices"]:

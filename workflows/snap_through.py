@@ -26,7 +26,7 @@ from parameters import ParameterError, load_parameter_file
 from scenes.dome import KPA, ML, DomeParams, DomeScene, MeridianRecorder, case_name, check_specimen
 from scenes.dome_path import critical_points, energy_released
 from scenes.dome_path import LEFT_BRANCH, SnapBranchCheck, checked_energy
-from solvers.continuation import ContinuationStopped
+from solvers.continuation import ContinuationStopped, PathFollower
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
@@ -339,7 +339,7 @@ def failure_message(summary: dict) -> str:
 
 def main(argv=None) -> None:
     p = plan(argv)
-    apply_petsc_options(p.args.petsc)
+    apply_petsc_options(p.args.petsc, [PathFollower.factorisation("snap_")])
     args = p.args
     summary = run(p.params, MPI.COMM_WORLD, p.folder.path if args.out else None, resume=args.resume, quiet=args.quiet,
                   write_fields=not args.no_fields, field_format=args.field_format, identity=p.identity)

@@ -24,7 +24,7 @@ from forms.energies.base import energy_help, make_energy
 from forms.energies.checks import check_energy
 from scenes.sphere import InflatedSphere, InflationParams
 from solvers.continuation import ContinuationSettings, PathFollower, locate_extrema
-from solvers.snes import NonlinearProblem, SolverError
+from solvers.snes import NonlinearProblem, SolverError, factorisation
 from workflows.models import closed_forms
 from workflows.run.cases import folder_for
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
@@ -159,7 +159,7 @@ def plan(argv=None):
 
 def main(argv=None) -> None:
     args, params, factors, identity, folder = plan(argv)
-    apply_petsc_options(args.petsc)
+    apply_petsc_options(args.petsc, [factorisation("sphere_")])     # run_pressure_control's (the sphere's)
     comm = MPI.COMM_WORLD
     t0 = time.perf_counter()
     result_set = ResultSet(folder.path, identity, comm)

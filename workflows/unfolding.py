@@ -39,8 +39,8 @@ from parameters import ParameterError, Range, check, check_choice, check_field_t
 from parameters.declare import setting
 from scenes.shell import RimSignals, ShellParams, ShellScene, SurfaceRecorder
 from solvers.generalized_alpha import ADAPTIVE_SCHEMES, ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
-from solvers.modes import modal_participation, natural_modes
-from solvers.snes import NonlinearProblem, SolverError
+from solvers.modes import factorisation as shift_invert_factorisation, modal_participation, natural_modes
+from solvers.snes import NonlinearProblem, SolverError, factorisation
 from solvers.time_series import fft_periods, first_crossing, hermite_root
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
@@ -235,9 +235,14 @@ def natural_mode_rows(scene: ShellScene, u_forward: np.ndarray, modes: int) -> l
              "participation": c, "energy_share": c**2 / norm2} for i, ((om, _), c) in enumerate(zip(pairs, coeffs))]
 
 
+def collapse_options(comm: MPI.Comm, settings: CollapseSettings, newton: dict | None = None) -> dict:
+    """The options the collapse's stepper gives its Newton (over the stepper's own, SNES options only)."""
+    return {**collapse_newton(comm, fixed_step=not settings.adaptive), **(newton or {})}
+
+
 def collapse_stepper(scene: ShellScene, settings: CollapseSettings, newton: dict | None = None) -> TimeStepper:
     """The time stepper of the collapse, from the settings (scheme, fixed or adaptive step)."""
-    options = {**collapse_newton(scene.comm, fixed_step=not settings.adaptive), **(newton or {})}
+    options = collapse_options(scene.comm, settings, newton)
     return TimeStepper(scene.solid.w, scene.residual_at, scene.inertia, scene.bcs, settings.make_scheme(),
                        settings.dt, stored_energy=scene.stored_energy, prefix="collapse_", options=options,
                        reuse_tangent=settings.reuse_tangent, control=settings.make_control())
@@ -592,7 +597,8 @@ def plan(argv=None) -> Plan:
 
 def main(argv=None) -> None:
     p = plan(argv)
-    apply_petsc_options(p.args.petsc)
+    apply_petsc_options(p.args.petsc, [factorisation("fwd_", FORWARD_NEWTON), shift_invert_factorisation("modes_"),
+                                       factorisation("collapse_", collapse_options(MPI.COMM_WORLD, p.settings))])
     summary = run(p.params, p.settings, MPI.COMM_WORLD, p.folder.path if p.args.out else None, resume=p.args.resume,
                   quiet=p.args.quiet, field_format=p.args.field_format, identity=p.identity)
     if p.args.quiet:   # run() printed nothing: the result in one line

@@ -24,6 +24,12 @@ from solvers.snes import SolverError, assemble_load_vector, assemble_tangent, se
 class BorderedTangent:
     """K (assembled and factorised on demand), the border vectors R_λ, r_w, c_w and c_λ."""
 
+    # K's factorisation under the prefix (a user's options win): MUMPS, the package whose factors
+    # negative_pivots reads the inertia from
+    PACKAGE = "mumps"
+    OPTIONS = {"ksp_type": "preonly", "pc_type": "cholesky", "pc_factor_mat_solver_type": PACKAGE,
+               "mat_mumps_icntl_13": 1}
+
     def __init__(self, system, prefix: str):
         self.sys = system
         self.K = fem_petsc.create_matrix(system.K)
@@ -34,8 +40,7 @@ class BorderedTangent:
         self.c_lam = 0.0
         self._a, self._b = self.r_w.duplicate(), self.r_w.duplicate()
         self._rhs = self._sol = None       # dense pairs of right-hand sides and solutions
-        set_options(prefix, {"ksp_type": "preonly", "pc_type": "cholesky", "pc_factor_mat_solver_type": "mumps",
-                             "mat_mumps_icntl_13": 1})
+        set_options(prefix, self.OPTIONS)
         self.ksp = PETSc.KSP().create(system.w.function_space.mesh.comm)
         self.ksp.setOptionsPrefix(prefix)
         self.ksp.setOperators(self.K)

@@ -105,7 +105,7 @@ class PathFollower:
         extra = 1 if comm.rank == self.owner else 0
 
         self.prefix = unique_prefix(prefix)
-        self.tangent = BorderedTangent(system, self.prefix + "k_")
+        self.tangent = BorderedTangent(system, self.factorisation(self.prefix)[0])
         self.b = fem_petsc.create_vector(system.R)
         self._assemble_residual = ResidualAssembler(system.R, system.K, system.bcs, comm)
         self._work = [self.b.duplicate() for _ in range(2)]   # predictor, Δw
@@ -146,6 +146,13 @@ class PathFollower:
         self.start_pivots = self.last_pivots = -1
         self.origin: dict | None = None            # the starting point as a history record
         self._fresh_factors = True      # K's factors are those of the current state's last iterate
+
+    @staticmethod
+    def factorisation(prefix: str) -> tuple[str, dict, str]:
+        """The factorisation of K of the (first) follower made with `prefix`, for a command line's
+        check of the user's options before any work (workflows.run.cli.apply_petsc_options): its
+        KSP's prefix, the defaults BorderedTangent writes there, and the package it needs."""
+        return prefix + "k_", BorderedTangent.OPTIONS, BorderedTangent.PACKAGE
 
     # --- z ↔ (w, λ) ------------------------------------------------------------------------
     def _bcast_load(self, z: PETSc.Vec) -> float:

@@ -305,10 +305,15 @@ def petsc_identity(petsc: dict[str, str]) -> dict[str, str]:
     return {k: v for k, v in sorted(merged.items()) if not _DIAGNOSTIC.search(k)}
 
 
-def apply_petsc_options(petsc: dict[str, str]) -> None:
+def apply_petsc_options(petsc: dict[str, str], factorisations=()) -> None:
     """Write command-line PETSc options into PETSc's database (before any solver is created;
     solvers.snes.set_options never overwrites an option set here), and let PETSc try them and
-    those of PETSC_OPTIONS (which PETSc read itself at start) on throw-away solvers."""
+    those of PETSC_OPTIONS (which PETSc read itself at start) on throw-away solvers.
+
+    `factorisations`: (KSP prefix, defaults, package or None) of each direct factorisation the
+    workflow's solvers make under its prefixes, as those solvers give them (solvers.snes.
+    factorisation, PathFollower.factorisation, solvers.modes.factorisation): options under one
+    are also tried on a tiny factorisation with the solver's defaults."""
     from_env = environment_petsc()
     if not petsc and not from_env:
         return
@@ -317,7 +322,19 @@ def apply_petsc_options(petsc: dict[str, str]) -> None:
     db = PETSc.Options()
     for name, value in petsc.items():
         db.setValue(name, value)
-    _dry_run({**from_env, **petsc})
+    given = {**from_env, **petsc}
+    _dry_run(given)
+    for prefix, defaults, package in factorisations:
+        if any(k.startswith(prefix) for k in given):
+            _try_factorisation(prefix, defaults, package, given)
+
+
+def _refused(prefix: str, petsc: dict[str, str], allowed: str) -> ParameterError:
+    """The refusal of the PETSc options under `prefix`: all of them named, with their values."""
+    given = " ".join(f"-{k} {v}".strip() for k, v in petsc.items() if k.startswith(prefix))
+    if any(k.startswith(prefix) for k in environment_petsc()):
+        given += " (with PETSC_OPTIONS)"
+    return ParameterError(f"-{prefix}…", given, allowed)
 
 
 def _dry_run(petsc: dict[str, str]) -> None:
@@ -340,13 +357,51 @@ def _dry_run(petsc: dict[str, str]) -> None:
             obj.setOptionsPrefix(prefix)
             obj.setFromOptions()
         except PETSc.Error as exc:
-            given = " ".join(f"-{k} {v}".strip() for k, v in petsc.items() if k.startswith(prefix))
-            if any(k.startswith(prefix) for k in environment_petsc()):
-                given += " (with PETSC_OPTIONS)"
-            raise ParameterError(f"-{prefix}…", given, f"PETSc options PETSc can take (it refused them: error "
-                                 f"code {exc.ierr}; see -help of PETSc)") from None
+            raise _refused(prefix, petsc, f"PETSc options PETSc can take (it refused them: error code {exc.ierr}; "
+                                          "see -help of PETSc)") from None
         finally:
             obj.destroy()
+
+
+def _try_factorisation(prefix: str, defaults: dict, package: str | None, petsc: dict[str, str]) -> None:
+    """Factorise a tiny SPD matrix under `prefix` as the solver that owns the prefix will: the user's
+    options over the solver's defaults. Without a matrix, and without those defaults (the solver
+    writes them only when it is built), PETSc takes options it refuses together with them:
+    -snap_k_pc_factor_mat_solver_type superlu with the path follower's Cholesky. The defaults are
+    written for the try only; the user's options stay as they are."""
+    from petsc4py import PETSc
+
+    from solvers.errors import petsc_message
+    from solvers.snes import set_options
+
+    db = PETSc.Options()
+    added = [k for k in defaults if not db.hasName(prefix + k)]
+    set_options(prefix, defaults)
+    # two rows per process, on the solvers' communicator: in parallel an mpiaij, which e.g. superlu refuses
+    A = PETSc.Mat().createAIJ(((2, None), (2, None)), nnz=2, comm=PETSc.COMM_WORLD)
+    first = A.getOwnershipRange()[0]
+    A.setValues([first, first + 1], [first, first + 1], [2.0, -1.0, -1.0, 2.0])
+    A.assemble()
+    A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+    ksp = PETSc.KSP().create(PETSc.COMM_WORLD)
+    own = " ".join(f"-{prefix}{k} {defaults[k]}" for k in added if k.startswith(("ksp_", "pc_", "mat_")))
+    try:
+        ksp.setOptionsPrefix(prefix)
+        ksp.setOperators(A)
+        ksp.setFromOptions()
+        ksp.setUp()
+        got = ksp.getPC().getFactorSolverType()
+    except PETSc.Error as exc:
+        raise _refused(prefix, petsc, f"values PETSc takes together with this solver's own {own or 'options'} "
+                                      f"(PETSc: {petsc_message(exc)})") from None
+    finally:
+        ksp.destroy()
+        A.destroy()
+        for k in added:
+            db.delValue(prefix + k)
+    if package and got != package:
+        raise _refused(prefix, petsc, f"a factorisation by {package}, whose factors this solver reads "
+                                      f"(these options give {got or 'no factorisation'})")
 
 
 # --- the parser -------------------------------------------------------------------------------

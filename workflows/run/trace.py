@@ -21,7 +21,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from scenes.base import LoadedScene
-from solvers.continuation import ContinuationSettings
+from solvers.continuation import ContinuationSettings, PathFollower
 from workflows.run.cases import Folder, folder_for
 from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
                                check_interrupt, energy_params_from, given_settings, petsc_identity, say,
@@ -135,7 +135,7 @@ def path_cli(module: str, doc: str, params_class, scene_class):
 
     def main(argv=None) -> None:
         p = plan(argv)
-        apply_petsc_options(p.args.petsc)
+        apply_petsc_options(p.args.petsc, [PathFollower.factorisation(prefix)])
         scene = scene_class(p.params, MPI.COMM_WORLD)
         # (a scene that cannot estimate its unknowns is held to the budget once it is built, before any solve)
         check_budget("mesh", _mesh_fields(p.params), scene.num_dofs(), "dofs", p.args.allow_large, "unknowns")

@@ -19,6 +19,7 @@ from mpi4py import MPI
 from parameters import ParameterError, Range, check
 from scenes.dome import DomeParams, check_specimen
 from scenes.dome_3d import Dome3DScene
+from solvers.continuation import PathFollower
 from scenes.dome import KPA, ML
 from workflows.run.cases import folder_for
 from workflows.run.cli import (Parser, apply_petsc_options, check_budget, check_interrupt, integer,
@@ -95,7 +96,7 @@ def plan(argv=None):
 
 def main(argv=None) -> None:
     args, params, h, identity, folder = plan(argv)
-    apply_petsc_options(args.petsc)
+    apply_petsc_options(args.petsc, [PathFollower.factorisation("dome3d_")])
     comm = MPI.COMM_WORLD
     result_set = ResultSet(folder.path, identity, comm)
     t0 = time.perf_counter()
