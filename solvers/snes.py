@@ -21,7 +21,7 @@ from dolfinx.fem import petsc as fem_petsc
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from solvers.errors import SolverError  # noqa: F401  (raised here; importable from here too)
+from solvers.errors import SolverError, petsc_message  # (SolverError is importable from here too)
 
 # Newton with a backtracking line search; the linear systems by LU (MUMPS when PETSc has it).
 DEFAULT_OPTIONS = {
@@ -158,13 +158,18 @@ class NonlinearProblem:
     def solve(self) -> SolveReport:
         """Solve from the current u; raise SolverError unless SNES converged."""
         self.u.x.petsc_vec.copy(self.x)
-        self.snes.solve(None, self.x)
+        error = None
+        try:
+            self.snes.solve(None, self.x)
+        except PETSc.Error as exc:     # e.g. a user's -<prefix>ksp_error_if_not_converged: a failed solve too
+            error = petsc_message(exc)
         self._update_u(self.x)
         its = self.snes.getIterationNumber()
         reason = self.snes.getConvergedReason()
         residuals = [float(r) for r in self.snes.getConvergenceHistory()[0][: its + 1]]
-        if reason <= 0 or not np.all(np.isfinite(residuals)):
-            raise SolverError("nonlinear solve failed", its, reason_name(reason), residuals)
+        if error or reason <= 0 or not np.all(np.isfinite(residuals)):
+            why = reason_name(reason) + (f" (PETSc error: {error})" if error else "")
+            raise SolverError("nonlinear solve failed", its, why, residuals)
         return SolveReport(its, reason_name(reason), residuals)
 
     def destroy(self) -> None:

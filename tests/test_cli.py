@@ -182,6 +182,9 @@ def test_a_petsc_iteration_limit_takes_the_failure_path(tmp_path):
      ["step=1", "t=", "min_J=", "residual history", "saved_state"]),
     (["workflows.sphere_inflation", "--refine", "1", "-sphere_snes_max_it", "1"],
      ["step=1", "p=", "P_max", "min_J=", "residual history", "last_good_state"]),
+    # a PETSc error inside the solve (asked for, not bad input): a failed solve too, not a traceback
+    (["workflows.unfolding", *SMALL_SHELL, "-fwd_snes_max_it", "1", "-fwd_snes_error_if_not_converged"],
+     ["forward (static) solve", "PETSc error: SNESSolve has not converged", "min_J=", "residual history"]),
 ])
 def test_every_scene_failure_exits_3_with_its_diagnosis_on_stderr(argv, says, tmp_path):
     r = _subprocess([*argv, "--out", str(tmp_path / "run")], tmp_path)

@@ -53,3 +53,16 @@ def test_options_set_by_the_user_win_over_defaults(sphere):
         assert problem.snes.getOptionsPrefix() == "usr_"
     finally:
         PETSc.Options().delValue("usr_snes_max_it")
+
+
+def test_a_petsc_error_inside_the_solve_is_a_solver_error(sphere):
+    """-<prefix>snes_error_if_not_converged (a user's choice) makes SNES raise a PETSc error: the
+    solve fails as any other, with its diagnosis, not with a PETSc traceback."""
+    _, pmax = closed_forms.sphere_pressure_maximum(0.9)
+    sphere.pressure.value = 0.3 * pmax
+    problem = NonlinearProblem(sphere.residual, sphere.solid.w, sphere.bcs, prefix="err_",
+                               options={"snes_max_it": 1, "snes_error_if_not_converged": True})
+    with pytest.raises(SolverError) as info:
+        problem.solve()
+    assert "DIVERGED_MAX_IT (PETSc error: SNESSolve has not converged)" in info.value.reason
+    assert len(info.value.residuals) == 2
