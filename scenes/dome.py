@@ -70,7 +70,7 @@ class DomeParams:
                                        "structured)")
     control: str = setting("arclength", "what parametrises the path", choices=CONTROLS)
     step: float = setting(ContinuationSettings.step, "first path step (scaled arc length or scaled load/volume "
-                          "increment)")
+                          "increment; at most step_max, which caps the default)")
     step_max: float = setting(ContinuationSettings.step_max, "largest path step")
     max_steps: int = setting(400, "path steps at most")
     psi: float = setting(ContinuationSettings.psi, "weight of the displacement in the arc length")
@@ -97,6 +97,7 @@ class DomeParams:
         energy = self.make_energy()
         self._check_degree(energy, owner)
         self._check_combinations(energy, owner)
+        check("step_max", self.step_max, Range.positive(), owner)    # before continuation() caps the step at it
         self.continuation()                                   # validates the path settings
 
     def _check_degree(self, energy, owner: str) -> None:
@@ -163,7 +164,9 @@ class DomeParams:
         return build_energy(self.energy, self.energy_params, shear_modulus=self.mu, modulus_option="--mu")
 
     def continuation(self) -> ContinuationSettings:
-        step = min(self.step, self.step_max)      # a smaller step_max caps the first step too
+        # a smaller step_max caps the default first step; a first step that was chosen is kept, and
+        # refused (ContinuationSettings) above step_max: silently shortened it would not be the one asked for
+        step = min(self.step, self.step_max) if self.step == DomeParams.step else self.step
         return ContinuationSettings(control=self.control, step=step, step_max=self.step_max,
                                     step_min=min(1e-4, step), max_steps=self.max_steps, psi=self.psi)
 

@@ -22,6 +22,7 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("snap_through", ["--specimen", "B22", "--energy", "rubber"], "energy"),         # unknown energy
     ("snap_through", ["--specimen", "B22", "--control", "riks"], "control"),         # unknown control
     ("snap_through", ["--specimen", "B22", "--step", "0"], "step"),                  # non-positive step
+    ("snap_through", ["--specimen", "B22", "--step", "5", "--step-max", "1"], "step"),  # first step > step_max
     ("snap_through", ["--specimen", "B22", "--n-thickness", "0"], "n_thickness"),    # non-positive count
     ("snap_through", ["--specimen", "B22", "--mu", "nan"], "mu"),                    # NaN
     ("snap_through", ["--A", "inf", "--B", "22", "--t", "3.5", "--theta", "65"], "A"),  # inf
@@ -301,3 +302,36 @@ def test_the_unfoldings_canonical_and_study_settings_still_construct(sandbox):
     CollapseSettings(fields_every=0, **PREVIOUS_DEFAULT[1])
     CollapseSettings(fields_every=0, dt=0.02, t_end=0.04)                           # the peer benchmark's
     CollapseSettings(fields_every=0, reuse_tangent=False)                           # the fidelity study's
+
+
+# (argv, the parameter named, pieces of what the message says is allowed): Scene S's command lines
+# that plan() used to take (a clamped step)
+SNAP_PLAN_REFUSALS = [
+    (["--specimen", "B22", "--step", "5", "--step-max", "1"], "step", ["step <= step_max = 1"]),
+]
+
+
+@pytest.mark.parametrize("argv, name, allowed", SNAP_PLAN_REFUSALS, ids=[" ".join(c[0]) for c in SNAP_PLAN_REFUSALS])
+def test_snap_through_refuses_by_plan_naming_the_parameter_given(argv, name, allowed, sandbox):
+    from parameters import ParameterError
+    from workflows.snap_through import plan
+
+    tmp, results = sandbox
+    with pytest.raises(ParameterError) as info:
+        plan(_argv(argv, tmp))
+    assert info.value.name == name, str(info.value)
+    for piece in _argv(allowed, tmp):
+        assert piece in info.value.allowed, str(info.value)
+    assert not results.exists()
+
+
+@pytest.mark.parametrize("argv, step, A", [
+    (["--specimen", "B22", "--step-max", "0.2"], 0.2, 22.0),          # the default first step is capped
+    (["--specimen", "B22", "--step", "0.1", "--step-max", "0.2"], 0.1, 22.0),
+])
+def test_snap_through_takes_what_is_consistent(argv, step, A, sandbox):
+    from workflows.snap_through import plan
+
+    tmp, _ = sandbox
+    params = plan(_argv(argv, tmp)).params
+    assert params.continuation().step == step and params.A == A
