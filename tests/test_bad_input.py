@@ -23,6 +23,7 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("snap_through", ["--specimen", "B22", "--control", "riks"], "control"),         # unknown control
     ("snap_through", ["--specimen", "B22", "--step", "0"], "step"),                  # non-positive step
     ("snap_through", ["--specimen", "B22", "--step", "5", "--step-max", "1"], "step"),  # first step > step_max
+    ("snap_through", ["--specimen", "B22", "--params", "{geometry}"], "A"),         # file and specimen disagree
     ("snap_through", ["--specimen", "B22", "--n-thickness", "0"], "n_thickness"),    # non-positive count
     ("snap_through", ["--specimen", "B22", "--mu", "nan"], "mu"),                    # NaN
     ("snap_through", ["--A", "inf", "--B", "22", "--t", "3.5", "--theta", "65"], "A"),  # inf
@@ -131,6 +132,8 @@ FILES = {  # name: (file name, content)
     "u_mu": ("u_mu.toml", "[shell]\nenergy_params = { mu = 2.0 }\n"),
     "d4": ("d4.toml", 'energy = "mooney_rivlin"\nenergy_params = { c1 = 0.8, c2 = 0.2 }\n'),
     "d_mu": ("d_mu.toml", "energy_params = { mu = 2.0 }\n"),
+    "geometry": ("geometry.json", '{"A": 30, "theta": 65}'),
+    "same_geometry": ("same_geometry.toml", "A = 22\nB = 22.0\ntheta = 65\nmu = 40e3\n"),
 }
 
 
@@ -305,9 +308,11 @@ def test_the_unfoldings_canonical_and_study_settings_still_construct(sandbox):
 
 
 # (argv, the parameter named, pieces of what the message says is allowed): Scene S's command lines
-# that plan() used to take (a clamped step)
+# that plan() used to take (a clamped step, a specimen silently overriding a file)
 SNAP_PLAN_REFUSALS = [
     (["--specimen", "B22", "--step", "5", "--step-max", "1"], "step", ["step <= step_max = 1"]),
+    (["--specimen", "B22", "--params", "{geometry}"], "A",
+     ["the parameter file {geometry} sets A = 30", "--specimen B22 sets A = 22.0", "--A"]),
 ]
 
 
@@ -328,6 +333,8 @@ def test_snap_through_refuses_by_plan_naming_the_parameter_given(argv, name, all
 @pytest.mark.parametrize("argv, step, A", [
     (["--specimen", "B22", "--step-max", "0.2"], 0.2, 22.0),          # the default first step is capped
     (["--specimen", "B22", "--step", "0.1", "--step-max", "0.2"], 0.1, 22.0),
+    (["--specimen", "B22", "--params", "{same_geometry}"], 0.5, 22.0),  # the file agrees with the specimen
+    (["--specimen", "B22", "--params", "{geometry}", "--A", "25"], 0.5, 25.0),   # --A overrides both
 ])
 def test_snap_through_takes_what_is_consistent(argv, step, A, sandbox):
     from workflows.snap_through import plan

@@ -22,7 +22,7 @@ from mpi4py import MPI
 
 from forms.energies.base import energy_help
 from forms.energies.checks import check_energy
-from parameters import ParameterError, load_parameter_file
+from parameters import ParameterError, echo, load_parameter_file
 from scenes.dome import KPA, ML, DomeParams, DomeScene, MeridianRecorder, case_name, check_specimen
 from scenes.dome_path import critical_points, energy_released
 from scenes.dome_path import LEFT_BRANCH, SnapBranchCheck, checked_energy
@@ -231,7 +231,8 @@ def build_parser() -> Parser:
     parser = Parser("python -m workflows.snap_through", __doc__, PETSC_PREFIXES, budget=True,
                     epilog=energy_help("Pa"))
     parser.add_argument("--specimen", help="B18, B22 or B26 (thesis Table 6.1): sets A, B, t, theta "
-                                           "(an explicit --A, --B, --t or --theta then overrides that value)")
+                                           "(an explicit --A, --B, --t or --theta then overrides that value; "
+                                           "a --params file setting one of them to another value is refused)")
     parser.add_argument("--params", help="a .json/.toml file of DomeParams fields (flat; energy_params a table)")
     add_settings(parser, DomeParams)
     parser.add_argument("--energy-param", action="append", default=[], metavar="NAME=VALUE[,VALUE]",
@@ -255,6 +256,8 @@ def parse_args(argv=None):
 
 
 def params_from_args(args) -> DomeParams:
+    """The run's parameters: the parameter file's, then the specimen's geometry (a value the file
+    sets differently is refused, unless the command line sets it too), then the command line's."""
     values: dict = {}
     if args.params:
         data = load_parameter_file(args.params)
@@ -264,9 +267,16 @@ def params_from_args(args) -> DomeParams:
                                  + ", ".join(DomeParams.__dataclass_fields__))
         values.update(data)
     from_file = values.get("energy_params", {})
+    cli = given_settings(args, DomeParams)
     if args.specimen:
-        values.update(check_specimen(args.specimen))
-    values.update(given_settings(args, DomeParams))
+        specimen = check_specimen(args.specimen)
+        for name, value in specimen.items():
+            if name in values and name not in cli and values[name] != value:
+                raise ParameterError(name, values[name], f"one value of {name}: the parameter file {args.params} sets "
+                                     f"{name} = {echo(values[name])}, --specimen {args.specimen} sets {name} = "
+                                     f"{echo(value)} (drop one, or give --{name}, which overrides both)")
+        values.update(specimen)
+    values.update(cli)
     if args.energy_param:
         given = energy_params_from(args.energy_param)
         if isinstance(from_file, dict):        # else the file's energy_params is refused as it is
