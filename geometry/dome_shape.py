@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from parameters import ParameterError, Range, check
+from parameters import CoupledParameterError, ParameterError, Range, check
 
 
 def polar_radius(A: float, B: float, theta_deg: float) -> float:
@@ -50,7 +50,11 @@ class DomeGeometry:
         check("t", self.t, Range.positive(), owner)
         check("theta", self.theta, Range.open(0.0, 180.0), owner)
         # an ellipse flatter than 1:50 leaves a practically empty range of opening angles
-        check("A", self.A, Range(self.B / 50.0, 50.0 * self.B, True, True), owner)
+        if not self.B / 50.0 <= self.A <= 50.0 * self.B:
+            rule = f"1/50 <= A/B <= 50 (here A/B = {self.A:g} mm / {self.B:g} mm = {self.A / self.B:.3g})"
+            raise CoupledParameterError("A", {"A": (self.A, f"{rule}: A in [{self.B / 50:g}, {self.B * 50:g}] mm"),
+                                              "B": (self.B, f"{rule}: B in [{self.A / 50:g}, {self.A * 50:g}] mm")},
+                                        owner)
         if not 1e-4 * min(self.A, self.B) <= self.t < 2.0 * min(self.A, self.B):
             # (below 1e-4·min(A, B) a solid model of the wall is not meaningful: use a shell model)
             raise ParameterError("t", self.t, f"a thickness in [1e-4·min(A, B), 2·min(A, B)) = "

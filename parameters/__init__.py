@@ -8,9 +8,10 @@ range, which the command-line entry points turn into exit code 2.
 
 from parameters.fields import check_field_types
 from parameters.files import load_parameter_file, check_tables
-from parameters.ranges import ParameterError, Range, check, check_choice, check_positive_int, echo
+from parameters.ranges import CoupledParameterError, ParameterError, Range, check, check_choice, check_positive_int, echo
 
 __all__ = [
+    "CoupledParameterError",
     "ParameterError",
     "Range",
     "check",

@@ -51,6 +51,23 @@ class ParameterError(ValueError):
         return err
 
 
+class CoupledParameterError(ParameterError):
+    """A rule over several parameters (A/B's aspect, the ring's cap above the dome's pole): `terms`
+    maps each of them to (its value, what the rule allows of it, the others as they are). It names
+    `name`, the raiser's choice; a command line that knows which of them the user gave names that
+    one instead (`naming`), so that the refusal points at what was changed, not at a default."""
+
+    def __init__(self, name: str, terms: dict, owner: str | None = None):
+        self.terms = terms
+        super().__init__(name, *terms[name], owner)
+
+    def naming(self, name: str) -> "CoupledParameterError":
+        return type(self)(name, self.terms, self.owner) if name in self.terms else self
+
+    def __reduce__(self):
+        return (type(self), (self.name, self.terms, self.owner))
+
+
 @dataclass(frozen=True)
 class Range:
     """An interval of the real line, open or closed at either end (None = unbounded)."""

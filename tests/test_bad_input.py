@@ -24,6 +24,7 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("snap_through", ["--specimen", "B22", "--step", "0"], "step"),                  # non-positive step
     ("snap_through", ["--specimen", "B22", "--step", "5", "--step-max", "1"], "step"),  # first step > step_max
     ("snap_through", ["--specimen", "B22", "--params", "{geometry}"], "A"),         # file and specimen disagree
+    ("snap_through", ["--B", "1e6"], "B"),                                          # A/B: the one given is named
     ("snap_through", ["--specimen", "B22", "--n-thickness", "0"], "n_thickness"),    # non-positive count
     ("snap_through", ["--specimen", "B22", "--mu", "nan"], "mu"),                    # NaN
     ("snap_through", ["--A", "inf", "--B", "22", "--t", "3.5", "--theta", "65"], "A"),  # inf
@@ -308,11 +309,16 @@ def test_the_unfoldings_canonical_and_study_settings_still_construct(sandbox):
 
 
 # (argv, the parameter named, pieces of what the message says is allowed): Scene S's command lines
-# that plan() used to take (a clamped step, a specimen silently overriding a file)
+# that plan() used to take (a clamped step, a specimen silently overriding a file) or refused
+# naming a parameter the user did not give (the default A for --B)
 SNAP_PLAN_REFUSALS = [
     (["--specimen", "B22", "--step", "5", "--step-max", "1"], "step", ["step <= step_max = 1"]),
     (["--specimen", "B22", "--params", "{geometry}"], "A",
      ["the parameter file {geometry} sets A = 30", "--specimen B22 sets A = 22.0", "--A"]),
+    (["--B", "1e6"], "B", ["1/50 <= A/B <= 50", "A/B = 22 mm / 1e+06 mm = 2.2e-05", "B in [0.44, 1100] mm"]),
+    (["--specimen", "B22", "--B", "1e6"], "B", ["B in [0.44, 1100] mm"]),
+    (["--params", "{geometry}", "--B", "1e6"], "B", ["A/B = 30 mm / 1e+06 mm"]),
+    (["--A", "1e6"], "A", ["A in [0.44, 1100] mm"]),
 ]
 
 
@@ -342,3 +348,16 @@ def test_snap_through_takes_what_is_consistent(argv, step, A, sandbox):
     tmp, _ = sandbox
     params = plan(_argv(argv, tmp)).params
     assert params.continuation().step == step and params.A == A
+
+
+def test_a_coupled_refusal_survives_pickling_with_its_terms():
+    """It is broadcast between ranks as any ParameterError."""
+    import pickle
+
+    from parameters import CoupledParameterError
+    from scenes.dome import DomeParams
+
+    with pytest.raises(CoupledParameterError) as info:
+        DomeParams(B=1e6)
+    err = pickle.loads(pickle.dumps(info.value))
+    assert str(err) == str(info.value) and err.naming("B").name == "B"

@@ -22,7 +22,7 @@ from mpi4py import MPI
 
 from forms.energies.base import energy_help
 from forms.energies.checks import check_energy
-from parameters import ParameterError, echo, load_parameter_file
+from parameters import CoupledParameterError, ParameterError, echo, load_parameter_file
 from scenes.dome import KPA, ML, DomeParams, DomeScene, MeridianRecorder, case_name, check_specimen
 from scenes.dome_path import critical_points, energy_released
 from scenes.dome_path import LEFT_BRANCH, SnapBranchCheck, checked_energy
@@ -259,6 +259,7 @@ def params_from_args(args) -> DomeParams:
     """The run's parameters: the parameter file's, then the specimen's geometry (a value the file
     sets differently is refused, unless the command line sets it too), then the command line's."""
     values: dict = {}
+    rank: dict = {}        # how explicitly each value was given: 2 the command line, 1 a file or --specimen
     if args.params:
         data = load_parameter_file(args.params)
         unknown = [k for k in data if k not in DomeParams.__dataclass_fields__]
@@ -266,6 +267,7 @@ def params_from_args(args) -> DomeParams:
             raise ParameterError(unknown[0], data[unknown[0]], "a field of DomeParams (the file is flat): "
                                  + ", ".join(DomeParams.__dataclass_fields__))
         values.update(data)
+        rank.update(dict.fromkeys(data, 1))
     from_file = values.get("energy_params", {})
     cli = given_settings(args, DomeParams)
     if args.specimen:
@@ -276,14 +278,23 @@ def params_from_args(args) -> DomeParams:
                                      f"{name} = {echo(values[name])}, --specimen {args.specimen} sets {name} = "
                                      f"{echo(value)} (drop one, or give --{name}, which overrides both)")
         values.update(specimen)
+        rank.update(dict.fromkeys(specimen, 1))
     values.update(cli)
+    rank.update(dict.fromkeys(cli, 2))
     if args.energy_param:
         given = energy_params_from(args.energy_param)
         if isinstance(from_file, dict):        # else the file's energy_params is refused as it is
             values["energy_params"] = {**from_file, **given}
             from_file = {k: v for k, v in from_file.items() if k not in given}
-    with saying_file_energy_params(args.params, from_file, "snap_through"):
-        return DomeParams(**values)
+    try:
+        with saying_file_energy_params(args.params, from_file, "snap_through"):
+            return DomeParams(**values)
+    except CoupledParameterError as err:
+        # a rule over several parameters names the one given most explicitly (the command line's over
+        # a file's or the specimen's over a default), when only one of them was
+        top = max(rank.get(name, 0) for name in err.terms)
+        latest = [name for name in err.terms if rank.get(name, 0) == top]
+        raise (err.naming(latest[0]) if len(latest) == 1 else err) from None
 
 
 @dataclass(frozen=True)
