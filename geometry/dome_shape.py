@@ -99,9 +99,7 @@ class DomeGeometry:
 
     def theta_range(self) -> tuple[float, float]:
         """Opening angles (degrees) for which the base plane cuts the inner ellipse."""
-        lo = _bisect(lambda th: abs(_y_base(self.A, self.B, th)) - (self.B - self.t / 2), 1e-9, 90.0)
-        hi = _bisect(lambda th: (self.B - self.t / 2) - abs(_y_base(self.A, self.B, th)), 90.0, 180.0 - 1e-9)
-        return lo, hi
+        return _theta_range(self.A, self.B, self.t)
 
     def meridian_length(self) -> float:
         """Length of the mid-surface meridian from the pole to the base (numerical quadrature)."""
@@ -122,6 +120,12 @@ class DomeGeometry:
 
 def _y_base(A, B, theta_deg):
     return polar_radius(A, B, theta_deg) * math.cos(math.radians(theta_deg))
+
+
+def _theta_range(A, B, t):
+    lo = _bisect(lambda th: abs(_y_base(A, B, th)) - (B - t / 2), 1e-9, 90.0)
+    hi = _bisect(lambda th: (B - t / 2) - abs(_y_base(A, B, th)), 90.0, 180.0 - 1e-9)
+    return lo, hi
 
 
 def _bisect(f, a, b, n=80):
@@ -145,12 +149,34 @@ def assembly_points(A: float, B: float, t: float, theta: float) -> dict:
     Reading of the extracted equations: the outer cap is a circle of radius R_o about (0, Δ), so
     its poles are P3, P4 = (0, Δ + R_o ∓ t_o/2) (the extraction prints B_i for R_o there);
     R_o is the larger root of (A.23), Δ = r_e cos θ_i − R_o cos θ_o (A.22), t_r = t_o = t_i/2
-    (A.29), R_r = 1.05 x5 (A.28). Raises ParameterError unless y2 < y3 and θ_i < θ_o (A.27).
+    (A.29), R_r = 1.05 x5 (A.28). Raises ParameterError unless θ_i < θ_o and y2 < y3 (A.27) and
+    the ring's bottom still cuts the inner surface; a refusal naming theta says the opening
+    angles the ring can be built at for this A, B, t (`ring_theta_range`).
     """
     g = DomeGeometry(A, B, t, theta)
     owner = "assembly"
-    if not theta < THETA_OUTER:
-        raise ParameterError("theta", theta, f"theta_i < theta_o = {THETA_OUTER:g}° (thesis A.27)", owner)
+    asm = _assembly(g)
+    fault = _assembly_fault(g, asm)
+    if fault == "theta_o":
+        raise ParameterError("theta", theta, f"theta_i < theta_o = {THETA_OUTER:g}° (thesis A.27); {_ring_angles(g)}",
+                             owner)
+    if fault == "ring":
+        raise ParameterError("theta", theta, "an opening angle whose ring (t_r = t/2 below the base plane) "
+                             f"still cuts the inner surface; {_ring_angles(g)}", owner)
+    if fault == "cap":
+        # the cap's pole y3 = y_b + x6 moves with all four: named t here, theta (with the angles that fit)
+        # on a command line that changed only theta (CoupledParameterError.naming)
+        ys = f"y2 = {asm['points']['P2'][1]:.4g}, y3 = {asm['points']['P3'][1]:.4g}"
+        rule = f"a geometry with y2 < y3 (thesis A.27): {ys}"
+        angle = f"an opening angle at which the rigid cap's pole clears the dome's (y2 < y3, thesis A.27: {ys}); "
+        raise CoupledParameterError("t", {"A": (A, rule), "B": (B, rule), "t": (t, rule),
+                                          "theta": (theta, angle + _ring_angles(g))}, owner)
+    return asm
+
+
+def _assembly(g: DomeGeometry) -> dict:
+    """The assembly's points and sizes for dome `g`, not checked against (A.27)."""
+    B, t, theta = g.B, g.t, g.theta
     t_o = t_r = t / 2.0
     th_o = math.radians(THETA_OUTER)
     x6 = g.x_base_outer
@@ -160,16 +186,52 @@ def assembly_points(A: float, B: float, t: float, theta: float) -> dict:
     x5 = math.sqrt((R_o + t_o / 2.0) ** 2 - (R_o * math.cos(th_o)) ** 2)
     R_r = 1.05 * x5
     yb = g.y_base
-    if abs(yb - t_r) >= B - t / 2.0:
-        raise ParameterError("theta", theta, "an opening angle whose ring (t_r = t/2 below the base plane) "
-                             "still cuts the inner surface", owner)
     pts = {
         "P1": (0.0, B - t / 2.0), "P2": (0.0, B + t / 2.0),
         "P3": (0.0, delta + R_o - t_o / 2.0), "P4": (0.0, delta + R_o + t_o / 2.0),
         "P5": (x5, delta + R_o * math.cos(th_o)), "P6": (x6, yb),
         "P7": (R_r, yb), "P8": (R_r, yb - t_r), "P9": (g.x_on_ellipse(-t / 2.0, yb - t_r), yb - t_r),
     }
-    if not pts["P2"][1] < pts["P3"][1]:
-        raise ParameterError("t", t, f"a geometry with y2 < y3 (thesis A.27): y2 = {pts['P2'][1]:.4g}, "
-                             f"y3 = {pts['P3'][1]:.4g}", owner)
     return {"points": pts, "R_o": R_o, "delta": delta, "t_o": t_o, "t_r": t_r, "R_r": R_r, "theta_o": THETA_OUTER}
+
+
+def _assembly_fault(g: DomeGeometry, asm: dict) -> str | None:
+    """Which condition of the assembly dome `g` breaks (None: it can be built)."""
+    if not g.theta < THETA_OUTER:
+        return "theta_o"
+    if abs(g.y_base - asm["t_r"]) >= g.B - g.t / 2.0:
+        return "ring"
+    if not asm["points"]["P2"][1] < asm["points"]["P3"][1]:
+        return "cap"
+    return None
+
+
+def ring_theta_range(A: float, B: float, t: float) -> tuple[float, float] | None:
+    """The open interval of opening angles (degrees) at which the ring's assembly can be built for
+    A, B, t (a valid dome, and the conditions of assembly_points), or None. One interval: θ_i < θ_o
+    and the base plane's range bound it, and the cap's pole y3 = y_b + x6 first rises with θ_i (x6
+    grows) then falls (y_b drops), so y2 < y3 holds on one interval (checked on a 0.02° scan of the
+    atlas' domes, B = 10…34 mm, t = 1.75…5.25 mm at A = 22, and of B/A in 0.3…3, t/A in 0.02…0.4).
+    Found on a grid inside the base plane's range, its ends refined by bisection."""
+    lo, hi = _theta_range(A, B, t)
+
+    def fits(theta: float) -> bool:
+        try:
+            g = DomeGeometry(A, B, t, theta)
+        except ParameterError:
+            return False
+        return _assembly_fault(g, _assembly(g)) is None
+
+    inside = [th for th in np.linspace(lo, min(hi, THETA_OUTER), 401)[1:-1] if fits(th)]
+    if not inside:
+        return None
+    sign = lambda th: 1.0 if fits(th) else -1.0   # noqa: E731
+    return float(_bisect(sign, inside[0], lo)), float(_bisect(sign, inside[-1], min(hi, THETA_OUTER)))
+
+
+def _ring_angles(g: DomeGeometry) -> str:
+    span = ring_theta_range(g.A, g.B, g.t)
+    where = f"for A = {g.A:g}, B = {g.B:g}, t = {g.t:g}"
+    if span is None:
+        return f"no opening angle fits the ring {where}"
+    return f"with the ring, {span[0]:.4g}° < theta < {span[1]:.4g}° {where}"

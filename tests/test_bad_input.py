@@ -25,6 +25,7 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("snap_through", ["--specimen", "B22", "--step", "5", "--step-max", "1"], "step"),  # first step > step_max
     ("snap_through", ["--specimen", "B22", "--params", "{geometry}"], "A"),         # file and specimen disagree
     ("snap_through", ["--B", "1e6"], "B"),                                          # A/B: the one given is named
+    ("snap_through", ["--specimen", "B26", "--ring", "--theta", "80"], "theta"),     # y2 < y3 with the ring
     ("snap_through", ["--specimen", "B22", "--n-thickness", "0"], "n_thickness"),    # non-positive count
     ("snap_through", ["--specimen", "B22", "--mu", "nan"], "mu"),                    # NaN
     ("snap_through", ["--A", "inf", "--B", "22", "--t", "3.5", "--theta", "65"], "A"),  # inf
@@ -310,7 +311,7 @@ def test_the_unfoldings_canonical_and_study_settings_still_construct(sandbox):
 
 # (argv, the parameter named, pieces of what the message says is allowed): Scene S's command lines
 # that plan() used to take (a clamped step, a specimen silently overriding a file) or refused
-# naming a parameter the user did not give (the default A for --B)
+# naming a parameter the user did not give (the default A for --B, the specimen's t for --theta)
 SNAP_PLAN_REFUSALS = [
     (["--specimen", "B22", "--step", "5", "--step-max", "1"], "step", ["step <= step_max = 1"]),
     (["--specimen", "B22", "--params", "{geometry}"], "A",
@@ -319,6 +320,9 @@ SNAP_PLAN_REFUSALS = [
     (["--specimen", "B22", "--B", "1e6"], "B", ["B in [0.44, 1100] mm"]),
     (["--params", "{geometry}", "--B", "1e6"], "B", ["A/B = 30 mm / 1e+06 mm"]),
     (["--A", "1e6"], "A", ["A in [0.44, 1100] mm"]),
+    (["--specimen", "B26", "--ring", "--theta", "80"], "theta",
+     ["y2 < y3", "with the ring, 18.12° < theta < 78.83° for A = 22, B = 26, t = 3.5"]),
+    (["--A", "10", "--B", "30", "--t", "3.5", "--theta", "65", "--ring"], "t", ["y2 < y3"]),   # all four given
 ]
 
 
@@ -341,6 +345,7 @@ def test_snap_through_refuses_by_plan_naming_the_parameter_given(argv, name, all
     (["--specimen", "B22", "--step", "0.1", "--step-max", "0.2"], 0.1, 22.0),
     (["--specimen", "B22", "--params", "{same_geometry}"], 0.5, 22.0),  # the file agrees with the specimen
     (["--specimen", "B22", "--params", "{geometry}", "--A", "25"], 0.5, 25.0),   # --A overrides both
+    (["--ring", "--theta", "80"], 0.5, 22.0),                         # A = B = 22: the ring fits below 90°
 ])
 def test_snap_through_takes_what_is_consistent(argv, step, A, sandbox):
     from workflows.snap_through import plan

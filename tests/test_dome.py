@@ -11,6 +11,7 @@ import pytest
 from mpi4py import MPI
 
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome
+from geometry.dome_shape import ring_theta_range
 from parameters import ParameterError
 from parameters.published import THESIS
 from scenes.dome import DomeParams
@@ -41,6 +42,20 @@ def test_assembly_points_satisfy_the_thesis_relations():
     assert P["P2"][1] < P["P3"][1]
     with pytest.raises(ParameterError):
         assembly_points(22.0, 18.0, 3.5, 95.0)  # θ_i < θ_o = 90° violated
+
+
+@pytest.mark.parametrize("B, upper", [(18.0, 90.0), (22.0, 90.0), (26.0, 78.83)])
+def test_the_rings_opening_angles_are_where_its_assembly_can_be_built(B, upper):
+    """ring_theta_range, which the ring's refusals of theta state, is the interval assembly_points
+    takes: B = 26's cap reaches the dome's pole (y2 < y3) above 78.83°, the others' at θ_o = 90°."""
+    lo, hi = ring_theta_range(22.0, B, 3.5)
+    assert hi == pytest.approx(upper, abs=0.005) and lo < 65.0
+    for theta in (lo + 1e-3, 65.0, hi - 1e-3):
+        assembly_points(22.0, B, 3.5, theta)
+    for theta in (lo - 1e-3, hi + 1e-3):
+        with pytest.raises(ParameterError) as info:
+            assembly_points(22.0, B, 3.5, theta)
+        assert info.value.name in ("theta", "t")
 
 
 def test_mesh_markers_and_curved_boundaries():
