@@ -22,6 +22,10 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("snap_through", ["--specimen", "B22", "--energy", "rubber"], "energy"),         # unknown energy
     ("snap_through", ["--specimen", "B22", "--control", "riks"], "control"),         # unknown control
     ("snap_through", ["--specimen", "B22", "--step", "0"], "step"),                  # non-positive step
+    ("snap_through", ["--specimen", "B22", "--step", "5", "--step-max", "1"], "step"),  # first step > step_max
+    ("snap_through", ["--specimen", "B22", "--params", "{geometry}"], "A"),         # file and specimen disagree
+    ("snap_through", ["--B", "1e6"], "B"),                                          # A/B: the one given is named
+    ("snap_through", ["--specimen", "B26", "--ring", "--theta", "80"], "theta"),     # y2 < y3 with the ring
     ("snap_through", ["--specimen", "B22", "--n-thickness", "0"], "n_thickness"),    # non-positive count
     ("snap_through", ["--specimen", "B22", "--mu", "nan"], "mu"),                    # NaN
     ("snap_through", ["--A", "inf", "--B", "22", "--t", "3.5", "--theta", "65"], "A"),  # inf
@@ -130,6 +134,8 @@ FILES = {  # name: (file name, content)
     "u_mu": ("u_mu.toml", "[shell]\nenergy_params = { mu = 2.0 }\n"),
     "d4": ("d4.toml", 'energy = "mooney_rivlin"\nenergy_params = { c1 = 0.8, c2 = 0.2 }\n'),
     "d_mu": ("d_mu.toml", "energy_params = { mu = 2.0 }\n"),
+    "geometry": ("geometry.json", '{"A": 30, "theta": 65}'),
+    "same_geometry": ("same_geometry.toml", "A = 22\nB = 22.0\ntheta = 65\nmu = 40e3\n"),
 }
 
 
@@ -301,3 +307,62 @@ def test_the_unfoldings_canonical_and_study_settings_still_construct(sandbox):
     CollapseSettings(fields_every=0, **PREVIOUS_DEFAULT[1])
     CollapseSettings(fields_every=0, dt=0.02, t_end=0.04)                           # the peer benchmark's
     CollapseSettings(fields_every=0, reuse_tangent=False)                           # the fidelity study's
+
+
+# (argv, the parameter named, pieces of what the message says is allowed): Scene S's command lines
+# that plan() used to take (a clamped step, a specimen silently overriding a file) or refused
+# naming a parameter the user did not give (the default A for --B, the specimen's t for --theta)
+SNAP_PLAN_REFUSALS = [
+    (["--specimen", "B22", "--step", "5", "--step-max", "1"], "step", ["step <= step_max = 1"]),
+    (["--specimen", "B22", "--params", "{geometry}"], "A",
+     ["the parameter file {geometry} sets A = 30", "--specimen B22 sets A = 22.0", "--A"]),
+    (["--B", "1e6"], "B", ["1/50 <= A/B <= 50", "A/B = 22 mm / 1e+06 mm = 2.2e-05", "B in [0.44, 1100] mm"]),
+    (["--specimen", "B22", "--B", "1e6"], "B", ["B in [0.44, 1100] mm"]),
+    (["--params", "{geometry}", "--B", "1e6"], "B", ["A/B = 30 mm / 1e+06 mm"]),
+    (["--A", "1e6"], "A", ["A in [0.44, 1100] mm"]),
+    (["--specimen", "B26", "--ring", "--theta", "80"], "theta",
+     ["y2 < y3", "with the ring, 18.12° < theta < 78.83° for A = 22, B = 26, t = 3.5"]),
+    (["--A", "10", "--B", "30", "--t", "3.5", "--theta", "65", "--ring"], "t", ["y2 < y3"]),   # all four given
+]
+
+
+@pytest.mark.parametrize("argv, name, allowed", SNAP_PLAN_REFUSALS, ids=[" ".join(c[0]) for c in SNAP_PLAN_REFUSALS])
+def test_snap_through_refuses_by_plan_naming_the_parameter_given(argv, name, allowed, sandbox):
+    from parameters import ParameterError
+    from workflows.snap_through import plan
+
+    tmp, results = sandbox
+    with pytest.raises(ParameterError) as info:
+        plan(_argv(argv, tmp))
+    assert info.value.name == name, str(info.value)
+    for piece in _argv(allowed, tmp):
+        assert piece in info.value.allowed, str(info.value)
+    assert not results.exists()
+
+
+@pytest.mark.parametrize("argv, step, A", [
+    (["--specimen", "B22", "--step-max", "0.2"], 0.2, 22.0),          # the default first step is capped
+    (["--specimen", "B22", "--step", "0.1", "--step-max", "0.2"], 0.1, 22.0),
+    (["--specimen", "B22", "--params", "{same_geometry}"], 0.5, 22.0),  # the file agrees with the specimen
+    (["--specimen", "B22", "--params", "{geometry}", "--A", "25"], 0.5, 25.0),   # --A overrides both
+    (["--ring", "--theta", "80"], 0.5, 22.0),                         # A = B = 22: the ring fits below 90°
+])
+def test_snap_through_takes_what_is_consistent(argv, step, A, sandbox):
+    from workflows.snap_through import plan
+
+    tmp, _ = sandbox
+    params = plan(_argv(argv, tmp)).params
+    assert params.continuation().step == step and params.A == A
+
+
+def test_a_coupled_refusal_survives_pickling_with_its_terms():
+    """It is broadcast between ranks as any ParameterError."""
+    import pickle
+
+    from parameters import CoupledParameterError
+    from scenes.dome import DomeParams
+
+    with pytest.raises(CoupledParameterError) as info:
+        DomeParams(B=1e6)
+    err = pickle.loads(pickle.dumps(info.value))
+    assert str(err) == str(info.value) and err.naming("B").name == "B"
