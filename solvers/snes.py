@@ -52,6 +52,7 @@ _REASONS = {
     if not n.startswith("_") and isinstance(getattr(PETSc.SNES.ConvergedReason, n), int)
 }
 _prefixes_in_use: dict[str, int] = {}
+_written: set[str] = set()     # the options set_options wrote (the solvers' defaults, not the user's)
 
 
 def reason_name(reason: int) -> str:
@@ -60,11 +61,25 @@ def reason_name(reason: int) -> str:
 
 
 def unique_prefix(name: str) -> str:
-    """`name_` the first time, then `name2_`, `name3_` … so two solvers never share options."""
+    """`name_` the first time, then `name2_`, `name3_` … so two solvers never share options.
+
+    The options the user gave under `name_` (command line or PETSC_OPTIONS: what a CLI documents,
+    e.g. -sphere_snes_rtol) are copied to `name2_` … where the user did not set that one too: else
+    they would reach only the first of several solvers made with the name (the refinement runs of
+    sphere_inflation, a study's ladder of paths). The solvers' own defaults, which set_options
+    wrote, are not copied: every solver writes its own."""
     base = name.rstrip("_")
     n = _prefixes_in_use.get(base, 0) + 1
     _prefixes_in_use[base] = n
-    return f"{base}_" if n == 1 else f"{base}{n}_"
+    if n == 1:
+        return f"{base}_"
+    prefix = f"{base}{n}_"
+    db = PETSc.Options()
+    first = f"{base}_"
+    for key, value in db.getAll().items():
+        if key.startswith(first) and key not in _written and not db.hasName(prefix + key[len(first):]):
+            db.setValue(prefix + key[len(first):], value)
+    return prefix
 
 
 def user_option(name: str) -> str | None:
@@ -80,6 +95,7 @@ def set_options(prefix: str, options: dict) -> None:
         name = f"{prefix}{key}"
         if db.hasName(name):
             continue
+        _written.add(name)
         if value is None or value is True:
             db.setValue(name, "" if value is None else "true")
         elif value is False:

@@ -160,6 +160,17 @@ def test_a_petsc_monitor_on_the_command_line_reaches_petsc(tmp_path):
     assert "SNES Function norm" in r.stdout
 
 
+def test_a_petsc_option_reaches_every_solver_of_its_prefix(tmp_path):
+    """sphere_inflation solves the default mesh, then each refinement with a solver of its own
+    (prefixes sphere_, sphere2_ …): -sphere_snes_monitor must reach them all, not the first only."""
+    r = _subprocess(["workflows.sphere_inflation", "--refine", "1", "-sphere_snes_monitor",
+                     "--out", str(tmp_path / "run")], tmp_path)
+    assert r.returncode == 0, r.stderr
+    from workflows.run.output import read_csv
+    first_mesh = sum(row["newton_its"] + 1 for row in read_csv(tmp_path / "run" / "path.csv"))
+    assert r.stdout.count("SNES Function norm") > first_mesh
+
+
 def test_a_petsc_iteration_limit_takes_the_failure_path(tmp_path):
     """-snap_snes_max_it 1: every attempt gets one Newton iteration, steps are rejected and
     shrink, and the path spends its step budget before its end: exit 3 with the diagnosis."""

@@ -66,3 +66,26 @@ def test_a_petsc_error_inside_the_solve_is_a_solver_error(sphere):
         problem.solve()
     assert "DIVERGED_MAX_IT (PETSc error: SNESSolve has not converged)" in info.value.reason
     assert len(info.value.residuals) == 2
+
+
+def test_a_second_solver_of_a_name_gets_the_users_options_but_not_the_first_ones_defaults():
+    from solvers.snes import set_options, unique_prefix
+
+    db = PETSc.Options()
+    db.setValue("inherit_snes_rtol", "1e-3")            # the user's, under the documented prefix
+    first = unique_prefix("inherit_")
+    set_options(first, {"snes_max_it": 7, "snes_rtol": 1e-9})    # the first solver's defaults
+    db.setValue("inherit3_ksp_type", "gmres")           # the user's own for the third
+    db.setValue("inherit_ksp_type", "cg")
+    second, third = unique_prefix("inherit_"), unique_prefix("inherit_")
+    try:
+        assert (first, second, third) == ("inherit_", "inherit2_", "inherit3_")
+        assert db.getString("inherit_snes_rtol") == "1e-3"        # set_options kept the user's
+        assert db.getString("inherit2_snes_rtol") == "1e-3"
+        assert not db.hasName("inherit2_snes_max_it")            # a default is each solver's own
+        assert db.getString("inherit2_ksp_type") == "cg"
+        assert db.getString("inherit3_ksp_type") == "gmres"
+    finally:
+        for key in list(db.getAll()):
+            if key.startswith("inherit"):
+                db.delValue(key)
