@@ -236,6 +236,9 @@ def test_a_petsc_value_petsc_cannot_take_in_petsc_options_is_one_line_and_exit_2
     (["workflows.sphere_inflation", "--refine", "1"], "-sphere_pc_factor_mat_solver_type foo", "solver type foo"),
     (["workflows.unfolding", *SMALL_SHELL], "-collapse_pc_factor_mat_solver_type foo", "solver type foo"),
     (["workflows.unfolding", *SMALL_SHELL], "-modes_st_mat_mumps_icntl_7 abc", "abc has no integer value"),
+    (["workflows.studies.harmonic_stability"], "-hpath_k_pc_factor_mat_solver_type superlu", "CHOLESKY"),
+    (["workflows.studies.dynamic_snap"], "-dynsnap_qs_k_pc_factor_mat_solver_type superlu", "CHOLESKY"),
+    (["workflows.studies.dynamic_snap"], "-dynsnap_modes_st_pc_factor_mat_solver_type foo", "solver type foo"),
 ])
 def test_a_factorisation_option_the_solvers_factorisation_cannot_take_is_one_line_and_exit_2(argv, given, says,
                                                                                             tmp_path):

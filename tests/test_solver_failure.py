@@ -83,3 +83,18 @@ def test_pressure_control_reports_its_highest_pressure_as_a_lower_bound_of_p_cr(
     assert 0.0 < arc["p_cr_kPa"] - highest < 1e-3 * arc["p_cr_kPa"]
     line = summary_line(pressure, pressure["critical_points"], 1.0, tmp_path, pressure["diagnosis"])
     assert f"P_cr ≥ {highest:.4f} kPa" in line
+
+
+def test_a_petsc_error_in_the_corrector_is_one_line_in_the_diagnosis():
+    """-…snes_error_if_not_converged makes SNES raise a PETSc error where it would stop: the
+    rejected step's reason is PETSc's message on one line, not its multi-line traceback."""
+    scene = DomeScene(DomeParams(**SMALL_DOME))
+    cfg = ContinuationSettings(control="pressure", step=0.2, step_min=0.15, step_max=0.4, max_iterations=2)
+    pf = PathFollower(scene.loaded_system(), cfg, load_scale=scene.load_scale, prefix="petscerr_",
+                      options={"snes_error_if_not_converged": True})
+    pf.start()
+    why, err = pf.run(lambda r: None)
+    assert why == "failed"
+    reason = err.diagnosis["last_reason"]
+    assert reason.startswith("PETSc error in the corrector (") and "\n" not in reason
+    assert "has not converged" in reason

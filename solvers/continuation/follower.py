@@ -42,6 +42,7 @@ from solvers.continuation.controls import CONSTRAINTS, ArcLength
 from solvers.continuation.path import Correction, Metric, PathPoint, hermite, hermite_vector
 from solvers.continuation.settings import ContinuationSettings
 from solvers.continuation.step_control import StepController
+from solvers.errors import petsc_message
 from solvers.snes import ResidualAssembler, SolverError, reason_name, set_options, unique_prefix, user_option
 
 
@@ -221,8 +222,10 @@ class PathFollower:
             why = None
             if reason <= 0 or not all(math.isfinite(x) for x in hist):
                 why = f"SNES {reason_name(reason)}"
-        except (SolverError, PETSc.Error) as exc:
+        except SolverError as exc:        # the bordered solve: a singular bordered system
             its, hist, why = self.snes.getIterationNumber(), [], f"linear solve failed ({exc})"
+        except PETSc.Error as exc:        # e.g. the factorisation, or SNES under -…snes_error_if_not_converged
+            its, hist, why = self.snes.getIterationNumber(), [], f"PETSc error in the corrector ({petsc_message(exc)})"
         self.state.newton_its += its
         self._fresh_factors = its > 0
         self._unpack(self.z)

@@ -33,8 +33,9 @@ from scenes.dome import KPA, ML
 from scenes.dome_path import critical_points
 from scenes.dynamic_dome import DENSITY, DynamicDome
 from solvers.cavity_dynamics import CavityTimeStepper
+from solvers.continuation import PathFollower
 from solvers.generalized_alpha import Scheme
-from solvers.modes import natural_modes
+from solvers.modes import factorisation as shift_invert_factorisation, natural_modes
 from solvers.snes import SolverError
 from solvers.time_series import first_crossing
 from workflows.run.cases import folder_for
@@ -243,7 +244,9 @@ def plan(argv=None):
 
 def main(argv=None) -> None:
     args, geometry, names, identity, folder = plan(argv)
-    apply_petsc_options(args.petsc)
+    # the quasi-static path's K and the modes' shift-and-invert (each case's stepper sets its own)
+    apply_petsc_options(args.petsc, [PathFollower.factorisation("dynsnap_qs_"),
+                                     shift_invert_factorisation("dynsnap_modes_")])
     comm = MPI.COMM_WORLD
     result_set = ResultSet(folder.path, identity, comm)
     t_start = time.perf_counter()

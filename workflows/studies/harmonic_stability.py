@@ -27,6 +27,7 @@ from parameters import ParameterError, check_choice
 from scenes.dome import SPECIMENS, DomeParams, DomeScene, check_specimen
 from scenes.dome import KPA, ML
 from scenes.dome_path import critical_points
+from solvers.continuation import PathFollower
 from solvers.continuation.extrema import equilibrium_in_step
 from solvers.continuation.path import PathPoint
 from solvers.harmonic_stability import HarmonicStability
@@ -465,7 +466,7 @@ def plan(argv=None):
 
 def main(argv=None) -> None:
     args, specimens, harmonics, checks, identity, folder = plan(argv)
-    apply_petsc_options(args.petsc)
+    apply_petsc_options(args.petsc, [PathFollower.factorisation("hpath_")])   # (hstab_'s are its own)
     comm = MPI.COMM_WORLD
     result_set = ResultSet(folder.path, identity, comm)
     t0 = time.perf_counter()
