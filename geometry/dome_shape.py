@@ -55,16 +55,23 @@ class DomeGeometry:
             raise CoupledParameterError("A", {"A": (self.A, f"{rule}: A in [{self.B / 50:g}, {self.B * 50:g}] mm"),
                                               "B": (self.B, f"{rule}: B in [{self.A / 50:g}, {self.A * 50:g}] mm")},
                                         owner)
-        if not 1e-4 * min(self.A, self.B) <= self.t < 2.0 * min(self.A, self.B):
+        least = min(self.A, self.B)
+        if not 1e-4 * least <= self.t < 2.0 * least:
             # (below 1e-4·min(A, B) a solid model of the wall is not meaningful: use a shell model)
-            raise ParameterError("t", self.t, f"a thickness in [1e-4·min(A, B), 2·min(A, B)) = "
-                                 f"[{1e-4 * min(self.A, self.B):g}, {2 * min(self.A, self.B):g})", owner)
+            for_t = f"a thickness in [1e-4·min(A, B), 2·min(A, B)) = [{1e-4 * least:g}, {2 * least:g})"
+            for_axes = (f"1e-4·min(A, B) <= t < 2·min(A, B) (here t = {self.t:g} mm, min(A, B) = {least:g} mm): "
+                        f"min(A, B) in ({self.t / 2:g}, {1e4 * self.t:g}] mm")
+            raise CoupledParameterError("t", {"t": (self.t, for_t), "A": (self.A, for_axes), "B": (self.B, for_axes)},
+                                        owner)
         if abs(self.y_base) >= self.B - self.t / 2:
             lo, hi = self.theta_range()
-            raise ParameterError("theta", self.theta,
-                                 f"an opening angle whose base plane cuts the inner surface: "
-                                 f"{lo:.4g}° < theta < {hi:.4g}° for A = {self.A:g}, B = {self.B:g}, t = {self.t:g}",
-                                 owner)
+            rule = (f"an opening angle whose base plane cuts the inner surface: {lo:.4g}° < theta < {hi:.4g}° "
+                    f"for A = {self.A:g}, B = {self.B:g}, t = {self.t:g}")
+            # for A, B or t: the rule as it stands (the range of theta each would need is not closed-form)
+            other = (f"A, B and t for which theta = {self.theta:g}° is an opening angle whose base plane cuts the "
+                     f"inner surface (for A = {self.A:g}, B = {self.B:g}, t = {self.t:g}: {lo:.4g}° < theta < {hi:.4g}°)")
+            raise CoupledParameterError("theta", {"theta": (self.theta, rule), "A": (self.A, other),
+                                                  "B": (self.B, other), "t": (self.t, other)}, owner)
 
     @property
     def r_e(self) -> float:

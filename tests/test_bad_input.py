@@ -323,6 +323,13 @@ SNAP_PLAN_REFUSALS = [
     (["--specimen", "B26", "--ring", "--theta", "80"], "theta",
      ["y2 < y3", "with the ring, 18.12° < theta < 78.83° for A = 22, B = 26, t = 3.5"]),
     (["--A", "10", "--B", "30", "--t", "3.5", "--theta", "65", "--ring"], "t", ["y2 < y3"]),   # all four given
+    # the thickness rule and the base plane's: the axis given, not the default t or theta
+    (["--B", "1"], "B", ["t < 2·min(A, B)", "min(A, B) in (1.75, 35000] mm"]),
+    (["--A", "1.5"], "A", ["min(A, B) = 1.5 mm"]),
+    (["--t", "50"], "t", ["a thickness in [1e-4·min(A, B), 2·min(A, B)) = [0.0022, 44)"]),
+    (["--B", "3"], "B", ["theta = 65° is an opening angle whose base plane cuts the inner surface",
+                         "86.42° < theta < 93.58°"]),
+    (["--theta", "170"], "theta", ["base plane cuts the inner surface: 23.01° < theta < 157°"]),
 ]
 
 
