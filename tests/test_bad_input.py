@@ -210,14 +210,14 @@ ENERGY_REFUSALS = [  # (module, argv, the whole error line): an energy parameter
     ("examples.bulge", ["--energy-param", "c1=0.8"], f"error: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NHI}"),
     ("workflows.snap_through", ["--specimen", "B22", "--energy-param", "c1=0.8"],
      f"error: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NHI}"),
-    # from a parameter file: the file is named in front
-    ("workflows.unfolding", ["--params", "{u4}", "--energy", "neo_hookean"],
-     f"error: parameter file {{u4}}: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NH}"),
+    # from a parameter file: the file is named in front (a file's energy_params for another energy
+    # than the command line's are not taken at all: test_…_only_if_it_is_the_file_s)
     ("workflows.unfolding", ["--params", "{u_mu}"],
      "error: parameter file {u_mu}, neo_hookean: parameter 'mu' = 2.0 is invalid; allowed: not given: the scene's "
      "shear modulus sets it (mu = 1 from --mu-r)"),
-    ("workflows.snap_through", ["--params", "{d4}", "--specimen", "B22", "--energy", "neo_hookean_incompressible"],
-     f"error: parameter file {{d4}}: parameter 'c1' = 0.8 is invalid; allowed: {NONE_NHI}"),
+    ("workflows.snap_through", ["--params", "{d4}", "--specimen", "B22", "--energy", "mooney_rivlin",
+                                "--energy-param", "c3=1"],
+     "error: parameter 'c3' = 1.0 is invalid; allowed: a parameter of 'mooney_rivlin': c1, c2"),
     # the command line's c1 overrides the file's; the scene's own mu is not the file's energy parameter
     ("workflows.unfolding", ["--params", "{u4}", "--energy", "neo_hookean", "--energy-param", "c1=0.5"],
      f"error: parameter 'c1' = 0.5 is invalid; allowed: {NONE_NH}"),
@@ -373,3 +373,31 @@ def test_a_coupled_refusal_survives_pickling_with_its_terms():
         DomeParams(B=1e6)
     err = pickle.loads(pickle.dumps(info.value))
     assert str(err) == str(info.value) and err.naming("B").name == "B"
+
+
+@pytest.mark.parametrize("argv, energy, energy_params", [
+    ([], "gent", {"Jm": 50.0}),
+    (["--energy", "gent"], "gent", {"Jm": 50.0}),                       # the file's energy: its parameters kept
+    (["--energy", "neo_hookean_incompressible"], "neo_hookean_incompressible", {}),   # another: not the file's
+    (["--energy", "gent", "--energy-param", "Jm=20"], "gent", {"Jm": 20.0}),
+])
+def test_an_energy_on_the_command_line_takes_the_file_s_energy_params_only_if_it_is_the_file_s(
+        argv, energy, energy_params, sandbox):
+    from workflows.snap_through import plan
+
+    tmp, _ = sandbox
+    (tmp / "gent.json").write_text('{"energy": "gent", "energy_params": {"Jm": 50}}')
+    params = plan(["--params", str(tmp / "gent.json"), *argv]).params
+    assert params.energy == energy and params.energy_params == energy_params
+
+
+def test_the_unfolding_s_energy_on_the_command_line_takes_the_file_s_energy_params_only_if_it_is_the_file_s(
+        sandbox):
+    from workflows.unfolding import plan
+
+    tmp, _ = sandbox
+    (tmp / "gent.json").write_text('{"shell": {"energy": "gent_nearly_incompressible", "energy_params": {"Jm": 50}}}')
+    kept = plan(["--params", str(tmp / "gent.json")]).params
+    other = plan(["--params", str(tmp / "gent.json"), "--energy", "neo_hookean"]).params
+    assert kept.energy_params == {"Jm": 50.0}
+    assert other.energy == "neo_hookean" and other.energy_params == {}

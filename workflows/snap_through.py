@@ -30,7 +30,7 @@ from solvers.continuation import ContinuationStopped, PathFollower
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
-                               check_interrupt, energy_params_from, given_settings, petsc_identity, run_cli,
+                               check_interrupt, given_settings, merge_energy_params, petsc_identity, run_cli,
                                say, saying_file_energy_params, validate_out)
 from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity, path_time
 from workflows.run.identity import RunIdentity
@@ -279,7 +279,6 @@ def params_from_args(args) -> DomeParams:
                                  + ", ".join(DomeParams.__dataclass_fields__))
         values.update(data)
         rank.update(dict.fromkeys(data, 1))
-    from_file = values.get("energy_params", {})
     cli = given_settings(args, DomeParams)
     if args.specimen:
         specimen = check_specimen(args.specimen)
@@ -292,11 +291,7 @@ def params_from_args(args) -> DomeParams:
         rank.update(dict.fromkeys(specimen, 1))
     values.update(cli)
     rank.update(dict.fromkeys(cli, 2))
-    if args.energy_param:
-        given = energy_params_from(args.energy_param)
-        if isinstance(from_file, dict):        # else the file's energy_params is refused as it is
-            values["energy_params"] = {**from_file, **given}
-            from_file = {k: v for k, v in from_file.items() if k not in given}
+    from_file = merge_energy_params(values, data if args.params else {}, cli, args.energy_param, DomeParams.energy)
     try:
         with saying_file_energy_params(args.params, from_file, "snap_through"):
             return DomeParams(**values)

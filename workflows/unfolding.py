@@ -45,7 +45,7 @@ from solvers.time_series import fft_periods, first_crossing, hermite_root
 from workflows.run.cases import Folder, folder_for
 from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
-                               energy_params_from, given_settings, interrupt_requested, petsc_identity,
+                               given_settings, merge_energy_params, interrupt_requested, petsc_identity,
                                run_cli, say, saying_file_energy_params, validate_out)
 from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity
 from workflows.run.identity import RunIdentity
@@ -537,13 +537,10 @@ def _parse(argv):
                             "collapse": tuple(CollapseSettings.__dataclass_fields__)})
         shell.update(data.get("shell", {}))
         collapse.update(data.get("collapse", {}))
-    from_file = shell.get("energy_params", {})
-    shell.update(given_settings(args, ShellParams))
-    if args.energy_param:
-        given = energy_params_from(args.energy_param)
-        if isinstance(from_file, dict):        # else the file's energy_params is refused as it is
-            shell["energy_params"] = {**from_file, **given}
-            from_file = {k: v for k, v in from_file.items() if k not in given}
+    file_shell = dict(shell)
+    command_line = given_settings(args, ShellParams)
+    shell.update(command_line)
+    from_file = merge_energy_params(shell, file_shell, command_line, args.energy_param, ShellParams.energy)
     collapse.update(given_settings(args, CollapseSettings))
     if args.full_newton:
         collapse["reuse_tangent"] = False

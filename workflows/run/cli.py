@@ -180,6 +180,25 @@ def energy_params_from(texts: list[str]) -> dict:
     return out
 
 
+def merge_energy_params(values: dict, file_values: dict, command_line: dict, energy_param: list[str] | None,
+                        default_energy: str):
+    """Give `values` (a scene's settings: the parameter file's, then the command line's) its
+    energy_params: the file's (`file_values`), unless the command line names an energy other than
+    the file's (they are that energy's: the new one could neither use nor clear them), then
+    --energy-param's over them. Returns the file's energy_params still in force, for
+    saying_file_energy_params."""
+    from_file = file_values.get("energy_params", {})
+    if "energy" in command_line and command_line["energy"] != file_values.get("energy", default_energy) \
+            and "energy_params" in values:
+        values["energy_params"] = from_file = {}
+    if energy_param:
+        given = energy_params_from(energy_param)
+        if isinstance(from_file, dict):        # else the file's energy_params is refused as it is
+            values["energy_params"] = {**from_file, **given}
+            from_file = {k: v for k, v in from_file.items() if k not in given}
+    return from_file
+
+
 @contextlib.contextmanager
 def saying_file_energy_params(path: str | None, from_file, scene: str):
     """A ParameterError (raised in the block) about an energy parameter that came from the parameter
