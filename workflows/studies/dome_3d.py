@@ -6,7 +6,7 @@ of modes (cos nθ, sin nθ) in 3D, so the count must rise by two where the 2D an
 
     python -m workflows.studies.dome_3d [--specimen B26] [--h 1.75] [--max-steps 24]
 
-About 4–11 minutes on one core at the default h = t/2 (52k dofs; 264 s in a fast hour, 641 s in the committed run, a slow one); it is not part of `make figures`
+About 4–11 minutes on one core at the default h = t/2 (52k dofs; 264–641 s on the 2-core machine, by the hour); it is not part of `make figures`
 (`make check-3d`). Writes results/studies/dome_3d_check/{path.csv, summary.json, meta.json}.
 A path that ends before its stop (the follower could not continue, or --max-steps was spent before
 two harmonics turned unstable or the pressure fell) keeps what it traced and exits 3 with the
