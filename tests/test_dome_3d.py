@@ -104,6 +104,16 @@ def test_quiet_prints_only_the_result_line(tmp_path):
     assert lines[0].endswith(str(tmp_path / "run")) and r.returncode == 3
 
 
+def test_quiet_keeps_the_brackets_of_the_pivot_count(tmp_path):
+    """They are the check's answer (`make check-3d` runs with --quiet): the coarsest mesh's path
+    gains its first negative pivot past the limit point (6 s)."""
+    r = _run_3d(["--max-steps", "24", "--quiet"], tmp_path)
+    lines = r.stdout.splitlines()
+    assert r.returncode == 0, r.stderr
+    assert lines[0].startswith("negative pivots 0 → 1 between "), r.stdout
+    assert len(lines) == 2 and lines[1].startswith("past_limit_point, "), r.stdout
+
+
 @pytest.mark.parametrize("ended", ["two_harmonics_unstable", "past_limit_point"])
 def test_a_3d_path_that_reaches_its_stop_is_done(ended):
     from workflows.studies.dome_3d import unfinished

@@ -86,7 +86,7 @@ def build_parser() -> Parser:
     parser.add_argument("--h", type=real, default=None, help=with_unit("element size", "mm", "t/2"))
     parser.add_argument("--max-steps", type=integer, default=24, help=with_unit("path steps at most", "1", 24))
     parser.add_argument("--out", help="output folder (default results/studies/dome_3d_check)")
-    parser.add_argument("--quiet", action="store_true", help="print only the result line")
+    parser.add_argument("--quiet", action="store_true", help="print only the results: the brackets of the pivot count and the final line")
     return parser
 
 
@@ -159,10 +159,10 @@ def main(argv=None) -> None:
     write_meta(out, {**params.as_dict(), "h": h, "step_max": STEP_MAX_3D, "element": "Taylor–Hood P2/P1 tetrahedra"}, wall, comm,
                mesh=domain.description, dofs=solid.num_dofs(), results=summary)
     out = result_set.commit()
-    for b in found:
+    for b in found:       # the check's answer: printed under --quiet too
         said = ", ".join(f"n = {c['n']} at {c['p_kPa']:.3f} kPa" for c in b["predicted"]) or "none"
-        tell(f"negative pivots {b['from']} → {b['to']} between {b['p_before_kPa']:.3f} and "
-             f"{b['p_after_kPa']:.3f} kPa (Fourier prediction: {said})")
+        say(comm, f"negative pivots {b['from']} → {b['to']} between {b['p_before_kPa']:.3f} and "
+                  f"{b['p_after_kPa']:.3f} kPa (Fourier prediction: {said})")
     say(comm, f"{ended}, {follower.state.step} steps, {wall:.0f} s → {out}")
     # committed above: a path that ended before its stop keeps what it traced, and says so loudly
     problem = unfinished(ended, failure, rows[-1], params.max_steps, out)
