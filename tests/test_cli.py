@@ -6,7 +6,6 @@ every numeric option. Failures of every scene exit 3 with their diagnosis on std
 from __future__ import annotations
 
 import importlib
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -16,6 +15,8 @@ import pytest
 from workflows.run import cli, output
 from workflows.run.cli import run_cli
 from workflows.run.output import read_csv
+
+from tests.sandbox import cli_env
 
 REPO = Path(__file__).resolve().parent.parent
 CLIS = ["snap_through", "unfolding", "sphere_inflation", "studies.harmonic_stability", "studies.dynamic_snap", "studies.dome_3d",
@@ -57,8 +58,15 @@ def no_work(monkeypatch, tmp_path):
     monkeypatch.setattr(output, "RESULTS", tmp_path / "results")
     monkeypatch.setattr(output.ResultSet, "__init__", refuse)
     monkeypatch.setattr(output, "results_dir", refuse)
+    # the CLIs imported first, and the scenes replaced in every module that holds them by name: a
+    # module first imported under the stand-in would keep it after the test (and refuse all work)
+    for name in CLIS:
+        importlib.import_module(f"workflows.{name}")
     for module, cls in (("scenes.dome", "DomeScene"), ("scenes.shell", "ShellScene")):
-        monkeypatch.setattr(importlib.import_module(module), cls, refuse)
+        real = getattr(importlib.import_module(module), cls)
+        for loaded in list(sys.modules.values()):
+            if getattr(loaded, cls, None) is real:
+                monkeypatch.setattr(loaded, cls, refuse)
 
 
 @pytest.mark.parametrize("name", CLIS)
@@ -145,12 +153,9 @@ def test_petsc_options_are_split_from_ours_and_classified():
     assert cli.petsc_identity(petsc) == {"snap_snes_max_it": "-2", "snap_snes_rtol": "1e-6"}
 
 
-def _subprocess(argv, tmp_path):
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(tmp_path / "results")}
-    env.pop("SOFTSHELL_CONTAINER", None)
-    env.pop("PETSC_OPTIONS", None)
-    return subprocess.run([sys.executable, "-m", *argv], cwd=REPO, env=env, capture_output=True, text=True,
-                          timeout=300)
+def _subprocess(argv, tmp_path, **env):
+    return subprocess.run([sys.executable, "-m", *argv], cwd=REPO, env=cli_env(tmp_path / "results", **env),
+                          capture_output=True, text=True, timeout=300)
 
 
 def test_a_petsc_monitor_on_the_command_line_reaches_petsc(tmp_path):
@@ -166,7 +171,6 @@ def test_a_petsc_option_reaches_every_solver_of_its_prefix(tmp_path):
     r = _subprocess(["workflows.sphere_inflation", "--refine", "1", "-sphere_snes_monitor",
                      "--out", str(tmp_path / "run")], tmp_path)
     assert r.returncode == 0, r.stderr
-    from workflows.run.output import read_csv
     first_mesh = sum(row["newton_its"] + 1 for row in read_csv(tmp_path / "run" / "path.csv"))
     assert r.stdout.count("SNES Function norm") > first_mesh
 
@@ -216,10 +220,8 @@ def test_a_petsc_value_petsc_cannot_take_in_petsc_options_is_one_line_and_exit_2
     """The same check for PETSC_OPTIONS, which PETSc reads itself: not a traceback from the first
     solve with a half-made result set left behind."""
     out = tmp_path / "run"
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(tmp_path / "results"), "PETSC_OPTIONS": "-snap_snes_type foo"}
-    env.pop("SOFTSHELL_CONTAINER", None)
-    r = subprocess.run([sys.executable, "-m", "workflows.snap_through", *SMALL_DOME, "--out", str(out)], cwd=REPO,
-                       env=env, capture_output=True, text=True, timeout=300)
+    r = _subprocess(["workflows.snap_through", *SMALL_DOME, "--out", str(out)], tmp_path,
+                    PETSC_OPTIONS="-snap_snes_type foo")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "Option left" not in r.stdout + r.stderr, r.stdout      # (PETSc prints it on stdout)
     assert "-snap_snes_type foo" in r.stderr and "PETSC_OPTIONS" in r.stderr
@@ -327,10 +329,7 @@ def test_a_mesh_gmsh_cannot_make_of_one_cell_kind_is_one_line_and_exit_2(tmp_pat
 def test_a_refusal_with_petsc_options_set_is_still_one_line(tmp_path):
     """PETSc warns at exit about options no solver read ("Option left … spelling mistake"); a
     refused run read none, so its one-line refusal must not be followed by that warning."""
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(tmp_path / "results"), "PETSC_OPTIONS": "-snap_snes_max_it 3"}
-    env.pop("SOFTSHELL_CONTAINER", None)
-    r = subprocess.run([sys.executable, "-m", "workflows.snap_through", *SMALL_DOME, "--mu", "-1"], cwd=REPO,
-                       env=env, capture_output=True, text=True, timeout=300)
+    r = _subprocess(["workflows.snap_through", *SMALL_DOME, "--mu", "-1"], tmp_path, PETSC_OPTIONS="-snap_snes_max_it 3")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "Option left" not in r.stdout + r.stderr, r.stdout      # (PETSc prints it on stdout)
 

@@ -5,7 +5,6 @@ The 3D check's CLI keeps what a path traced that ended before its stop and exits
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -21,6 +20,8 @@ from forms.loads import enclosed_volume
 from geometry.dome import DomeMarker, dome, dome_3d
 from parameters import ParameterError
 from workflows.run.output import read_csv
+
+from tests.sandbox import cli_env
 
 
 @pytest.fixture(scope="module")
@@ -70,12 +71,9 @@ def _run_3d(argv, tmp_path):
     results = tmp_path / "results"
     (results / CROSSINGS).parent.mkdir(parents=True)
     shutil.copy(REPO / "results" / CROSSINGS, results / CROSSINGS)
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(results)}
-    env.pop("SOFTSHELL_CONTAINER", None)      # --out under tmp_path: read by this test before it vanishes
-    env.pop("PETSC_OPTIONS", None)
     return subprocess.run([sys.executable, "-m", "workflows.studies.dome_3d", *COARSE, *argv,
-                           "--out", str(tmp_path / "run")], cwd=REPO, env=env, capture_output=True, text=True,
-                          timeout=300)
+                           "--out", str(tmp_path / "run")], cwd=REPO, env=cli_env(results), capture_output=True,
+                          text=True, timeout=300)
 
 
 @pytest.mark.parametrize("argv, ended, says", [

@@ -4,7 +4,6 @@ continues to the same result as an uninterrupted run (≤ 1e-8 relative)."""
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -15,6 +14,8 @@ import pytest
 
 from workflows.run.output import read_csv, staging_dir
 
+from tests.sandbox import cli_env
+
 REPO = Path(__file__).resolve().parent.parent
 SNAP = ["-m", "workflows.snap_through", "--specimen", "B22", "--n-thickness", "1", "--n-meridian", "12",
         "--corner-refinement", "4", "--step", "0.2", "--step-max", "0.2", "--no-fields", "--quiet"]
@@ -22,23 +23,15 @@ UNFOLD = ["-m", "workflows.unfolding", "--n-thickness", "1", "--n-meridian", "32
           "--dt", "0.01", "--t-end", "6", "--fields-every", "0", "--quiet"]
 
 
-def _env(out: Path) -> dict:
-    """The CLIs' environment for a sandbox under /tmp: results redirected, and not marked as inside
-    container/run's rootfs (where an --out under /tmp is refused because it would vanish)."""
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(out.parent)}
-    env.pop("SOFTSHELL_CONTAINER", None)
-    return env
-
-
 def _run(argv, out: Path, *extra):
     return subprocess.run([sys.executable, *argv, "--out", str(out), *extra], cwd=REPO, capture_output=True,
-                          text=True, env=_env(out))
+                          text=True, env=cli_env(out.parent))
 
 
 def _kill_after(argv, out: Path, progressed) -> subprocess.CompletedProcess:
     """Start a run, SIGTERM it once `progressed(latest)` holds for its checkpoint, wait for it."""
     proc = subprocess.Popen([sys.executable, *argv, "--out", str(out)], cwd=REPO, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=_env(out))
+                            stderr=subprocess.PIPE, text=True, env=cli_env(out.parent))
     latest = staging_dir(out) / "checkpoints" / "latest.json"     # the run in progress writes beside `out`
     start = time.time()
     deadline = start + 120
