@@ -81,7 +81,7 @@ def test_pressure_control_reports_its_highest_pressure_as_a_lower_bound_of_p_cr(
     assert pressure["status"] == "limit_point" and pressure["p_cr_kPa"] is None
     highest = pressure["diagnosis"]["p_highest_converged_kPa"]
     assert 0.0 < arc["p_cr_kPa"] - highest < 1e-3 * arc["p_cr_kPa"]
-    line = summary_line(pressure, pressure["critical_points"], 1.0, tmp_path, pressure["diagnosis"])
+    line = summary_line(pressure)
     assert f"P_cr ≥ {highest:.4f} kPa" in line
 
 

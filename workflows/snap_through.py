@@ -183,24 +183,27 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     if observer is not None:
         observer.finish(scene, out, {**summary, "critical_points": crit, "diagnosis": diagnosis})
     result_set.commit()
-    tell(summary_line(summary, crit, wall, folder, diagnosis))
+    result = {**summary, "diagnosis": diagnosis, "critical_points": crit, "folder": str(folder),
+              "last_row": rows[-1] if rows else None}
+    tell(summary_line(result))
     follower.destroy()
-    return {**summary, "diagnosis": diagnosis, "critical_points": crit, "folder": str(folder),
-            "last_row": rows[-1] if rows else None}
+    return result
 
 
 def _k(v):
     return "—" if v is None else f"{v:.4f}"
 
 
-def summary_line(summary: dict, crit: dict, wall: float, out: Path, diagnosis: dict | None = None) -> str:
+def summary_line(result: dict) -> str:
+    """What run() returned, in one line."""
+    crit, diagnosis = result["critical_points"], result["diagnosis"]
     if crit["p_cr_kPa"] is None and diagnosis and "p_highest_converged_kPa" in diagnosis:
         where = (f"P_cr ≥ {_k(diagnosis['p_highest_converged_kPa'])} kPa (the highest pressure it converged at; "
                  "pressure control cannot pass the maximum)")
     else:
         where = f"P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = {_k(crit['dV_cr_ml'])} ml"
-    return (f"{summary['case']}: {summary['status']}; {where}, snap-back: {crit['snap_back']}, "
-            f"{summary['steps']} steps, {wall:.1f} s → {relative(out)}")
+    return (f"{result['case']}: {result['status']}; {where}, snap-back: {crit['snap_back']}, "
+            f"{result['steps']} steps, {result['wall_s']:.1f} s → {relative(Path(result['folder']))}")
 
 
 def path_progress(params: DomeParams, row: dict) -> float:
@@ -371,8 +374,7 @@ def main(argv=None) -> None:
     summary = run(p.params, MPI.COMM_WORLD, p.folder.path if args.out else None, resume=args.resume, quiet=args.quiet,
                   write_fields=not args.no_fields, field_format=args.field_format, identity=p.identity)
     if args.quiet:   # run() printed nothing: the result in one line
-        say(MPI.COMM_WORLD, summary_line(summary, summary["critical_points"], summary["wall_s"], Path(summary["folder"]),
-                                              summary["diagnosis"]))
+        say(MPI.COMM_WORLD, summary_line(summary))
     incomplete = summary["status"] in ("failed", "max_steps", "inverted_element")
     if incomplete and not (args.accept_failure and summary["p_cr_kPa"] is not None):
         raise RunFailed(failure_message(summary))
