@@ -52,6 +52,15 @@ from solvers.snes import (ResidualAssembler, SolverError, assemble_load_vector, 
 # factor, or at the REFRESH_ITERATIONS-th iteration of a step (modified Newton contracts linearly)
 REFRESH_CONTRACTION = 0.25
 REFRESH_ITERATIONS = 8
+# the factorisation of K (the inertial tangent), made once per iteration or kept (reuse_tangent)
+OPTIONS = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
+
+
+def factorisation(prefix: str) -> tuple[str, dict, None]:
+    """The factorisation of K of the (first) CavityTimeStepper made with `prefix`, for a command
+    line's check of the user's options before any work (workflows.run.cli.apply_petsc_options):
+    its KSP's prefix, the defaults written there, and no package it needs."""
+    return prefix, OPTIONS, None
 
 
 class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
@@ -89,7 +98,7 @@ class CavityTimeStepper(NewmarkState, EnergyBookkeeping):
         self.x1, self.x2 = self.b.duplicate(), self.b.duplicate()
         self._assemble_residual = ResidualAssembler(self.R_form, self.K_form, self.bcs, self.comm)
         prefix = unique_prefix(prefix)
-        set_options(prefix, {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"})
+        set_options(prefix, OPTIONS)
         self.ksp = PETSc.KSP().create(self.comm)
         self.ksp.setOptionsPrefix(prefix)
         self.ksp.setOperators(self.K)

@@ -28,6 +28,12 @@ from forms.harmonic import HarmonicPerturbation
 from forms.solid import Solid
 from solvers.snes import set_options, unique_prefix
 
+# the eigen solver's options: shift-and-invert at 0 by MUMPS' Cholesky, whose negative pivots count
+# the unstable modes (ICNTL 13 = 1: no ScaLAPACK on the root front, whose inertia would be missing)
+EPS_OPTIONS = {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0, "eps_target_magnitude": None,
+               "eps_tol": 1e-9, "st_ksp_type": "preonly", "st_pc_type": "cholesky",
+               "st_pc_factor_mat_solver_type": "mumps", "st_mat_mumps_icntl_13": 1}
+
 
 class HarmonicStability:
     """Inertia and lowest eigenvalues of the harmonic-n Hessian of `solid` at its current state.
@@ -36,6 +42,15 @@ class HarmonicStability:
     at evaluation time), ds the surface measure, normal_sign as in forms.loads.enclosed_volume.
     `clamped`: facet markers where δu = 0; `axis`: the facet marker of the symmetry axis.
     """
+
+    @staticmethod
+    def factorisation(prefix: str) -> tuple[str, dict, str]:
+        """The shift-and-invert factorisation of the (first) analysis made with `prefix`, for a
+        command line's check of the user's options before any work (workflows.run.cli.
+        apply_petsc_options): its KSP's prefix (the ST's), the defaults written there, and the
+        package whose factors give the unstable modes' count."""
+        st = {k.removeprefix("st_"): v for k, v in EPS_OPTIONS.items() if k.startswith("st_")}
+        return prefix + "st_", st, "mumps"
 
     def __init__(self, solid: Solid, pressure_loads, clamped, axis, prefix: str = "harmonic_"):
         self.solid = solid
@@ -109,10 +124,7 @@ class HarmonicStability:
         # eigenvalues agree with a fresh EPS's to SLEPc's tolerance (the Krylov start differs).
         if self._eps is None:
             self._eps = SLEPc.EPS().create(self.solid.mesh.comm)
-            set_options(self.prefix, {"eps_type": "krylovschur", "st_type": "sinvert", "eps_target": 0.0,
-                                      "eps_target_magnitude": None, "eps_tol": 1e-9, "st_ksp_type": "preonly",
-                                      "st_pc_type": "cholesky", "st_pc_factor_mat_solver_type": "mumps",
-                                      "st_mat_mumps_icntl_13": 1})
+            set_options(self.prefix, EPS_OPTIONS)
             self._eps.setOptionsPrefix(self.prefix)
             self._eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
         eps = self._eps

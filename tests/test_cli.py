@@ -241,6 +241,10 @@ def test_a_petsc_value_petsc_cannot_take_in_petsc_options_is_one_line_and_exit_2
     (["workflows.studies.harmonic_stability"], "-hpath_k_pc_factor_mat_solver_type superlu", "CHOLESKY"),
     (["workflows.studies.dynamic_snap"], "-dynsnap_qs_k_pc_factor_mat_solver_type superlu", "CHOLESKY"),
     (["workflows.studies.dynamic_snap"], "-dynsnap_modes_st_pc_factor_mat_solver_type foo", "solver type foo"),
+    # the harmonic Hessians' shift-and-invert counts unstable modes from MUMPS' pivots; each case's stepper
+    (["workflows.studies.harmonic_stability"], "-hstab_st_pc_factor_mat_solver_type superlu", "CHOLESKY"),
+    (["workflows.studies.harmonic_stability"], "-hstab_st_pc_factor_mat_solver_type petsc", "a factorisation by mumps"),
+    (["workflows.studies.dynamic_snap"], "-dynsnap_pump_pc_factor_mat_solver_type foo", "solver type foo"),
 ])
 def test_a_factorisation_option_the_solvers_factorisation_cannot_take_is_one_line_and_exit_2(argv, given, says,
                                                                                             tmp_path):

@@ -32,7 +32,7 @@ from scenes.dome import DomeParams, DomeScene, check_specimen
 from scenes.dome import KPA, ML
 from scenes.dome_path import critical_points
 from scenes.dynamic_dome import DENSITY, DynamicDome
-from solvers.cavity_dynamics import CavityTimeStepper
+from solvers.cavity_dynamics import CavityTimeStepper, factorisation as stepper_factorisation
 from solvers.continuation import PathFollower
 from solvers.generalized_alpha import Scheme
 from solvers.modes import factorisation as shift_invert_factorisation, natural_modes
@@ -244,9 +244,10 @@ def plan(argv=None):
 
 def main(argv=None) -> None:
     args, geometry, names, identity, folder = plan(argv)
-    # the quasi-static path's K and the modes' shift-and-invert (each case's stepper sets its own)
+    # the quasi-static path's K, the modes' shift-and-invert and each case's stepper
     apply_petsc_options(args.petsc, [PathFollower.factorisation("dynsnap_qs_"),
-                                     shift_invert_factorisation("dynsnap_modes_")])
+                                     shift_invert_factorisation("dynsnap_modes_"),
+                                     *(stepper_factorisation(f"dynsnap_{n}_") for n in names)])
     comm = MPI.COMM_WORLD
     result_set = ResultSet(folder.path, identity, comm)
     t_start = time.perf_counter()

@@ -466,7 +466,8 @@ def plan(argv=None):
 
 def main(argv=None) -> None:
     args, specimens, harmonics, checks, identity, folder = plan(argv)
-    apply_petsc_options(args.petsc, [PathFollower.factorisation("hpath_")])   # (hstab_'s are its own)
+    apply_petsc_options(args.petsc, [PathFollower.factorisation("hpath_"),
+                                     HarmonicStability.factorisation("hstab_")])
     comm = MPI.COMM_WORLD
     result_set = ResultSet(folder.path, identity, comm)
     t0 = time.perf_counter()
