@@ -23,6 +23,8 @@ from workflows.snap_through import run
 from workflows.studies import atlas
 from workflows.studies.atlas_case import run_case
 
+from tests.sandbox import cli_env
+
 REPO = Path(__file__).resolve().parent.parent
 FAST = ["--set", "n_thickness=1", "--set", "n_meridian=10", "--set", "corner_refinement=2", "--harmonics", "1-3"]
 GRID = ["--B", "18,22", "--t", "3.5", "--theta", "65,70"]          # 4 cases, two of them specimens
@@ -43,8 +45,7 @@ def _manifests(root: Path) -> dict:
 def test_sweep_resumes_after_a_kill_records_a_failure_and_rows_equal_single_runs(tmp_path, monkeypatch):
     results = tmp_path / "results"
     root = results / "atlas"
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(results), "PYTHONUNBUFFERED": "1"}
-    env.pop("SOFTSHELL_CONTAINER", None)
+    env = cli_env(results, PYTHONUNBUFFERED="1")
     # 1. the sweep in its own process (one worker: the cases run one after the other), killed with
     #    its cluster as soon as the first case is finished
     proc = subprocess.Popen([sys.executable, "-m", "workflows.studies.atlas", *GRID, *FAST, "--workers", "1",

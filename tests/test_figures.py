@@ -4,7 +4,6 @@ batch of scripts in one process draws the same files."""
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +13,8 @@ import pytest
 
 from workflows.figures import snap_table
 from workflows.figures.snap_table import Column, Table, draw_errors, relative_errors
+
+from tests.sandbox import cli_env
 
 REPO = Path(__file__).resolve().parent.parent
 # every module of workflows/figures that runs as a script (the others are shared plumbing)
@@ -67,7 +68,7 @@ def test_the_committed_table_pairs_the_thesis_values_with_their_names():
 
 
 def run_script(name: str, *args: str, results: Path) -> subprocess.CompletedProcess:
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(results), "PYTHONPATH": str(REPO)}
+    env = cli_env(results, PYTHONPATH=str(REPO))
     return subprocess.run([sys.executable, "-m", f"workflows.figures.{name}", *args], cwd=REPO, env=env,
                           capture_output=True, text=True, timeout=120)
 
@@ -91,7 +92,7 @@ print(repr(codes))
 def test_every_figure_script_prints_help_without_drawing(tmp_path):
     """All scripts in one process (runpy, as `python -m` runs them): --help exits 0, prints the
     options, writes nothing."""
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(tmp_path), "PYTHONPATH": str(REPO)}
+    env = cli_env(tmp_path, PYTHONPATH=str(REPO))
     r = subprocess.run([sys.executable, "-c", HELP_ALL, *FIGURE_SCRIPTS], cwd=REPO, env=env, capture_output=True,
                        text=True, timeout=300)
     assert r.returncode == 0, r.stderr
@@ -128,7 +129,7 @@ def test_a_batch_draws_what_each_script_draws_alone_and_reports_a_failing_one(tm
 
     results = tmp_path / "results"
     shutil.copytree(REPO / "results" / "studies" / "ogden", results / "studies" / "ogden")
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(results), "PYTHONPATH": str(REPO)}
+    env = cli_env(results, PYTHONPATH=str(REPO))
     r = subprocess.run([sys.executable, "-m", "workflows.figures.batch", "-o", str(tmp_path / "batch"), "snap_assembly",
                         "snap_paths", "workflows.figures.study_ogden"], cwd=REPO, env=env, capture_output=True,
                        text=True, timeout=300)

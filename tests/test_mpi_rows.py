@@ -8,7 +8,6 @@ displacement agreed to 3e-11."""
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import sys
@@ -17,6 +16,8 @@ from pathlib import Path
 import pytest
 
 from workflows.run.output import read_csv
+
+from tests.sandbox import cli_env
 
 REPO = Path(__file__).resolve().parent.parent
 RUNS = {
@@ -36,9 +37,8 @@ pytestmark = pytest.mark.skipif(shutil.which("mpirun") is None, reason="needs mp
 
 def _run(workflow: str, ranks: int, out: Path) -> list[dict]:
     argv, table = RUNS[workflow]
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(out.parent), "OMP_NUM_THREADS": "1",
-           "OMPI_MCA_mpi_yield_when_idle": "1"}   # ranks on shared cores: do not spin
-    env.pop("SOFTSHELL_CONTAINER", None)
+    # ranks on shared cores: do not spin
+    env = cli_env(out.parent, OMP_NUM_THREADS="1", OMPI_MCA_mpi_yield_when_idle="1")
     cmd = [sys.executable, "-m", f"workflows.{workflow}", *argv, "--out", str(out)]
     if ranks > 1:
         cmd = ["mpirun", "-n", str(ranks), *cmd]

@@ -20,6 +20,8 @@ from parameters import ParameterError
 from workflows.run import output
 from workflows.run.output import ResultSet, read_csv, read_json, staging_dir, write_csv, write_json
 
+from tests.sandbox import cli_env
+
 REPO = Path(__file__).resolve().parent.parent
 FILES = ("a.json", "b.json", "c.json", "d.json", "e.json")
 
@@ -92,8 +94,7 @@ def test_a_killed_run_leaves_the_previous_set_whole(tmp_path):
     out = tmp_path / "case"
     argv = [sys.executable, "-m", "workflows.snap_through", "--specimen", "B22", "--n-thickness", "1",
             "--n-meridian", "12", "--corner-refinement", "4", "--no-fields", "--quiet", "--out", str(out)]
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(tmp_path)}
-    env.pop("SOFTSHELL_CONTAINER", None)
+    env = cli_env(tmp_path)
     assert subprocess.run(argv, cwd=REPO, env=env, capture_output=True).returncode == 0
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     for delay in (0.8, 1.6, 2.4):

@@ -4,7 +4,6 @@ studies; the snap-through path and the unfolding are in test_resume.py)."""
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
@@ -13,14 +12,15 @@ from pathlib import Path
 
 import pytest
 
+from tests.sandbox import cli_env
+
 REPO = Path(__file__).resolve().parent.parent
 STOP_WITHIN_S = 30.0     # one step of any of these runs takes well under a second to a few seconds
 
 
 def _interrupt_after(argv, out: Path | None, tmp_path: Path, first_line: str):
     results = tmp_path / "results"
-    env = {**os.environ, "SOFTSHELL_RESULTS": str(results), "PYTHONUNBUFFERED": "1"}
-    env.pop("SOFTSHELL_CONTAINER", None)
+    env = cli_env(results, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen([sys.executable, "-m", *argv, *(["--out", str(out)] if out else [])], cwd=REPO, env=env,
                             text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
