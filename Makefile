@@ -41,12 +41,12 @@ help:
 	'  make figures     the whole report: every figure and table under results/, and results/README.md;' \
 	'                   remakes only what is out of date, says [step/of] and each step'"'"'s time as it goes' \
 	'                   (every step remade, make -B figures: 44 steps: 110 s wall on 2 idle cores in a fast hour, results/benchmarks/figures_wall.json)' \
-	'  make test        the physics tests, serially and under mpirun -n 2 (with the forms compiled: about 2.3 min in a fast hour, 4-6 in slower ones)' \
+	'  make test        the physics tests, serially and under mpirun -n 2 (with the forms compiled: 2.5–3 min in a fast hour, 4–6 in slower ones)' \
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test), a dome from a parameter file; ~20 s' \
 	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (the benchmarks 19 s, the peers 9.6 min, idle machine)' \
 	'  make bench-figures   make -B figures, timed: each step, and how many ran at once -> results/benchmarks/figures_wall.json' \
-	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (4.4 min; not in figures)' \
-	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (the sweep 3-7 min on 2 cores, by the hour; resumes; not in figures)' \
+	'  make check-3d    the 3D B = 26 dome against the Fourier-harmonic prediction (4.4–10.7 min by the hour; not in figures)' \
+	'  make atlas       the design atlas of the domes on Dask -> results/atlas/ (the sweep 3.1–10 min on 2 cores, by the hour; resumes; not in figures)' \
 	'  make b26         issue 14: B = 26 P_cr under refinement, the pump, the n = 2 branch, imperfections, measured vs modelled (15 min; not in figures)' \
 	'  make unfolding-reference   the unfolding headlines'"'"' converged reference and the runs that chose the default, results/unfolding/history (185 s + 13 s in the committed runs; not in figures)' \
 	'  make env         build or check the environment, print its versions (first build ~2 min, 3 GB)' \
@@ -146,21 +146,22 @@ $(UNF)/forward/load_sweep.csv: $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding forward
 $(UNF)/sweeps/study.csv: $(UNF)/paper/summary.json $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding sweeps
-# the converged reference of the headlines (mesh, thickness and tolerance refined together; 6–11 min
-# on one core, not part of figures): committed, read by the convergence and fidelity studies and
-# the summary (no prerequisite of theirs, so that figures never rebuilds it; they stop with a
-# message if it is missing), rebuilt by `make unfolding-reference`
-# with it (not part of figures either, read by the speed–accuracy figure): the runs that say why
-# the default is what it is (ρ∞, the previous default; ~1 min), results/unfolding/history
-unfolding-reference: $(UNF)/reference/reference.json $(UNF)/history/study.csv
-$(UNF)/reference/reference.json: $(DEPS_workflows.studies.unfolding)
+# the converged reference of the headlines (mesh, thickness and tolerance refined together; 185 s
+# in the committed run) and with it the runs that say why the default is what it is (ρ∞, the
+# previous default; 13 s), results/unfolding/history: committed, not part of figures, remade only
+# by `make unfolding-reference` (their rules name no code, so that a change of the unfolding's code
+# does not make figures rebuild them). What reads them is remade when they are newer: the
+# convergence and fidelity studies and the summary (the reference), the speed–accuracy figure (both).
+unfolding-reference:
+	$(MAKE) -B $(UNF)/reference/reference.json $(UNF)/history/study.csv
+$(UNF)/reference/reference.json:
 	$(PY) -m workflows.studies.unfolding reference
-$(UNF)/history/study.csv: $(UNF)/reference/reference.json $(DEPS_workflows.studies.unfolding)
+$(UNF)/history/study.csv: $(UNF)/reference/reference.json
 	$(PY) -m workflows.studies.unfolding history
 # the default row is the default run, read (as the sweeps' default points)
-$(UNF)/convergence/study.csv: $(UNF)/paper/summary.json $(DEPS_workflows.studies.unfolding)
+$(UNF)/convergence/study.csv: $(UNF)/paper/summary.json $(UNF)/reference/reference.json $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding convergence
-$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv $(DEPS_workflows.studies.unfolding)
+$(UNF)/summary.json: $(UNF)/paper/summary.json $(UNF)/clamped/summary.json $(UNF)/paper_model/summary.json $(UNF)/sweeps/study.csv $(UNF)/convergence/study.csv $(UNF)/reference/reference.json $(DEPS_workflows.studies.unfolding)
 	$(PY) -m workflows.studies.unfolding summary
 
 # the collapse, the forward model and the animation
@@ -174,7 +175,7 @@ STUDY_FIG := $(addprefix $(STUDY)/,stability.png pareto.png ogden.png harmonic_s
 studies: $(STUDY_FIG)
 $(STUDY)/stability/series.csv: $(DEPS_workflows.studies.cross_scene)
 	$(PY) -m workflows.studies.cross_scene stability
-$(STUDY)/fidelity/study.csv: $(UNF)/paper/summary.json $(DEPS_workflows.studies.cross_scene)
+$(STUDY)/fidelity/study.csv: $(UNF)/paper/summary.json $(UNF)/reference/reference.json $(DEPS_workflows.studies.cross_scene)
 	$(PY) -m workflows.studies.cross_scene fidelity
 $(STUDY)/ogden/table.csv: $(DEPS_workflows.studies.cross_scene)
 	$(PY) -m workflows.studies.cross_scene ogden
@@ -205,7 +206,7 @@ b26:
 
 # the cross-scene figures, a group to a process (workflows.figures.batch)
 # the unfolding's sweeps and convergence, and the cost-accuracy front they feed
-$(UNF)/sweeps.png $(UNF)/convergence.png $(STUDY)/pareto.png &: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json $(UNF)/convergence/study.csv $(STUDY)/fidelity/study.csv $(SNAP)/mesh_study/study.csv $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.unfold_sweeps) $(DEPS_workflows.figures.unfold_convergence) $(DEPS_workflows.figures.study_pareto)
+$(UNF)/sweeps.png $(UNF)/convergence.png $(STUDY)/pareto.png &: $(UNF)/sweeps/study.csv $(UNF)/paper_model/summary.json $(UNF)/convergence/study.csv $(UNF)/history/study.csv $(STUDY)/fidelity/study.csv $(SNAP)/mesh_study/study.csv $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.unfold_sweeps) $(DEPS_workflows.figures.unfold_convergence) $(DEPS_workflows.figures.study_pareto)
 	$(PY) -m workflows.figures.batch unfold_sweeps unfold_convergence study_pareto
 # the mesh study and the methods that locate P_cr on it
 $(SNAP)/mesh_study.png $(STUDY)/pcr_methods.png &: $(SNAP)/mesh_study/study.csv $(STUDY)/pcr_methods/study.csv $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.snap_mesh) $(DEPS_workflows.figures.study_pcr_methods)
@@ -221,13 +222,13 @@ $(STUDY)/harmonic_stability.png $(STUDY)/dynamic_snap.png $(STUDY)/continuation.
 $(STUDY)/stability.png $(STUDY)/ogden.png $(STUDY)/b26.png $(STUDY)/b26_branch.png &: $(STUDY)/stability/series.csv $(STUDY)/ogden/table.csv $(STUDY)/b26/summary.json $(STUDY)/b26/measured_vs_model.csv $(STUDY)/b26_branch/summary.json $(STUDY)/b26_imperfection/summary.json $(DEPS_workflows.figures.batch) $(DEPS_workflows.figures.study_stability) $(DEPS_workflows.figures.study_ogden) $(DEPS_workflows.figures.study_b26) $(DEPS_workflows.figures.study_b26_branch)
 	$(PY) -m workflows.figures.batch study_stability study_ogden study_b26 study_b26_branch
 
-# the 3D check of the harmonic study (too long for the report: ~8 min on one core)
+# the 3D check of the harmonic study (too long for the report: 4.4–10.7 min on one core, by the hour)
 check-3d: $(STUDY)/dome_3d_check/summary.json
 $(STUDY)/dome_3d_check/summary.json: $(STUDY)/harmonic_stability/summary.json $(DEPS_workflows.studies.dome_3d)
 	$(PY) -m workflows.studies.dome_3d --quiet
 
 # --- the design atlas of the domes (workflows.studies.atlas, on Dask) ---------------------------
-# `make atlas` runs the sweep (not part of figures: 8.5 min on this 2-core machine idle; a rerun skips
+# `make atlas` runs the sweep (not part of figures: 3.1–10 min on this 2-core machine, by the hour; a rerun skips
 # every finished case, so an interrupted sweep resumes); `make figures` redraws its figures from the
 # committed table results/atlas/atlas.csv
 ATLAS := results/atlas

@@ -24,31 +24,64 @@ def _make_deps():
     return module
 
 
+# committed results remade only on request (`make unfolding-reference`): their rules name no code,
+# so that a change of the code does not make `make figures` rebuild them; what reads them does
+FROZEN = {"$(UNF)/reference/reference.json": "unfolding-reference", "$(UNF)/history/study.csv": "unfolding-reference"}
+
+
 def _rules():
-    """(prerequisites, the modules its recipe runs) of every Makefile rule whose recipe runs one."""
+    """(targets, prerequisites, the modules its recipe runs) of every Makefile rule whose recipe
+    runs one."""
     lines = (REPO / "Makefile").read_text().split("\n")
     out = []
     for k, head in enumerate(lines):
-        m = re.match(r"^([^\t#=][^=]*?)&?:\s(.*)$", head)
-        if not m or "=" in m.group(1):
-            continue
+        m = re.match(r"^([^\t#=][^=]*?)&?:(?:\s(.*))?$", head)
+        if not m or "=" in m.group(1) or (m.group(2) is None and m.group(1) not in FROZEN):
+            continue     # (a rule without prerequisites is a command, e.g. `examples:`, unless FROZEN)
         recipe = []
         for line in lines[k + 1:]:
             if not line.startswith("\t"):
                 break
             recipe += re.findall(r"(?:python3|\$\(PY\)) -m (workflows\.[\w.]+)", line)
         if recipe:
-            out.append((m.group(2).split(), recipe))
+            out.append((m.group(1).split(), (m.group(2) or "").split(), recipe))
     return out
 
 
 def test_every_rule_that_runs_a_module_depends_on_its_imports_and_lists_no_code_by_hand():
     rules = _rules()
     assert len(rules) > 40
-    for prereqs, modules in rules:
+    for targets, prereqs, modules in rules:
         assert len(set(modules)) == 1, f"a rule runs one module, so that its prerequisites are its imports: {modules}"
+        if set(targets) <= set(FROZEN):
+            assert not [p for p in prereqs if "DEPS_" in p or p.endswith(".py")], (targets, prereqs)
+            continue
         assert f"$(DEPS_{modules[0]})" in prereqs, modules[0]
         assert not [p for p in prereqs if p.endswith(".py")], (modules[0], prereqs)
+    assert {t for targets, _, _ in rules for t in targets} >= set(FROZEN)
+
+
+def _dry_run(*args: str) -> str:
+    return subprocess.run(["make", "--no-print-directory", "-n", *args], cwd=REPO, capture_output=True, text=True,
+                          check=True).stdout
+
+
+def test_a_remade_reference_remakes_what_reads_it_and_a_code_change_does_not_remake_the_reference():
+    """The unfolding's reference and history (FROZEN): newer, they remake the convergence and
+    fidelity studies, the summary and the speed–accuracy figure; a change of the unfolding's code
+    remakes the studies but not them; `make unfolding-reference` remakes both."""
+    ref, history = "results/unfolding/reference/reference.json", "results/unfolding/history/study.csv"
+    after_reference = _dry_run("-W", ref, "results/unfolding/summary.json", "results/studies/fidelity/study.csv")
+    for step in ("workflows.studies.unfolding convergence", "workflows.studies.unfolding summary",
+                 "workflows.studies.cross_scene fidelity"):
+        assert step in after_reference, step
+    assert "study_pareto" in _dry_run("-W", history, "results/studies/pareto.png")
+    after_code = _dry_run("-W", "workflows/studies/unfolding.py", "results/unfolding/summary.json", history)
+    assert "workflows.studies.unfolding convergence" in after_code
+    assert "workflows.studies.unfolding reference" not in after_code
+    assert "workflows.studies.unfolding history" not in after_code
+    forced = _dry_run("unfolding-reference")
+    assert f"-B {ref} {history}" in forced
 
 
 @pytest.mark.parametrize("module", ["workflows.snap_through", "workflows.unfolding", "workflows.figures.snap_table",

@@ -64,14 +64,22 @@ GALLERY = [
     ("unfolding/forward.png", "forward picture, FE beside the paper's asymptotics. See: the paper's model moves the rim "
      "hundreds of times as far and thins it where the FE barely changes it; its own mass loss is far below the "
      "0.6 % its text states (numbers on the panels)", "paper Figs 4–9"),
-    ("unfolding/sweeps.png", "collapse times against μ_r, ν and thickness, FE and the paper's model. See: the same "
-     "trends, two to three orders of magnitude apart", "paper Figs 11–13"),
+    ("unfolding/sweeps.png", "collapse times against μ_r, ν and thickness, FE and the paper's model. See: the FE's "
+     "radial t* two to three orders of magnitude above the paper's models, and its rim half time near the paper's "
+     "radial reading; all fall with μ_r; in ν the FE is flat where the paper's readings fall, in thickness it falls "
+     "(t* −12 %, half time −22 % from 0.02 to 0.10) where they stay flat "
+     "(the FE's t*_polar, not drawn, is in sweeps/study.csv: at thickness 0.08 it is the next echo, 6.94 γ)",
+     "paper Figs 11–13"),
     ("unfolding/model_only.png", "the paper's model where no FE curve exists: det M(K), the rim's radial terms, "
      "the polar collapse under grid refinement, the radial collapse, its mass. See: the printed polar equation's "
      "t̂* falls with the grid (ill-posed)", "paper Figs 2, 3, 10, 14, 15"),
-    ("unfolding/convergence.png", "convergence of the FE collapse measures in Δt and mesh", "accuracy (no seed)"),
-    ("studies/pareto.png", "speed against accuracy: P_cr over mesh families, the unfolding's collapse measures "
-     "over model fidelity and Δt", "studies (no seed)"),
+    ("unfolding/convergence.png", "convergence of the five headlines in the elements through the thickness, along "
+     "the meridian and the adaptive step's tolerance, one at a time and all together. See: refined alone, a "
+     "parameter can raise an error (the default's errors partly cancel); refined together every headline "
+     "converges", "accuracy (no seed)"),
+    ("studies/pareto.png", "speed against accuracy: P_cr over mesh families; the unfolding's worst headline error "
+     "over thickness, meridian, tolerance and ρ∞ (cost relative to the default in the same study), and over model "
+     "fidelity. See: the default on the unfolding's front (every cheaper setting misses 0.5 %)", "studies (no seed)"),
     ("studies/stability.png", "integrators where they fail or differ. See: Newmark keeps the noise a step change "
      "excites, backward Euler loses most of the energy, central differences explode just above Δt_crit",
      "studies (no seed)"),

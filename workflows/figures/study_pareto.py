@@ -1,10 +1,12 @@
 """Figure: speed against accuracy, every point a real run — P_cr of the B = 22 dome over mesh
 families (structured Q2/Q1 Taylor–Hood vs the default graded P2+/P1ᵈⁱˢᶜ); the unfolding over
 its three discretisation parameters (elements through the thickness, along the meridian, the
-adaptive step's tolerance): the worst of its five headline errors against CPU time of the whole
-default run (forward, 8 modes, collapse); and over model fidelity at the default discretisation
-(frozen tangent, full Newton, linearised, modal superposition). Errors against each headline's
-converged reference (results/unfolding/reference).
+adaptive step's tolerance): the worst of its five headline errors against the CPU time of the
+whole run (forward, 8 modes, collapse) relative to the default's in the same study (the
+convergence study and the history's ρ∞ runs are made at different times, on a machine whose speed
+varies 2–3× by the hour: only ratios within one run compare); and over model fidelity at the
+default discretisation (frozen tangent, full Newton, linearised, modal superposition). Errors
+against each headline's converged reference (results/unfolding/reference).
 
 Reads results/snap_through/mesh_study/study.csv, results/unfolding/convergence/study.csv,
 results/unfolding/history/study.csv (ρ∞ and the previous default, built with the reference) and
@@ -32,7 +34,13 @@ def main() -> None:
     mesh = read_csv(RESULTS / "snap_through" / "mesh_study" / "study.csv")
     fid = read_csv(RESULTS / "studies" / "fidelity" / "study.csv")
     conv = read_csv(RESULTS / "unfolding" / "convergence" / "study.csv")
-    history = [r for r in read_csv(RESULTS / "unfolding" / "history" / "study.csv") if r["label"] != "default"]
+    history = read_csv(RESULTS / "unfolding" / "history" / "study.csv")
+    # each study's points in units of its own default run's CPU time
+    for runs in (conv, history):
+        base = next(r for r in runs if r["label"] == "default")["cpu_s"]
+        for r in runs:
+            r["cost"] = r["cpu_s"] / base
+    history = [r for r in history if r["label"] != "default"]
     fig, axs = plt.subplots(1, 3, figsize=(15, 4.2))
     ref = max((r for r in mesh if r["study"] == "graded_triangles_default"), key=lambda r: r["dofs"])["p_cr_kPa"]
     for study, label, mk in (("structured_quads_taylor_hood", "structured Q2/Q1 Taylor–Hood", "s--"),
@@ -56,23 +64,22 @@ def main() -> None:
     labelled = []     # (log10 cpu, log10 error) of the points labelled so far
     for prefix, label, mk in families:
         fam = sorted((r for r in conv + history if r["label"].startswith(prefix) and isinstance(r["worst_error"], float)),
-                     key=lambda r: r["cpu_s"])
-        ax.loglog([r["cpu_s"] for r in fam], [100 * r["worst_error"] for r in fam], mk, ms=4, lw=0.8, label=label)
+                     key=lambda r: r["cost"])
+        ax.loglog([r["cost"] for r in fam], [100 * r["worst_error"] for r in fam], mk, ms=4, lw=0.8, label=label)
         for r in fam:
             step = f"Δt {r['dt']:g}" if isinstance(r["dt"], float) else f"{r['tol']:g}"
             tag = f"ρ∞ {r['rho_inf']:g}" if prefix == "rho_inf" else f"{r['n_thickness']}×{r['n_meridian']}, {step}"
-            at = (math.log10(r["cpu_s"]), math.log10(100 * r["worst_error"]))
+            at = (math.log10(r["cost"]), math.log10(100 * r["worst_error"]))
             # runs that land together (ρ∞ 0.65 and tol 4e-3 miss the same crossing): one label a line lower
             below = sum(abs(at[0] - x) < 0.05 and abs(at[1] - y) < 0.08 for x, y in labelled)
             labelled.append(at)
-            ax.annotate(tag, (r["cpu_s"], 100 * r["worst_error"]),
+            ax.annotate(tag, (r["cost"], 100 * r["worst_error"]),
                         fontsize=4.5, textcoords="offset points", xytext=(3, 2 - 6 * below))
     d = next(r for r in conv if r["label"] == "default")
-    ax.loglog([d["cpu_s"]], [100 * d["worst_error"]], "k*", ms=11, label=f"default ({d['n_thickness']}×{d['n_meridian']}, "
-                                                                         f"tol {d['tol']:g})")
+    ax.loglog([1.0], [100 * d["worst_error"]], "k*", ms=11,
+              label=f"default ({d['n_thickness']}×{d['n_meridian']}, tol {d['tol']:g}): {d['cpu_s']:.2f} s in this study")
     ax.axhline(0.5, color="r", ls=":", lw=0.8, label="0.5 %")
-    ax.axvline(3.0, color="0.5", ls="--", lw=0.8, label="3 s")
-    ax.set(xlabel="CPU time of the default run: forward, 8 modes, collapse (s)",
+    ax.set(xlabel="CPU time of the run (forward, 8 modes, collapse) / the default's in the same study",
            ylabel="worst of the five headline errors (%)",
            title="unfolding: mesh × thickness × tolerance")
     ax.legend(fontsize=6)

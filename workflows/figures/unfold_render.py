@@ -35,7 +35,10 @@ def main(case: str = "paper") -> None:
     pvd = d / "fields" / "collapse.pvd"
     times, reader = read_series(pvd)
     t_r = summary["t_star_radial"] or times[-1]
-    wanted = {"released": 0.0, "rim relaxed": times[1],   # the first state written after the release
+    # the rim relaxed: three of its half times after the release (u_Θ down to about an eighth; the
+    # first state written after the release, t = 0.01 γ, still holds 92 % of it)
+    half = summary.get("relaxation_half_time")
+    wanted = {"released": 0.0, "rim relaxed (3 half times)": 3.0 * half if half else times[1],
               "half-way to t*$_{radial}$": 0.5 * t_r, "t*$_{radial}$": t_r}
     picked = {label: times[np.argmin(np.abs(times - t))] for label, t in wanted.items()}
     grids = {label: state(reader, t) for label, t in picked.items()}

@@ -32,7 +32,8 @@ def main() -> None:
         a.set(xlabel=label, ylabel="t* (units of γ)", yscale="log")
     # one legend for the three panels, below them (in a panel it would sit on the FE points)
     fig.legend(*axs[0].get_legend_handles_labels(), loc="outside lower center", ncol=5)
-    fig.suptitle("FE and the paper's collapse times against the material and the thickness: 2–3 orders apart")
+    fig.suptitle("FE and the paper's collapse times against the material and the thickness: the FE's radial t* "
+                 "lies 2–3 orders above the paper's models;\nthe FE rim's half time lies near the paper's radial reading")
     save(fig, RESULTS / "unfolding" / "sweeps.png", [sw / "study.csv", pm / "summary.json"])
 
 

@@ -1,7 +1,7 @@
 """Scene U studies built on workflows.unfolding.
 
     python -m workflows.studies.unfolding forward       # FE forward picture beside the paper's (Figs 4–9)
-    python -m workflows.studies.unfolding reference     # the converged reference of every headline (~5 min)
+    python -m workflows.studies.unfolding reference     # the converged reference of every headline (~3 min, 2–3× in a slow hour)
     python -m workflows.studies.unfolding convergence   # the headlines' errors over mesh and tolerance
     python -m workflows.studies.unfolding history       # ρ∞ and the previous default, as its rows (~1 min)
     python -m workflows.studies.unfolding sweeps        # t* against μ_r, ν, thickness (Figs 11–13)
@@ -228,8 +228,7 @@ def load_reference() -> dict:
     """results/unfolding/reference/reference.json (written by `reference`, committed)."""
     path = result_path("unfolding", "reference", "reference.json")
     if not path.exists():
-        raise FileNotFoundError(f"{path} is missing: run `make unfolding-reference` "
-                                "(python -m workflows.studies.unfolding reference, ~6–11 min)")
+        raise FileNotFoundError(f"{path} is missing: run `make unfolding-reference` (~3 min, 2–3× in a slow hour)")
     return read_json(path)
 
 
