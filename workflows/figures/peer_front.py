@@ -77,7 +77,9 @@ def _front(ax, rows: list[dict], case: str, key: str, styles: dict[float, str]) 
             offset = (3, -10) if solver == "PETSc SNESNEWTONAL" else (3, 3)
             for r in runs:
                 ax.annotate(r["config"].replace("h = ", ""), (r["path_wall_s"], max(r[f"error_{key}"], FLOOR)),
-                            fontsize=8, color=color, xytext=offset, textcoords="offset points")
+                            fontsize=8, color=color, xytext=offset, textcoords="offset points",
+                            # legible where the other tolerances' curves pass under the label
+                            bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.75})
         bad = [r for r in sel if r["ended"] != "pole_below_base"]
         ax.plot([r["path_wall_s"] for r in bad], [FAILED_Y] * len(bad), "x", color=color, ms=7, mew=1.5)
     ax.set_ylim(FLOOR / 3, 1.0)
