@@ -430,3 +430,14 @@ def test_a_law_written_wrong_is_refused_with_what_was_measured():
         assert info.value.name == "energy" and measured in str(info.value), (measured, str(info.value))
     # the same law written right passes: c declared a stress, scaled with μ
     check_energy(_law(neo, c_unit="stress")(mu=48e3, c=0.2 * 48e3))
+
+
+def test_a_law_undefined_at_moderate_strain_is_refused_as_such_not_as_a_modulus_defect():
+    """Gent with Jm = 0.2 has W = nan (a log of a negative number) at the check's 10 % strain,
+    I1 − 3 = 0.208: the refusal says so, not that W is not linear in its moduli."""
+    from forms.energies.checks import check_energy
+
+    with pytest.raises(ParameterError) as info:
+        check_energy(make_energy("gent", shear_modulus=48e3, Jm=0.2))
+    assert "moderate strains" in str(info.value) and "I1 − 3 = 0.208" in str(info.value), str(info.value)
+    assert "linear in its moduli" not in str(info.value)

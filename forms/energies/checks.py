@@ -71,6 +71,11 @@ def _defect(energy: StrainEnergy) -> str | None:
                     f"bulk_modulus() says {kappa:.6g})")
     doubled = EnergyProbe(unit.with_moduli_scaled(2.0)).W(F_FINITE)
     single = probe.W(F_FINITE)
+    if not (math.isfinite(single) and math.isfinite(doubled)):
+        # e.g. Gent's log(1 − (I1 − 3)/Jm) beyond its limit: no scene's strains stay below this one
+        i1 = float(np.sum(F_FINITE**2)) - 3.0
+        return (f"a law defined at moderate strains: W is {single:.6g} at a strain of about 10 % (I1 − 3 = {i1:.3g}), "
+                "which every scene exceeds (a limit of the law, such as Gent's Jm, below it?)")
     if not math.isclose(doubled, 2.0 * single, rel_tol=1e-8, abs_tol=1e-14):
         moduli = ", ".join(type(energy).stress_parameters())
         return (f"a law whose W is linear in its moduli (declared unit=\"stress\": {moduli}): doubling them "
