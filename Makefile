@@ -248,13 +248,20 @@ STEPS_FILE := .scratch/make-steps
 # the cores present: nproc honours OMP_NUM_THREADS (=1 here, exported above) and would answer 1
 JOBS ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc 2>/dev/null || echo 1)
 PARALLEL = $(if $(findstring -j,$(MAKEFLAGS))$(findstring jobserver,$(MAKEFLAGS)),,-j$(JOBS))
+# a dry run (make -n figures) only lists the steps: the counting recipe below would run under -n
+# (it calls $(MAKE)) and reset the step files
+DRY_RUN := $(findstring n,$(firstword -$(MAKEFLAGS)))
 figures:
+ifneq ($(DRY_RUN),)
+	$(MAKE) --no-print-directory report
+else
 	@mkdir -p .scratch && rm -f $(STEPS_FILE) $(STEPS_FILE).times $(STEPS_FILE).wall; start=$$(date +%s); \
 	total=$$($(MAKE) --no-print-directory -n report | grep -c '^container/make-step '); \
 	echo "make figures: $$total steps"; \
 	SOFTSHELL_STEPS_FILE=$(CURDIR)/$(STEPS_FILE) SOFTSHELL_STEPS_TOTAL=$$total $(MAKE) --no-print-directory $(PARALLEL) report && \
 	end=$$(date +%s) && printf '%s\t%s\t%s\t%s\n' "$$start" "$$end" "$$total" "$(PARALLEL)" > $(STEPS_FILE).wall && \
 	echo "make figures: $$total steps in $$(( end - start )) s wall (each step's time: $(STEPS_FILE).times)"
+endif
 # The longest steps first (each with what it waits for): under -j the two cores then end on the
 # short figure steps, not with one long study running alone (a lone step leaves the second core idle)
 LONGEST_FIRST := $(UNF)/paper/summary.json $(STUDY)/harmonic_stability/summary.json $(UNF)/convergence/study.csv \

@@ -136,3 +136,15 @@ def test_make_figures_uses_the_cores_present_whatever_OMP_NUM_THREADS():
     out = subprocess.run(["make", "--no-print-directory", "--eval", "print-jobs: ; @echo $(JOBS)", "print-jobs"],
                          cwd=REPO, env=env, capture_output=True, text=True, check=True).stdout.split()
     assert int(out[-1]) == len(os.sched_getaffinity(0))
+
+
+def test_a_dry_run_of_figures_lists_its_steps_and_writes_nothing(tmp_path):
+    """`make -n figures` prints the steps of the report; the step files of the last real run (its
+    times and wall) stay as they are."""
+    steps = tmp_path / "steps"
+    for f in (steps, tmp_path / "steps.times", tmp_path / "steps.wall"):
+        f.write_text("the last run's\n")
+    out = _dry_run("figures", f"STEPS_FILE={steps}")
+    assert "workflows.figures.gallery" in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["steps", "steps.times", "steps.wall"]
+    assert all(p.read_text() == "the last run's\n" for p in tmp_path.iterdir())
