@@ -160,9 +160,10 @@ def test_a_script_of_a_batch_leaves_no_figure_and_no_setting_behind(tmp_path, mo
     assert dict(plt.rcParams) == before and plt.get_fignums() == []
 
 
-def test_plot_overlays_the_runs_it_is_given(tmp_path):
+def test_plot_overlays_the_runs_it_is_given(tmp_path, monkeypatch):
     """workflows.plot: each run's line is its own path.csv (from the unloaded state), the panels
     follow the kinds of run, and a wrong run folder exits 2 with one line."""
+    monkeypatch.delenv("SOFTSHELL_CONTAINER", raising=False)    # (as on a host: -o into tmp_path, /tmp)
     from workflows.run.cli import run_cli
     from workflows.run.output import write_csv
     from workflows.plot import draw, load_run, main

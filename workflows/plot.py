@@ -143,6 +143,9 @@ def plan(argv=None):
     args = parser.parse(argv)
     if args.output.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise ParameterError("output", str(args.output), "a .png, .pdf or .svg file")
+    from workflows.figures.style import check_output
+
+    check_output(args.output, is_file=True)     # (inside container/run, /tmp and ~ vanish with it)
     if args.label and len(args.label) != len(args.runs):
         raise ParameterError("label", f"{len(args.label)} labels", f"one per run ({len(args.runs)})")
     return args

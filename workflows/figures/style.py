@@ -5,7 +5,9 @@ provenance, and the command line every figure script shares.
 
 `-o PATH` writes the figure to PATH instead of results/ (its suffix picks the format: .png,
 .pdf, .svg); for a script that writes several files PATH is a directory. `--help` prints the
-script's description and exits without drawing; an unknown option exits 2.
+script's description and exits without drawing; an unknown option exits 2, and so does, with one
+line, an -o that would not outlive the command (inside container/run: anywhere outside the
+repository, /tmp included).
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from parameters import ParameterError  # noqa: E402
+from workflows.run.cli import validate_out  # noqa: E402
 from workflows.run.output import RESULTS, atomic_write, read_json  # noqa: E402
 from workflows.run.provenance import git_revision, relative  # noqa: E402
 
@@ -95,6 +99,19 @@ def save(fig, path: Path, sources: list[Path]) -> Path:
     return path
 
 
+def check_output(path: Path, is_file: bool, name: str = "output") -> None:
+    """ParameterError unless the command can write `path` (a file if `is_file`, else a directory)
+    where it outlives the command: the check the workflows make of their --out
+    (workflows.run.cli.validate_out: inside container/run's rootfs or docker, /tmp is private and ~
+    is the environment's own), of the folder the file goes into."""
+    try:
+        validate_out(str(path.parent if is_file else path), name)
+    except ParameterError as exc:
+        if not is_file:
+            raise
+        raise ParameterError(name, str(path), f"a file in {exc.allowed}") from None
+
+
 def figure_cli(main, doc: str | None, cases: tuple[str, str, str] | None = None, several: bool = False,
                argv: list[str] | None = None, suffixes: tuple[str, ...] = (".png", ".pdf", ".svg")) -> None:
     """The command line of a figure script: parse (exit 0 on --help, 2 on anything unknown),
@@ -116,5 +133,11 @@ def figure_cli(main, doc: str | None, cases: tuple[str, str, str] | None = None,
     if args.output is not None and not several and args.output.suffix and \
             args.output.suffix.lower() not in suffixes:
         parser.error(f"--output {args.output}: a {', '.join(suffixes)} file, or a directory")
+    if args.output is not None:
+        try:
+            check_output(args.output, args.output.suffix.lower() in IMAGE_SUFFIXES and not several)
+        except ParameterError as exc:
+            print(f"{parser.prog}: error: {exc}", file=sys.stderr)
+            sys.exit(2)
     _output.update(path=args.output, several=several)
     main(*([getattr(args, cases[0])] if cases is not None else []))
