@@ -1,6 +1,7 @@
 """The command line of the figure scripts (workflows.figures.style.figure_cli) and of
 workflows.plot refuses, in one line with exit 2, what would leave the user without a figure: an
--o that vanishes with container/run's environment."""
+-o that vanishes with container/run's environment, or input data that are not there (the line
+names the file and what makes it)."""
 
 from __future__ import annotations
 
@@ -87,3 +88,40 @@ def test_outside_the_container_any_writable_place_will_do(tmp_path, monkeypatch,
     monkeypatch.delenv("SOFTSHELL_CONTAINER", raising=False)
     style.figure_cli(main, "doc", argv=["-o", str(tmp_path / "c7.png")])
     assert calls == [tmp_path / "c7.png"]
+
+
+def test_a_figure_script_with_missing_data_names_the_file_and_its_make_target(tmp_path):
+    """`SOFTSHELL_RESULTS=$PWD/nonexist python3 -m workflows.figures.unfold_collapse -o x.png` ended
+    in a FileNotFoundError traceback with exit 1."""
+    r = subprocess.run([sys.executable, "-m", "workflows.figures.unfold_collapse", "-o", str(tmp_path / "x.png")],
+                       cwd=REPO, env=cli_env(tmp_path / "nonexist"), capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.strip() == (f"python -m workflows.figures.unfold_collapse: error: missing input "
+                                f"{tmp_path / 'nonexist' / 'unfolding' / 'paper' / 'timeseries.csv'}; "
+                                "run make results/unfolding/paper/summary.json")
+    assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.parametrize("missing, advice", [
+    ("snap_through/B22/path.csv", "run make results/snap_through/B22/summary.json"),   # a run's folder: its rule
+    ("studies/ogden/table.csv", "run make results/studies/ogden/table.csv"),           # a rule's own file
+    ("atlas/no_such_table.csv", "run make figures"),         # no rule writes results/atlas/ (make atlas, by hand)
+    ("snap_through/no_such_summary.csv", "run make figures"),  # several rules write there: which one is unknown
+])
+def test_missing_data_is_one_line_with_what_makes_it(missing, advice, tmp_path, monkeypatch, drawn, capsys):
+    from workflows.run.output import read_csv
+
+    monkeypatch.setattr(style, "RESULTS", tmp_path / "results")     # (as SOFTSHELL_RESULTS would)
+    path = tmp_path / "results" / missing
+    with pytest.raises(SystemExit) as info:
+        style.figure_cli(lambda: read_csv(path), "doc", argv=[])
+    assert info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.endswith(f"missing input {style.relative(path)}; {advice}"), err
+
+
+def test_a_missing_file_outside_results_asks_for_make_figures(tmp_path, drawn, capsys):
+    with pytest.raises(SystemExit) as info:
+        style.figure_cli(lambda: (tmp_path / "gone.json").read_text(), "doc", argv=[])
+    assert info.value.code == 2
+    assert capsys.readouterr().err.strip().endswith(f"missing input {tmp_path / 'gone.json'}; run make figures")

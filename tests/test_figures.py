@@ -123,8 +123,8 @@ def test_a_figure_goes_where_o_says(tmp_path):
 
 def test_a_batch_draws_what_each_script_draws_alone_and_reports_a_failing_one(tmp_path):
     """workflows.figures.batch (the Makefile's figure steps): the files are byte for byte those
-    of the scripts run one by one; a script that fails (snap_paths, with no runs to read) is
-    named on stderr, the others are still drawn, and the exit status is the failure's."""
+    of the scripts run one by one; a script that fails (snap_paths, with no runs to read: exit 2)
+    is named on stderr, the others are still drawn, and the exit status is the failure's."""
     import shutil
 
     results = tmp_path / "results"
@@ -133,7 +133,7 @@ def test_a_batch_draws_what_each_script_draws_alone_and_reports_a_failing_one(tm
     r = subprocess.run([sys.executable, "-m", "workflows.figures.batch", "-o", str(tmp_path / "batch"), "snap_assembly",
                         "snap_paths", "workflows.figures.study_ogden"], cwd=REPO, env=env, capture_output=True,
                        text=True, timeout=300)
-    assert r.returncode == 1 and "snap_paths FAILED" in r.stderr and "1 of 3 scripts failed" in r.stderr, r.stderr
+    assert r.returncode == 2 and "snap_paths FAILED" in r.stderr and "1 of 3 scripts failed" in r.stderr, r.stderr
     for name in ("snap_assembly", "study_ogden"):
         assert run_script(name, "-o", str(tmp_path / "alone"), results=results).returncode == 0
     drawn = sorted(p.name for p in (tmp_path / "batch").iterdir())

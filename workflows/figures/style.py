@@ -7,13 +7,16 @@ provenance, and the command line every figure script shares.
 .pdf, .svg); for a script that writes several files PATH is a directory. `--help` prints the
 script's description and exits without drawing; an unknown option exits 2, and so does, with one
 line, an -o that would not outlive the command (inside container/run: anywhere outside the
-repository, /tmp included).
+repository, /tmp included) or missing input data (the line names the file and the make target
+that writes it).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import posixpath
+import re
 import sys
 from pathlib import Path
 
@@ -25,7 +28,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from parameters import ParameterError  # noqa: E402
 from workflows.run.cli import validate_out  # noqa: E402
 from workflows.run.output import RESULTS, atomic_write, read_json  # noqa: E402
-from workflows.run.provenance import git_revision, relative  # noqa: E402
+from workflows.run.provenance import REPO, git_revision, relative  # noqa: E402
 
 # Figures are at most ~14 in wide (a row of three or four panels) and are read at about page width,
 # i.e. shrunk to half: 10 pt text, 8.5–9 pt legends and ticks, nothing below 8 pt (annotations).
@@ -112,10 +115,65 @@ def check_output(path: Path, is_file: bool, name: str = "output") -> None:
         raise ParameterError(name, str(path), f"a file in {exc.allowed}") from None
 
 
+def make_targets(makefile: Path = REPO / "Makefile") -> list[str]:
+    """The results/… files the Makefile has rules for (its plain variables expanded; a pattern
+    rule's target keeps its %)."""
+    try:
+        text = makefile.read_text().replace("\\\n", " ")
+    except OSError:
+        return []
+    variables, targets = {}, []
+    for line in text.splitlines():
+        if line.startswith("\t") or line.lstrip().startswith("#"):
+            continue
+        if m := re.match(r"([A-Za-z_][A-Za-z0-9_]*)\s*:?=\s*([^$#]*?)\s*$", line):
+            variables[m.group(1)] = m.group(2)
+        elif m := re.match(r"([^\s#:=][^:=]*?)\s*&?:(?!=)", line):
+            for word in m.group(1).split():
+                word = re.sub(r"\$\((\w+)\)", lambda v: variables.get(v.group(1), "$?"), word)
+                if word.startswith("results/") and "$" not in word:
+                    targets.append(word)
+    return targets
+
+
+def make_target_for(rel: str, targets: list[str] | None = None) -> str | None:
+    """The make target that writes the results file `rel` ("results/…"): the file itself, else
+    the one data file a rule names in the same folder (a run's folder is written whole: its
+    summary.json makes its path.csv); None if the Makefile has none (or several there)."""
+    targets = make_targets() if targets is None else targets
+    if rel in targets:
+        return rel
+    folder = posixpath.dirname(rel)
+    found = []
+    for target in targets:
+        where = posixpath.dirname(target)
+        if Path(target).suffix.lower() in IMAGE_SUFFIXES or "%" in posixpath.basename(target):
+            continue
+        if where == folder:
+            found.append(target)
+        elif "%" in where and (m := re.fullmatch(re.escape(where).replace("%", "([^/]+)"), folder)):
+            found.append(target.replace("%", m.group(1)))
+    return found[0] if len(found) == 1 else None
+
+
+def missing_input(exc: FileNotFoundError) -> str:
+    """One line: the input file that is missing and what makes it."""
+    if not exc.filename:
+        return f"missing input ({exc.strerror or exc}); run make figures"
+    path = Path(exc.filename)
+    try:
+        rel = "results/" + path.resolve().relative_to(RESULTS.resolve()).as_posix()
+    except ValueError:
+        rel = None
+    target = make_target_for(rel) if rel else None
+    return f"missing input {relative(path)}; run make {target or 'figures'}"
+
+
 def figure_cli(main, doc: str | None, cases: tuple[str, str, str] | None = None, several: bool = False,
                argv: list[str] | None = None, suffixes: tuple[str, ...] = (".png", ".pdf", ".svg")) -> None:
-    """The command line of a figure script: parse (exit 0 on --help, 2 on anything unknown),
-    point the output where -o says, then draw. `cases`: (name, default, help) of an optional
+    """The command line of a figure script: parse (exit 0 on --help, 2 on anything unknown or an
+    -o that would vanish), point the output where -o says, then draw (exit 2 with one line naming
+    the file and its make target if an input is missing). `cases`: (name, default, help) of an optional
     positional argument passed to main; `several`: the script writes more than one file;
     `suffixes`: the file formats it can write."""
     spec = getattr(sys.modules.get("__main__"), "__spec__", None)
@@ -140,4 +198,8 @@ def figure_cli(main, doc: str | None, cases: tuple[str, str, str] | None = None,
             print(f"{parser.prog}: error: {exc}", file=sys.stderr)
             sys.exit(2)
     _output.update(path=args.output, several=several)
-    main(*([getattr(args, cases[0])] if cases is not None else []))
+    try:
+        main(*([getattr(args, cases[0])] if cases is not None else []))
+    except FileNotFoundError as exc:
+        print(f"{parser.prog}: error: {missing_input(exc)}", file=sys.stderr)
+        sys.exit(2)
