@@ -31,6 +31,7 @@ from parameters.declare import setting
 from parameters.published import SPECIMENS, THESIS_MU0_PA
 from scenes.base import LoadedScene
 from solvers.continuation import CONTROLS, ContinuationSettings
+from solvers.continuation.settings import PSI_MAX
 
 RING_SUPPORTS = ("cap", "sandwich")
 KPA, ML, MJ = 1e-3, 1e-3, 1e-6          # the outputs' units: Pa → kPa, mm³ → ml, Pa·mm³ (nJ) → mJ
@@ -73,7 +74,7 @@ class DomeParams:
                           "increment; at most step_max, which caps the default)")
     step_max: float = setting(ContinuationSettings.step_max, "largest path step")
     max_steps: int = setting(400, "path steps at most")
-    psi: float = setting(ContinuationSettings.psi, "weight of the displacement in the arc length")
+    psi: float = setting(ContinuationSettings.psi, f"weight of the displacement in the arc length (0 to {PSI_MAX:g})")
     # negative: still above it, e.g. -0.7 to stop just past P_cr of B = 22
     stop_depth: float = setting(0.25, "stop when the pole is this fraction of the dome height below the base plane")
 

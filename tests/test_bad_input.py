@@ -88,6 +88,8 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     # combinations that conflict, empty ranges, work over the budget
     ("snap_through", ["--specimen", "B22", "--ring-support", "sandwich"], "ring_support"),
     ("snap_through", ["--specimen", "B22", "--psi", "2", "--control", "pressure"], "psi"),
+    ("snap_through", ["--specimen", "B22", "--psi", "1e200"], "psi"),                 # ψ² overflowed in the metric
+    ("snap_through", ["--specimen", "B22", "--psi", "1e300"], "psi"),
     ("snap_through", ["--specimen", "B22", "--grading", "1.5"], "grading"),
     ("snap_through", ["--specimen", "B22", "--energy", "neo_hookean_nearly_incompressible",
                       "--pressure-element", "continuous"], "pressure_element"),
@@ -401,3 +403,24 @@ def test_the_unfolding_s_energy_on_the_command_line_takes_the_file_s_energy_para
     other = plan(["--params", str(tmp / "gent.json"), "--energy", "neo_hookean"]).params
     assert kept.energy_params == {"Jm": 50.0}
     assert other.energy == "neo_hookean" and other.energy_params == {}
+
+
+@pytest.mark.parametrize("psi, ok", [("1e200", False), ("1e300", False), ("1000001", False), ("1e6", True),
+                                     ("0", True), ("2", True)])
+def test_psi_has_a_documented_upper_bound(psi, ok, sandbox):
+    """ψ, the displacement's weight in the arc length, is at most PSI_MAX = 1e6 (beyond it the
+    load and response no longer count in Δs²; at 1e200 ψ² overflowed after the result set existed)."""
+    from parameters import ParameterError
+    from solvers.continuation.settings import PSI_MAX
+    from workflows.snap_through import build_parser, plan
+
+    _, results = sandbox
+    action = next(a for a in build_parser()._actions if "--psi" in a.option_strings)
+    assert PSI_MAX == 1e6 and "(0 to 1e+06)" in action.help
+    if ok:
+        assert plan(["--specimen", "B22", "--psi", psi]).params.continuation().psi == float(psi)
+    else:
+        with pytest.raises(ParameterError) as info:
+            plan(["--specimen", "B22", "--psi", psi])
+        assert info.value.name == "psi" and info.value.allowed == "a finite number in [0, 1e+06]"
+    assert not results.exists()

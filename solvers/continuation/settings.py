@@ -16,6 +16,12 @@ from parameters.declare import setting
 
 CONTROLS = ("pressure", "volume", "arclength")
 PREDICTORS = ("tangent", "quadratic", "cubic")
+# ψ weighs the displacement against the scaled load and response in Δs² (w_ref: the first tangent's
+# |dw/dλ| λ_ref, so ψ = 1 weighs them alike; workflows.studies.continuation tries 0.5 to 2). At
+# ψ = 1e6 the load and response weigh ~1e-12 of Δs²: the arc length is the displacement's alone, and
+# above ~1e8 they fall below double round-off, so no larger ψ traces another path; far above, ψ²
+# overflows (ψ = 1e200: OverflowError in the metric). No meaningful run exceeds PSI_MAX.
+PSI_MAX = 1e6
 
 
 @dataclass(frozen=True)
@@ -39,7 +45,7 @@ class ContinuationSettings:
     divergence_factor: float = 1e4
     max_steps: int = setting(400, "path steps at most")
     tolerance: float = 1e-5         # on ‖[R; f_ref c]‖ relative to the reference load f_ref
-    psi: float = setting(1.0, "weight of the displacement in the arc length")
+    psi: float = setting(1.0, f"weight of the displacement in the arc length (0 to {PSI_MAX:g})")
     jump_factor: float = 5.0        # corrector farther than this × step from the predictor: off the path
     locate_extrema: bool = True     # solve for the load and response extrema (else: Hermite between steps)
     extremum_tolerance: float = 1e-4   # on the position of a located extremum (scaled arc length)
@@ -64,7 +70,7 @@ class ContinuationSettings:
         check_positive_int("max_steps", self.max_steps, owner)
         check("divergence_factor", self.divergence_factor, Range(lower=1.0), owner)
         check("tolerance", self.tolerance, Range.open(0.0, 1.0), owner)
-        check("psi", self.psi, Range.non_negative(), owner)
+        check("psi", self.psi, Range.closed(0.0, PSI_MAX), owner)
         check("jump_factor", self.jump_factor, Range(lower=1.0), owner)
         check("extremum_tolerance", self.extremum_tolerance, Range.open(0.0, 1.0), owner)
         check("extremum_newton_tolerance", self.extremum_newton_tolerance, Range.open(0.0, 1.0), owner)
