@@ -26,7 +26,8 @@ from forms.loads import enclosed_volume
 from forms.solid import PRESSURE_ELEMENTS, Solid
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
 from geometry.meshing import CELL_KINDS
-from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
+from parameters import (CoupledParameterError, ParameterError, Range, check, check_choice, check_field_types,
+                        check_positive_int)
 from parameters.declare import setting
 from parameters.published import SPECIMENS, THESIS_MU0_PA
 from scenes.base import LoadedScene
@@ -99,7 +100,23 @@ class DomeParams:
         self._check_degree(energy, owner)
         self._check_combinations(energy, owner)
         check("step_max", self.step_max, Range.positive(), owner)    # before continuation() caps the step at it
+        self._check_step_floor(owner)
         self.continuation()                                   # validates the path settings
+
+    def _check_step_floor(self, owner: str) -> None:
+        """step_max at least the step controller's floor step_min (continuation():
+        ContinuationSettings.step_min, or the first step if that is smaller). Below it the default
+        first step, capped at step_max, lowered the floor with it and the path crept: 400 steps of
+        1e-9 (18 s, exit 3) for --step-max 1e-9."""
+        floor = min(ContinuationSettings.step_min, self.step)
+        if not math.isfinite(self.step) or self.step <= 0.0 or self.step_max >= floor:
+            return                 # a bad first step is ContinuationSettings' to refuse, with its own range
+        lowest = ContinuationSettings.step_min
+        raise CoupledParameterError("step_max", {
+            "step_max": (self.step_max, f"a finite number >= step_min = {floor:g} (the step controller's floor, "
+                                        f"min({lowest:g}, step))"),
+            "step": (self.step, f"step <= step_max = {self.step_max:g} (a first step below {lowest:g} lowers the "
+                                "floor step_min to it)")}, owner)
 
     def _check_degree(self, energy, owner: str) -> None:
         mixed = energy.incompressible

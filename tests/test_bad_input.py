@@ -23,6 +23,7 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("snap_through", ["--specimen", "B22", "--control", "riks"], "control"),         # unknown control
     ("snap_through", ["--specimen", "B22", "--step", "0"], "step"),                  # non-positive step
     ("snap_through", ["--specimen", "B22", "--step", "5", "--step-max", "1"], "step"),  # first step > step_max
+    ("snap_through", ["--specimen", "B22", "--step-max", "1e-9"], "step_max"),      # below the floor step_min
     ("snap_through", ["--specimen", "B22", "--params", "{geometry}"], "A"),         # file and specimen disagree
     ("snap_through", ["--B", "1e6"], "B"),                                          # A/B: the one given is named
     ("snap_through", ["--specimen", "B26", "--ring", "--theta", "80"], "theta"),     # y2 < y3 with the ring
@@ -137,6 +138,7 @@ FILES = {  # name: (file name, content)
     "d4": ("d4.toml", 'energy = "mooney_rivlin"\nenergy_params = { c1 = 0.8, c2 = 0.2 }\n'),
     "d_mu": ("d_mu.toml", "energy_params = { mu = 2.0 }\n"),
     "geometry": ("geometry.json", '{"A": 30, "theta": 65}'),
+    "step_max_tiny": ("step_max_tiny.json", '{"step_max": 1e-9}'),
     "same_geometry": ("same_geometry.toml", "A = 22\nB = 22.0\ntheta = 65\nmu = 40e3\n"),
 }
 
@@ -316,6 +318,11 @@ def test_the_unfoldings_canonical_and_study_settings_still_construct(sandbox):
 # naming a parameter the user did not give (the default A for --B, the specimen's t for --theta)
 SNAP_PLAN_REFUSALS = [
     (["--specimen", "B22", "--step", "5", "--step-max", "1"], "step", ["step <= step_max = 1"]),
+    # step_max below the step controller's floor step_min (the default first step, capped at it,
+    # used to lower the floor with it: 400 steps of 1e-9); the one given is named
+    (["--specimen", "B22", "--step-max", "1e-9"], "step_max", ["a finite number >= step_min = 0.0001"]),
+    (["--specimen", "B22", "--step-max", "5e-5"], "step_max", ["a finite number >= step_min = 0.0001"]),
+    (["--specimen", "B22", "--params", "{step_max_tiny}", "--step", "1e-3"], "step", ["step <= step_max = 1e-09"]),
     (["--specimen", "B22", "--params", "{geometry}"], "A",
      ["the parameter file {geometry} sets A = 30", "--specimen B22 sets A = 22.0", "--A"]),
     (["--B", "1e6"], "B", ["1/50 <= A/B <= 50", "A/B = 22 mm / 1e+06 mm = 2.2e-05", "B in [0.44, 1100] mm"]),
@@ -352,6 +359,8 @@ def test_snap_through_refuses_by_plan_naming_the_parameter_given(argv, name, all
 @pytest.mark.parametrize("argv, step, A", [
     (["--specimen", "B22", "--step-max", "0.2"], 0.2, 22.0),          # the default first step is capped
     (["--specimen", "B22", "--step", "0.1", "--step-max", "0.2"], 0.1, 22.0),
+    (["--specimen", "B22", "--step-max", "1e-4"], 1e-4, 22.0),        # at the floor
+    (["--specimen", "B22", "--step", "1e-5", "--step-max", "1e-5"], 1e-5, 22.0),  # a first step that small lowers it
     (["--specimen", "B22", "--params", "{same_geometry}"], 0.5, 22.0),  # the file agrees with the specimen
     (["--specimen", "B22", "--params", "{geometry}", "--A", "25"], 0.5, 25.0),   # --A overrides both
     (["--ring", "--theta", "80"], 0.5, 22.0),                         # A = B = 22: the ring fits below 90°
@@ -424,3 +433,16 @@ def test_psi_has_a_documented_upper_bound(psi, ok, sandbox):
             plan(["--specimen", "B22", "--psi", psi])
         assert info.value.name == "psi" and info.value.allowed == "a finite number in [0, 1e+06]"
     assert not results.exists()
+
+
+def test_continuation_settings_refuse_a_step_max_below_step_min_naming_step_max():
+    """An empty step range is refused at its ends (step_max, step_min), not as a first step
+    outside `step_min = 0.0001 <= step <= step_max = 1e-09`."""
+    from parameters import CoupledParameterError
+    from solvers.continuation import ContinuationSettings
+
+    with pytest.raises(CoupledParameterError) as info:
+        ContinuationSettings(step=1e-9, step_max=1e-9)
+    assert info.value.name == "step_max" and "step_max >= 0.0001" in info.value.allowed
+    assert info.value.naming("step_min").allowed.endswith("step_min <= 1e-09")
+    ContinuationSettings(step=1e-4, step_max=1e-4, step_min=1e-4)      # a one-point range is one

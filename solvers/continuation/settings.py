@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from parameters import ParameterError, Range, check, check_choice, check_positive_int
+from parameters import CoupledParameterError, ParameterError, Range, check, check_choice, check_positive_int
 from parameters.declare import setting
 
 CONTROLS = ("pressure", "volume", "arclength")
@@ -58,6 +58,11 @@ class ContinuationSettings:
         check("step", self.step, Range.positive(), owner)
         check("step_min", self.step_min, Range.positive(), owner)
         check("step_max", self.step_max, Range.positive(), owner)
+        if self.step_max < self.step_min:      # no first step fits: name the empty range's ends
+            rule = f"step_min <= step_max (here step_min = {self.step_min:g}, step_max = {self.step_max:g})"
+            raise CoupledParameterError("step_max", {
+                "step_max": (self.step_max, f"{rule}: step_max >= {self.step_min:g}"),
+                "step_min": (self.step_min, f"{rule}: step_min <= {self.step_max:g}")}, owner)
         if not self.step_min <= self.step <= self.step_max:
             raise ParameterError("step", self.step, f"step_min = {self.step_min:g} <= step <= step_max = "
                                  f"{self.step_max:g}", owner)
