@@ -6,7 +6,7 @@ fails the same way everywhere: a `ParameterError` naming the parameter, its valu
 range, which the command-line entry points turn into exit code 2.
 """
 
-from parameters.fields import check_field_types
+from parameters.fields import check_field_types, checked_fields
 from parameters.files import load_parameter_file, check_tables
 from parameters.ranges import CoupledParameterError, ParameterError, Range, check, check_choice, check_positive_int, echo
 
@@ -17,6 +17,7 @@ __all__ = [
     "check",
     "check_choice",
     "check_field_types",
+    "checked_fields",
     "check_positive_int",
     "check_tables",
     "echo",

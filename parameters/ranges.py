@@ -128,14 +128,17 @@ def check(name: str, value, allowed: Range = Range(), owner: str | None = None) 
     return v
 
 
-def check_positive_int(name: str, value, owner: str | None = None, minimum: int = 1) -> int:
-    """Return `value` as an int if it is an integer >= minimum (mesh counts, step counts)."""
+def check_positive_int(name: str, value, owner: str | None = None, minimum: int = 1,
+                       maximum: int | None = None) -> int:
+    """Return `value` as an int if it is an integer >= minimum (mesh counts, step counts) and, with
+    `maximum`, <= maximum."""
     ok = isinstance(value, Integral) and not isinstance(value, bool)
     if not ok and isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value) \
             and float(value).is_integer():
         ok = True
-    if not ok or int(value) < minimum:
-        raise ParameterError(name, value, f"an integer >= {minimum}", owner)
+    if not ok or int(value) < minimum or (maximum is not None and int(value) > maximum):
+        allowed = f"an integer >= {minimum}" if maximum is None else f"an integer in [{minimum}, {maximum}]"
+        raise ParameterError(name, value, allowed, owner)
     return int(value)
 
 

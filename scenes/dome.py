@@ -26,7 +26,7 @@ from forms.loads import enclosed_volume
 from forms.solid import PRESSURE_ELEMENTS, Solid
 from geometry.dome import DomeGeometry, DomeMarker, assembly_points, dome, dome_with_ring
 from geometry.meshing import CELL_KINDS
-from parameters import (CoupledParameterError, ParameterError, Range, check, check_choice, check_field_types,
+from parameters import (CoupledParameterError, ParameterError, Range, check, check_choice, checked_fields,
                         check_positive_int)
 from parameters.declare import setting
 from parameters.published import SPECIMENS, THESIS_MU0_PA
@@ -80,8 +80,11 @@ class DomeParams:
     stop_depth: float = setting(0.25, "stop when the pole is this fraction of the dome height below the base plane")
 
     def __post_init__(self):
+        with checked_fields(self, "snap_through"):   # a NaN or an infinity: refused by its range check
+            self._check_ranges()
+
+    def _check_ranges(self) -> None:
         owner = "snap_through"
-        check_field_types(self, owner)                        # a string for a length, "yes" for a flag …
         DomeGeometry(self.A, self.B, self.t, self.theta)      # validates the geometry
         if self.ring:
             assembly_points(self.A, self.B, self.t, self.theta)  # and the thesis' constraints (A.27)

@@ -34,7 +34,7 @@ from forms.kinematics import axisymmetric_weight
 from forms.loads import dead_traction_work
 from forms.solid import Solid
 from geometry.opened_shell import ShellMarker, closed_shell, opened_shell
-from parameters import ParameterError, Range, check, check_choice, check_field_types, check_positive_int
+from parameters import ParameterError, Range, check, check_choice, check_positive_int, checked_fields
 from parameters.declare import setting
 from scenes.base import SolidScene
 
@@ -67,8 +67,11 @@ class ShellParams:
     energy_params: dict = setting(default_factory=dict, text="further parameters of the energy", option=False)
 
     def __post_init__(self):
+        with checked_fields(self, "unfolding"):   # a NaN or an infinity: refused by its range check
+            self._check_ranges()
+
+    def _check_ranges(self) -> None:
         owner = "unfolding"
-        check_field_types(self, owner)
         check("R_I", self.R_I, Range(1e-3, 1e3, True, True), owner)
         check("thickness", self.thickness, Range(1e-3 * self.R_I, self.R_I, True, True), owner)
         check("nu", self.nu, Range.open(0.0, 0.5), owner)

@@ -20,7 +20,7 @@ from forms.loads import enclosed_volume
 from forms.solid import Solid
 from geometry.meshing import CELL_KINDS
 from geometry.sphere import SphereMarker, thick_sphere_quarter
-from parameters import Range, check, check_choice, check_field_types, check_positive_int
+from parameters import Range, check, check_choice, check_positive_int, checked_fields
 from parameters.declare import setting
 from scenes.base import LoadedScene
 from workflows.models import closed_forms
@@ -42,8 +42,11 @@ class InflationParams:
     steps: int = setting(19, "equal pressure steps up to load_fraction·P_max")
 
     def __post_init__(self):
+        with checked_fields(self, "sphere_inflation"):   # a NaN or an infinity: refused by its range check
+            self._check_ranges()
+
+    def _check_ranges(self) -> None:
         owner = "sphere_inflation"
-        check_field_types(self, owner)
         incompressible = sorted(n for n, c in REGISTRY.items() if c.incompressible)
         check_choice("energy", self.energy, incompressible, owner)   # the closed form is for J = 1
         check_positive_int("n_thickness", self.n_thickness, owner)

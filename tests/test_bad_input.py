@@ -41,6 +41,9 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("unfolding", ["--frames", "1"], "frames"),
     ("unfolding", ["--scheme", "leapfrog"], "scheme"),
     ("unfolding", ["--rho-inf", "1.5"], "rho_inf"),
+    ("unfolding", ["--nu", "nan"], "nu"),                                            # NaN: its range is stated
+    ("unfolding", ["--rho-inf", "nan"], "rho_inf"),
+    ("unfolding", ["--fields-every", "-1"], "fields_every"),                         # an integer, its range
     ("unfolding", ["--params", "{bad_toml}"], "params"),
     # the collapse's settings that conflict or that the run would ignore: refused by plan() (UNFOLDING_PLAN_REFUSALS)
     ("unfolding", ["--scheme", "backward_euler"], "scheme"),                         # adaptive: no error estimate
@@ -138,6 +141,7 @@ FILES = {  # name: (file name, content)
     "d4": ("d4.toml", 'energy = "mooney_rivlin"\nenergy_params = { c1 = 0.8, c2 = 0.2 }\n'),
     "d_mu": ("d_mu.toml", "energy_params = { mu = 2.0 }\n"),
     "geometry": ("geometry.json", '{"A": 30, "theta": 65}'),
+    "fields_every_nan": ("fields_every_nan.toml", "[collapse]\nfields_every = nan\n"),
     "step_max_tiny": ("step_max_tiny.json", '{"step_max": 1e-9}'),
     "same_geometry": ("same_geometry.toml", "A = 22\nB = 22.0\ntheta = 65\nmu = 40e3\n"),
 }
@@ -446,3 +450,92 @@ def test_continuation_settings_refuse_a_step_max_below_step_min_naming_step_max(
     assert info.value.name == "step_max" and "step_max >= 0.0001" in info.value.allowed
     assert info.value.naming("step_min").allowed.endswith("step_min <= 1e-09")
     ContinuationSettings(step=1e-4, step_max=1e-4, step_min=1e-4)      # a one-point range is one
+
+
+# the refusal of a NaN, an infinity or an integer out of range states the whole allowed set, not
+# only "a finite number" (a NaN used to be refused by its kind before its range was checked)
+FULL_SET_REFUSALS = [
+    ("workflows.unfolding", ["--nu", "nan"], "unfolding: parameter 'nu' = nan is invalid; allowed: "
+                                             "a finite number in (0, 0.5)"),
+    ("workflows.unfolding", ["--nu", "inf"], "unfolding: parameter 'nu' = inf is invalid; allowed: "
+                                             "a finite number in (0, 0.5)"),
+    ("workflows.unfolding", ["--rho-inf", "nan"], "unfolding: parameter 'rho_inf' = nan is invalid; allowed: "
+                                                  "a finite number in [0, 1]"),
+    ("workflows.unfolding", ["--fields-every", "-1"], "unfolding: parameter 'fields_every' = -1 is invalid; "
+                                                      "allowed: an integer in [0, 1000000000]"),
+    ("workflows.unfolding", ["--params", "{fields_every_nan}"], "unfolding: parameter 'fields_every' = nan is "
+                                                                "invalid; allowed: an integer in [0, 1000000000]"),
+    ("workflows.unfolding", ["--t-end", "inf"], "unfolding: parameter 't_end' = inf is invalid; allowed: "
+                                                "a finite number in (0, 60]"),
+    ("workflows.snap_through", ["--specimen", "B22", "--mu", "nan"], "snap_through: parameter 'mu' = nan is "
+                                                                     "invalid; allowed: a finite number in [1, 1e+10]"),
+    ("workflows.sphere_inflation", ["--ratio", "nan"], "sphere_inflation: parameter 'ratio' = nan is invalid; "
+                                                       "allowed: a finite number in (0, 1)"),
+]
+
+
+@pytest.mark.parametrize("module, argv, line", FULL_SET_REFUSALS, ids=[" ".join(c[1]) for c in FULL_SET_REFUSALS])
+def test_a_refusal_states_the_whole_allowed_set(module, argv, line, sandbox, capsys):
+    tmp, results = sandbox
+    from workflows.run.cli import run_cli
+
+    with pytest.raises(SystemExit) as info:
+        run_cli(importlib.import_module(module).main, _argv(argv, tmp))
+    assert info.value.code == 2
+    assert capsys.readouterr().err.strip().splitlines() == ["error: " + line]
+    assert not results.exists() or not any(results.rglob("*"))
+
+
+def _numeric_fields():
+    import dataclasses
+
+    from parameters.fields import _kind
+    from scenes.dome import DomeParams
+    from scenes.shell import ShellParams
+    from scenes.sphere import InflationParams
+    from workflows.unfolding import CollapseSettings
+
+    return [(cls, f.name) for cls in (DomeParams, ShellParams, InflationParams, CollapseSettings)
+            for f in dataclasses.fields(cls) if _kind(f.type)[0] in ("float", "int")]
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), float("-inf")])
+def test_every_numeric_field_refuses_a_non_finite_value_with_its_range(value):
+    """Each number of the scenes' and the collapse's parameters: a NaN or an infinity is refused
+    by that field's own check (its name, its range), never only as "a finite number"."""
+    from parameters import ParameterError
+
+    for cls, name in _numeric_fields():
+        with pytest.raises(ParameterError) as info:
+            cls(**{name: value})
+        assert info.value.name == name, (cls.__name__, name, str(info.value))
+        assert info.value.allowed not in ("a finite number", "a finite number or none",
+                                          "an integer of at most 2**53"), (cls.__name__, name, str(info.value))
+
+
+def test_a_non_finite_number_no_range_check_refuses_is_refused_after_them():
+    """checked_fields leaves a NaN to the range checks of its block; one they do not look at is
+    refused after the block, as its kind ("a finite number"), so none is ever accepted."""
+    from dataclasses import dataclass
+
+    from parameters import ParameterError, Range, check, checked_fields
+
+    @dataclass(frozen=True)
+    class Two:
+        checked: float = 1.0
+        unchecked: float | None = None
+        count: int = 3
+
+        def __post_init__(self):
+            with checked_fields(self, "two"):
+                check("checked", self.checked, Range.positive(), "two")
+
+    with pytest.raises(ParameterError, match=r"'checked' = nan is invalid; allowed: a finite number > 0$"):
+        Two(checked=float("nan"))
+    with pytest.raises(ParameterError, match=r"'unchecked' = inf is invalid; allowed: a finite number or none$"):
+        Two(unchecked=float("inf"))
+    with pytest.raises(ParameterError, match=r"'count' = nan is invalid; allowed: an integer of at most 2\*\*53$"):
+        Two(count=float("nan"))
+    with pytest.raises(ParameterError, match=r"'checked' = 'x' is invalid; allowed: a finite number$"):
+        Two(checked="x")                                   # the kinds are still checked first
+    assert Two(count=2.0).count == 2 and type(Two(count=2.0).count) is int and Two(unchecked=2).unchecked == 2.0

@@ -35,7 +35,8 @@ from mpi4py import MPI
 from forms.energies.base import energy_help
 from forms.energies.checks import check_energy
 from forms.functionals import ScalarFunctional
-from parameters import ParameterError, Range, check, check_choice, check_field_types, check_tables, load_parameter_file
+from parameters import (ParameterError, Range, check, check_choice, check_positive_int, check_tables, checked_fields,
+                        load_parameter_file)
 from parameters.declare import setting
 from scenes.shell import RimSignals, ShellParams, ShellScene, SurfaceRecorder
 from solvers.generalized_alpha import ADAPTIVE_SCHEMES, ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
@@ -118,8 +119,11 @@ class CollapseSettings:
         as if it applied and give a case folder of its own (another fingerprint) with the numbers
         of the run without it. Such a setting is refused only when it differs from its default,
         so that no default (and no canonical case's fingerprint) moves."""
+        with checked_fields(self, "unfolding"):   # a NaN or an infinity: refused by its range check
+            self._check_ranges()
+
+    def _check_ranges(self) -> None:
         owner = "unfolding"
-        check_field_types(self, owner)
         check_choice("scheme", self.scheme, SCHEMES, owner)
         check("rho_inf", self.rho_inf, Range.closed(0.0, 1.0), owner)
         if self.scheme != "generalized_alpha" and self.rho_inf != DEFAULT_RHO_INF:
@@ -147,7 +151,7 @@ class CollapseSettings:
                                      "(dt, --dt) every scheme is valid", owner)
             check("tol", self.error_tol, Range.open(0.0, 1.0), owner)
             check("dt_initial", self.dt_initial, Range(0.0, self.t_max, False, True), owner)
-        check("fields_every", self.fields_every, Range(0, 1e9, True, True), owner)
+        check_positive_int("fields_every", self.fields_every, owner, minimum=0, maximum=10**9)
         if self.frames and not 2 <= self.frames <= 10_000:
             raise ParameterError("frames", self.frames, "0 (none) or an integer in [2, 10000]", owner)
         if self.t_end is not None:
