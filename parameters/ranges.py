@@ -64,6 +64,13 @@ class CoupledParameterError(ParameterError):
     def naming(self, name: str) -> "CoupledParameterError":
         return type(self)(name, self.terms, self.owner) if name in self.terms else self
 
+    def naming_given(self, rank: dict[str, int]) -> "CoupledParameterError":
+        """naming() the one of the terms given most explicitly (`rank`: name → how explicitly, e.g.
+        2 the command line, 1 a parameter file, absent a default), when only one of them was."""
+        top = max(rank.get(name, 0) for name in self.terms)
+        given = [name for name in self.terms if rank.get(name, 0) == top]
+        return self.naming(given[0]) if len(given) == 1 else self
+
     def __reduce__(self):
         return (type(self), (self.name, self.terms, self.owner))
 

@@ -53,6 +53,8 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("unfolding", ["--dt", "0.02", "--error-norm", "mass"], "error_norm"),
     ("unfolding", ["--scheme", "newmark", "--rho-inf", "0.5"], "rho_inf"),
     ("unfolding", ["--scheme", "backward_euler", "--dt", "0.02", "--rho-inf", "0.5"], "rho_inf"),
+    ("unfolding", ["--dt", "0.01", "--t-end", "0.005"], "dt"),                       # a step longer than the run
+    ("unfolding", ["--dt-initial", "10", "--t-end", "1"], "dt_initial"),
     ("sphere_inflation", ["--refine", "0"], "refine"),
     # numbers that overflow or underflow what the scene can represent
     ("snap_through", ["--specimen", "B22", "--mu", "1e-300"], "mu"),
@@ -142,6 +144,8 @@ FILES = {  # name: (file name, content)
     "d_mu": ("d_mu.toml", "energy_params = { mu = 2.0 }\n"),
     "geometry": ("geometry.json", '{"A": 30, "theta": 65}'),
     "fields_every_nan": ("fields_every_nan.toml", "[collapse]\nfields_every = nan\n"),
+    "dt_fixed": ("dt_fixed.toml", "[collapse]\ndt = 0.01\n"),
+    "t_end_short": ("t_end_short.toml", "[collapse]\nt_end = 0.005\n"),
     "step_max_tiny": ("step_max_tiny.json", '{"step_max": 1e-9}'),
     "same_geometry": ("same_geometry.toml", "A = 22\nB = 22.0\ntheta = 65\nmu = 40e3\n"),
 }
@@ -267,6 +271,12 @@ UNFOLDING_PLAN_REFUSALS = [
     (["--dt", "0.02", "--error-norm", "mass"], "error_norm", "a fixed step has no error control"),
     (["--scheme", "newmark", "--rho-inf", "0.5"], "rho_inf", "only generalized_alpha"),
     (["--scheme", "backward_euler", "--dt", "0.02", "--rho-inf", "0.9"], "rho_inf", "only generalized_alpha"),
+    # a step longer than the run: the stepper went past t_end (to 0.01; to 1.0045 after 10 rejections)
+    (["--dt", "0.01", "--t-end", "0.005"], "dt", "dt <= t_end = 0.005"),
+    (["--dt-initial", "10", "--t-end", "1"], "dt_initial", "dt_initial <= t_end = 1"),
+    (["--t-end", "0.0005"], "t_end", "t_end >= dt_initial = 0.001"),                  # the default first step
+    (["--params", "{dt_fixed}", "--t-end", "0.005"], "t_end", "t_end >= dt = 0.01"),   # the one given is named
+    (["--params", "{t_end_short}", "--dt", "0.01"], "dt", "dt <= t_end = 0.005"),
 ]
 
 
@@ -276,9 +286,9 @@ def test_the_unfoldings_conflicting_or_ignored_settings_are_refused_by_plan(argv
     from parameters import ParameterError
     from workflows.unfolding import plan
 
-    _, results = sandbox
+    tmp, results = sandbox
     with pytest.raises(ParameterError) as info:
-        plan(argv)
+        plan(_argv(argv, tmp))
     assert info.value.name == name and allowed in info.value.allowed, str(info.value)
     assert not results.exists()            # no case folder, no .partial: nothing was written
 
@@ -289,6 +299,8 @@ def test_the_unfoldings_conflicting_or_ignored_settings_are_refused_by_plan(argv
     (["--scheme", "backward_euler", "--dt", "0.02"], None),                          # a fixed step: every scheme
     (["--error-norm", "mass"], None),
     (["--scheme", "newmark"], None),
+    (["--dt", "0.01", "--t-end", "0.01"], None),                                    # one step: the whole run
+    (["--dt-initial", "0.5", "--t-end", "0.5"], None),
 ])
 def test_the_unfoldings_settings_at_their_defaults_are_accepted(argv, same_as, sandbox):
     """A setting the run ignores is refused only when it differs from its default: given at its

@@ -35,8 +35,8 @@ from mpi4py import MPI
 from forms.energies.base import energy_help
 from forms.energies.checks import check_energy
 from forms.functionals import ScalarFunctional
-from parameters import (ParameterError, Range, check, check_choice, check_positive_int, check_tables, checked_fields,
-                        load_parameter_file)
+from parameters import (CoupledParameterError, ParameterError, Range, check, check_choice, check_positive_int,
+                        check_tables, checked_fields, load_parameter_file)
 from parameters.declare import setting
 from scenes.shell import RimSignals, ShellParams, ShellScene, SurfaceRecorder
 from solvers.generalized_alpha import ADAPTIVE_SCHEMES, ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
@@ -156,6 +156,20 @@ class CollapseSettings:
             raise ParameterError("frames", self.frames, "0 (none) or an integer in [2, 10000]", owner)
         if self.t_end is not None:
             check("t_end", self.t_end, Range(0.0, self.t_max, False, True), owner)
+            self._check_step_within_t_end(owner)
+
+    def _check_step_within_t_end(self, owner: str) -> None:
+        """A fixed dt, or the adaptive step's first dt_initial, no longer than t_end: the stepper
+        steps past t_end by what is left of a step (--dt 0.01 --t-end 0.005 ran to t = 0.01;
+        --dt-initial 10 --t-end 1 to t = 1.0045 after 10 rejections)."""
+        name, step, what = (("dt", self.dt, "a fixed step") if self.dt is not None else
+                            ("dt_initial", self.dt_initial, "the adaptive step's first step"))
+        if step <= self.t_end:
+            return
+        raise CoupledParameterError(name, {
+            name: (step, f"{name} <= t_end = {self.t_end:g} ({what} no longer than the run)"),
+            "t_end": (self.t_end, f"t_end >= {name} = {step:g} (a run no shorter than {what}; or a smaller "
+                                  f"{name})")}, owner)
 
     def make_scheme(self) -> Scheme:
         return Scheme.named(self.scheme, self.rho_inf)
@@ -545,12 +559,18 @@ def _parse(argv):
     command_line = given_settings(args, ShellParams)
     shell.update(command_line)
     from_file = merge_energy_params(shell, file_shell, command_line, args.energy_param, ShellParams.energy)
-    collapse.update(given_settings(args, CollapseSettings))
+    rank = dict.fromkeys(collapse, 1)          # how explicitly each was given: 2 the command line, 1 the file
+    given = given_settings(args, CollapseSettings)
+    collapse.update(given)
+    rank.update(dict.fromkeys(given, 2))
     if args.full_newton:
         collapse["reuse_tangent"] = False
     with saying_file_energy_params(args.params, from_file, "unfolding"):
         params = ShellParams(**shell)
-    settings = CollapseSettings(**collapse)
+    try:
+        settings = CollapseSettings(**collapse)
+    except CoupledParameterError as err:       # a rule over several names the one given, if only one was
+        raise err.naming_given(rank) from None
     return args, params, settings, shell_identity(params, settings, petsc=args.petsc, field_format=args.field_format)
 
 
