@@ -551,3 +551,30 @@ def test_a_non_finite_number_no_range_check_refuses_is_refused_after_them():
     with pytest.raises(ParameterError, match=r"'checked' = 'x' is invalid; allowed: a finite number$"):
         Two(checked="x")                                   # the kinds are still checked first
     assert Two(count=2.0).count == 2 and type(Two(count=2.0).count) is int and Two(unchecked=2).unchecked == 2.0
+
+
+@pytest.mark.parametrize("argv, refused, says", [
+    # no t_end: the run ends at its collapse event, unknown before it, so the budget counts to
+    # t_max, and says that this is an upper bound and what bounds it
+    (["--dt", "1e-4"], True, ["to t_max = 60: an upper bound", "collapse event", "with --t-end T the estimate is "
+                                                                                 "to T", "about 600,000",
+                              "--allow-large"]),
+    (["--tol", "1e-9"], True, ["to t_max = 60: an upper bound", "about 510,000"]),
+    (["--dt", "1e-4", "--t-end", "20"], True, ["(over dt, to t_end = 20)", "about 200,000"]),   # t_end: the span
+    (["--dt", "1e-4", "--t-end", "9"], False, []),                                  # 90,000 steps: within it
+    (["--dt", "1e-4", "--allow-large"], False, []),
+])
+def test_the_unfoldings_step_budget_counts_to_t_end_else_says_t_max_is_an_upper_bound(argv, refused, says,
+                                                                                        sandbox):
+    from parameters import ParameterError
+    from workflows.unfolding import plan
+
+    _, results = sandbox
+    if not refused:
+        plan(argv)
+    else:
+        with pytest.raises(ParameterError) as info:
+            plan(argv)
+        for piece in says:
+            assert piece in info.value.allowed, str(info.value)
+    assert not results.exists()

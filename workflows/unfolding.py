@@ -596,6 +596,17 @@ class Plan:
     folder: Folder
 
 
+def time_span(settings: CollapseSettings) -> tuple[float, str]:
+    """The time the run integrates to, for its step budget, and how that is known: t_end if given;
+    else its collapse event (CollapseEnd), which no setting tells before the run, so t_max, the
+    latest it can end, and the estimate is an upper bound."""
+    if settings.t_end is not None:
+        return settings.t_end, f"to t_end = {settings.t_end:g}"
+    return settings.t_max, (f"to t_max = {settings.t_max:g}: an upper bound, the run ends at its collapse event "
+                            "(both collapse times found, plus 10 %: t ≈ 14.7 γ for the default shell) if that comes "
+                            "first; with --t-end T the estimate is to T")
+
+
 def plan(argv=None) -> Plan:
     """Parse and validate a command line completely, without meshing, solving or writing."""
     args, params, settings, identity = _parse(argv)
@@ -603,14 +614,15 @@ def plan(argv=None) -> Plan:
     dofs = 2.0 * (2 * params.n_thickness + 1) * (2 * (params.n_meridian + n_support) + 1)
     mesh = f"n_thickness = {params.n_thickness}, n_meridian = {params.n_meridian}, n_support = {n_support}"
     check_budget("mesh", mesh, dofs, "dofs", args.allow_large, "unknowns")
-    span = settings.t_end or settings.t_max
+    span, until = time_span(settings)
     if settings.adaptive:
         # generalized-α is second order: Δt ∝ tol^(1/3); the default (tol 1e-3) takes ~85 steps per γ
         check_budget("tol", settings.error_tol, 85.0 * span * (1e-3 / settings.error_tol) ** (1 / 3), "time_steps",
-                     args.allow_large, "time steps (estimated: 85 per unit of time at tol = 1e-3, ∝ tol^(−1/3))")
+                     args.allow_large, f"time steps (estimated: 85 per unit of time at tol = 1e-3, ∝ tol^(−1/3), "
+                                       f"{until})")
     else:
         check_budget("dt", settings.dt, span / settings.dt, "time_steps", args.allow_large,
-                     "time steps (t_end, else t_max, over dt)")
+                     f"time steps (over dt, {until})")
     folder = folder_for("unfolding", identity, validate_out(args.out), resume=args.resume)
     if args.resume:
         check_resumable(staging_or_final_checkpoints(folder.path), identity)
