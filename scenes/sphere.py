@@ -1,8 +1,10 @@
-"""The verification sphere: a thick incompressible sphere inflated by an inner pressure.
+"""The verification sphere: a thick incompressible neo-Hookean sphere inflated by an inner pressure.
 
 Axisymmetric quarter section (upper hemisphere, the equator a symmetry plane), follower pressure
 on the inner surface derived from the potential −p·V(u); the closed forms it is checked against
-are workflows.models.closed_forms, the run workflows.sphere_inflation.
+are workflows.models.closed_forms, the run workflows.sphere_inflation. They are the incompressible
+neo-Hookean sphere's (its pressure maximum sets the load steps and the load scale), so that is the
+one law the sphere takes: another would be stepped to, and compared with, a curve not its own.
 """
 
 from __future__ import annotations
@@ -14,16 +16,23 @@ from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from forms.energies import REGISTRY, make_energy
+from forms.energies import make_energy
 from forms.functionals import PointEvaluator, ScalarFunctional
 from forms.loads import enclosed_volume
 from forms.solid import Solid
 from geometry.meshing import CELL_KINDS
 from geometry.sphere import SphereMarker, thick_sphere_quarter
-from parameters import Range, check, check_choice, check_positive_int, checked_fields
+from parameters import ParameterError, Range, check, check_choice, check_positive_int, checked_fields
 from parameters.declare import setting
 from scenes.base import LoadedScene
 from workflows.models import closed_forms
+
+
+# the law of the closed forms (workflows.models.closed_forms): the only one the sphere verifies
+VERIFIED_ENERGY = "neo_hookean_incompressible"
+ENERGY_ALLOWED = (f"{VERIFIED_ENERGY} (the sphere inflation verifies the closed form of the incompressible "
+                  "neo-Hookean sphere; other laws have none here: trace them with workflows.snap_through "
+                  "--energy NAME --energy-param NAME=VALUE)")
 
 
 @dataclass(frozen=True)
@@ -33,7 +42,8 @@ class InflationParams:
     A: float = setting(1.0, "inner radius", "length")
     ratio: float = setting(0.9, "inner / outer radius A/B")
     mu: float = setting(1.0, "shear modulus", "stress")
-    energy: str = setting("neo_hookean_incompressible", "an incompressible registered energy (below)")
+    energy: str = setting("neo_hookean_incompressible", "the strain energy: neo_hookean_incompressible only, the law "
+                          "of the closed form")
     n_thickness: int = setting(4, "elements through the wall")
     n_meridian: int = setting(16, "elements along the quarter meridian")
     degree: int = setting(2, "displacement degree (pressure: degree − 1)", choices=(2, 3, 4))
@@ -47,8 +57,8 @@ class InflationParams:
 
     def _check_ranges(self) -> None:
         owner = "sphere_inflation"
-        incompressible = sorted(n for n, c in REGISTRY.items() if c.incompressible)
-        check_choice("energy", self.energy, incompressible, owner)   # the closed form is for J = 1
+        if self.energy != VERIFIED_ENERGY:
+            raise ParameterError("energy", self.energy, ENERGY_ALLOWED, owner)
         check_positive_int("n_thickness", self.n_thickness, owner)
         check_positive_int("n_meridian", self.n_meridian, owner)
         check_choice("degree", self.degree, (2, 3, 4), owner)

@@ -79,6 +79,11 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("unfolding", ["--energy", "neo_hookean_incompressible"], "energy"),
     ("unfolding", ["--energy-param", "nu=0.3"], "energy_params.nu"),
     ("sphere_inflation", ["--refine", "1.5"], "refine"),
+    # the closed-form verification takes the law of its closed form only (gent ran, and its
+    # difference from the neo-Hookean closed form was reported as the error)
+    ("sphere_inflation", ["--energy", "gent"], "energy"),
+    ("sphere_inflation", ["--energy", "my_law", "--energy-param", "mu=1", "--energy-param", "c=0.2"], "energy"),
+    ("sphere_inflation", ["--energy-param", "mu=1"], "energy-param"),
     ("snap_through", ["--specimen", "B22", "--n-thickness", "1.5"], "n_thickness"),
     # files that are not parameter files
     ("snap_through", ["--params", "{binary}"], "params"),
@@ -578,3 +583,28 @@ def test_the_unfoldings_step_budget_counts_to_t_end_else_says_t_max_is_an_upper_
         for piece in says:
             assert piece in info.value.allowed, str(info.value)
     assert not results.exists()
+
+
+def test_the_sphere_inflation_takes_only_the_law_of_its_closed_form(sandbox, capsys):
+    """The verification compares with the incompressible neo-Hookean sphere's closed form (and
+    steps the load to its pressure maximum): another law is refused, and --help lists no other
+    law and no --energy-param, which it used to while refusing --energy-param as unknown."""
+    from parameters import ParameterError
+    from scenes.sphere import InflationParams
+    from workflows import sphere_inflation
+    from workflows.run.cli import run_cli
+
+    for name in ("gent", "mooney_rivlin", "ogden"):
+        with pytest.raises(ParameterError) as info:
+            InflationParams(energy=name)
+        assert info.value.name == "energy" and info.value.allowed.startswith("neo_hookean_incompressible (")
+        assert "workflows.snap_through --energy NAME --energy-param" in info.value.allowed
+    assert InflationParams(energy="neo_hookean_incompressible") == InflationParams()
+    with pytest.raises(SystemExit):
+        run_cli(sphere_inflation.main, ["--help"])
+    text = capsys.readouterr().out
+    assert "[--energy-param" not in text and "\n  --energy-param" not in text       # not an option it offers
+    assert "gent:" not in text and "ogden:" not in text and "strain energy: neo_hookean_incompressible" in text
+    with pytest.raises(ParameterError) as info:
+        sphere_inflation.plan(["--energy-param", "mu=1"])
+    assert info.value.name == "energy-param" and info.value.allowed.startswith("none: ")

@@ -10,19 +10,25 @@ The FE inner stretch λ_a is read from the cavity volume (V = 4/3 π a³), and a
 and the pole (their difference measures how spherical the FE solution stays).
 
     python -m workflows.sphere_inflation [--n-thickness 4] [--refine 1,2,4,8]
+
+The closed form is the incompressible neo-Hookean sphere's, so that is the one law it takes
+(--energy neo_hookean_incompressible, its modulus --mu, no --energy-param): another law would be
+loaded up to and compared with a curve not its own.
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 from dataclasses import asdict, replace
 
 import numpy as np
 from mpi4py import MPI
 
-from forms.energies.base import energy_help, make_energy
+from forms.energies.base import make_energy
 from forms.energies.checks import check_energy
-from scenes.sphere import InflatedSphere, InflationParams
+from parameters import ParameterError
+from scenes.sphere import ENERGY_ALLOWED, VERIFIED_ENERGY, InflatedSphere, InflationParams
 from solvers.continuation import ContinuationSettings, PathFollower, locate_extrema
 from solvers.snes import NonlinearProblem, SolverError, factorisation
 from workflows.models import closed_forms
@@ -117,8 +123,11 @@ PETSC_PREFIXES = ("sphere_",)
 
 def build_parser() -> Parser:
     parser = Parser("python -m workflows.sphere_inflation", __doc__, PETSC_PREFIXES, budget=True,
-                    epilog=energy_help("μ (the sphere's unit of stress)", incompressible=True))
+                    epilog=f"strain energy: {ENERGY_ALLOWED}; its modulus is --mu.")
     add_settings(parser, InflationParams)
+    # not offered (--help does not list it): the one law takes no further parameters; given, it is
+    # refused with what is allowed instead of as an unknown option
+    parser.add_argument("--energy-param", action="append", default=[], help=argparse.SUPPRESS)
     parser.add_argument("--refine", default="1,2,4,8",
                         help="mesh factors f of the refinement study (n_thickness = f, n_meridian = 4 f) [1] "
                              "(default 1,2,4,8)")
@@ -129,6 +138,9 @@ def build_parser() -> Parser:
 def _parse(argv):
     args = build_parser().parse(argv)
     params = InflationParams(**given_settings(args, InflationParams))
+    if args.energy_param:
+        raise ParameterError("energy-param", " ".join(args.energy_param), f"none: {VERIFIED_ENERGY}, the one law of "
+                             "the sphere inflation, has no further parameters (its modulus is --mu)")
     factors = integer_list(args.refine, "refine")
     identity = RunIdentity("sphere_inflation", {"sphere": asdict(params), "refine": factors,
                                                 "petsc": petsc_identity(args.petsc)})
