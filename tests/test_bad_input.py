@@ -23,6 +23,7 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("snap_through", ["--specimen", "B22", "--control", "riks"], "control"),         # unknown control
     ("snap_through", ["--specimen", "B22", "--step", "0"], "step"),                  # non-positive step
     ("snap_through", ["--specimen", "B22", "--step", "5", "--step-max", "1"], "step"),  # first step > step_max
+    ("snap_through", ["--specimen", "B22", "--step-max", "1e-9"], "step_max"),      # below the floor step_min
     ("snap_through", ["--specimen", "B22", "--params", "{geometry}"], "A"),         # file and specimen disagree
     ("snap_through", ["--B", "1e6"], "B"),                                          # A/B: the one given is named
     ("snap_through", ["--specimen", "B26", "--ring", "--theta", "80"], "theta"),     # y2 < y3 with the ring
@@ -40,6 +41,9 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("unfolding", ["--frames", "1"], "frames"),
     ("unfolding", ["--scheme", "leapfrog"], "scheme"),
     ("unfolding", ["--rho-inf", "1.5"], "rho_inf"),
+    ("unfolding", ["--nu", "nan"], "nu"),                                            # NaN: its range is stated
+    ("unfolding", ["--rho-inf", "nan"], "rho_inf"),
+    ("unfolding", ["--fields-every", "-1"], "fields_every"),                         # an integer, its range
     ("unfolding", ["--params", "{bad_toml}"], "params"),
     # the collapse's settings that conflict or that the run would ignore: refused by plan() (UNFOLDING_PLAN_REFUSALS)
     ("unfolding", ["--scheme", "backward_euler"], "scheme"),                         # adaptive: no error estimate
@@ -49,6 +53,8 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("unfolding", ["--dt", "0.02", "--error-norm", "mass"], "error_norm"),
     ("unfolding", ["--scheme", "newmark", "--rho-inf", "0.5"], "rho_inf"),
     ("unfolding", ["--scheme", "backward_euler", "--dt", "0.02", "--rho-inf", "0.5"], "rho_inf"),
+    ("unfolding", ["--dt", "0.01", "--t-end", "0.005"], "dt"),                       # a step longer than the run
+    ("unfolding", ["--dt-initial", "10", "--t-end", "1"], "dt_initial"),
     ("sphere_inflation", ["--refine", "0"], "refine"),
     # numbers that overflow or underflow what the scene can represent
     ("snap_through", ["--specimen", "B22", "--mu", "1e-300"], "mu"),
@@ -73,6 +79,11 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     ("unfolding", ["--energy", "neo_hookean_incompressible"], "energy"),
     ("unfolding", ["--energy-param", "nu=0.3"], "energy_params.nu"),
     ("sphere_inflation", ["--refine", "1.5"], "refine"),
+    # the closed-form verification takes the law of its closed form only (gent ran, and its
+    # difference from the neo-Hookean closed form was reported as the error)
+    ("sphere_inflation", ["--energy", "gent"], "energy"),
+    ("sphere_inflation", ["--energy", "my_law", "--energy-param", "mu=1", "--energy-param", "c=0.2"], "energy"),
+    ("sphere_inflation", ["--energy-param", "mu=1"], "energy-param"),
     ("snap_through", ["--specimen", "B22", "--n-thickness", "1.5"], "n_thickness"),
     # files that are not parameter files
     ("snap_through", ["--params", "{binary}"], "params"),
@@ -88,6 +99,8 @@ CASES = [  # (workflow, argv, the parameter the message must name)
     # combinations that conflict, empty ranges, work over the budget
     ("snap_through", ["--specimen", "B22", "--ring-support", "sandwich"], "ring_support"),
     ("snap_through", ["--specimen", "B22", "--psi", "2", "--control", "pressure"], "psi"),
+    ("snap_through", ["--specimen", "B22", "--psi", "1e200"], "psi"),                 # ψ² overflowed in the metric
+    ("snap_through", ["--specimen", "B22", "--psi", "1e300"], "psi"),
     ("snap_through", ["--specimen", "B22", "--grading", "1.5"], "grading"),
     ("snap_through", ["--specimen", "B22", "--energy", "neo_hookean_nearly_incompressible",
                       "--pressure-element", "continuous"], "pressure_element"),
@@ -135,6 +148,10 @@ FILES = {  # name: (file name, content)
     "d4": ("d4.toml", 'energy = "mooney_rivlin"\nenergy_params = { c1 = 0.8, c2 = 0.2 }\n'),
     "d_mu": ("d_mu.toml", "energy_params = { mu = 2.0 }\n"),
     "geometry": ("geometry.json", '{"A": 30, "theta": 65}'),
+    "fields_every_nan": ("fields_every_nan.toml", "[collapse]\nfields_every = nan\n"),
+    "dt_fixed": ("dt_fixed.toml", "[collapse]\ndt = 0.01\n"),
+    "t_end_short": ("t_end_short.toml", "[collapse]\nt_end = 0.005\n"),
+    "step_max_tiny": ("step_max_tiny.json", '{"step_max": 1e-9}'),
     "same_geometry": ("same_geometry.toml", "A = 22\nB = 22.0\ntheta = 65\nmu = 40e3\n"),
 }
 
@@ -259,6 +276,12 @@ UNFOLDING_PLAN_REFUSALS = [
     (["--dt", "0.02", "--error-norm", "mass"], "error_norm", "a fixed step has no error control"),
     (["--scheme", "newmark", "--rho-inf", "0.5"], "rho_inf", "only generalized_alpha"),
     (["--scheme", "backward_euler", "--dt", "0.02", "--rho-inf", "0.9"], "rho_inf", "only generalized_alpha"),
+    # a step longer than the run: the stepper went past t_end (to 0.01; to 1.0045 after 10 rejections)
+    (["--dt", "0.01", "--t-end", "0.005"], "dt", "dt <= t_end = 0.005"),
+    (["--dt-initial", "10", "--t-end", "1"], "dt_initial", "dt_initial <= t_end = 1"),
+    (["--t-end", "0.0005"], "t_end", "t_end >= dt_initial = 0.001"),                  # the default first step
+    (["--params", "{dt_fixed}", "--t-end", "0.005"], "t_end", "t_end >= dt = 0.01"),   # the one given is named
+    (["--params", "{t_end_short}", "--dt", "0.01"], "dt", "dt <= t_end = 0.005"),
 ]
 
 
@@ -268,9 +291,9 @@ def test_the_unfoldings_conflicting_or_ignored_settings_are_refused_by_plan(argv
     from parameters import ParameterError
     from workflows.unfolding import plan
 
-    _, results = sandbox
+    tmp, results = sandbox
     with pytest.raises(ParameterError) as info:
-        plan(argv)
+        plan(_argv(argv, tmp))
     assert info.value.name == name and allowed in info.value.allowed, str(info.value)
     assert not results.exists()            # no case folder, no .partial: nothing was written
 
@@ -281,6 +304,8 @@ def test_the_unfoldings_conflicting_or_ignored_settings_are_refused_by_plan(argv
     (["--scheme", "backward_euler", "--dt", "0.02"], None),                          # a fixed step: every scheme
     (["--error-norm", "mass"], None),
     (["--scheme", "newmark"], None),
+    (["--dt", "0.01", "--t-end", "0.01"], None),                                    # one step: the whole run
+    (["--dt-initial", "0.5", "--t-end", "0.5"], None),
 ])
 def test_the_unfoldings_settings_at_their_defaults_are_accepted(argv, same_as, sandbox):
     """A setting the run ignores is refused only when it differs from its default: given at its
@@ -314,6 +339,11 @@ def test_the_unfoldings_canonical_and_study_settings_still_construct(sandbox):
 # naming a parameter the user did not give (the default A for --B, the specimen's t for --theta)
 SNAP_PLAN_REFUSALS = [
     (["--specimen", "B22", "--step", "5", "--step-max", "1"], "step", ["step <= step_max = 1"]),
+    # step_max below the step controller's floor step_min (the default first step, capped at it,
+    # used to lower the floor with it: 400 steps of 1e-9); the one given is named
+    (["--specimen", "B22", "--step-max", "1e-9"], "step_max", ["a finite number >= step_min = 0.0001"]),
+    (["--specimen", "B22", "--step-max", "5e-5"], "step_max", ["a finite number >= step_min = 0.0001"]),
+    (["--specimen", "B22", "--params", "{step_max_tiny}", "--step", "1e-3"], "step", ["step <= step_max = 1e-09"]),
     (["--specimen", "B22", "--params", "{geometry}"], "A",
      ["the parameter file {geometry} sets A = 30", "--specimen B22 sets A = 22.0", "--A"]),
     (["--B", "1e6"], "B", ["1/50 <= A/B <= 50", "A/B = 22 mm / 1e+06 mm = 2.2e-05", "B in [0.44, 1100] mm"]),
@@ -350,6 +380,8 @@ def test_snap_through_refuses_by_plan_naming_the_parameter_given(argv, name, all
 @pytest.mark.parametrize("argv, step, A", [
     (["--specimen", "B22", "--step-max", "0.2"], 0.2, 22.0),          # the default first step is capped
     (["--specimen", "B22", "--step", "0.1", "--step-max", "0.2"], 0.1, 22.0),
+    (["--specimen", "B22", "--step-max", "1e-4"], 1e-4, 22.0),        # at the floor
+    (["--specimen", "B22", "--step", "1e-5", "--step-max", "1e-5"], 1e-5, 22.0),  # a first step that small lowers it
     (["--specimen", "B22", "--params", "{same_geometry}"], 0.5, 22.0),  # the file agrees with the specimen
     (["--specimen", "B22", "--params", "{geometry}", "--A", "25"], 0.5, 25.0),   # --A overrides both
     (["--ring", "--theta", "80"], 0.5, 22.0),                         # A = B = 22: the ring fits below 90°
@@ -401,3 +433,178 @@ def test_the_unfolding_s_energy_on_the_command_line_takes_the_file_s_energy_para
     other = plan(["--params", str(tmp / "gent.json"), "--energy", "neo_hookean"]).params
     assert kept.energy_params == {"Jm": 50.0}
     assert other.energy == "neo_hookean" and other.energy_params == {}
+
+
+@pytest.mark.parametrize("psi, ok", [("1e200", False), ("1e300", False), ("1000001", False), ("1e6", True),
+                                     ("0", True), ("2", True)])
+def test_psi_has_a_documented_upper_bound(psi, ok, sandbox):
+    """ψ, the displacement's weight in the arc length, is at most PSI_MAX = 1e6 (beyond it the
+    load and response no longer count in Δs²; at 1e200 ψ² overflowed after the result set existed)."""
+    from parameters import ParameterError
+    from solvers.continuation.settings import PSI_MAX
+    from workflows.snap_through import build_parser, plan
+
+    _, results = sandbox
+    action = next(a for a in build_parser()._actions if "--psi" in a.option_strings)
+    assert PSI_MAX == 1e6 and "(0 to 1e+06)" in action.help
+    if ok:
+        assert plan(["--specimen", "B22", "--psi", psi]).params.continuation().psi == float(psi)
+    else:
+        with pytest.raises(ParameterError) as info:
+            plan(["--specimen", "B22", "--psi", psi])
+        assert info.value.name == "psi" and info.value.allowed == "a finite number in [0, 1e+06]"
+    assert not results.exists()
+
+
+def test_continuation_settings_refuse_a_step_max_below_step_min_naming_step_max():
+    """An empty step range is refused at its ends (step_max, step_min), not as a first step
+    outside `step_min = 0.0001 <= step <= step_max = 1e-09`."""
+    from parameters import CoupledParameterError
+    from solvers.continuation import ContinuationSettings
+
+    with pytest.raises(CoupledParameterError) as info:
+        ContinuationSettings(step=1e-9, step_max=1e-9)
+    assert info.value.name == "step_max" and "step_max >= 0.0001" in info.value.allowed
+    assert info.value.naming("step_min").allowed.endswith("step_min <= 1e-09")
+    ContinuationSettings(step=1e-4, step_max=1e-4, step_min=1e-4)      # a one-point range is one
+
+
+# the refusal of a NaN, an infinity or an integer out of range states the whole allowed set, not
+# only "a finite number" (a NaN used to be refused by its kind before its range was checked)
+FULL_SET_REFUSALS = [
+    ("workflows.unfolding", ["--nu", "nan"], "unfolding: parameter 'nu' = nan is invalid; allowed: "
+                                             "a finite number in (0, 0.5)"),
+    ("workflows.unfolding", ["--nu", "inf"], "unfolding: parameter 'nu' = inf is invalid; allowed: "
+                                             "a finite number in (0, 0.5)"),
+    ("workflows.unfolding", ["--rho-inf", "nan"], "unfolding: parameter 'rho_inf' = nan is invalid; allowed: "
+                                                  "a finite number in [0, 1]"),
+    ("workflows.unfolding", ["--fields-every", "-1"], "unfolding: parameter 'fields_every' = -1 is invalid; "
+                                                      "allowed: an integer in [0, 1000000000]"),
+    ("workflows.unfolding", ["--params", "{fields_every_nan}"], "unfolding: parameter 'fields_every' = nan is "
+                                                                "invalid; allowed: an integer in [0, 1000000000]"),
+    ("workflows.unfolding", ["--t-end", "inf"], "unfolding: parameter 't_end' = inf is invalid; allowed: "
+                                                "a finite number in (0, 60]"),
+    ("workflows.snap_through", ["--specimen", "B22", "--mu", "nan"], "snap_through: parameter 'mu' = nan is "
+                                                                     "invalid; allowed: a finite number in [1, 1e+10]"),
+    ("workflows.sphere_inflation", ["--ratio", "nan"], "sphere_inflation: parameter 'ratio' = nan is invalid; "
+                                                       "allowed: a finite number in (0, 1)"),
+]
+
+
+@pytest.mark.parametrize("module, argv, line", FULL_SET_REFUSALS, ids=[" ".join(c[1]) for c in FULL_SET_REFUSALS])
+def test_a_refusal_states_the_whole_allowed_set(module, argv, line, sandbox, capsys):
+    tmp, results = sandbox
+    from workflows.run.cli import run_cli
+
+    with pytest.raises(SystemExit) as info:
+        run_cli(importlib.import_module(module).main, _argv(argv, tmp))
+    assert info.value.code == 2
+    assert capsys.readouterr().err.strip().splitlines() == ["error: " + line]
+    assert not results.exists() or not any(results.rglob("*"))
+
+
+def _numeric_fields():
+    import dataclasses
+
+    from parameters.fields import _kind
+    from scenes.dome import DomeParams
+    from scenes.shell import ShellParams
+    from scenes.sphere import InflationParams
+    from workflows.unfolding import CollapseSettings
+
+    return [(cls, f.name) for cls in (DomeParams, ShellParams, InflationParams, CollapseSettings)
+            for f in dataclasses.fields(cls) if _kind(f.type)[0] in ("float", "int")]
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), float("-inf")])
+def test_every_numeric_field_refuses_a_non_finite_value_with_its_range(value):
+    """Each number of the scenes' and the collapse's parameters: a NaN or an infinity is refused
+    by that field's own check (its name, its range), never only as "a finite number"."""
+    from parameters import ParameterError
+
+    for cls, name in _numeric_fields():
+        with pytest.raises(ParameterError) as info:
+            cls(**{name: value})
+        assert info.value.name == name, (cls.__name__, name, str(info.value))
+        assert info.value.allowed not in ("a finite number", "a finite number or none",
+                                          "an integer of at most 2**53"), (cls.__name__, name, str(info.value))
+
+
+def test_a_non_finite_number_no_range_check_refuses_is_refused_after_them():
+    """checked_fields leaves a NaN to the range checks of its block; one they do not look at is
+    refused after the block, as its kind ("a finite number"), so none is ever accepted."""
+    from dataclasses import dataclass
+
+    from parameters import ParameterError, Range, check, checked_fields
+
+    @dataclass(frozen=True)
+    class Two:
+        checked: float = 1.0
+        unchecked: float | None = None
+        count: int = 3
+
+        def __post_init__(self):
+            with checked_fields(self, "two"):
+                check("checked", self.checked, Range.positive(), "two")
+
+    with pytest.raises(ParameterError, match=r"'checked' = nan is invalid; allowed: a finite number > 0$"):
+        Two(checked=float("nan"))
+    with pytest.raises(ParameterError, match=r"'unchecked' = inf is invalid; allowed: a finite number or none$"):
+        Two(unchecked=float("inf"))
+    with pytest.raises(ParameterError, match=r"'count' = nan is invalid; allowed: an integer of at most 2\*\*53$"):
+        Two(count=float("nan"))
+    with pytest.raises(ParameterError, match=r"'checked' = 'x' is invalid; allowed: a finite number$"):
+        Two(checked="x")                                   # the kinds are still checked first
+    assert Two(count=2.0).count == 2 and type(Two(count=2.0).count) is int and Two(unchecked=2).unchecked == 2.0
+
+
+@pytest.mark.parametrize("argv, refused, says", [
+    # no t_end: the run ends at its collapse event, unknown before it, so the budget counts to
+    # t_max, and says that this is an upper bound and what bounds it
+    (["--dt", "1e-4"], True, ["to t_max = 60: an upper bound", "collapse event", "with --t-end T the estimate is "
+                                                                                 "to T", "about 600,000",
+                              "--allow-large"]),
+    (["--tol", "1e-9"], True, ["to t_max = 60: an upper bound", "about 510,000"]),
+    (["--dt", "1e-4", "--t-end", "20"], True, ["(over dt, to t_end = 20)", "about 200,000"]),   # t_end: the span
+    (["--dt", "1e-4", "--t-end", "9"], False, []),                                  # 90,000 steps: within it
+    (["--dt", "1e-4", "--allow-large"], False, []),
+])
+def test_the_unfoldings_step_budget_counts_to_t_end_else_says_t_max_is_an_upper_bound(argv, refused, says,
+                                                                                        sandbox):
+    from parameters import ParameterError
+    from workflows.unfolding import plan
+
+    _, results = sandbox
+    if not refused:
+        plan(argv)
+    else:
+        with pytest.raises(ParameterError) as info:
+            plan(argv)
+        for piece in says:
+            assert piece in info.value.allowed, str(info.value)
+    assert not results.exists()
+
+
+def test_the_sphere_inflation_takes_only_the_law_of_its_closed_form(sandbox, capsys):
+    """The verification compares with the incompressible neo-Hookean sphere's closed form (and
+    steps the load to its pressure maximum): another law is refused, and --help lists no other
+    law and no --energy-param, which it used to while refusing --energy-param as unknown."""
+    from parameters import ParameterError
+    from scenes.sphere import InflationParams
+    from workflows import sphere_inflation
+    from workflows.run.cli import run_cli
+
+    for name in ("gent", "mooney_rivlin", "ogden"):
+        with pytest.raises(ParameterError) as info:
+            InflationParams(energy=name)
+        assert info.value.name == "energy" and info.value.allowed.startswith("neo_hookean_incompressible (")
+        assert "workflows.snap_through --energy NAME --energy-param" in info.value.allowed
+    assert InflationParams(energy="neo_hookean_incompressible") == InflationParams()
+    with pytest.raises(SystemExit):
+        run_cli(sphere_inflation.main, ["--help"])
+    text = capsys.readouterr().out
+    assert "[--energy-param" not in text and "\n  --energy-param" not in text       # not an option it offers
+    assert "gent:" not in text and "ogden:" not in text and "strain energy: neo_hookean_incompressible" in text
+    with pytest.raises(ParameterError) as info:
+        sphere_inflation.plan(["--energy-param", "mu=1"])
+    assert info.value.name == "energy-param" and info.value.allowed.startswith("none: ")

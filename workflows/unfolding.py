@@ -35,7 +35,8 @@ from mpi4py import MPI
 from forms.energies.base import energy_help
 from forms.energies.checks import check_energy
 from forms.functionals import ScalarFunctional
-from parameters import ParameterError, Range, check, check_choice, check_field_types, check_tables, load_parameter_file
+from parameters import (CoupledParameterError, ParameterError, Range, check, check_choice, check_positive_int,
+                        check_tables, checked_fields, load_parameter_file)
 from parameters.declare import setting
 from scenes.shell import RimSignals, ShellParams, ShellScene, SurfaceRecorder
 from solvers.generalized_alpha import ADAPTIVE_SCHEMES, ERROR_NORMS, SCHEMES, Scheme, StepControl, TimeStepper
@@ -118,8 +119,11 @@ class CollapseSettings:
         as if it applied and give a case folder of its own (another fingerprint) with the numbers
         of the run without it. Such a setting is refused only when it differs from its default,
         so that no default (and no canonical case's fingerprint) moves."""
+        with checked_fields(self, "unfolding"):   # a NaN or an infinity: refused by its range check
+            self._check_ranges()
+
+    def _check_ranges(self) -> None:
         owner = "unfolding"
-        check_field_types(self, owner)
         check_choice("scheme", self.scheme, SCHEMES, owner)
         check("rho_inf", self.rho_inf, Range.closed(0.0, 1.0), owner)
         if self.scheme != "generalized_alpha" and self.rho_inf != DEFAULT_RHO_INF:
@@ -147,11 +151,25 @@ class CollapseSettings:
                                      "(dt, --dt) every scheme is valid", owner)
             check("tol", self.error_tol, Range.open(0.0, 1.0), owner)
             check("dt_initial", self.dt_initial, Range(0.0, self.t_max, False, True), owner)
-        check("fields_every", self.fields_every, Range(0, 1e9, True, True), owner)
+        check_positive_int("fields_every", self.fields_every, owner, minimum=0, maximum=10**9)
         if self.frames and not 2 <= self.frames <= 10_000:
             raise ParameterError("frames", self.frames, "0 (none) or an integer in [2, 10000]", owner)
         if self.t_end is not None:
             check("t_end", self.t_end, Range(0.0, self.t_max, False, True), owner)
+            self._check_step_within_t_end(owner)
+
+    def _check_step_within_t_end(self, owner: str) -> None:
+        """A fixed dt, or the adaptive step's first dt_initial, no longer than t_end: the stepper
+        steps past t_end by what is left of a step (--dt 0.01 --t-end 0.005 ran to t = 0.01;
+        --dt-initial 10 --t-end 1 to t = 1.0045 after 10 rejections)."""
+        name, step, what = (("dt", self.dt, "a fixed step") if self.dt is not None else
+                            ("dt_initial", self.dt_initial, "the adaptive step's first step"))
+        if step <= self.t_end:
+            return
+        raise CoupledParameterError(name, {
+            name: (step, f"{name} <= t_end = {self.t_end:g} ({what} no longer than the run)"),
+            "t_end": (self.t_end, f"t_end >= {name} = {step:g} (a run no shorter than {what}; or a smaller "
+                                  f"{name})")}, owner)
 
     def make_scheme(self) -> Scheme:
         return Scheme.named(self.scheme, self.rho_inf)
@@ -541,12 +559,18 @@ def _parse(argv):
     command_line = given_settings(args, ShellParams)
     shell.update(command_line)
     from_file = merge_energy_params(shell, file_shell, command_line, args.energy_param, ShellParams.energy)
-    collapse.update(given_settings(args, CollapseSettings))
+    rank = dict.fromkeys(collapse, 1)          # how explicitly each was given: 2 the command line, 1 the file
+    given = given_settings(args, CollapseSettings)
+    collapse.update(given)
+    rank.update(dict.fromkeys(given, 2))
     if args.full_newton:
         collapse["reuse_tangent"] = False
     with saying_file_energy_params(args.params, from_file, "unfolding"):
         params = ShellParams(**shell)
-    settings = CollapseSettings(**collapse)
+    try:
+        settings = CollapseSettings(**collapse)
+    except CoupledParameterError as err:       # a rule over several names the one given, if only one was
+        raise err.naming_given(rank) from None
     return args, params, settings, shell_identity(params, settings, petsc=args.petsc, field_format=args.field_format)
 
 
@@ -572,6 +596,17 @@ class Plan:
     folder: Folder
 
 
+def time_span(settings: CollapseSettings) -> tuple[float, str]:
+    """The time the run integrates to, for its step budget, and how that is known: t_end if given;
+    else its collapse event (CollapseEnd), which no setting tells before the run, so t_max, the
+    latest it can end, and the estimate is an upper bound."""
+    if settings.t_end is not None:
+        return settings.t_end, f"to t_end = {settings.t_end:g}"
+    return settings.t_max, (f"to t_max = {settings.t_max:g}: an upper bound, the run ends at its collapse event "
+                            "(both collapse times found, plus 10 %: t ≈ 14.7 γ for the default shell) if that comes "
+                            "first; with --t-end T the estimate is to T")
+
+
 def plan(argv=None) -> Plan:
     """Parse and validate a command line completely, without meshing, solving or writing."""
     args, params, settings, identity = _parse(argv)
@@ -579,14 +614,15 @@ def plan(argv=None) -> Plan:
     dofs = 2.0 * (2 * params.n_thickness + 1) * (2 * (params.n_meridian + n_support) + 1)
     mesh = f"n_thickness = {params.n_thickness}, n_meridian = {params.n_meridian}, n_support = {n_support}"
     check_budget("mesh", mesh, dofs, "dofs", args.allow_large, "unknowns")
-    span = settings.t_end or settings.t_max
+    span, until = time_span(settings)
     if settings.adaptive:
         # generalized-α is second order: Δt ∝ tol^(1/3); the default (tol 1e-3) takes ~85 steps per γ
         check_budget("tol", settings.error_tol, 85.0 * span * (1e-3 / settings.error_tol) ** (1 / 3), "time_steps",
-                     args.allow_large, "time steps (estimated: 85 per unit of time at tol = 1e-3, ∝ tol^(−1/3))")
+                     args.allow_large, f"time steps (estimated: 85 per unit of time at tol = 1e-3, ∝ tol^(−1/3), "
+                                       f"{until})")
     else:
         check_budget("dt", settings.dt, span / settings.dt, "time_steps", args.allow_large,
-                     "time steps (t_end, else t_max, over dt)")
+                     f"time steps (over dt, {until})")
     folder = folder_for("unfolding", identity, validate_out(args.out), resume=args.resume)
     if args.resume:
         check_resumable(staging_or_final_checkpoints(folder.path), identity)

@@ -11,11 +11,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from parameters import ParameterError, Range, check, check_choice, check_positive_int
+from parameters import CoupledParameterError, ParameterError, Range, check, check_choice, check_positive_int
 from parameters.declare import setting
 
 CONTROLS = ("pressure", "volume", "arclength")
 PREDICTORS = ("tangent", "quadratic", "cubic")
+# ψ weighs the displacement against the scaled load and response in Δs² (w_ref: the first tangent's
+# |dw/dλ| λ_ref, so ψ = 1 weighs them alike; workflows.studies.continuation tries 0.5 to 2). At
+# ψ = 1e6 the load and response weigh ~1e-12 of Δs²: the arc length is the displacement's alone, and
+# above ~1e8 they fall below double round-off, so no larger ψ traces another path; far above, ψ²
+# overflows (ψ = 1e200: OverflowError in the metric). No meaningful run exceeds PSI_MAX.
+PSI_MAX = 1e6
 
 
 @dataclass(frozen=True)
@@ -39,7 +45,7 @@ class ContinuationSettings:
     divergence_factor: float = 1e4
     max_steps: int = setting(400, "path steps at most")
     tolerance: float = 1e-5         # on ‖[R; f_ref c]‖ relative to the reference load f_ref
-    psi: float = setting(1.0, "weight of the displacement in the arc length")
+    psi: float = setting(1.0, f"weight of the displacement in the arc length (0 to {PSI_MAX:g})")
     jump_factor: float = 5.0        # corrector farther than this × step from the predictor: off the path
     locate_extrema: bool = True     # solve for the load and response extrema (else: Hermite between steps)
     extremum_tolerance: float = 1e-4   # on the position of a located extremum (scaled arc length)
@@ -52,6 +58,11 @@ class ContinuationSettings:
         check("step", self.step, Range.positive(), owner)
         check("step_min", self.step_min, Range.positive(), owner)
         check("step_max", self.step_max, Range.positive(), owner)
+        if self.step_max < self.step_min:      # no first step fits: name the empty range's ends
+            rule = f"step_min <= step_max (here step_min = {self.step_min:g}, step_max = {self.step_max:g})"
+            raise CoupledParameterError("step_max", {
+                "step_max": (self.step_max, f"{rule}: step_max >= {self.step_min:g}"),
+                "step_min": (self.step_min, f"{rule}: step_min <= {self.step_max:g}")}, owner)
         if not self.step_min <= self.step <= self.step_max:
             raise ParameterError("step", self.step, f"step_min = {self.step_min:g} <= step <= step_max = "
                                  f"{self.step_max:g}", owner)
@@ -64,7 +75,7 @@ class ContinuationSettings:
         check_positive_int("max_steps", self.max_steps, owner)
         check("divergence_factor", self.divergence_factor, Range(lower=1.0), owner)
         check("tolerance", self.tolerance, Range.open(0.0, 1.0), owner)
-        check("psi", self.psi, Range.non_negative(), owner)
+        check("psi", self.psi, Range.closed(0.0, PSI_MAX), owner)
         check("jump_factor", self.jump_factor, Range(lower=1.0), owner)
         check("extremum_tolerance", self.extremum_tolerance, Range.open(0.0, 1.0), owner)
         check("extremum_newton_tolerance", self.extremum_newton_tolerance, Range.open(0.0, 1.0), owner)
