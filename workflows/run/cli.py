@@ -272,9 +272,27 @@ def given_settings(args, cls, skip: tuple[str, ...] = ()) -> dict:
 
 # --- PETSc options ----------------------------------------------------------------------------
 _PETSC_NAME = re.compile(r"^-[A-Za-z_][A-Za-z0-9_]+$")   # one dash and two letters or more: -o is ours
-# PETSc options that only report (they cannot change a number of the run): not part of its identity
-_DIAGNOSTIC = re.compile(r"(monitor|view|converged_reason|log_|options_left|info|malloc_dump|test)")
 GLOBAL_PETSC = ("log_view", "options_left", "options_view", "info", "malloc_dump")
+# PETSc and SLEPc options that only report (a monitor, a view, a converged reason: they cannot change
+# a number of the run), as named after the solver's prefix (-snap_snes_monitor, -modes_st_ksp_view),
+# and the global ones above: these are not part of a run's identity. Any other option is, also one
+# that merely looks like these (-snap_snes_convergence_test skip changes the path; a misspelt
+# -snap_snes_monitor_foo may be anything): a list of known names, never a pattern over words.
+REPORT_ONLY = (
+    "snes_monitor", "snes_monitor_short", "snes_monitor_range", "snes_monitor_ratio", "snes_monitor_residual",
+    "snes_monitor_solution", "snes_monitor_solution_update", "snes_monitor_fields", "snes_linesearch_monitor",
+    "snes_converged_reason", "snes_view", "snes_view_pre",
+    "ksp_monitor", "ksp_monitor_short", "ksp_monitor_true_residual", "ksp_monitor_max", "ksp_monitor_solution",
+    "ksp_monitor_singular_value", "ksp_converged_reason", "ksp_view", "ksp_view_pre", "ksp_view_final_residual",
+    "eps_monitor", "eps_monitor_all", "eps_monitor_conv", "eps_converged_reason", "eps_view", "eps_view_pre",
+    "eps_view_values", "eps_view_vectors", "eps_error_absolute", "eps_error_relative", "eps_error_backward",
+)
+
+
+def report_only(name: str) -> bool:
+    """Does PETSc option `name` (without its dash) only report? One of GLOBAL_PETSC, or a name that
+    ends in one of REPORT_ONLY after the solver's prefix."""
+    return name in GLOBAL_PETSC or any(name == r or name.endswith("_" + r) for r in REPORT_ONLY)
 
 
 def _is_number(text: str) -> bool:
@@ -319,9 +337,10 @@ def environment_petsc() -> dict[str, str]:
 
 
 def petsc_identity(petsc: dict[str, str]) -> dict[str, str]:
-    """The PETSc options (command line and PETSC_OPTIONS) that can change a number."""
+    """The PETSc options (command line and PETSC_OPTIONS) that can change a number: all but the
+    report-only ones (report_only)."""
     merged = {**environment_petsc(), **petsc}
-    return {k: v for k, v in sorted(merged.items()) if not _DIAGNOSTIC.search(k)}
+    return {k: v for k, v in sorted(merged.items()) if not report_only(k)}
 
 
 def apply_petsc_options(petsc: dict[str, str], factorisations=()) -> None:
@@ -437,7 +456,8 @@ class Parser(argparse.ArgumentParser):
                          + ", ".join(f"-{p}" for p in self.petsc_prefixes)
                          + ", e.g. -" + self.petsc_prefixes[0] + "snes_monitor, -" + self.petsc_prefixes[0]
                          + "snes_max_it 5; also " + ", ".join(f"-{g}" for g in GLOBAL_PETSC)
-                         + ". Options that can change a number (tolerances, …) make the run another case.")
+                         + ". Every PETSc option but those that only report (monitors, views, converged reasons, "
+                         "the global ones) makes the run another case.")
         if budget:
             parts.append(f"Budget: a run needing more than {BUDGET['dofs']:,} dofs ({BUDGET['dofs_3d']:,} in 3D), "
                          f"{BUDGET['time_steps']:,} time steps or {BUDGET['path_steps']:,} path steps is refused "
