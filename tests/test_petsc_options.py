@@ -46,3 +46,76 @@ def test_report_only_options_of_slepc_keep_the_case_and_others_do_not():
     assert cli.petsc_identity({"modes_eps_monitor": "", "modes_eps_view": "", "modes_st_ksp_converged_reason": ""}) == {}
     assert cli.petsc_identity({"modes_eps_nev": "3", "modes_eps_monitor_foo": ""}) == \
         {"modes_eps_monitor_foo": "", "modes_eps_nev": "3"}
+
+
+@pytest.fixture
+def petsc_db():
+    """PETSc's options database, with the options a test gave taken out again."""
+    from petsc4py import PETSc
+
+    db = PETSc.Options()
+    before = set(db.getAll())
+    yield db
+    for name in set(db.getAll()) - before:
+        db.delValue(name)
+
+
+@pytest.mark.parametrize("name, needs", [("tval_snes_rtol", "a number"), ("tval_snes_max_it", "a number"),
+                                         ("tval_snes_atol", "a number"), ("tval_ksp_rtol", "a number"),
+                                         ("tval_snes_norm_schedule", "one of its choices")])
+def test_an_option_petsc_reads_as_a_number_or_a_choice_is_refused_without_a_value(name, needs, petsc_db):
+    """PETSc takes -snes_rtol without a value, and ignores it (PetscOptionsGetReal: "not set"): the
+    user asked for something that does not happen, and a solver that reads the option back fails."""
+    with pytest.raises(cli.ParameterError) as err:
+        cli.apply_petsc_options({name: ""})
+    assert err.value.name == f"-{name}" and needs in err.value.allowed
+
+
+def test_a_number_without_a_value_under_a_factorisation_is_refused(petsc_db):
+    from solvers.continuation import PathFollower
+
+    with pytest.raises(cli.ParameterError, match="tvalf_k_mat_mumps_icntl_14.*a number"):
+        cli.apply_petsc_options({"tvalf_k_mat_mumps_icntl_14": ""}, [PathFollower.factorisation("tvalf_")])
+
+
+@pytest.mark.parametrize("name", ["tflag_snes_monitor", "tflag_snes_converged_reason", "tflag_snes_error_if_not_converged",
+                                  "tflag_ksp_monitor_true_residual", "tflag_snes_view"])
+def test_a_flag_or_a_viewer_without_a_value_is_taken(name, petsc_db):
+    cli.apply_petsc_options({name: ""})
+    assert petsc_db.hasName(name)
+
+
+def _subprocess(argv, tmp_path, **env):
+    import subprocess
+    import sys
+
+    from tests.sandbox import cli_env
+
+    return subprocess.run([sys.executable, "-m", *argv], cwd=REPO, env=cli_env(tmp_path / "results", **env),
+                          capture_output=True, text=True, timeout=300)
+
+
+def _refused_in_one_line(r, tmp_path, *says):
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    for word in says:
+        assert word in r.stderr, r.stderr
+    assert "Option left" not in r.stdout + r.stderr, r.stdout      # (PETSc prints it on stdout)
+    assert not any(p for p in tmp_path.rglob("*") if p.name != "results"), list(tmp_path.rglob("*"))
+
+
+@pytest.mark.parametrize("out", [False, True])
+def test_a_petsc_number_without_a_value_is_one_line_and_exit_2_and_writes_nothing(out, tmp_path):
+    """-snap_snes_rtol alone: a KeyError from the path follower (it reads its tolerances back from
+    the options database), exit 1 and a hidden .partial staging folder before."""
+    from tests.test_cli import SMALL_DOME
+
+    argv = ["workflows.snap_through", *SMALL_DOME, "-snap_snes_rtol", *(["--out", str(tmp_path / "run")] if out else [])]
+    _refused_in_one_line(_subprocess(argv, tmp_path), tmp_path, "parameter '-snap_snes_rtol'", "a number")
+
+
+def test_a_petsc_number_without_a_value_in_petsc_options_is_refused_too(tmp_path):
+    from tests.test_cli import SMALL_DOME
+
+    r = _subprocess(["workflows.snap_through", *SMALL_DOME, "--out", str(tmp_path / "run")], tmp_path,
+                    PETSC_OPTIONS="-snap_snes_max_it")
+    _refused_in_one_line(r, tmp_path, "parameter '-snap_snes_max_it'", "PETSC_OPTIONS")

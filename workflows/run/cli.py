@@ -375,30 +375,85 @@ def _refused(prefix: str, petsc: dict[str, str], allowed: str) -> ParameterError
     return ParameterError(f"-{prefix}…", given, allowed)
 
 
+# The component of a PETSc option's name that says which object reads it, after the object's prefix:
+# snap_snes_rtol → SNES "snap_" (which reads its KSP's and PC's too), fwd_ksp_type → KSP "fwd_"
+_OBJECT = re.compile(r"^((?:[A-Za-z0-9]+_)+?)(snes|ksp|pc)_")
+_READS = {"snes": "snes", "ksp": "ksp", "pc": "ksp"}
+# "yes", a flag's value, in place of no value: PETSc refuses it for a number (PETSC_ERR_ARG_OUTOFRANGE,
+# "Input string yes has no numeric value") and for one of a list of choices (PETSC_ERR_USER)
+_PROBE, _NEEDS_A_VALUE = "yes", {63: "a number", 83: "one of its choices"}
+
+
 def _dry_run(petsc: dict[str, str]) -> None:
     """Let PETSc read the SNES, KSP and PC options now, on throw-away objects, so that a value it
     cannot take (-snap_snes_type foo, -snap_snes_rtol abc) is a one-line exit 2 before any work —
-    not an error deep inside the first solve. (A misspelt option name PETSc does not know is only
-    reported by PETSc itself, at exit: petsc4py cannot ask which options were used.)"""
+    not an error deep inside the first solve; and so that an option PETSc reads as a number or a
+    choice, given without a value (-snap_snes_rtol), is one too: PETSc ignores it (a number without
+    a value is "not set"), and the solvers that read their tolerances back from the options
+    database cannot. (A misspelt option name PETSc does not know is only reported by PETSc itself,
+    at exit: petsc4py cannot ask which options were used.)"""
     from petsc4py import PETSc
 
-    objects: dict[str, str] = {}
+    objects: dict[str, set[str]] = {}
     for name in petsc:
-        m = re.match(r"(.*?)(snes|ksp|pc)_", name)
-        if m and m.group(1):
-            objects.setdefault(m.group(1), "snes" if m.group(2) == "snes" else "ksp")
-            if m.group(2) == "snes":
-                objects[m.group(1)] = "snes"
-    for prefix, kind in objects.items():
+        m = _OBJECT.match(name)
+        if m:
+            objects.setdefault(m.group(1), set()).add(_READS[m.group(2)])
+    for prefix, kinds in objects.items():
+        if "snes" in kinds:
+            kinds.discard("ksp")         # a SNES reads its KSP's and PC's options, under the same prefix
+        for kind in sorted(kinds):
+            trial = _read_options(kind, prefix)
+            try:
+                trial()
+            except PETSc.Error as exc:
+                raise _refused(prefix, petsc, f"PETSc options PETSc can take (it refused them: error code "
+                                              f"{exc.ierr}; see -help of PETSc)") from None
+            _check_valueless(prefix, petsc, trial)
+
+
+def _read_options(kind: str, prefix: str):
+    """A function that makes a throw-away `kind` object (snes or ksp) under `prefix`, lets it read
+    its options, and destroys it (raising PETSc's error if it refused them)."""
+    from petsc4py import PETSc
+
+    def trial() -> None:
         obj = (PETSc.SNES() if kind == "snes" else PETSc.KSP()).create(PETSc.COMM_SELF)
         try:
             obj.setOptionsPrefix(prefix)
             obj.setFromOptions()
-        except PETSc.Error as exc:
-            raise _refused(prefix, petsc, f"PETSc options PETSc can take (it refused them: error code {exc.ierr}; "
-                                          "see -help of PETSc)") from None
         finally:
             obj.destroy()
+
+    return trial
+
+
+def _check_valueless(prefix: str, petsc: dict[str, str], trial, only=None) -> None:
+    """Refuse an option under `prefix` given without a value that PETSc reads as a number or a choice:
+    `trial()` (which lets PETSc read the options under `prefix`, and took them as they are) is run
+    again with a flag's value in its place, which a number or a choice refuses and a flag, a viewer
+    (-snap_snes_monitor) or a type takes or refuses otherwise. `only`: the option names (after
+    `prefix`) the trial reads, if not all."""
+    from petsc4py import PETSc
+
+    db = PETSc.Options()
+    for name, value in petsc.items():
+        rest = name[len(prefix):]
+        if value or not name.startswith(prefix) or (only is not None and not rest.startswith(only)):
+            continue
+        db.setValue(name, _PROBE)
+        try:
+            trial()
+        except PETSc.Error as exc:
+            needs = _NEEDS_A_VALUE.get(exc.ierr)
+        else:
+            needs = None
+        finally:
+            db.setValue(name, "")
+        if needs:
+            source = " (in PETSC_OPTIONS)" if name in environment_petsc() else ""
+            raise ParameterError(f"-{name}", "(no value)", f"{needs} after it{source} (PETSc reads -{name} as "
+                                 f"{needs}, and ignores it given without one)")
 
 
 def _try_factorisation(prefix: str, defaults: dict, package: str | None, petsc: dict[str, str]) -> None:
@@ -406,7 +461,8 @@ def _try_factorisation(prefix: str, defaults: dict, package: str | None, petsc: 
     options over the solver's defaults. Without a matrix, and without those defaults (the solver
     writes them only when it is built), PETSc takes options it refuses together with them:
     -snap_k_pc_factor_mat_solver_type superlu with the path follower's Cholesky. The defaults are
-    written for the try only; the user's options stay as they are."""
+    written for the try only; the user's options stay as they are. An option given without a value
+    that the factorisation reads as a number (-snap_k_mat_mumps_icntl_14) is refused too."""
     from petsc4py import PETSc
 
     from solvers.errors import petsc_message
@@ -415,26 +471,34 @@ def _try_factorisation(prefix: str, defaults: dict, package: str | None, petsc: 
     db = PETSc.Options()
     added = [k for k in defaults if not db.hasName(prefix + k)]
     set_options(prefix, defaults)
-    # two rows per process, on the solvers' communicator: in parallel an mpiaij, which e.g. superlu refuses
-    A = PETSc.Mat().createAIJ(((2, None), (2, None)), nnz=2, comm=PETSc.COMM_WORLD)
-    first = A.getOwnershipRange()[0]
-    A.setValues([first, first + 1], [first, first + 1], [2.0, -1.0, -1.0, 2.0])
-    A.assemble()
-    A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
-    ksp = PETSc.KSP().create(PETSc.COMM_WORLD)
     own = " ".join(f"-{prefix}{k} {defaults[k]}" for k in added if k.startswith(("ksp_", "pc_", "mat_")))
+
+    def factorise() -> str:
+        # two rows per process, on the solvers' communicator: in parallel an mpiaij, which e.g. superlu refuses
+        A = PETSc.Mat().createAIJ(((2, None), (2, None)), nnz=2, comm=PETSc.COMM_WORLD)
+        first = A.getOwnershipRange()[0]
+        A.setValues([first, first + 1], [first, first + 1], [2.0, -1.0, -1.0, 2.0])
+        A.assemble()
+        A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        ksp = PETSc.KSP().create(PETSc.COMM_WORLD)
+        try:
+            ksp.setOptionsPrefix(prefix)
+            ksp.setOperators(A)
+            ksp.setFromOptions()
+            ksp.setUp()
+            return ksp.getPC().getFactorSolverType()
+        finally:
+            ksp.destroy()
+            A.destroy()
+
     try:
-        ksp.setOptionsPrefix(prefix)
-        ksp.setOperators(A)
-        ksp.setFromOptions()
-        ksp.setUp()
-        got = ksp.getPC().getFactorSolverType()
-    except PETSc.Error as exc:
-        raise _refused(prefix, petsc, f"values PETSc takes together with this solver's own {own or 'options'} "
-                                      f"(PETSc: {petsc_message(exc)})") from None
+        try:
+            got = factorise()
+        except PETSc.Error as exc:
+            raise _refused(prefix, petsc, f"values PETSc takes together with this solver's own {own or 'options'} "
+                                          f"(PETSc: {petsc_message(exc)})") from None
+        _check_valueless(prefix, petsc, factorise, only=("ksp_", "pc_", "mat_"))
     finally:
-        ksp.destroy()
-        A.destroy()
         for k in added:
             db.delValue(prefix + k)
     if package and got != package:
