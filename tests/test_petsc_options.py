@@ -119,3 +119,22 @@ def test_a_petsc_number_without_a_value_in_petsc_options_is_refused_too(tmp_path
     r = _subprocess(["workflows.snap_through", *SMALL_DOME, "--out", str(tmp_path / "run")], tmp_path,
                     PETSC_OPTIONS="-snap_snes_max_it")
     _refused_in_one_line(r, tmp_path, "parameter '-snap_snes_max_it'", "PETSC_OPTIONS")
+
+
+@pytest.mark.parametrize("given, says", [("-modes_eps_nev nan", "no integer value"), ("-modes_eps_nev 0", "nev"),
+                                         ("-modes_eps_type foo", "EPS type"), ("-modes_st_type foo", "ST type"),
+                                         ("-modes_eps_target", "a number")])
+def test_a_slepc_option_slepc_cannot_take_is_one_line_and_exit_2_and_writes_nothing(given, says, tmp_path):
+    """The natural modes' EPS options (SLEPc): a 30-line SLEPc traceback from the modes' solve, exit
+    1 and an empty staging folder before; now tried on a throw-away EPS before any work."""
+    from tests.test_cli import SMALL_SHELL
+
+    r = _subprocess(["workflows.unfolding", *SMALL_SHELL, *given.split(), "--out", str(tmp_path / "run")], tmp_path)
+    _refused_in_one_line(r, tmp_path, given.split()[0], says)
+
+
+@pytest.mark.parametrize("given", [{"tslepc_eps_nev": "3"}, {"tslepc_eps_monitor": ""},
+                                   {"tslepc_st_ksp_type": "preonly", "tslepc_eps_target": "0.5"}])
+def test_slepc_options_slepc_takes_pass_the_check(given, petsc_db):
+    cli.apply_petsc_options(given)
+    assert all(petsc_db.hasName(k) for k in given)

@@ -376,23 +376,27 @@ def _refused(prefix: str, petsc: dict[str, str], allowed: str) -> ParameterError
 
 
 # The component of a PETSc option's name that says which object reads it, after the object's prefix:
-# snap_snes_rtol → SNES "snap_" (which reads its KSP's and PC's too), fwd_ksp_type → KSP "fwd_"
-_OBJECT = re.compile(r"^((?:[A-Za-z0-9]+_)+?)(snes|ksp|pc)_")
-_READS = {"snes": "snes", "ksp": "ksp", "pc": "ksp"}
+# snap_snes_rtol → SNES "snap_" (which reads its KSP's and PC's too), fwd_ksp_type → KSP "fwd_",
+# modes_eps_nev → SLEPc EPS "modes_" (which reads its ST's, and the ST's KSP's and PC's, modes_st_…)
+_OBJECT = re.compile(r"^((?:[A-Za-z0-9]+_)+?)(snes|ksp|pc|eps|st)_")
+_READS = {"snes": "snes", "ksp": "ksp", "pc": "ksp", "eps": "eps", "st": "eps"}
 # "yes", a flag's value, in place of no value: PETSc refuses it for a number (PETSC_ERR_ARG_OUTOFRANGE,
 # "Input string yes has no numeric value") and for one of a list of choices (PETSC_ERR_USER)
 _PROBE, _NEEDS_A_VALUE = "yes", {63: "a number", 83: "one of its choices"}
 
 
 def _dry_run(petsc: dict[str, str]) -> None:
-    """Let PETSc read the SNES, KSP and PC options now, on throw-away objects, so that a value it
-    cannot take (-snap_snes_type foo, -snap_snes_rtol abc) is a one-line exit 2 before any work —
-    not an error deep inside the first solve; and so that an option PETSc reads as a number or a
-    choice, given without a value (-snap_snes_rtol), is one too: PETSc ignores it (a number without
-    a value is "not set"), and the solvers that read their tolerances back from the options
-    database cannot. (A misspelt option name PETSc does not know is only reported by PETSc itself,
-    at exit: petsc4py cannot ask which options were used.)"""
+    """Let PETSc read the SNES, KSP and PC options, and SLEPc the EPS and ST options, now, on
+    throw-away objects, so that a value it cannot take (-snap_snes_type foo, -snap_snes_rtol abc,
+    -modes_eps_nev 0) is a one-line exit 2 before any work — not an error deep inside the first
+    solve; and so that an option PETSc reads as a number or a choice, given without a value
+    (-snap_snes_rtol), is one too: PETSc ignores it (a number without a value is "not set"), and
+    the solvers that read their tolerances back from the options database cannot. (A misspelt
+    option name PETSc does not know is only reported by PETSc itself, at exit: petsc4py cannot ask
+    which options were used.)"""
     from petsc4py import PETSc
+
+    from solvers.errors import petsc_message
 
     objects: dict[str, set[str]] = {}
     for name in petsc:
@@ -407,18 +411,23 @@ def _dry_run(petsc: dict[str, str]) -> None:
             try:
                 trial()
             except PETSc.Error as exc:
-                raise _refused(prefix, petsc, f"PETSc options PETSc can take (it refused them: error code "
-                                              f"{exc.ierr}; see -help of PETSc)") from None
+                raise _refused(prefix, petsc, f"PETSc options PETSc can take (PETSc: {petsc_message(exc)}; "
+                                              "see -help of PETSc)") from None
             _check_valueless(prefix, petsc, trial)
 
 
 def _read_options(kind: str, prefix: str):
-    """A function that makes a throw-away `kind` object (snes or ksp) under `prefix`, lets it read
-    its options, and destroys it (raising PETSc's error if it refused them)."""
+    """A function that makes a throw-away `kind` object (snes, ksp or eps) under `prefix`, lets it
+    read its options, and destroys it (raising PETSc's error if it refused them)."""
     from petsc4py import PETSc
 
     def trial() -> None:
-        obj = (PETSc.SNES() if kind == "snes" else PETSc.KSP()).create(PETSc.COMM_SELF)
+        if kind == "eps":
+            from slepc4py import SLEPc
+
+            obj = SLEPc.EPS().create(PETSc.COMM_SELF)
+        else:
+            obj = (PETSc.SNES() if kind == "snes" else PETSc.KSP()).create(PETSc.COMM_SELF)
         try:
             obj.setOptionsPrefix(prefix)
             obj.setFromOptions()
