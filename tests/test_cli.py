@@ -138,6 +138,33 @@ def test_unknown_or_mistyped_options_exit_2_in_one_line(workflow, argv, name, ca
     assert not (tmp_path / "results").exists()
 
 
+@pytest.mark.parametrize("workflow, argv, name, says", [
+    ("snap_through", ["--specimen", "B22", "--specimen", "B18"], "specimen", "--specimen B22, then --specimen B18"),
+    ("snap_through", ["--specimen", "B22", "--n-meridian=12", "--n-meridian", "14"], "n_meridian", "then --n-meridian 14"),
+    ("snap_through", ["--specimen", "B22", "--quiet", "--no-fields", "--quiet"], "quiet", "given twice"),
+    ("unfolding", ["--t-end", "1", "--t-end=2"], "t_end", "--t-end 1, then --t-end 2"),
+])
+def test_an_option_given_twice_is_one_line_and_exit_2(workflow, argv, name, says, capsys, tmp_path, monkeypatch):
+    """argparse keeps the last of an option given twice: --specimen B22 --specimen B18 rewrote the
+    canonical B18. The strict parser refuses it, naming it."""
+    monkeypatch.setattr(output, "RESULTS", tmp_path / "results")
+    module = importlib.import_module(f"workflows.{workflow}")
+    assert _code(module.main, argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"parameter '{name}'" in err[0] and says in err[0], err
+    assert not (tmp_path / "results").exists()
+
+
+def test_a_repeatable_option_may_be_given_twice():
+    from workflows import snap_through
+    from workflows.studies import atlas
+
+    args = snap_through.parse_args(["--specimen", "B22", "--energy-param", "c1=0.8", "--energy-param", "c2=0.2"])
+    assert args.energy_param == ["c1=0.8", "c2=0.2"]
+    assert atlas.build_parser().parse(["--set", "n_thickness=1", "--set", "n_meridian=10"]).set == \
+        ["n_thickness=1", "n_meridian=10"]
+
+
 def test_a_near_miss_is_suggested(capsys):
     from workflows import snap_through
 

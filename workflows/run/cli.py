@@ -11,8 +11,9 @@ exit codes.
              swapped in whole, see workflows.run.output) and the checkpoint of that step is kept
 
 The parser (`Parser`) refuses unknown or mistyped options (no abbreviations, no silently swallowed
-leftovers), turns every usage error into the same one line, and takes PETSc options (one dash,
-`-snap_snes_monitor`, `-snap_snes_max_it 1`) out of the command line: they must start with one of
+leftovers, no option given twice but the repeatable ones such as --energy-param), turns every
+usage error into the same one line, and takes PETSc options (one dash, `-snap_snes_monitor`,
+`-snap_snes_max_it 1`) out of the command line: they must start with one of
 the prefixes the workflow documents in its --help, and `apply_petsc_options` writes them into
 PETSc's options database before any solver is made (petsc4py never reads sys.argv itself).
 """
@@ -517,7 +518,8 @@ def _try_factorisation(prefix: str, defaults: dict, package: str | None, petsc: 
 
 # --- the parser -------------------------------------------------------------------------------
 class Parser(argparse.ArgumentParser):
-    """argparse, strict: no abbreviations, no leftovers, every error one ParameterError line;
+    """argparse, strict: no abbreviations, no leftovers, no option given twice (but those that
+    collect every occurrence, action="append"), every error one ParameterError line;
     PETSc options under the documented prefixes are split off into `args.petsc`."""
 
     def __init__(self, prog: str, description: str, petsc_prefixes: tuple[str, ...] = (),
@@ -564,9 +566,32 @@ class Parser(argparse.ArgumentParser):
             self.print_help()
             raise SystemExit(0)
         check_petsc_prefixes(petsc, self.petsc_prefixes)
+        self._refuse_repeated(ours)
         args = self.parse_args(ours)
         args.petsc = petsc
         return args
+
+    # options that collect every occurrence (--set, --energy-param): the only ones given more than once
+    _REPEATABLE = (argparse._AppendAction, argparse._AppendConstAction, argparse._ExtendAction, argparse._CountAction)
+
+    def _refuse_repeated(self, ours: list[str]) -> None:
+        """An option given twice (--specimen B22 --specimen B18) is refused, naming it: argparse would
+        keep the last silently, and the run would not be the one the first occurrence asked for."""
+        seen: dict[argparse.Action, tuple[str, str | None]] = {}
+        for i, token in enumerate(ours):
+            if token == "--":
+                break
+            flag, eq, attached = token.partition("=") if token.startswith("--") else (token, "", "")
+            action = self._option_string_actions.get(flag)
+            if action is None or isinstance(action, self._REPEATABLE):
+                continue
+            value = attached if eq else (ours[i + 1] if action.nargs != 0 and i + 1 < len(ours) else None)
+            if action in seen:
+                first_flag, first = seen[action]
+                given = f"{first_flag} {first}, then {flag} {value}" if value is not None else f"{first_flag}, then {flag}"
+                raise UsageError(action.dest, value if value is not None else "(given twice)",
+                                 f"the option once (it was given twice: {given})")
+            seen[action] = (flag, value)
 
 
 def _option_names(parser: argparse.ArgumentParser) -> list[str]:
