@@ -138,3 +138,19 @@ def test_a_slepc_option_slepc_cannot_take_is_one_line_and_exit_2_and_writes_noth
 def test_slepc_options_slepc_takes_pass_the_check(given, petsc_db):
     cli.apply_petsc_options(given)
     assert all(petsc_db.hasName(k) for k in given)
+
+
+def test_a_plain_resume_leaves_no_option_unused(tmp_path):
+    """A --resume of a finished path (tests.test_resume's small run) restores the path follower and
+    ends there, without a factorisation of K: PETSc ended it with "Option left:
+    -snap_k_mat_mumps_icntl_13 … source: code", an option the follower wrote itself and only MUMPS
+    reads. (A misspelt option of the user's is still reported: tests.test_cli's
+    test_a_factorisation_option_that_works_still_runs_and_a_misspelt_name_is_left_to_petsc.)"""
+    from tests.test_resume import SNAP, _run
+
+    out = tmp_path / "case"
+    short = SNAP + ["--stop-depth", "-0.9"]
+    assert _run(short, out).returncode == 0
+    r = _run(short, out, "--resume")
+    assert r.returncode == 0, r.stderr
+    assert "Option left" not in r.stdout + r.stderr and "WARNING" not in r.stdout, r.stdout

@@ -675,6 +675,24 @@ def _quiet_petsc_options_left() -> None:
         PETSc.Options().setValue("-options_left", "0")
 
 
+def _forget_solver_defaults() -> None:
+    """Take the options the solvers wrote themselves (their defaults: solvers.snes.set_options) out
+    of PETSc's database once the run is over. PETSc ends a process with its "Option left … could be
+    spelling mistake" warning about every option no object read, and a solver made but not used to
+    the end leaves some of its own unread: a --resume of a finished path restores the path follower
+    but never factorises K, so -snap_k_mat_mumps_icntl_13 (read by MUMPS at a factorisation) was
+    reported, an option the user never set. The user's own options stay, and PETSc reports those it
+    did not use, as it should (a misspelt name)."""
+    snes, PETSc = sys.modules.get("solvers.snes"), sys.modules.get("petsc4py.PETSc")
+    if snes is None or PETSc is None:
+        return
+    db = PETSc.Options()
+    for name in sorted(snes._written):
+        if db.hasName(name):
+            db.delValue(name)
+    snes._written.clear()
+
+
 def run_cli(main, argv=None) -> None:
     """Run a workflow's main(argv) and turn known failures into messages and exit codes."""
     _interrupt["signal"] = None
@@ -711,3 +729,5 @@ def run_cli(main, argv=None) -> None:
         if MPI.COMM_WORLD.size > 1:
             MPI.COMM_WORLD.Abort(1)
         sys.exit(1)
+    finally:
+        _forget_solver_defaults()
