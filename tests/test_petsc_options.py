@@ -154,3 +154,33 @@ def test_a_plain_resume_leaves_no_option_unused(tmp_path):
     r = _run(short, out, "--resume")
     assert r.returncode == 0, r.stderr
     assert "Option left" not in r.stdout + r.stderr and "WARNING" not in r.stdout, r.stdout
+
+
+def test_the_readmes_petsc_example_changes_what_the_run_computes(tmp_path, monkeypatch, petsc_db):
+    """README, "PETSc options": its snap_through example makes another case, so what it asks for
+    must take effect. -snap_snes_rtol 1e-10 did not (the follower converges on an absolute
+    tolerance and sets snes_rtol 0: a smaller rtol never delays SNES's stop), and made a variant
+    folder of the very same path. (The two runs in this process: the example's second, its options
+    then taken out of PETSc's database again.)"""
+    import json
+    import shlex
+
+    from workflows import snap_through
+
+    line = next(line for line in (REPO / "README.md").read_text().splitlines()
+                if "-m workflows.snap_through" in line and " -snap_" in line)
+    module, *argv = shlex.split(line.split("python3 -m ", 1)[1])
+    ours, petsc = cli.split_petsc(argv)
+    assert module == "workflows.snap_through" and cli.petsc_identity(petsc), line     # another case
+    monkeypatch.setattr(output, "RESULTS", tmp_path / "results")
+    monkeypatch.delenv("SOFTSHELL_CONTAINER", raising=False)
+    summaries = []
+    for name, extra in (("plain", []), ("example", [w for k, v in petsc.items() for w in (f"-{k}", v) if w])):
+        try:
+            cli.run_cli(snap_through.main, [*ours, *extra, "--no-fields", "--quiet", "--out", str(tmp_path / name)])
+        except SystemExit as exc:
+            assert exc.code == 0, name
+        summaries.append(json.loads((tmp_path / name / "summary.json").read_text()))
+    plain, example = summaries
+    assert example["newton_its"] != plain["newton_its"], (plain["newton_its"], example["newton_its"])
+    assert example["p_cr_kPa"] == pytest.approx(plain["p_cr_kPa"], rel=1e-6)
