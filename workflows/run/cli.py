@@ -11,8 +11,9 @@ exit codes.
              swapped in whole, see workflows.run.output) and the checkpoint of that step is kept
 
 The parser (`Parser`) refuses unknown or mistyped options (no abbreviations, no silently swallowed
-leftovers), turns every usage error into the same one line, and takes PETSc options (one dash,
-`-snap_snes_monitor`, `-snap_snes_max_it 1`) out of the command line: they must start with one of
+leftovers, no option given twice but the repeatable ones such as --energy-param), turns every
+usage error into the same one line, and takes PETSc options (one dash, `-snap_snes_monitor`,
+`-snap_snes_max_it 1`) out of the command line: they must start with one of
 the prefixes the workflow documents in its --help, and `apply_petsc_options` writes them into
 PETSc's options database before any solver is made (petsc4py never reads sys.argv itself).
 """
@@ -272,9 +273,27 @@ def given_settings(args, cls, skip: tuple[str, ...] = ()) -> dict:
 
 # --- PETSc options ----------------------------------------------------------------------------
 _PETSC_NAME = re.compile(r"^-[A-Za-z_][A-Za-z0-9_]+$")   # one dash and two letters or more: -o is ours
-# PETSc options that only report (they cannot change a number of the run): not part of its identity
-_DIAGNOSTIC = re.compile(r"(monitor|view|converged_reason|log_|options_left|info|malloc_dump|test)")
 GLOBAL_PETSC = ("log_view", "options_left", "options_view", "info", "malloc_dump")
+# PETSc and SLEPc options that only report (a monitor, a view, a converged reason: they cannot change
+# a number of the run), as named after the solver's prefix (-snap_snes_monitor, -modes_st_ksp_view),
+# and the global ones above: these are not part of a run's identity. Any other option is, also one
+# that merely looks like these (-snap_snes_convergence_test skip changes the path; a misspelt
+# -snap_snes_monitor_foo may be anything): a list of known names, never a pattern over words.
+REPORT_ONLY = (
+    "snes_monitor", "snes_monitor_short", "snes_monitor_range", "snes_monitor_ratio", "snes_monitor_residual",
+    "snes_monitor_solution", "snes_monitor_solution_update", "snes_monitor_fields", "snes_linesearch_monitor",
+    "snes_converged_reason", "snes_view", "snes_view_pre",
+    "ksp_monitor", "ksp_monitor_short", "ksp_monitor_true_residual", "ksp_monitor_max", "ksp_monitor_solution",
+    "ksp_monitor_singular_value", "ksp_converged_reason", "ksp_view", "ksp_view_pre", "ksp_view_final_residual",
+    "eps_monitor", "eps_monitor_all", "eps_monitor_conv", "eps_converged_reason", "eps_view", "eps_view_pre",
+    "eps_view_values", "eps_view_vectors", "eps_error_absolute", "eps_error_relative", "eps_error_backward",
+)
+
+
+def report_only(name: str) -> bool:
+    """Does PETSc option `name` (without its dash) only report? One of GLOBAL_PETSC, or a name that
+    ends in one of REPORT_ONLY after the solver's prefix."""
+    return name in GLOBAL_PETSC or any(name == r or name.endswith("_" + r) for r in REPORT_ONLY)
 
 
 def _is_number(text: str) -> bool:
@@ -319,9 +338,10 @@ def environment_petsc() -> dict[str, str]:
 
 
 def petsc_identity(petsc: dict[str, str]) -> dict[str, str]:
-    """The PETSc options (command line and PETSC_OPTIONS) that can change a number."""
+    """The PETSc options (command line and PETSC_OPTIONS) that can change a number: all but the
+    report-only ones (report_only)."""
     merged = {**environment_petsc(), **petsc}
-    return {k: v for k, v in sorted(merged.items()) if not _DIAGNOSTIC.search(k)}
+    return {k: v for k, v in sorted(merged.items()) if not report_only(k)}
 
 
 def apply_petsc_options(petsc: dict[str, str], factorisations=()) -> None:
@@ -356,30 +376,94 @@ def _refused(prefix: str, petsc: dict[str, str], allowed: str) -> ParameterError
     return ParameterError(f"-{prefix}…", given, allowed)
 
 
+# The component of a PETSc option's name that says which object reads it, after the object's prefix:
+# snap_snes_rtol → SNES "snap_" (which reads its KSP's and PC's too), fwd_ksp_type → KSP "fwd_",
+# modes_eps_nev → SLEPc EPS "modes_" (which reads its ST's, and the ST's KSP's and PC's, modes_st_…)
+_OBJECT = re.compile(r"^((?:[A-Za-z0-9]+_)+?)(snes|ksp|pc|eps|st)_")
+_READS = {"snes": "snes", "ksp": "ksp", "pc": "ksp", "eps": "eps", "st": "eps"}
+# "yes", a flag's value, in place of no value: PETSc refuses it for a number (PETSC_ERR_ARG_OUTOFRANGE,
+# "Input string yes has no numeric value") and for one of a list of choices (PETSC_ERR_USER)
+_PROBE, _NEEDS_A_VALUE = "yes", {63: "a number", 83: "one of its choices"}
+
+
 def _dry_run(petsc: dict[str, str]) -> None:
-    """Let PETSc read the SNES, KSP and PC options now, on throw-away objects, so that a value it
-    cannot take (-snap_snes_type foo, -snap_snes_rtol abc) is a one-line exit 2 before any work —
-    not an error deep inside the first solve. (A misspelt option name PETSc does not know is only
-    reported by PETSc itself, at exit: petsc4py cannot ask which options were used.)"""
+    """Let PETSc read the SNES, KSP and PC options, and SLEPc the EPS and ST options, now, on
+    throw-away objects, so that a value it cannot take (-snap_snes_type foo, -snap_snes_rtol abc,
+    -modes_eps_nev 0) is a one-line exit 2 before any work — not an error deep inside the first
+    solve; and so that an option PETSc reads as a number or a choice, given without a value
+    (-snap_snes_rtol), is one too: PETSc ignores it (a number without a value is "not set"), and
+    the solvers that read their tolerances back from the options database cannot. (A misspelt
+    option name PETSc does not know is only reported by PETSc itself, at exit: petsc4py cannot ask
+    which options were used.)"""
     from petsc4py import PETSc
 
-    objects: dict[str, str] = {}
+    from solvers.errors import petsc_message
+
+    objects: dict[str, set[str]] = {}
     for name in petsc:
-        m = re.match(r"(.*?)(snes|ksp|pc)_", name)
-        if m and m.group(1):
-            objects.setdefault(m.group(1), "snes" if m.group(2) == "snes" else "ksp")
-            if m.group(2) == "snes":
-                objects[m.group(1)] = "snes"
-    for prefix, kind in objects.items():
-        obj = (PETSc.SNES() if kind == "snes" else PETSc.KSP()).create(PETSc.COMM_SELF)
+        m = _OBJECT.match(name)
+        if m:
+            objects.setdefault(m.group(1), set()).add(_READS[m.group(2)])
+    for prefix, kinds in objects.items():
+        if "snes" in kinds:
+            kinds.discard("ksp")         # a SNES reads its KSP's and PC's options, under the same prefix
+        for kind in sorted(kinds):
+            trial = _read_options(kind, prefix)
+            try:
+                trial()
+            except PETSc.Error as exc:
+                raise _refused(prefix, petsc, f"PETSc options PETSc can take (PETSc: {petsc_message(exc)}; "
+                                              "see -help of PETSc)") from None
+            _check_valueless(prefix, petsc, trial)
+
+
+def _read_options(kind: str, prefix: str):
+    """A function that makes a throw-away `kind` object (snes, ksp or eps) under `prefix`, lets it
+    read its options, and destroys it (raising PETSc's error if it refused them)."""
+    from petsc4py import PETSc
+
+    def trial() -> None:
+        if kind == "eps":
+            from slepc4py import SLEPc
+
+            obj = SLEPc.EPS().create(PETSc.COMM_SELF)
+        else:
+            obj = (PETSc.SNES() if kind == "snes" else PETSc.KSP()).create(PETSc.COMM_SELF)
         try:
             obj.setOptionsPrefix(prefix)
             obj.setFromOptions()
-        except PETSc.Error as exc:
-            raise _refused(prefix, petsc, f"PETSc options PETSc can take (it refused them: error code {exc.ierr}; "
-                                          "see -help of PETSc)") from None
         finally:
             obj.destroy()
+
+    return trial
+
+
+def _check_valueless(prefix: str, petsc: dict[str, str], trial, only=None) -> None:
+    """Refuse an option under `prefix` given without a value that PETSc reads as a number or a choice:
+    `trial()` (which lets PETSc read the options under `prefix`, and took them as they are) is run
+    again with a flag's value in its place, which a number or a choice refuses and a flag, a viewer
+    (-snap_snes_monitor) or a type takes or refuses otherwise. `only`: the option names (after
+    `prefix`) the trial reads, if not all."""
+    from petsc4py import PETSc
+
+    db = PETSc.Options()
+    for name, value in petsc.items():
+        rest = name[len(prefix):]
+        if value or not name.startswith(prefix) or (only is not None and not rest.startswith(only)):
+            continue
+        db.setValue(name, _PROBE)
+        try:
+            trial()
+        except PETSc.Error as exc:
+            needs = _NEEDS_A_VALUE.get(exc.ierr)
+        else:
+            needs = None
+        finally:
+            db.setValue(name, "")
+        if needs:
+            source = " (in PETSC_OPTIONS)" if name in environment_petsc() else ""
+            raise ParameterError(f"-{name}", "(no value)", f"{needs} after it{source} (PETSc reads -{name} as "
+                                 f"{needs}, and ignores it given without one)")
 
 
 def _try_factorisation(prefix: str, defaults: dict, package: str | None, petsc: dict[str, str]) -> None:
@@ -387,7 +471,8 @@ def _try_factorisation(prefix: str, defaults: dict, package: str | None, petsc: 
     options over the solver's defaults. Without a matrix, and without those defaults (the solver
     writes them only when it is built), PETSc takes options it refuses together with them:
     -snap_k_pc_factor_mat_solver_type superlu with the path follower's Cholesky. The defaults are
-    written for the try only; the user's options stay as they are."""
+    written for the try only; the user's options stay as they are. An option given without a value
+    that the factorisation reads as a number (-snap_k_mat_mumps_icntl_14) is refused too."""
     from petsc4py import PETSc
 
     from solvers.errors import petsc_message
@@ -396,26 +481,34 @@ def _try_factorisation(prefix: str, defaults: dict, package: str | None, petsc: 
     db = PETSc.Options()
     added = [k for k in defaults if not db.hasName(prefix + k)]
     set_options(prefix, defaults)
-    # two rows per process, on the solvers' communicator: in parallel an mpiaij, which e.g. superlu refuses
-    A = PETSc.Mat().createAIJ(((2, None), (2, None)), nnz=2, comm=PETSc.COMM_WORLD)
-    first = A.getOwnershipRange()[0]
-    A.setValues([first, first + 1], [first, first + 1], [2.0, -1.0, -1.0, 2.0])
-    A.assemble()
-    A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
-    ksp = PETSc.KSP().create(PETSc.COMM_WORLD)
     own = " ".join(f"-{prefix}{k} {defaults[k]}" for k in added if k.startswith(("ksp_", "pc_", "mat_")))
+
+    def factorise() -> str:
+        # two rows per process, on the solvers' communicator: in parallel an mpiaij, which e.g. superlu refuses
+        A = PETSc.Mat().createAIJ(((2, None), (2, None)), nnz=2, comm=PETSc.COMM_WORLD)
+        first = A.getOwnershipRange()[0]
+        A.setValues([first, first + 1], [first, first + 1], [2.0, -1.0, -1.0, 2.0])
+        A.assemble()
+        A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        ksp = PETSc.KSP().create(PETSc.COMM_WORLD)
+        try:
+            ksp.setOptionsPrefix(prefix)
+            ksp.setOperators(A)
+            ksp.setFromOptions()
+            ksp.setUp()
+            return ksp.getPC().getFactorSolverType()
+        finally:
+            ksp.destroy()
+            A.destroy()
+
     try:
-        ksp.setOptionsPrefix(prefix)
-        ksp.setOperators(A)
-        ksp.setFromOptions()
-        ksp.setUp()
-        got = ksp.getPC().getFactorSolverType()
-    except PETSc.Error as exc:
-        raise _refused(prefix, petsc, f"values PETSc takes together with this solver's own {own or 'options'} "
-                                      f"(PETSc: {petsc_message(exc)})") from None
+        try:
+            got = factorise()
+        except PETSc.Error as exc:
+            raise _refused(prefix, petsc, f"values PETSc takes together with this solver's own {own or 'options'} "
+                                          f"(PETSc: {petsc_message(exc)})") from None
+        _check_valueless(prefix, petsc, factorise, only=("ksp_", "pc_", "mat_"))
     finally:
-        ksp.destroy()
-        A.destroy()
         for k in added:
             db.delValue(prefix + k)
     if package and got != package:
@@ -425,7 +518,8 @@ def _try_factorisation(prefix: str, defaults: dict, package: str | None, petsc: 
 
 # --- the parser -------------------------------------------------------------------------------
 class Parser(argparse.ArgumentParser):
-    """argparse, strict: no abbreviations, no leftovers, every error one ParameterError line;
+    """argparse, strict: no abbreviations, no leftovers, no option given twice (but those that
+    collect every occurrence, action="append"), every error one ParameterError line;
     PETSc options under the documented prefixes are split off into `args.petsc`."""
 
     def __init__(self, prog: str, description: str, petsc_prefixes: tuple[str, ...] = (),
@@ -437,7 +531,8 @@ class Parser(argparse.ArgumentParser):
                          + ", ".join(f"-{p}" for p in self.petsc_prefixes)
                          + ", e.g. -" + self.petsc_prefixes[0] + "snes_monitor, -" + self.petsc_prefixes[0]
                          + "snes_max_it 5; also " + ", ".join(f"-{g}" for g in GLOBAL_PETSC)
-                         + ". Options that can change a number (tolerances, …) make the run another case.")
+                         + ". Every PETSc option but those that only report (monitors, views, converged reasons, "
+                         "the global ones) makes the run another case.")
         if budget:
             parts.append(f"Budget: a run needing more than {BUDGET['dofs']:,} dofs ({BUDGET['dofs_3d']:,} in 3D), "
                          f"{BUDGET['time_steps']:,} time steps or {BUDGET['path_steps']:,} path steps is refused "
@@ -471,9 +566,32 @@ class Parser(argparse.ArgumentParser):
             self.print_help()
             raise SystemExit(0)
         check_petsc_prefixes(petsc, self.petsc_prefixes)
+        self._refuse_repeated(ours)
         args = self.parse_args(ours)
         args.petsc = petsc
         return args
+
+    # options that collect every occurrence (--set, --energy-param): the only ones given more than once
+    _REPEATABLE = (argparse._AppendAction, argparse._AppendConstAction, argparse._ExtendAction, argparse._CountAction)
+
+    def _refuse_repeated(self, ours: list[str]) -> None:
+        """An option given twice (--specimen B22 --specimen B18) is refused, naming it: argparse would
+        keep the last silently, and the run would not be the one the first occurrence asked for."""
+        seen: dict[argparse.Action, tuple[str, str | None]] = {}
+        for i, token in enumerate(ours):
+            if token == "--":
+                break
+            flag, eq, attached = token.partition("=") if token.startswith("--") else (token, "", "")
+            action = self._option_string_actions.get(flag)
+            if action is None or isinstance(action, self._REPEATABLE):
+                continue
+            value = attached if eq else (ours[i + 1] if action.nargs != 0 and i + 1 < len(ours) else None)
+            if action in seen:
+                first_flag, first = seen[action]
+                given = f"{first_flag} {first}, then {flag} {value}" if value is not None else f"{first_flag}, then {flag}"
+                raise UsageError(action.dest, value if value is not None else "(given twice)",
+                                 f"the option once (it was given twice: {given})")
+            seen[action] = (flag, value)
 
 
 def _option_names(parser: argparse.ArgumentParser) -> list[str]:
@@ -557,6 +675,24 @@ def _quiet_petsc_options_left() -> None:
         PETSc.Options().setValue("-options_left", "0")
 
 
+def _forget_solver_defaults() -> None:
+    """Take the options the solvers wrote themselves (their defaults: solvers.snes.set_options) out
+    of PETSc's database once the run is over. PETSc ends a process with its "Option left … could be
+    spelling mistake" warning about every option no object read, and a solver made but not used to
+    the end leaves some of its own unread: a --resume of a finished path restores the path follower
+    but never factorises K, so -snap_k_mat_mumps_icntl_13 (read by MUMPS at a factorisation) was
+    reported, an option the user never set. The user's own options stay, and PETSc reports those it
+    did not use, as it should (a misspelt name)."""
+    snes, PETSc = sys.modules.get("solvers.snes"), sys.modules.get("petsc4py.PETSc")
+    if snes is None or PETSc is None:
+        return
+    db = PETSc.Options()
+    for name in sorted(snes._written):
+        if db.hasName(name):
+            db.delValue(name)
+    snes._written.clear()
+
+
 def run_cli(main, argv=None) -> None:
     """Run a workflow's main(argv) and turn known failures into messages and exit codes."""
     _interrupt["signal"] = None
@@ -593,3 +729,5 @@ def run_cli(main, argv=None) -> None:
         if MPI.COMM_WORLD.size > 1:
             MPI.COMM_WORLD.Abort(1)
         sys.exit(1)
+    finally:
+        _forget_solver_defaults()
