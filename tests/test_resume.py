@@ -132,3 +132,28 @@ def test_an_interrupted_run_leaves_the_fields_it_wrote_readable(tmp_path):
     pvd = staging_dir(run) / "fields" / "path.pvd"
     assert pvd.exists()
     assert pvd.read_text().count("<DataSet") == step_at_kill + 1      # the reference state and every step
+
+
+def _tree(folder: Path) -> dict:
+    """Every file under `folder` (hidden ones too) → its bytes."""
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.parametrize("argv, fields", [
+    ([a for a in SNAP if a not in ("--no-fields", "--quiet")] + ["--stop-depth", "-0.5"], "path.pvd"),
+    (UNFOLD[:UNFOLD.index("--t-end")] + ["--t-end", "1", "--fields-every", "20"], "collapse.pvd")],
+    ids=["snap_through", "unfolding"])
+def test_resuming_a_finished_run_is_nothing_to_resume_and_keeps_its_fields(tmp_path, argv, fields):
+    """A --resume of a finished run has nothing to continue: it says so, exits 0 and leaves every
+    file of the run as it was — its fields too (they were replaced by an empty path_resumed.pvd)."""
+    out = tmp_path / "case"
+    assert _run(argv, out).returncode == 0
+    before = _tree(tmp_path)
+    assert f"fields/{fields}" in _tree(out) and len([k for k in before if "/fields/" in k]) > 3
+    r = _run(argv, out, "--resume")
+    assert r.returncode == 0, r.stderr
+    assert "nothing to resume" in r.stdout
+    after = _tree(tmp_path)
+    assert after.keys() == before.keys()
+    assert after == before
+    assert not staging_dir(out).exists()

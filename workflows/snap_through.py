@@ -28,13 +28,13 @@ from scenes.dome_path import critical_points, energy_released
 from scenes.dome_path import LEFT_BRANCH, SnapBranchCheck, checked_energy
 from solvers.continuation import ContinuationStopped, PathFollower
 from workflows.run.cases import Folder, folder_for
-from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
+from workflows.run.checkpoint import Checkpoint, check_resumable, finished_run, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
                                check_interrupt, given_settings, merge_energy_params, petsc_identity, run_cli,
                                say, saying_file_energy_params, validate_out)
 from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity, path_time
 from workflows.run.identity import RunIdentity
-from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
+from workflows.run.output import ResultSet, atomic_write, read_csv, read_json, write_csv, write_json
 from workflows.run.progress import Progress, teller
 from workflows.run.provenance import relative, write_meta
 
@@ -95,6 +95,15 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     folder = folder_for("snap_through", identity, None if out is None else Path(out), resume=resume,
                         check_contents=False).path
     case = case_name(params) if out is not None else folder.name
+    if resume and finished_run(folder, identity):
+        # nothing to continue: the finished set stays as it is (its fields too), its result is returned
+        check_resumable(folder / "checkpoints", identity, comm, missing_ok=True)
+        result = finished_result(folder, comm)
+        tell = teller(quiet, comm)
+        tell(f"nothing to resume: {result['case']} in {relative(folder)} is finished (status {result['status']}); "
+             "rerun without --resume to compute it again")
+        tell(summary_line(result))
+        return result
     result_set = ResultSet(folder, identity, comm, resume=resume)
     out = result_set.path                  # everything is written into the staging folder, then swapped in
     if resume:
@@ -187,6 +196,22 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
               "last_row": rows[-1] if rows else None}
     tell(summary_line(result))
     follower.destroy()
+    return result
+
+
+def finished_result(folder: Path, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+    """What run() returned for the finished run in `folder`, read back from its result set."""
+    result, error = None, None
+    if comm.rank == 0:
+        try:
+            rows = read_csv(folder / "path.csv")
+            result = {**read_json(folder / "summary.json"), "folder": str(folder), "last_row": rows[-1] if rows else None}
+        except (OSError, ParameterError) as exc:
+            error = exc
+    result, error = comm.bcast((result, error), root=0)
+    if error is not None:
+        raise error if isinstance(error, ParameterError) else \
+            ParameterError("resume", str(folder), f"a finished run whose results can be read ({error})")
     return result
 
 
@@ -336,7 +361,9 @@ def plan(argv=None) -> Plan:
     check_budget("max_steps", params.max_steps, params.max_steps, "path_steps", args.allow_large, "path steps")
     folder = folder_for("snap_through", identity, validate_out(args.out), resume=args.resume)
     if args.resume:
-        check_resumable(staging_or_final_checkpoints(folder.path), identity)
+        finished = finished_run(folder.path, identity)       # then run() changes nothing
+        check_resumable(folder.path / "checkpoints" if finished else staging_or_final_checkpoints(folder.path),
+                        identity, missing_ok=finished)
     check_energy(params.make_energy(), "snap_through")     # a law written wrong is refused here, not by Newton
     return Plan(args, params, identity, folder)
 

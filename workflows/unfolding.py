@@ -43,13 +43,13 @@ from solvers.modes import factorisation as shift_invert_factorisation, modal_par
 from solvers.snes import NonlinearProblem, SolverError, factorisation
 from solvers.time_series import fft_periods, first_crossing, hermite_root
 from workflows.run.cases import Folder, folder_for
-from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
+from workflows.run.checkpoint import Checkpoint, check_resumable, finished_run, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
                                given_settings, merge_energy_params, interrupt_requested, petsc_identity,
                                run_cli, say, saying_file_energy_params, validate_out)
 from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity
 from workflows.run.identity import RunIdentity
-from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
+from workflows.run.output import ResultSet, atomic_write, read_json, write_csv, write_json
 from workflows.run.progress import Progress, teller
 from workflows.run.provenance import write_meta
 
@@ -361,6 +361,15 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     folder = folder_for("unfolding", identity, None if out is None else Path(out), resume=resume,
                         check_contents=False).path
     case = case_name(params, settings) if out is not None else folder.name
+    if resume and finished_run(folder, identity):
+        # nothing to continue: the finished set stays as it is (its fields too), its summary is returned
+        check_resumable(folder / "checkpoints", identity, comm, missing_ok=True)
+        summary = finished_summary(folder, comm)
+        tell = teller(quiet, comm)
+        tell(f"nothing to resume: unfolding {summary['case']} in {folder} is finished; rerun without --resume to "
+             "compute it again")
+        tell(result_line(summary))
+        return summary
     result_set = ResultSet(folder, identity, comm, resume=resume)
     out = result_set.path                  # everything is written into the staging folder, then swapped in
     if resume:
@@ -457,6 +466,27 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
               f"rim half time {_f(summary['relaxation_half_time'])}, T1 = {_f(summary.get('mode_periods', [None])[0])}, "
               f"{stepper.step_count} steps ({stepper.rejections} rejected), {wall:.1f} s → {folder}")
     return summary
+
+
+def finished_summary(folder: Path, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+    """What run() returned for the finished run in `folder`: its summary, read back."""
+    summary, error = None, None
+    if comm.rank == 0:
+        try:
+            summary = read_json(folder / "summary.json")
+        except (OSError, ParameterError) as exc:
+            error = exc
+    summary, error = comm.bcast((summary, error), root=0)
+    if error is not None:
+        raise error if isinstance(error, ParameterError) else \
+            ParameterError("resume", str(folder), f"a finished run whose results can be read ({error})")
+    return summary
+
+
+def result_line(summary: dict) -> str:
+    """A run's result in one line (what --quiet prints)."""
+    return (f"unfolding {summary['case']}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = "
+            f"{_f(summary['t_star_radial'])}, {summary['steps']} steps, {summary['wall_s']:.1f} s")
 
 
 # the rate column of each signal (rows of other integrators may lack them: linear crossings then)
@@ -589,7 +619,9 @@ def plan(argv=None) -> Plan:
                      "time steps (t_end, else t_max, over dt)")
     folder = folder_for("unfolding", identity, validate_out(args.out), resume=args.resume)
     if args.resume:
-        check_resumable(staging_or_final_checkpoints(folder.path), identity)
+        finished = finished_run(folder.path, identity)       # then run() changes nothing
+        check_resumable(folder.path / "checkpoints" if finished else staging_or_final_checkpoints(folder.path),
+                        identity, missing_ok=finished)
     check_energy(params.make_energy(), "unfolding")        # a law written wrong is refused here, not by Newton
     return Plan(args, params, settings, identity, folder)
 
@@ -601,8 +633,7 @@ def main(argv=None) -> None:
     summary = run(p.params, p.settings, MPI.COMM_WORLD, p.folder.path if p.args.out else None, resume=p.args.resume,
                   quiet=p.args.quiet, field_format=p.args.field_format, identity=p.identity)
     if p.args.quiet:   # run() printed nothing: the result in one line
-        say(MPI.COMM_WORLD, f"unfolding {summary['case']}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = "
-                            f"{_f(summary['t_star_radial'])}, {summary['steps']} steps, {summary['wall_s']:.1f} s")
+        say(MPI.COMM_WORLD, result_line(summary))
 
 
 if __name__ == "__main__":

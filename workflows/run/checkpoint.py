@@ -44,6 +44,8 @@ class CheckpointRefused(ParameterError):
                          "rerun without --resume, or resume with the checkpoint's parameters")
 
 
+_SLOT_MISMATCH = "slot {slot} does not match its checksum (truncated, altered, or latest.json names the wrong slot)"
+
 # the old name (a mismatch of mesh or partition is one of the refusals)
 CheckpointMismatch = CheckpointRefused
 
@@ -69,22 +71,56 @@ def staging_or_final_checkpoints(folder: Path) -> Path:
     return Path(folder) / "checkpoints"
 
 
-def check_resumable(directory: Path, identity: RunIdentity | None, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+def finished_run(folder: Path, identity: RunIdentity) -> bool:
+    """Does `folder` hold the run `identity` finished — its result set committed there (the
+    manifest's fingerprint, or meta.json's for a set written before manifests) and no unfinished
+    run of it staged beside (an interrupted rerun, whose checkpoint a --resume continues)? A
+    --resume of a finished run has nothing to continue: it leaves the folder as it is."""
+    from workflows.run.output import MANIFEST, staging_dir
+
+    folder = Path(folder)
+    staged = staging_dir(folder)
+    if (staged / "checkpoints" / "latest.json").is_file() and not (staged / MANIFEST).exists():
+        return False
+
+    def fingerprint(path: Path, *keys: str):
+        try:
+            data = json.loads(path.read_text())
+        except (OSError, ValueError):
+            return None
+        for key in keys:
+            data = data.get(key) if isinstance(data, dict) else None
+        return data
+
+    held = fingerprint(folder / MANIFEST, "fingerprint")
+    if held is None and not (folder / MANIFEST).exists():
+        held = fingerprint(folder / "meta.json", "identity", "fingerprint")
+    return held is not None and held == identity.fingerprint
+
+
+def check_resumable(directory: Path, identity: RunIdentity | None, comm: MPI.Comm = MPI.COMM_WORLD,
+                    missing_ok: bool = False) -> None:
     """Refuse (CheckpointRefused) at once — before the scene is built or anything solved — a
-    checkpoint in `directory` that is missing, damaged, another run's or other code's; the
-    slot checksums and the mesh layout are checked by `Checkpoint.load`."""
+    checkpoint in `directory` that is missing (unless `missing_ok`: a finished run's, which a
+    --resume does not load), damaged (latest.json, every rank's slot against its checksum),
+    another run's or other code's; the number of ranks and the mesh layout are checked by
+    `Checkpoint.load`."""
     probe = Checkpoint.__new__(Checkpoint)
     probe.dir, probe.comm, probe.identity = Path(directory), comm, identity
     latest, problem = None, None
     if comm.rank == 0:
         try:
             latest = probe.latest()
+            if latest is not None:
+                probe._check_slots(latest)
         except CheckpointRefused as exc:
             problem = exc
     latest, problem = comm.bcast((latest, problem), root=0)
     if problem is not None:
         raise problem
     if latest is None:
+        if missing_ok:
+            return
         raise CheckpointRefused(directory, f"there is no checkpoint in {directory}")
     probe._check_identity()
 
@@ -150,6 +186,19 @@ class Checkpoint:
                                               "checksums": checksums, **scalars}, self.comm)
         self.comm.barrier()
 
+    def _check_slots(self, latest: dict) -> None:
+        """(One process) every rank's slot named by `latest` against its checksum."""
+        checksums = latest.get("checksums")
+        if not isinstance(checksums, list) or not checksums:
+            raise CheckpointRefused(self.dir, "latest.json has no checksum for every rank")
+        for rank, checksum in enumerate(checksums):
+            try:
+                data = self._slot_file(latest["slot"], rank).read_bytes()
+            except OSError:
+                data = b""
+            if hashlib.sha256(data).hexdigest() != checksum:
+                raise CheckpointRefused(self.dir, _SLOT_MISMATCH.format(slot=latest["slot"]))
+
     def _refuse_unless(self, ok: bool, why: str) -> None:
         if not self.comm.allreduce(bool(ok), op=MPI.LAND):
             raise CheckpointRefused(self.dir, why)
@@ -204,8 +253,7 @@ class Checkpoint:
         except OSError:
             data = b""
         self._refuse_unless(hashlib.sha256(data).hexdigest() == checksums[self.comm.rank],
-                            f"slot {latest['slot']} does not match its checksum (truncated, altered, or "
-                            "latest.json names the wrong slot)")
+                            _SLOT_MISMATCH.format(slot=latest["slot"]))
         arrays, fingerprint, sequence, unreadable = {}, "", -1, None
         try:
             with np.load(io.BytesIO(data)) as npz:
