@@ -157,3 +157,22 @@ def test_resuming_a_finished_run_is_nothing_to_resume_and_keeps_its_fields(tmp_p
     assert after.keys() == before.keys()
     assert after == before
     assert not staging_dir(out).exists()
+
+
+def test_a_run_of_other_parameters_does_not_discard_an_interrupted_runs_checkpoint(tmp_path):
+    """--out naming the folder of an interrupted run with other parameters is refused (exit 2, one
+    line naming --out, what is there and how to proceed) and nothing is touched: that run still
+    resumes. (It used to start, delete the checkpoint and leave the first run unresumable.)"""
+    out = tmp_path / "case"
+    killed = _kill_after(SNAP, out, lambda latest: latest["state"]["step"] >= 3)
+    assert killed.returncode == 130, killed.stderr
+    before = _tree(tmp_path)
+    r = _run(SNAP + ["--mu", "40000"], out)
+    assert r.returncode == 2, r.stderr
+    err = r.stderr.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: parameter 'out'"), err
+    assert str(staging_dir(out)) in err[0] and "dome.mu = 48000.0" in err[0] and "--resume" in err[0]
+    assert _tree(tmp_path) == before
+    resumed = _run(SNAP, out, "--resume")
+    assert resumed.returncode == 0, resumed.stderr
+    assert read_csv(out / "path.csv")[-1]["pole_depth"] > 0

@@ -93,6 +93,7 @@ def _check_not_another_run(out: Path, identity: RunIdentity) -> None:
     if inside is not None:
         raise ParameterError("out", str(out), f"a folder outside any result set (this one is inside {inside}, "
                              "which a rerun of its own would replace whole)")
+    _check_no_unfinished_other_run(out, identity)
     if not out.is_dir() or not any(p for p in out.iterdir() if not p.name.startswith(".")):
         return
     nested = next((p.parent for p in out.rglob(output.MANIFEST) if p.parent != out), None)
@@ -112,6 +113,27 @@ def _check_not_another_run(out: Path, identity: RunIdentity) -> None:
             what = f"the results of a run with {name} = {theirs!r} (this run has {name} = {mine!r})"
     raise ParameterError("out", str(out), f"a new or empty folder, or one holding a run of these same parameters: "
                          f"it holds {what}, which this run would replace (remove them or choose another --out)")
+
+
+def _check_no_unfinished_other_run(out: Path, identity: RunIdentity) -> None:
+    """A run starts by clearing its staging folder `.<out>.partial/`: refuse when that holds the
+    checkpoint of an unfinished (interrupted or failed) run with other parameters, which only
+    that run's --resume continues. One of these same parameters is this run's own: a run without
+    --resume starts over, a --resume (checked against its checkpoint instead) continues it."""
+    staged = output.staging_dir(out)
+    checkpoints = staged / "checkpoints"
+    if (staged / output.MANIFEST).exists() or not (checkpoints / "latest.json").is_file():
+        return                         # no checkpoint there (or a complete set, never resumed from)
+    run = _read_json(checkpoints / "identity.json").get("run")
+    diff = identity.difference(run) if isinstance(run, dict) else ("identity", "this run", "unreadable")
+    if diff is None:
+        return
+    name, mine, theirs = diff
+    what = (f"with {name} = {theirs!r} (this run has {name} = {mine!r})" if isinstance(run, dict)
+            else "whose parameters cannot be read (its identity.json is missing or damaged)")
+    raise ParameterError("out", str(out), f"a folder without another run's unfinished checkpoint: {staged} holds the "
+                         f"checkpoint of an interrupted or failed run {what}; continue that run with its own "
+                         f"parameters and --resume, choose another --out, or delete {staged}")
 
 
 def _read_json(path: Path) -> dict:
