@@ -176,3 +176,67 @@ def test_a_run_of_other_parameters_does_not_discard_an_interrupted_runs_checkpoi
     resumed = _run(SNAP, out, "--resume")
     assert resumed.returncode == 0, resumed.stderr
     assert read_csv(out / "path.csv")[-1]["pole_depth"] > 0
+
+
+def _interrupted_then_resumed(monkeypatch, module, run, stop_at: int):
+    """Run `run(resume)` stopped at the `stop_at`-th safe point (the checkpoint of that step written,
+    as a SIGTERM does), then resumed in the same process; the resumed run's result."""
+    from workflows.run import output
+
+    calls = {"n": 0}
+
+    def stop(comm=None):
+        calls["n"] += 1
+        return calls["n"] >= stop_at
+
+    def raise_at_stop(comm=None):
+        if calls["n"] >= stop_at:
+            raise KeyboardInterrupt("test: a stop")
+
+    with monkeypatch.context() as m:
+        if hasattr(module, "interrupt_requested"):
+            m.setattr(module, "interrupt_requested", stop)
+            m.setattr(module, "check_interrupt", raise_at_stop)
+        else:         # the path checks at every accepted step
+            m.setattr(module, "check_interrupt", lambda comm=None: (stop(), raise_at_stop()))
+        with pytest.raises(KeyboardInterrupt):
+            run(False)
+    output.release_open_sets()        # what the end of an interrupted process does
+    return run(True)
+
+
+COUNTERS = {"snap_through": ("steps", "newton_its", "factorisations", "rejected_steps"),
+            "unfolding": ("steps", "rejected_steps", "tangent_assemblies", "newton_its_total")}
+
+
+@pytest.mark.parametrize("scene", COUNTERS)
+def test_a_resumed_runs_counters_are_those_of_the_uninterrupted_run(tmp_path, monkeypatch, scene):
+    """The work counters of a summary (steps, Newton iterations, factorisations, rejections) of an
+    interrupted and resumed run are those of the uninterrupted run: a resumed run's factorisations
+    counted only its resumed part (23 or 0, against 38), while its Newton iterations were cumulative."""
+    from mpi4py import MPI
+
+    if scene == "snap_through":
+        from scenes.dome import SPECIMENS, DomeParams
+        from workflows import snap_through as module
+
+        p = DomeParams(**SPECIMENS["B22"], n_thickness=1, n_meridian=12, corner_refinement=4.0)
+
+        def run(folder, resume=False):
+            return module.run(p, MPI.COMM_WORLD, folder, resume=resume, quiet=True, write_fields=False)
+        stop_at = 4
+    else:
+        from scenes.shell import ShellParams
+        from workflows import unfolding as module
+
+        p = ShellParams(n_thickness=1, n_meridian=16, n_support=2)
+        st = module.CollapseSettings(dt=0.01, t_end=1.0, fields_every=0)
+
+        def run(folder, resume=False):
+            return module.run(p, st, MPI.COMM_WORLD, folder, resume=resume, quiet=True, modes=0,
+                              checkpoint_every=25)
+        stop_at = 40
+    whole = run(tmp_path / "whole")
+    resumed = _interrupted_then_resumed(monkeypatch, module, lambda resume: run(tmp_path / "run", resume), stop_at)
+    assert whole["steps"] > stop_at
+    assert {k: resumed[k] for k in COUNTERS[scene]} == {k: whole[k] for k in COUNTERS[scene]}

@@ -134,7 +134,8 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
             if comm.rank == 0:
                 m = meridians.arrays()
                 arrays.update(meridian_outer=m["outer"], meridian_inner=m["inner"])
-            ckpt.save(arrays, {**scalars, "rows": rows})
+            # the follower's snapshot carries its state's counters; K's factorisations are the tangent's
+            ckpt.save(arrays, {**scalars, "rows": rows, "factorisations": follower.factorisations})
         check_interrupt()   # a requested stop happens here, with the checkpoint of this step written
         progress.update(path_progress(params, row),
                         f"  step {row['step']:3d}  p = {row['p_kPa']:7.4f} kPa  ΔV = {row['dV_ml']:7.4f} ml  "
@@ -146,6 +147,7 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     if resume:
         arrays, saved = ckpt.load()
         follower.restore(arrays, saved)
+        follower.tangent.factorisations = int(saved["factorisations"])    # the summary counts the whole path
         rows.extend(saved["rows"])
         meridians.restore(arrays)
         tell(f"resumed {case} at step {follower.state.step} (p = {follower.state.load * KPA:.4f} kPa)")
