@@ -27,7 +27,7 @@ from scenes.dome import KPA, ML, DomeParams, DomeScene, MeridianRecorder, case_n
 from scenes.dome_path import critical_points, energy_released
 from scenes.dome_path import LEFT_BRANCH, SnapBranchCheck, checked_energy
 from solvers.continuation import ContinuationStopped, PathFollower
-from workflows.run.cases import Folder, folder_for
+from workflows.run.cases import Folder, folder_for, run_name
 from workflows.run.checkpoint import Checkpoint, check_resumable, finished_run, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
                                check_interrupt, given_settings, merge_energy_params, petsc_identity, run_cli,
@@ -94,7 +94,10 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     # line's: a study's own runs rewrite their scratch folders with other parameters on purpose)
     folder = folder_for("snap_through", identity, None if out is None else Path(out), resume=resume,
                         check_contents=False).path
-    case = case_name(params) if out is not None else folder.name
+    # its name whatever the folder: the canonical case's or the variant's (a study's own identity,
+    # e.g. the atlas', has no variant names: its runs are named by their dome)
+    case = folder.name if out is None else (run_name("snap_through", identity) if identity.scene == "snap_through"
+                                            else case_name(params))
     if resume and finished_run(folder, identity):
         # nothing to continue: the finished set stays as it is (its fields too), its result is returned
         check_resumable(folder / "checkpoints", identity, comm, missing_ok=True)

@@ -42,7 +42,7 @@ from solvers.generalized_alpha import ADAPTIVE_SCHEMES, ERROR_NORMS, SCHEMES, Sc
 from solvers.modes import factorisation as shift_invert_factorisation, modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError, factorisation
 from solvers.time_series import fft_periods, first_crossing, hermite_root
-from workflows.run.cases import Folder, folder_for
+from workflows.run.cases import Folder, folder_for, run_name
 from workflows.run.checkpoint import Checkpoint, check_resumable, finished_run, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
                                given_settings, merge_energy_params, interrupt_requested, petsc_identity,
@@ -170,21 +170,6 @@ class CollapseSettings:
 
     def describe_step(self) -> str:
         return f"Δt = {self.dt:g}" if not self.adaptive else f"adaptive Δt, tol = {self.error_tol:g}"
-
-
-def case_name(p: ShellParams, c: CollapseSettings) -> str:
-    d, dc = ShellParams(), CollapseSettings()
-    parts = [f"{k}{getattr(p, k):g}" for k in ("nu", "thickness", "mu_r", "p_hat", "n_thickness", "n_meridian",
-                                              "n_support", "grading", "bump") if getattr(p, k) != getattr(d, k)]
-    parts += [f"{k}{getattr(c, k):g}" for k in ("rho_inf", "dt", "tol", "dt_initial")
-              if getattr(c, k) is not None and getattr(c, k) != getattr(dc, k)]
-    if p.energy != d.energy or p.energy_params:
-        parts.append(p.energy)
-    if c.scheme != dc.scheme:
-        parts.append(c.scheme)
-    if not c.reuse_tangent:
-        parts.append("full_newton")
-    return "_".join([p.support] + parts)
 
 
 def forward(scene: ShellScene) -> dict:
@@ -360,7 +345,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     identity = identity or shell_identity(params, settings, modes, newton, field_format=field_format)
     folder = folder_for("unfolding", identity, None if out is None else Path(out), resume=resume,
                         check_contents=False).path
-    case = case_name(params, settings) if out is not None else folder.name
+    case = folder.name if out is None else run_name("unfolding", identity)    # its name whatever the folder
     if resume and finished_run(folder, identity):
         # nothing to continue: the finished set stays as it is (its fields too), its summary is returned
         check_resumable(folder / "checkpoints", identity, comm, missing_ok=True)

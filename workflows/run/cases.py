@@ -185,3 +185,10 @@ def folder_for(workflow: str, identity: RunIdentity, out: Path | None = None, re
             return Folder(output.RESULTS.joinpath(*base, case), case, True)
     name = readable_name(identity, cases)
     return Folder(output.RESULTS.joinpath(*base, name), name, False)
+
+
+def run_name(workflow: str, identity: RunIdentity) -> str:
+    """A run's name, its summary's `case` and the name its messages give it, whatever folder it
+    writes (an --out of any name): its canonical case's, else the name of the folder of its own it
+    gets without --out, `<nearest case>_<what differs>_<short hash>`."""
+    return folder_for(workflow, identity).name
