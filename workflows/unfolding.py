@@ -359,7 +359,11 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     out = result_set.path                  # everything is written into the staging folder, then swapped in
     if resume:
         check_resumable(out / "checkpoints", identity, comm)   # before any work: this run's, intact
-    scene, u_forward, fwd = loaded_shell(params, comm)
+    try:
+        scene, u_forward, fwd = loaded_shell(params, comm)
+    except SolverError:
+        result_set.abandon()       # nothing traced, nothing left (a resumed run's checkpoint stays)
+        raise
     s = scene.solid
     forward_row = {"rim_u_theta": scene.rim_meridional(), "rim_u_R_mean": scene.rim_radial_mean(),
                    **scene.probes(), "newton_its": fwd["iterations"]}
@@ -404,8 +408,12 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
                 report = stepper.step()
                 stepping_cpu += time.process_time() - c0
             except SolverError as exc:
-                # keep the last converged state (u_n, v_n, a_n are still the previous step's)
+                # keep the last converged state (u_n, v_n, a_n are still the previous step's) and
+                # nothing else: the checkpoint the diagnosis names (no result set is committed)
                 save_checkpoint()
+                if fields is not None:
+                    fields.close()
+                result_set.abandon()
                 raise exc.with_context(step=stepper.step_count + 1, t=round(stepper.t + stepper.dt, 12),
                                        min_J=s.min_J(),
                                        saved_state=f"t = {stepper.t:g} in {ckpt.dir}" if ckpt else "none (no checkpoints)") from None
@@ -429,7 +437,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
         if fields is not None:
             fields.close()   # also when interrupted or failed: VTK writes its .pvd on close
     series.finish()
-    save_checkpoint()     # the final state too: a later --resume with a larger t_end continues from it
+    save_checkpoint()     # the final state too: a --resume of a run stopped before its commit ends at once
     stepper.destroy()
     series.destroy()
     wall, cpu = time.perf_counter() - t_start, time.process_time() - cpu_start

@@ -142,7 +142,10 @@ class FieldOutput:
     def close(self) -> None:
         """Finish the file and let the writer go now: dolfinx's VTKFile, destroyed, creates its
         folder again (closed or not), and after the run's staging folder has been swapped in
-        (workflows.run.output.ResultSet) that left an empty `.<case>.partial/fields` behind."""
+        (workflows.run.output.ResultSet) that left an empty `.<case>.partial/fields` behind. A
+        second call does nothing."""
+        if self.writer is None:
+            return
         self.writer.close()
         self.writer = None
 

@@ -182,6 +182,7 @@ class ResultSet:
         out = rs.path                   # the staging folder: write everything here
         …
         rs.commit()                     # manifest, then one swap into `folder`
+                                        # (or rs.abandon(): a failed run leaves at most its checkpoint)
 
     On a resumed run the staging folder of the interrupted run is reused (its checkpoints);
     if there is none, the checkpoints of the finished set in `folder` are copied into a fresh one.
@@ -276,6 +277,32 @@ class ResultSet:
         if self._lock is not None:
             self._lock.close()
             self._lock = None
+
+    def abandon(self) -> None:
+        """Give up the set of a run that failed before it could commit it (collective): its staging
+        folder is removed, except a checkpoint in it (checkpoints/ with its latest.json: the last
+        converged state, which the failure's diagnosis names), kept alone; the lock is released.
+        No empty staging folder and no half-written file stays behind."""
+        key = self.path.resolve()
+        self.comm.barrier()
+        if self.comm.rank == 0:
+            staged = self.path
+            if (staged / "checkpoints" / "latest.json").is_file():
+                for entry in staged.iterdir():
+                    if entry.name == "checkpoints":
+                        continue
+                    if entry.is_dir() and not entry.is_symlink():
+                        shutil.rmtree(entry, ignore_errors=True)
+                    else:
+                        with contextlib.suppress(FileNotFoundError):
+                            entry.unlink()
+            else:
+                shutil.rmtree(staged, ignore_errors=True)
+            if self._lock is not None:
+                self._lock.close()
+                self._lock = None
+        _OPEN_SETS.pop(key, None)
+        self.comm.barrier()
 
 
 def discard_empty_open_sets() -> None:
