@@ -43,14 +43,14 @@ from solvers.generalized_alpha import ADAPTIVE_SCHEMES, ERROR_NORMS, SCHEMES, Sc
 from solvers.modes import factorisation as shift_invert_factorisation, modal_participation, natural_modes
 from solvers.snes import NonlinearProblem, SolverError, factorisation
 from solvers.time_series import fft_periods, first_crossing, hermite_root
-from workflows.run.cases import Folder, folder_for
-from workflows.run.checkpoint import Checkpoint, check_resumable, staging_or_final_checkpoints
+from workflows.run.cases import Folder, folder_for, run_name
+from workflows.run.checkpoint import Checkpoint, check_resumable, finished_run, staging_or_final_checkpoints
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
                                given_settings, merge_energy_params, interrupt_requested, petsc_identity,
                                run_cli, say, saying_file_energy_params, validate_out)
 from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity
 from workflows.run.identity import RunIdentity
-from workflows.run.output import ResultSet, atomic_write, write_csv, write_json
+from workflows.run.output import ResultSet, atomic_write, read_json, write_csv, write_json
 from workflows.run.progress import Progress, teller
 from workflows.run.provenance import write_meta
 
@@ -188,21 +188,6 @@ class CollapseSettings:
 
     def describe_step(self) -> str:
         return f"Δt = {self.dt:g}" if not self.adaptive else f"adaptive Δt, tol = {self.error_tol:g}"
-
-
-def case_name(p: ShellParams, c: CollapseSettings) -> str:
-    d, dc = ShellParams(), CollapseSettings()
-    parts = [f"{k}{getattr(p, k):g}" for k in ("nu", "thickness", "mu_r", "p_hat", "n_thickness", "n_meridian",
-                                              "n_support", "grading", "bump") if getattr(p, k) != getattr(d, k)]
-    parts += [f"{k}{getattr(c, k):g}" for k in ("rho_inf", "dt", "tol", "dt_initial")
-              if getattr(c, k) is not None and getattr(c, k) != getattr(dc, k)]
-    if p.energy != d.energy or p.energy_params:
-        parts.append(p.energy)
-    if c.scheme != dc.scheme:
-        parts.append(c.scheme)
-    if not c.reuse_tangent:
-        parts.append("full_newton")
-    return "_".join([p.support] + parts)
 
 
 def forward(scene: ShellScene) -> dict:
@@ -378,12 +363,25 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     identity = identity or shell_identity(params, settings, modes, newton, field_format=field_format)
     folder = folder_for("unfolding", identity, None if out is None else Path(out), resume=resume,
                         check_contents=False).path
-    case = case_name(params, settings) if out is not None else folder.name
+    case = folder.name if out is None else run_name("unfolding", identity)    # its name whatever the folder
+    if resume and finished_run(folder, identity):
+        # nothing to continue: the finished set stays as it is (its fields too), its summary is returned
+        check_resumable(folder / "checkpoints", identity, comm, missing_ok=True)
+        summary = finished_summary(folder, comm)
+        tell = teller(quiet, comm)
+        tell(f"nothing to resume: unfolding {summary['case']} in {folder} is finished; rerun without --resume to "
+             "compute it again")
+        tell(result_line(summary))
+        return summary
     result_set = ResultSet(folder, identity, comm, resume=resume)
     out = result_set.path                  # everything is written into the staging folder, then swapped in
     if resume:
         check_resumable(out / "checkpoints", identity, comm)   # before any work: this run's, intact
-    scene, u_forward, fwd = loaded_shell(params, comm)
+    try:
+        scene, u_forward, fwd = loaded_shell(params, comm)
+    except SolverError:
+        result_set.abandon()       # nothing traced, nothing left (a resumed run's checkpoint stays)
+        raise
     s = scene.solid
     forward_row = {"rim_u_theta": scene.rim_meridional(), "rim_u_R_mean": scene.rim_radial_mean(),
                    **scene.probes(), "newton_its": fwd["iterations"]}
@@ -428,8 +426,12 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
                 report = stepper.step()
                 stepping_cpu += time.process_time() - c0
             except SolverError as exc:
-                # keep the last converged state (u_n, v_n, a_n are still the previous step's)
+                # keep the last converged state (u_n, v_n, a_n are still the previous step's) and
+                # nothing else: the checkpoint the diagnosis names (no result set is committed)
                 save_checkpoint()
+                if fields is not None:
+                    fields.close()
+                result_set.abandon()
                 raise exc.with_context(step=stepper.step_count + 1, t=round(stepper.t + stepper.dt, 12),
                                        min_J=s.min_J(),
                                        saved_state=f"t = {stepper.t:g} in {ckpt.dir}" if ckpt else "none (no checkpoints)") from None
@@ -453,7 +455,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
         if fields is not None:
             fields.close()   # also when interrupted or failed: VTK writes its .pvd on close
     series.finish()
-    save_checkpoint()     # the final state too: a later --resume with a larger t_end continues from it
+    save_checkpoint()     # the final state too: a --resume of a run stopped before its commit ends at once
     stepper.destroy()
     series.destroy()
     wall, cpu = time.perf_counter() - t_start, time.process_time() - cpu_start
@@ -475,6 +477,27 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
               f"rim half time {_f(summary['relaxation_half_time'])}, T1 = {_f(summary.get('mode_periods', [None])[0])}, "
               f"{stepper.step_count} steps ({stepper.rejections} rejected), {wall:.1f} s → {folder}")
     return summary
+
+
+def finished_summary(folder: Path, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
+    """What run() returned for the finished run in `folder`: its summary, read back."""
+    summary, error = None, None
+    if comm.rank == 0:
+        try:
+            summary = read_json(folder / "summary.json")
+        except (OSError, ParameterError) as exc:
+            error = exc
+    summary, error = comm.bcast((summary, error), root=0)
+    if error is not None:
+        raise error if isinstance(error, ParameterError) else \
+            ParameterError("resume", str(folder), f"a finished run whose results can be read ({error})")
+    return summary
+
+
+def result_line(summary: dict) -> str:
+    """A run's result in one line (what --quiet prints)."""
+    return (f"unfolding {summary['case']}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = "
+            f"{_f(summary['t_star_radial'])}, {summary['steps']} steps, {summary['wall_s']:.1f} s")
 
 
 # the rate column of each signal (rows of other integrators may lack them: linear crossings then)
@@ -625,7 +648,9 @@ def plan(argv=None) -> Plan:
                      f"time steps (over dt, {until})")
     folder = folder_for("unfolding", identity, validate_out(args.out), resume=args.resume)
     if args.resume:
-        check_resumable(staging_or_final_checkpoints(folder.path), identity)
+        finished = finished_run(folder.path, identity)       # then run() changes nothing
+        check_resumable(folder.path / "checkpoints" if finished else staging_or_final_checkpoints(folder.path),
+                        identity, missing_ok=finished)
     check_energy(params.make_energy(), "unfolding")        # a law written wrong is refused here, not by Newton
     return Plan(args, params, settings, identity, folder)
 
@@ -637,8 +662,7 @@ def main(argv=None) -> None:
     summary = run(p.params, p.settings, MPI.COMM_WORLD, p.folder.path if p.args.out else None, resume=p.args.resume,
                   quiet=p.args.quiet, field_format=p.args.field_format, identity=p.identity)
     if p.args.quiet:   # run() printed nothing: the result in one line
-        say(MPI.COMM_WORLD, f"unfolding {summary['case']}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = "
-                            f"{_f(summary['t_star_radial'])}, {summary['steps']} steps, {summary['wall_s']:.1f} s")
+        say(MPI.COMM_WORLD, result_line(summary))
 
 
 if __name__ == "__main__":
