@@ -393,3 +393,16 @@ def test_pcr_methods_quiet_drops_the_progress_lines_and_is_the_same_case(tmp_pat
     quiet = printed[True].strip().splitlines()        # the table, the P_ref of each specimen, the total
     assert quiet[0].startswith("| specimen |") and f"| B22 | {method.label} |" in printed[True]
     assert "P_ref B22 = 4.00000 kPa (stood in)" in quiet and quiet[-1].endswith(str(tmp_path / "quiet_True"))
+
+
+def test_the_unfoldings_quiet_line_has_every_headline_it_measured_and_the_folder(tmp_path):
+    """--quiet prints one line: the collapse times, the rim's half time, T1, the steps and where
+    the run is (what `make figures` shows of each run; it used to drop the half time, T1 and the
+    folder)."""
+    out = tmp_path / "run"
+    r = _subprocess(["workflows.unfolding", *SMALL_SHELL, "--out", str(out)], tmp_path)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.strip().splitlines()
+    assert len(lines) == 1, r.stdout
+    for part in ("t*_polar = ", "t*_radial = ", "rim half time ", "T1 = ", "rejected)", f"→ {out}"):
+        assert part in lines[0], (part, lines[0])

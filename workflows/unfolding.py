@@ -371,7 +371,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
         tell = teller(quiet, comm)
         tell(f"nothing to resume: unfolding {summary['case']} in {folder} is finished; rerun without --resume to "
              "compute it again")
-        tell(result_line(summary))
+        tell(result_line(summary, folder))
         return summary
     result_set = ResultSet(folder, identity, comm, resume=resume)
     out = result_set.path                  # everything is written into the staging folder, then swapped in
@@ -473,9 +473,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
     write_meta(out, {"shell": params.as_dict(), "collapse": asdict(settings)}, wall, comm,
                mesh=scene.domain.description, dofs=scene.num_dofs(), results=summary)
     result_set.commit()
-    tell(f"unfolding {case}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = {_f(summary['t_star_radial'])}, "
-              f"rim half time {_f(summary['relaxation_half_time'])}, T1 = {_f(summary.get('mode_periods', [None])[0])}, "
-              f"{stepper.step_count} steps ({stepper.rejections} rejected), {wall:.1f} s → {folder}")
+    tell(result_line(summary, folder))
     return summary
 
 
@@ -494,10 +492,14 @@ def finished_summary(folder: Path, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     return summary
 
 
-def result_line(summary: dict) -> str:
-    """A run's result in one line (what --quiet prints)."""
+def result_line(summary: dict, folder: Path) -> str:
+    """A run's result in one line: its headlines, its steps and time, and where it is (the run's
+    last line, and all that --quiet prints)."""
+    periods = summary.get("mode_periods") or [None]
     return (f"unfolding {summary['case']}: t*_polar = {_f(summary['t_star_polar'])}, t*_radial = "
-            f"{_f(summary['t_star_radial'])}, {summary['steps']} steps, {summary['wall_s']:.1f} s")
+            f"{_f(summary['t_star_radial'])}, rim half time {_f(summary['relaxation_half_time'])}, "
+            f"T1 = {_f(periods[0])}, {summary['steps']} steps ({summary['rejected_steps']} rejected), "
+            f"{summary['wall_s']:.1f} s → {folder}")
 
 
 # the rate column of each signal (rows of other integrators may lack them: linear crossings then)
@@ -662,7 +664,7 @@ def main(argv=None) -> None:
     summary = run(p.params, p.settings, MPI.COMM_WORLD, p.folder.path if p.args.out else None, resume=p.args.resume,
                   quiet=p.args.quiet, field_format=p.args.field_format, identity=p.identity)
     if p.args.quiet:   # run() printed nothing: the result in one line
-        say(MPI.COMM_WORLD, result_line(summary))
+        say(MPI.COMM_WORLD, result_line(summary, p.folder.path))
 
 
 if __name__ == "__main__":
