@@ -83,6 +83,9 @@ def test_pressure_control_reports_its_highest_pressure_as_a_lower_bound_of_p_cr(
     assert 0.0 < arc["p_cr_kPa"] - highest < 1e-3 * arc["p_cr_kPa"]
     line = summary_line(pressure)
     assert f"P_cr ≥ {highest:.4f} kPa" in line
+    # a path stopped at P_cr cannot tell whether the dome snaps back: unknown, not "no"
+    assert pressure["snap_back"] is None and "snap-back: not reached" in line
+    assert arc["snap_back"] is False and "snap-back: no," in summary_line(arc)
 
 
 def test_a_petsc_error_in_the_corrector_is_one_line_in_the_diagnosis():

@@ -185,6 +185,10 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
     crit = critical_points(follower.records(), scene.V0, follower.state.extrema if follower.cfg.locate_extrema else None)
     energy, complete, energy_note = checked_energy(*energy_released(rows, crit, params.stop_depth))
     status, diagnosis = _status(params, ended, failure, branch.diagnosis, energy_note)
+    if crit["snap_back"] is False and status != "complete":
+        # no volume maximum on a path that stopped short (a control that cannot pass one, a
+        # failure): not "no snap-back", unknown
+        crit["snap_back"] = None
     summary = path_summary(case, params, scene, follower, crit, energy, complete, wall, status)
     write_csv(out / "path.csv", rows, PATH_COLUMNS, comm)
     if comm.rank == 0:
@@ -232,7 +236,8 @@ def summary_line(result: dict) -> str:
                  "pressure control cannot pass the maximum)")
     else:
         where = f"P_cr = {_k(crit['p_cr_kPa'])} kPa at ΔV = {_k(crit['dV_cr_ml'])} ml"
-    return (f"{result['case']}: {result['status']}; {where}, snap-back: {crit['snap_back']}, "
+    snap_back = {True: "yes", False: "no", None: "not reached"}[crit["snap_back"]]
+    return (f"{result['case']}: {result['status']}; {where}, snap-back: {snap_back}, "
             f"{result['steps']} steps, {result['wall_s']:.1f} s → {relative(Path(result['folder']))}")
 
 
