@@ -18,7 +18,7 @@ REPO = Path(__file__).resolve().parent.parent
 STOP_WITHIN_S = 30.0     # one step of any of these runs takes well under a second to a few seconds
 
 
-def _interrupt_after(argv, out: Path | None, tmp_path: Path, first_line: str):
+def _interrupt_after(argv, out: Path | None, tmp_path: Path, first_line: str, signum=signal.SIGTERM):
     results = tmp_path / "results"
     env = cli_env(results, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen([sys.executable, "-m", *argv, *(["--out", str(out)] if out else [])], cwd=REPO, env=env,
@@ -33,7 +33,7 @@ def _interrupt_after(argv, out: Path | None, tmp_path: Path, first_line: str):
                 break
         assert proc.poll() is None, f"finished before it could be interrupted: {seen[-3:]} {proc.stderr.read()}"
         t0 = time.time()
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(signum)
         _, stderr = proc.communicate(timeout=STOP_WITHIN_S + 30)
         return proc.returncode, stderr, time.time() - t0
     finally:
@@ -55,3 +55,14 @@ def test_sigterm_stops_within_one_step_with_exit_130_and_writes_nothing(argv, fi
     assert "interrupted" in stderr and len(stderr.strip().splitlines()) == 1, stderr
     assert took < STOP_WITHIN_S
     assert not out.exists(), "an interrupted run wrote its output folder"
+
+
+def test_sighup_stops_like_sigterm(tmp_path):
+    """A closed terminal (SIGHUP, which container/run passes on) stops the run after its step,
+    exit 130, not at once with 129."""
+    out = tmp_path / "out"
+    code, stderr, took = _interrupt_after(["workflows.sphere_inflation", "--refine", "1,2"], out, tmp_path, "step  1",
+                                          signal.SIGHUP)
+    assert code == 130, stderr
+    assert "interrupted" in stderr and took < STOP_WITHIN_S
+    assert not out.exists()

@@ -628,7 +628,7 @@ _interrupt = {"signal": None}
 
 
 def _request_stop(signum, frame):
-    """SIGINT/SIGTERM: ask the run to stop at the next safe point (after the step in progress
+    """SIGINT/SIGTERM/SIGHUP: ask the run to stop at the next safe point (after the step in progress
     and its checkpoint). Raising here would land inside a PETSc callback, which PETSc turns
     into a solver error; a second signal stops at once."""
     if _interrupt["signal"] is not None:
@@ -698,6 +698,7 @@ def run_cli(main, argv=None) -> None:
     _interrupt["signal"] = None
     signal.signal(signal.SIGTERM, _request_stop)
     signal.signal(signal.SIGINT, _request_stop)
+    signal.signal(signal.SIGHUP, _request_stop)      # a closed terminal: as SIGTERM
     rank = MPI.COMM_WORLD.rank
     try:
         main(argv)
