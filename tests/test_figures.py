@@ -199,3 +199,14 @@ def test_contour_labels_on_top_of_one_another_are_dropped():
         cs = am.labelled_contours(ax, lambda: ax.contour(X, Y, X, levels=levels), fmt="%g", fontsize=8)
         assert len(cs.labelTexts) == labels
         plt.close(fig)
+
+
+def test_the_atlas_tells_a_path_that_stopped_short_from_one_without_snap_back():
+    """snap_back empty in atlas.csv (null: the path failed after P_cr before a snap-back could
+    show) is its own kind, not 'snaps, no snap-back'."""
+    from workflows.figures.atlas_snap_back import KINDS, kind
+
+    row = {"dofs": 4000, "p_cr_kPa": 3.9}
+    kinds = [kind({**row, "snap_back": v}) for v in (False, True, "")]
+    assert kinds == [1, 2, 3] and "failed" in KINDS[3][0]
+    assert kind({**row, "p_cr_kPa": ""}) == 0

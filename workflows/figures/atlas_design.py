@@ -42,6 +42,8 @@ def main() -> None:
                 ax.add_patch(plt.Rectangle(**cell, facecolor="none", edgecolor="0.15", hatch="\\\\\\"))
             if r["snap_back"] is True:
                 ax.add_patch(plt.Rectangle(**cell, facecolor="none", edgecolor="#de2d26", hatch="///"))
+            elif r["snap_back"] in ("", None) and am.has_pcr(r):    # the path failed before it could show
+                ax.add_patch(plt.Rectangle(**cell, facecolor="none", edgecolor="#756bb1", hatch=".."))
             if not am.has_pcr(r):
                 ax.add_patch(plt.Rectangle(**cell, facecolor="#deebf7", edgecolor="none"))
         am.mark(ax, rows, grid, th, paths=False)
@@ -50,12 +52,13 @@ def main() -> None:
         ax.set_title(f"θ = {th:g}°", pad=24)
     axes[0, -1].secondary_yaxis("right", functions=(lambda y: y * A, lambda t: t / A)).set_ylabel("t (mm)")
     handles = [Patch(facecolor="none", edgecolor="#de2d26", hatch="///", label="snap-back"),
+               Patch(facecolor="none", edgecolor="#756bb1", hatch="..", label="snap-back unknown (path failed)"),
                Patch(facecolor="none", edgecolor="0.15", hatch="\\\\\\", label="non-axisymmetric or local "
                      "instability before P$_{cr}$"),
                Patch(facecolor="#deebf7", label="no pressure maximum (no snap)"),
                Patch(facecolor=am.REJECTED_COLOR, hatch="xx", edgecolor="0.6", label="rejected by the thesis"),
                plt.Line2D([], [], color="C0", label="P$_{cr}$ (kPa), μ = 48 kPa (scales with μ)")]
-    fig.legend(handles=handles, loc="outside lower center", ncol=5, fontsize=am.SMALL + 0.5)
+    fig.legend(handles=handles, loc="outside lower center", ncol=6, fontsize=am.SMALL + 0.5)
     am.finish(fig, "atlas_design", f"Design chart (A = {A:g} mm): pick the contour of your target P$_{{cr}}$, read (B, t) on it outside "
                  "the hatching, for the θ of the panel", paths=None)
 

@@ -1,6 +1,6 @@
 """Figure: where the atlas' domes snap back, and how deep the pressure falls after the snap: per
 opening angle θ, the kind of path over (B/A, t/A) (snap-back: the volume turns back after P_cr;
-snap-through without it; no pressure maximum at all) and the pressure minimum after the snap
+snap-through without it; a path that failed before it could show; no pressure maximum at all) and the pressure minimum after the snap
 relative to P_cr.
 
 Reads results/atlas/atlas.csv; writes results/atlas/atlas_snap_back.png.
@@ -16,7 +16,7 @@ from workflows.figures import atlas_maps as am
 from workflows.figures.style import figure_cli
 
 KINDS = [("no pressure maximum (no snap)", "#bdd7e7"), ("snaps, no snap-back", "#6baed6"),
-         ("snaps with snap-back", "#de2d26")]
+         ("snaps with snap-back", "#de2d26"), ("snaps; the path failed before a snap-back could show", "#9e9ac8")]
 
 
 def kind(r: dict) -> float:
@@ -24,14 +24,15 @@ def kind(r: dict) -> float:
         return np.nan
     if not np.isfinite(am.value(r, "p_cr_kPa")):
         return 0
-    return 2 if r["snap_back"] is True else 1
+    # snap_back empty (null): the path stopped short of where it would show (workflows.snap_through)
+    return 2 if r["snap_back"] is True else 1 if r["snap_back"] is False else 3
 
 
 def main() -> None:
     rows, grid = am.load()
     fig, axes = am.panels(grid, rows_of_panels=2, height=2.9)
     cmap = mcolors.ListedColormap([c for _, c in KINDS])
-    norm = mcolors.BoundaryNorm([-0.5, 0.5, 1.5, 2.5], cmap.N)
+    norm = mcolors.BoundaryNorm([-0.5, 0.5, 1.5, 2.5, 3.5], cmap.N)
     ratios = {th: am.field(rows, grid, th, lambda r: am.value(r, "p_min_after_snap_kPa") / am.value(r, "p_cr_kPa"))
               for th in grid["theta_deg"]}
     lowest = np.nanmin([np.nanmin(f) if np.isfinite(f).any() else 1.0 for f in ratios.values()])

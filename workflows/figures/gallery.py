@@ -122,7 +122,8 @@ GALLERY = [
     ("atlas/atlas_snap_back.png", "the kind of path across the atlas and the pressure minimum after the snap. See: "
      "where a dome snaps back (the volume turns back after P_cr: a volume-controlled test jumps) and where the "
      "pressure falls after the snap, relative to P_cr (it stays above zero on every traced path; deepest, to 0.15 P_cr, "
-     "for the deep thin domes that snap back)", "thesis §3.2 (snap-back)"),
+     "for the deep thin domes that snap back); and where the path failed after P_cr before a snap-back could "
+     "show (27 domes, all with t/A ≥ 0.16: unknown, not 'no')", "thesis §3.2 (snap-back)"),
     ("atlas/atlas_phase.png", "phase diagram: along the axisymmetric path, does the limit point come first or a "
      "non-axisymmetric harmonic n (digit), and at what fraction of P_cr. See: the share of the family where the "
      "axisymmetric model's P_cr is not the dome's (it buckles into n lobes first, like B = 26): there a designer "
@@ -134,7 +135,8 @@ GALLERY = [
      "circle as error maps against the atlas. See: where a closed form may stand in for the FE (inside ±20 %) and "
      "how far off it is elsewhere (median errors on the panels)", "thesis eq. 6.3, eqs 5.8–5.10, Table 6.6"),
     ("atlas/atlas_design.png", "design chart: contours of P_cr (kPa) over B and t in mm for each θ, with snap-back, "
-     "early non-axisymmetric buckling, no snap and rejected geometry hatched. See: pick the contour of the target "
+     "snap-back unknown (the path failed after P_cr), early non-axisymmetric buckling, no snap and rejected "
+     "geometry hatched. See: pick the contour of the target "
      "P_cr and read (B, t, θ) on it outside the hatching (P_cr scales with μ)", "design use of the thesis' model"),
     ("benchmarks/bench.png", "the dome paths and the unfolding run against their targets, each path's iterations "
      "and factorisations, the time per Newton iteration against one assembly + LU of the same system, and where "
