@@ -144,7 +144,7 @@ def test_a_dry_run_of_figures_lists_its_steps_and_writes_nothing(tmp_path):
     steps = tmp_path / "steps"
     for f in (steps, tmp_path / "steps.times", tmp_path / "steps.wall"):
         f.write_text("the last run's\n")
-    out = _dry_run("figures", f"STEPS_FILE={steps}")
+    out = _dry_run("-B", "figures", f"STEPS_FILE={steps}")     # -B: every step, whatever is up to date
     assert "workflows.figures.gallery" in out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["steps", "steps.times", "steps.wall"]
     assert all(p.read_text() == "the last run's\n" for p in tmp_path.iterdir())
