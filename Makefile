@@ -41,7 +41,7 @@ help:
 	'  make figures     the whole report: every figure and table under results/, and results/README.md;' \
 	'                   remakes only what is out of date, says [step/of] and each step'"'"'s time as it goes' \
 	'                   (every step remade, make -B figures: 44 steps: 110 s wall on 2 idle cores in a fast hour, results/benchmarks/figures_wall.json)' \
-	'  make test        the physics tests, serially and under mpirun -n 2 (with the forms compiled: 2.5–3 min in a fast hour, 4–6 in slower ones)' \
+	'  make test        the physics tests, serially and under mpirun -n 2 (with the forms compiled: 2.5–3 min in a fast hour, 4–6.5 in slower ones)' \
 	'  make examples    the examples: a new energy in UFL on the B = 22 dome, a new scene (the bulge test), a dome from a parameter file; ~20 s' \
 	'  make bench       speed benchmarks and the peers (dolfiny, SNESNEWTONAL) -> results/benchmarks/ (the benchmarks 19 s, the peers 9.6 min, idle machine)' \
 	'  make bench-figures   make -B figures, timed: each step, and how many ran at once -> results/benchmarks/figures_wall.json' \
