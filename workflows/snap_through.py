@@ -28,13 +28,13 @@ from scenes.dome_path import critical_points, energy_released
 from scenes.dome_path import LEFT_BRANCH, SnapBranchCheck, checked_energy
 from solvers.continuation import ContinuationStopped, PathFollower
 from workflows.run.cases import Folder, folder_for, run_name
-from workflows.run.checkpoint import Checkpoint, check_resumable, finished_run, staging_or_final_checkpoints
+from workflows.run.checkpoint import Checkpoint, check_resumable, check_resume, finished_run
 from workflows.run.cli import (Parser, RunFailed, add_settings, apply_petsc_options, check_budget,
                                check_interrupt, given_settings, merge_energy_params, petsc_identity, run_cli,
                                say, saying_file_energy_params, validate_out)
 from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity, path_time
 from workflows.run.identity import RunIdentity
-from workflows.run.output import ResultSet, atomic_write, read_csv, read_json, write_csv, write_json
+from workflows.run.output import ResultSet, atomic_write, read_csv, read_finished, read_json, write_csv, write_json
 from workflows.run.progress import Progress, teller
 from workflows.run.provenance import relative, write_meta
 
@@ -210,18 +210,11 @@ def run(params: DomeParams, comm: MPI.Comm = MPI.COMM_WORLD, out: Path | None = 
 
 def finished_result(folder: Path, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """What run() returned for the finished run in `folder`, read back from its result set."""
-    result, error = None, None
-    if comm.rank == 0:
-        try:
-            rows = read_csv(folder / "path.csv")
-            result = {**read_json(folder / "summary.json"), "folder": str(folder), "last_row": rows[-1] if rows else None}
-        except (OSError, ParameterError) as exc:
-            error = exc
-    result, error = comm.bcast((result, error), root=0)
-    if error is not None:
-        raise error if isinstance(error, ParameterError) else \
-            ParameterError("resume", str(folder), f"a finished run whose results can be read ({error})")
-    return result
+    def read(folder: Path) -> dict:
+        rows = read_csv(folder / "path.csv")
+        return {**read_json(folder / "summary.json"), "folder": str(folder), "last_row": rows[-1] if rows else None}
+
+    return read_finished(folder, read, comm)
 
 
 def _k(v):
@@ -336,9 +329,7 @@ def params_from_args(args) -> DomeParams:
     except CoupledParameterError as err:
         # a rule over several parameters names the one given most explicitly (the command line's over
         # a file's or the specimen's over a default), when only one of them was
-        top = max(rank.get(name, 0) for name in err.terms)
-        latest = [name for name in err.terms if rank.get(name, 0) == top]
-        raise (err.naming(latest[0]) if len(latest) == 1 else err) from None
+        raise err.naming_given(rank) from None
 
 
 @dataclass(frozen=True)
@@ -371,9 +362,7 @@ def plan(argv=None) -> Plan:
     check_budget("max_steps", params.max_steps, params.max_steps, "path_steps", args.allow_large, "path steps")
     folder = folder_for("snap_through", identity, validate_out(args.out), resume=args.resume)
     if args.resume:
-        finished = finished_run(folder.path, identity)       # then run() changes nothing
-        check_resumable(folder.path / "checkpoints" if finished else staging_or_final_checkpoints(folder.path),
-                        identity, missing_ok=finished)
+        check_resume(folder.path, identity)       # (a finished run: run() then changes nothing)
     check_energy(params.make_energy(), "snap_through")     # a law written wrong is refused here, not by Newton
     return Plan(args, params, identity, folder)
 

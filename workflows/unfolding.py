@@ -44,13 +44,13 @@ from solvers.modes import factorisation as shift_invert_factorisation, modal_par
 from solvers.snes import NonlinearProblem, SolverError, factorisation
 from solvers.time_series import fft_periods, first_crossing, hermite_root
 from workflows.run.cases import Folder, folder_for, run_name
-from workflows.run.checkpoint import Checkpoint, check_resumable, finished_run, staging_or_final_checkpoints
+from workflows.run.checkpoint import Checkpoint, check_resumable, check_resume, finished_run
 from workflows.run.cli import (Parser, add_settings, apply_petsc_options, check_budget, check_interrupt,
                                given_settings, merge_energy_params, interrupt_requested, petsc_identity,
                                run_cli, say, saying_file_energy_params, validate_out)
 from workflows.run.fields import DEFAULT_FORMAT, FIELD_FORMATS, FORMAT_HELP, FieldOutput, format_identity
 from workflows.run.identity import RunIdentity
-from workflows.run.output import ResultSet, atomic_write, read_json, write_csv, write_json
+from workflows.run.output import ResultSet, atomic_write, read_finished, read_json, write_csv, write_json
 from workflows.run.progress import Progress, teller
 from workflows.run.provenance import write_meta
 
@@ -479,17 +479,7 @@ def run(params: ShellParams, settings: CollapseSettings, comm: MPI.Comm = MPI.CO
 
 def finished_summary(folder: Path, comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
     """What run() returned for the finished run in `folder`: its summary, read back."""
-    summary, error = None, None
-    if comm.rank == 0:
-        try:
-            summary = read_json(folder / "summary.json")
-        except (OSError, ParameterError) as exc:
-            error = exc
-    summary, error = comm.bcast((summary, error), root=0)
-    if error is not None:
-        raise error if isinstance(error, ParameterError) else \
-            ParameterError("resume", str(folder), f"a finished run whose results can be read ({error})")
-    return summary
+    return read_finished(folder, lambda folder: read_json(folder / "summary.json"), comm)
 
 
 def result_line(summary: dict, folder: Path) -> str:
@@ -650,9 +640,7 @@ def plan(argv=None) -> Plan:
                      f"time steps (over dt, {until})")
     folder = folder_for("unfolding", identity, validate_out(args.out), resume=args.resume)
     if args.resume:
-        finished = finished_run(folder.path, identity)       # then run() changes nothing
-        check_resumable(folder.path / "checkpoints" if finished else staging_or_final_checkpoints(folder.path),
-                        identity, missing_ok=finished)
+        check_resume(folder.path, identity)       # (a finished run: run() then changes nothing)
     check_energy(params.make_energy(), "unfolding")        # a law written wrong is refused here, not by Newton
     return Plan(args, params, settings, identity, folder)
 

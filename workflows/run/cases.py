@@ -11,7 +11,6 @@ name a canonical folder only for that case's parameters.
 from __future__ import annotations
 
 import importlib
-import json
 import os
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -100,14 +99,14 @@ def _check_not_another_run(out: Path, identity: RunIdentity) -> None:
     if nested is not None:
         raise ParameterError("out", str(out), f"a folder that holds no other result set (it holds {nested}, "
                              "which this run would replace with its own)")
-    held = _read_json(out / output.MANIFEST).get("fingerprint")
+    held = output.json_or_empty(out / output.MANIFEST).get("fingerprint")
     if held == identity.fingerprint:
         return
     if held is None:
         what = "files that are not a result set of this run"
     else:
         what = f"the results of a run with other parameters (fingerprint {str(held)[:8]})"
-        diff = identity.difference(_read_json(out / "meta.json").get("identity") or {})
+        diff = identity.difference(output.json_or_empty(out / "meta.json").get("identity") or {})
         if diff is not None:
             name, mine, theirs = diff
             what = f"the results of a run with {name} = {theirs!r} (this run has {name} = {mine!r})"
@@ -120,11 +119,11 @@ def _check_no_unfinished_other_run(out: Path, identity: RunIdentity) -> None:
     checkpoint of an unfinished (interrupted or failed) run with other parameters, which only
     that run's --resume continues. One of these same parameters is this run's own: a run without
     --resume starts over, a --resume (checked against its checkpoint instead) continues it."""
-    staged = output.staging_dir(out)
-    checkpoints = staged / "checkpoints"
-    if (staged / output.MANIFEST).exists() or not (checkpoints / "latest.json").is_file():
+    checkpoints = output.unfinished_checkpoints(out)
+    if checkpoints is None:
         return                         # no checkpoint there (or a complete set, never resumed from)
-    run = _read_json(checkpoints / "identity.json").get("run")
+    staged = checkpoints.parent
+    run = output.json_or_empty(checkpoints / "identity.json").get("run")
     diff = identity.difference(run) if isinstance(run, dict) else ("identity", "this run", "unreadable")
     if diff is None:
         return
@@ -134,14 +133,6 @@ def _check_no_unfinished_other_run(out: Path, identity: RunIdentity) -> None:
     raise ParameterError("out", str(out), f"a folder without another run's unfinished checkpoint: {staged} holds the "
                          f"checkpoint of an interrupted or failed run {what}; continue that run with its own "
                          f"parameters and --resume, choose another --out, or delete {staged}")
-
-
-def _read_json(path: Path) -> dict:
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return {}
-    return data if isinstance(data, dict) else {}
 
 
 def canonical_owner(path: Path) -> tuple[str, str] | None:

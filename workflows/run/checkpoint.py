@@ -33,7 +33,7 @@ from mpi4py import MPI
 
 from parameters import ParameterError
 from workflows.run.identity import RunIdentity, code_difference, code_identity
-from workflows.run.output import atomic_write, write_json
+from workflows.run.output import MANIFEST, atomic_write, json_or_empty, staging_dir, unfinished_checkpoints, write_json
 
 
 class CheckpointRefused(ParameterError):
@@ -63,8 +63,6 @@ def layout_fingerprint(function_space, comm: MPI.Comm) -> str:
 def staging_or_final_checkpoints(folder: Path) -> Path:
     """Where a resumed run of the case in `folder` finds its checkpoint: the staging folder of
     the interrupted run, else (a finished set) the case's own checkpoints/."""
-    from workflows.run.output import MANIFEST, staging_dir
-
     staged = staging_dir(folder) / "checkpoints"
     if staged.is_dir() and not (staging_dir(folder) / MANIFEST).exists():
         return staged
@@ -76,26 +74,26 @@ def finished_run(folder: Path, identity: RunIdentity) -> bool:
     manifest's fingerprint, or meta.json's for a set written before manifests) and no unfinished
     run of it staged beside (an interrupted rerun, whose checkpoint a --resume continues)? A
     --resume of a finished run has nothing to continue: it leaves the folder as it is."""
-    from workflows.run.output import MANIFEST, staging_dir
-
     folder = Path(folder)
-    staged = staging_dir(folder)
-    if (staged / "checkpoints" / "latest.json").is_file() and not (staged / MANIFEST).exists():
+    if unfinished_checkpoints(folder) is not None:
         return False
-
-    def fingerprint(path: Path, *keys: str):
-        try:
-            data = json.loads(path.read_text())
-        except (OSError, ValueError):
-            return None
-        for key in keys:
-            data = data.get(key) if isinstance(data, dict) else None
-        return data
-
-    held = fingerprint(folder / MANIFEST, "fingerprint")
-    if held is None and not (folder / MANIFEST).exists():
-        held = fingerprint(folder / "meta.json", "identity", "fingerprint")
+    if (folder / MANIFEST).exists():
+        held = json_or_empty(folder / MANIFEST).get("fingerprint")
+    else:
+        meta_identity = json_or_empty(folder / "meta.json").get("identity")
+        held = meta_identity.get("fingerprint") if isinstance(meta_identity, dict) else None
     return held is not None and held == identity.fingerprint
+
+
+def check_resume(folder: Path, identity: RunIdentity, comm: MPI.Comm = MPI.COMM_WORLD) -> bool:
+    """Before any work, refuse (CheckpointRefused) a --resume of the run in `folder` whose
+    checkpoint is missing, damaged, another run's or other code's; return whether the run is
+    finished (finished_run): then the --resume changes nothing and loads nothing, and its own
+    checkpoints may be missing."""
+    finished = finished_run(folder, identity)
+    check_resumable(Path(folder) / "checkpoints" if finished else staging_or_final_checkpoints(folder), identity,
+                    comm, missing_ok=finished)
+    return finished
 
 
 def check_resumable(directory: Path, identity: RunIdentity | None, comm: MPI.Comm = MPI.COMM_WORLD,

@@ -125,6 +125,42 @@ def staging_dir(final: Path) -> Path:
     return final.parent / f".{final.name}.partial"
 
 
+def unfinished_checkpoints(final: Path) -> Path | None:
+    """The checkpoints/ of an unfinished run (interrupted, or failed) staged beside the result set
+    `final`: its latest.json there and no manifest (a staged set is committed by its manifest)."""
+    staged = staging_dir(final)
+    checkpoints = staged / "checkpoints"
+    if (checkpoints / "latest.json").is_file() and not (staged / MANIFEST).exists():
+        return checkpoints
+    return None
+
+
+def json_or_empty(path: Path) -> dict:
+    """A JSON object file as a dict; {} if it is missing, unreadable or not an object (for what a
+    folder holds, before it is known to be a result set: no manifest to verify it against)."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def read_finished(folder: Path, read, comm: MPI.Comm = MPI.COMM_WORLD):
+    """`read(folder)` (of a finished run's committed files) on rank 0, for every rank: what a
+    --resume of a finished run returns; a file it cannot read refuses the --resume."""
+    value, error = None, None
+    if comm.rank == 0:
+        try:
+            value = read(Path(folder))
+        except (OSError, ParameterError) as exc:
+            error = exc
+    value, error = comm.bcast((value, error), root=0)
+    if error is not None:
+        raise error if isinstance(error, ParameterError) else \
+            ParameterError("resume", str(folder), f"a finished run whose results can be read ({error})")
+    return value
+
+
 def _retired_dir(final: Path) -> Path:
     return final.parent / f".{final.name}.retired"
 
