@@ -189,7 +189,8 @@ class DomeParams:
         # refused (ContinuationSettings) above step_max: silently shortened it would not be the one asked for
         step = min(self.step, self.step_max) if self.step == DomeParams.step else self.step
         return ContinuationSettings(control=self.control, step=step, step_max=self.step_max,
-                                    step_min=min(1e-4, step), max_steps=self.max_steps, psi=self.psi)
+                                    step_min=min(ContinuationSettings.step_min, step), max_steps=self.max_steps,
+                                    psi=self.psi)
 
     @property
     def load_scale(self) -> float:

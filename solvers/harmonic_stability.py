@@ -26,6 +26,7 @@ from slepc4py import SLEPc
 from forms.fourier import axis_conditions
 from forms.harmonic import HarmonicPerturbation
 from forms.solid import Solid
+from solvers.modes import st_factorisation
 from solvers.snes import set_options, unique_prefix
 
 # the eigen solver's options: shift-and-invert at 0 by MUMPS' Cholesky, whose negative pivots count
@@ -49,8 +50,7 @@ class HarmonicStability:
         command line's check of the user's options before any work (workflows.run.cli.
         apply_petsc_options): its KSP's prefix (the ST's), the defaults written there, and the
         package whose factors give the unstable modes' count."""
-        st = {k.removeprefix("st_"): v for k, v in EPS_OPTIONS.items() if k.startswith("st_")}
-        return prefix + "st_", st, "mumps"
+        return st_factorisation(prefix, EPS_OPTIONS, "mumps")
 
     def __init__(self, solid: Solid, pressure_loads, clamped, axis, prefix: str = "harmonic_"):
         self.solid = solid

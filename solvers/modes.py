@@ -31,8 +31,14 @@ def factorisation(prefix: str, factor: str = "lu") -> tuple[str, dict, None]:
     """The shift-and-invert factorisation of the (first) eigenpairs_nearest_zero with `prefix`, for a
     command line's check of the user's options before any work (workflows.run.cli.apply_petsc_options):
     its KSP's prefix (the ST's, <prefix>st_), the defaults written there, and no package it needs."""
-    st = {k.removeprefix("st_"): v for k, v in _options(factor).items() if k.startswith("st_")}
-    return prefix + "st_", st, None
+    return st_factorisation(prefix, _options(factor))
+
+
+def st_factorisation(prefix: str, eps_options: dict, package: str | None = None) -> tuple[str, dict, str | None]:
+    """(KSP prefix, defaults, package) of the shift-and-invert factorisation of a SLEPc EPS made
+    under `prefix` with `eps_options`: its ST's KSP reads <prefix>st_…, the st_ options without st_."""
+    st = {k.removeprefix("st_"): v for k, v in eps_options.items() if k.startswith("st_")}
+    return prefix + "st_", st, package
 
 
 def eigenpairs_nearest_zero(K_form, M_form, bcs, nev: int, prefix: str = "eig_", factor: str = "lu",

@@ -104,6 +104,18 @@ def set_options(prefix: str, options: dict) -> None:
             db.setValue(name, value)
 
 
+def forget_written_options() -> None:
+    """Take the options set_options wrote (the solvers' defaults, never the user's) out of PETSc's
+    database: once a run is over, PETSc's "Option left" warning at exit then names only the user's
+    options no solver read (a misspelt name), not a default a solver made but never used (MUMPS'
+    options of a factorisation that did not happen)."""
+    db = PETSc.Options()
+    for name in sorted(_written):
+        if db.hasName(name):
+            db.delValue(name)
+    _written.clear()
+
+
 @dataclass
 class SolveReport:
     """What a converged solve did."""

@@ -676,21 +676,14 @@ def _quiet_petsc_options_left() -> None:
 
 
 def _forget_solver_defaults() -> None:
-    """Take the options the solvers wrote themselves (their defaults: solvers.snes.set_options) out
-    of PETSc's database once the run is over. PETSc ends a process with its "Option left … could be
-    spelling mistake" warning about every option no object read, and a solver made but not used to
-    the end leaves some of its own unread: a --resume of a finished path restores the path follower
-    but never factorises K, so -snap_k_mat_mumps_icntl_13 (read by MUMPS at a factorisation) was
-    reported, an option the user never set. The user's own options stay, and PETSc reports those it
-    did not use, as it should (a misspelt name)."""
-    snes, PETSc = sys.modules.get("solvers.snes"), sys.modules.get("petsc4py.PETSc")
-    if snes is None or PETSc is None:
-        return
-    db = PETSc.Options()
-    for name in sorted(snes._written):
-        if db.hasName(name):
-            db.delValue(name)
-    snes._written.clear()
+    """Once the run is over, the solvers' own defaults out of PETSc's database
+    (solvers.snes.forget_written_options), if any solver was made: a solver made but not used to
+    the end leaves some unread (a --resume of a finished path never factorises K, and PETSc's exit
+    warning named -snap_k_mat_mumps_icntl_13, an option the user never set). The user's own
+    options stay, and PETSc reports those it did not use, as it should (a misspelt name)."""
+    snes = sys.modules.get("solvers.snes")
+    if snes is not None:
+        snes.forget_written_options()
 
 
 def run_cli(main, argv=None) -> None:
